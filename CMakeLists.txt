@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.20)
+project(sbw LANGUAGES CXX VERSION 0.1.0)
+
+# Steer-by-wire component system. See README.md.
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# No -ffast-math anywhere: bit-identical runs need strict IEEE arithmetic.
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+option(SBW_BUILD_TESTS "Build the test suite" ON)
+option(SBW_BUILD_BENCHMARKS "Build the benchmarks" ON)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+include(cmake/FastDdsGen.cmake)
+
+# Topic types, generated from idl/ at build time (never committed).
+sbw_generate_idl(sbw_msgs ${CMAKE_SOURCE_DIR}/idl/sbw_topics.idl)
+
+add_subdirectory(components)
+
+if(SBW_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

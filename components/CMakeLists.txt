@@ -1,0 +1,36 @@
+# Runtime core: ports, executor, transports interface, local transport, config.
+add_library(sbw_runtime STATIC
+  runtime/config.cc
+  runtime/deployment.cc
+  runtime/executor.cc
+  runtime/local_transport.cc
+  runtime/registry.cc
+  runtime/topics.cc)
+target_include_directories(sbw_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sbw_runtime PUBLIC sbw_msgs yaml-cpp fmt::fmt)
+
+# Numerics shared by the observer and the controller.
+add_library(sbw_control_math STATIC control_math/fuzzy_basis.cc control_math/ppc.cc)
+target_include_directories(sbw_control_math PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The components, one folder each.
+add_library(sbw_components STATIC
+  reference/reference.cc
+  plant/vehicle_model.cc
+  plant/plant.cc
+  sensor/sensor.cc
+  observer/fuzzy_observer.cc
+  controller/ppc_backstepping_controller.cc
+  fault_injector/fault_schedule.cc
+  fault_injector/fault_injector.cc
+  recorder/run_statistics.cc
+  recorder/recorder.cc)
+target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen)
+
+# Running deployments (one process), the registry of built-in types.
+add_library(sbw_app STATIC app/builtin_components.cc app/run.cc)
+target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json)
+
+add_executable(sbw cli/main.cc)
+target_link_libraries(sbw PRIVATE sbw_app CLI11::CLI11 spdlog::spdlog)
+set_target_properties(sbw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

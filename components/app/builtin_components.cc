@@ -1,0 +1,28 @@
+// The one place where built-in component types are registered.
+#include "controller/ppc_backstepping_controller.h"
+#include "fault_injector/fault_injector.h"
+#include "observer/fuzzy_observer.h"
+#include "plant/plant.h"
+#include "recorder/recorder.h"
+#include "reference/reference.h"
+#include "runtime/registry.h"
+#include "sensor/sensor.h"
+
+namespace sbw {
+
+const ComponentRegistry& builtin_components() {
+  static const ComponentRegistry registry = [] {
+    ComponentRegistry r;
+    r.add<ReferenceComponent>("reference", "driver command y_d(t) and the prescribed bound mu(t)");
+    r.add<PlantComponent>("plant", "SBW actuator + 2-DOF vehicle, eq. (1)-(4), RK4 substeps");
+    r.add<SensorComponent>("sensor", "measured steering angle with optional noise/quantization");
+    r.add<FuzzyObserverComponent>("fuzzy_observer", "fuzzy state observer, eq. (20), 4 or 2 states");
+    r.add<PpcBacksteppingController>("ppc_controller", "prescribed-performance adaptive fuzzy FTC, eq. (25)-(59)");
+    r.add<FaultInjectorComponent>("fault_injector", "intermittent actuator fault, eq. (6)-(7)");
+    r.add<RecorderComponent>("recorder", "every topic to recording.csv, run statistics");
+    return r;
+  }();
+  return registry;
+}
+
+}  // namespace sbw

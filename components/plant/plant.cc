@@ -1,0 +1,67 @@
+#include "plant/plant.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace sbw {
+namespace {
+const char* const kStateNames[4] = {"delta_f", "beta", "yaw_rate", "delta_f_dot"};
+
+plant::State axpy(const plant::State& x, double a, const plant::State& k) {
+  return {x[0] + a * k[0], x[1] + a * k[1], x[2] + a * k[2], x[3] + a * k[3]};
+}
+}  // namespace
+
+void PlantComponent::Params::validate(const ConfigLocation& where) const {
+  if (initial_state.size() != 4)
+    throw_config_error(where, fmt::format("initial_state must have 4 entries [delta_f, beta, yaw_rate, delta_f_dot], "
+                                          "got {}",
+                                          initial_state.size()));
+}
+
+PlantComponent::PlantComponent(std::string name, const Params& params, const BuildContext&)
+    : Component(std::move(name)), params_(params) {
+  std::copy(params.initial_state.begin(), params.initial_state.end(), x_.begin());
+  declare(actuation_, "actuation");
+  declare(out_, "plant_state");
+}
+
+double PlantComponent::disturbance(double t) const {
+  return params_.disturbance_amplitude * std::sin(params_.disturbance_frequency * t);
+}
+
+StepStatus PlantComponent::step(const StepContext& ctx) {
+  const plant::VehicleParams& p = params_.vehicle;
+  if (ctx.step > 0) {
+    double u = actuation_.get().u();
+    if (params_.torque_limit > 0) u = std::clamp(u, -params_.torque_limit, params_.torque_limit);
+    const int64_t n = params_.substeps;
+    const double h = ctx.period / static_cast<double>(n);
+    const double t0 = ctx.time - ctx.period;
+    for (int64_t i = 0; i < n; ++i) {
+      const double t = t0 + static_cast<double>(i) * h;
+      const plant::State k1 = plant::derivative(p, x_, u, disturbance(t));
+      const plant::State k2 = plant::derivative(p, axpy(x_, 0.5 * h, k1), u, disturbance(t + 0.5 * h));
+      const plant::State k3 = plant::derivative(p, axpy(x_, 0.5 * h, k2), u, disturbance(t + 0.5 * h));
+      const plant::State k4 = plant::derivative(p, axpy(x_, h, k3), u, disturbance(t + h));
+      for (int j = 0; j < 4; ++j) x_[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    }
+    for (int j = 0; j < 4; ++j)
+      if (!(std::fabs(x_[j]) <= params_.divergence_limit))
+        return StepStatus::diverged(fmt::format("plant state {} = {} exceeds the divergence limit {}", kStateNames[j],
+                                                x_[j], params_.divergence_limit));
+  }
+  msg::PlantState& s = out_.sample();
+  s.delta_f(x_[plant::kDelta]);
+  s.beta(x_[plant::kBeta]);
+  s.yaw_rate(x_[plant::kYawRate]);
+  s.delta_f_dot(x_[plant::kDeltaDot]);
+  s.tau_align(plant::self_aligning_torque(p, x_));
+  s.tau_friction(plant::friction_torque(p, x_[plant::kDeltaDot]));
+  s.disturbance(disturbance(ctx.time));
+  return StepStatus::ok();
+}
+
+}  // namespace sbw

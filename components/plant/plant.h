@@ -1,0 +1,62 @@
+#pragma once
+// plant: the steer-by-wire vehicle of eq. (4), Table 1.
+//
+// Ports
+// | port        | dir | topic       | type       | timing |
+// |-------------|-----|-------------|------------|--------|
+// | actuation   | in  | actuation   | Actuation  | delayed (u(k-1)); initial u = 0 |
+// | plant_state | out | plant_state | PlantState | every step: x(k) |
+//
+// x(0) is the configured initial state (section 5: delta_f = 0.1 rad, rest 0).
+// For k > 0, x(k) is x(k-1) integrated over one period with the torque
+// u(k-1) held (zero-order hold), by `substeps` fixed RK4 steps. The
+// disturbance d(t) = A sin(w t) of eq. (5) (section 5: A = 5, w = 0.5) is
+// evaluated at the RK4 stage times. Optional torque saturation |u| <= limit.
+// A state beyond `divergence_limit` (or not finite) ends the run as diverged.
+
+#include "plant/vehicle_model.h"
+#include "runtime/component.h"
+#include "runtime/config.h"
+#include "runtime/registry.h"
+
+namespace sbw {
+
+class PlantComponent final : public Component {
+ public:
+  struct Params {
+    plant::VehicleParams vehicle;
+    std::vector<double> initial_state = {0.1, 0.0, 0.0, 0.0};
+    int64_t substeps = 10;
+    double disturbance_amplitude = 5.0;   // [rad/s^2]
+    double disturbance_frequency = 0.5;   // [rad/s]
+    double torque_limit = 0.0;            // |u| <= limit [N m]; 0 = no saturation
+    double divergence_limit = 100.0;      // any |x_i| above this: diverged
+
+    template <class V>
+    void visit(V& v) {
+      v("vehicle", vehicle);
+      v("initial_state", initial_state);
+      v("substeps", substeps, at_least(1));
+      v("disturbance_amplitude", disturbance_amplitude);
+      v("disturbance_frequency", disturbance_frequency, non_negative());
+      v("torque_limit", torque_limit, non_negative());
+      v("divergence_limit", divergence_limit, positive());
+    }
+    void validate(const ConfigLocation& where) const;
+  };
+
+  PlantComponent(std::string name, const Params& params, const BuildContext& ctx);
+  StepStatus step(const StepContext& ctx) override;
+
+  const plant::State& state() const { return x_; }
+
+ private:
+  double disturbance(double t) const;
+
+  Params params_;
+  plant::State x_{};
+  InputPort<msg::Actuation> actuation_{"actuation", Delay::kDelayed};
+  OutputPort<msg::PlantState> out_{"plant_state"};
+};
+
+}  // namespace sbw

@@ -1,0 +1,34 @@
+#include "recorder/run_statistics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sbw {
+
+void RunStatistics::add(double t, double chi_1, double mu, double e, double u_m, double rho_min, double rho_max,
+                        double settle_time) {
+  const double bound = (chi_1 >= 0 ? rho_max : rho_min) * mu;
+  const double ratio = std::fabs(chi_1) / bound;
+  max_funnel_ratio = std::max(max_funnel_ratio, ratio);
+  if (!(ratio < 1.0)) {
+    if (funnel_violations == 0) first_violation_time = t;
+    ++funnel_violations;
+  }
+  sum_sq_ += e * e;
+  max_abs_error = std::max(max_abs_error, std::fabs(e));
+  if (t >= settle_time) {
+    sum_sq_after_ += e * e;
+    ++rows_after_;
+    max_abs_error_after = std::max(max_abs_error_after, std::fabs(e));
+  }
+  peak_abs_u_m = std::max(peak_abs_u_m, std::fabs(u_m));
+  ++rows;
+  last_time = t;
+}
+
+void RunStatistics::finalize() {
+  rms_error = rows > 0 ? std::sqrt(sum_sq_ / static_cast<double>(rows)) : 0.0;
+  rms_error_after = rows_after_ > 0 ? std::sqrt(sum_sq_after_ / static_cast<double>(rows_after_)) : 0.0;
+}
+
+}  // namespace sbw

@@ -1,0 +1,164 @@
+#pragma once
+// A component: declared input and output ports plus one step function.
+// The executor owns time, wiring and transport; a component never reads a
+// clock, never includes DDS headers and draws randomness only from the seed
+// it is given.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "runtime/transport.h"
+
+namespace sbw {
+
+
+// Same-step inputs need the producer's sample of step k; delayed inputs take
+// step k-1 (and a declared initial value at k = 0). Same-step edges must form
+// a DAG.
+enum class Delay { kSameStep, kDelayed };
+
+class InputPortBase {
+ public:
+  InputPortBase(std::string name, TopicKind kind, Delay delay) : name_(std::move(name)), kind_(kind), delay_(delay) {}
+  virtual ~InputPortBase() = default;
+  const std::string& name() const { return name_; }
+  const std::string& topic() const { return topic_; }
+  void set_topic(std::string t) { topic_ = std::move(t); }
+  TopicKind kind() const { return kind_; }
+  Delay delay() const { return delay_; }
+  virtual void bind(const std::shared_ptr<ChannelBase>& channel) = 0;
+  // Makes the sample of producer step `step` current (step < 0: the initial
+  // value). Returns false if the transport has no such sample.
+  virtual bool fetch(int64_t step) = 0;
+
+ private:
+  std::string name_;
+  std::string topic_;
+  TopicKind kind_;
+  Delay delay_;
+};
+
+template <class T>
+class InputPort final : public InputPortBase {
+ public:
+  InputPort(std::string name, Delay delay, T initial = T{})
+      : InputPortBase(std::move(name), TopicTraits<T>::kind, delay), initial_(std::move(initial)) {}
+  const T& get() const { return *current_; }
+  void bind(const std::shared_ptr<ChannelBase>& channel) override {
+    channel_ = std::static_pointer_cast<Channel<T>>(channel);
+  }
+  bool fetch(int64_t step) override {
+    if (step < 0) {
+      current_ = &initial_;
+      return true;
+    }
+    const T* s = channel_->read(step);
+    if (s == nullptr) return false;
+    current_ = s;
+    return true;
+  }
+
+ private:
+  T initial_;
+  const T* current_ = &initial_;
+  std::shared_ptr<Channel<T>> channel_;
+};
+
+class OutputPortBase {
+ public:
+  OutputPortBase(std::string name, TopicKind kind) : name_(std::move(name)), kind_(kind) {}
+  virtual ~OutputPortBase() = default;
+  const std::string& name() const { return name_; }
+  const std::string& topic() const { return topic_; }
+  void set_topic(std::string t) { topic_ = std::move(t); }
+  TopicKind kind() const { return kind_; }
+  virtual void bind(const std::shared_ptr<ChannelBase>& channel, uint64_t run_id, const std::string& producer,
+                    uint64_t deployment_hash) = 0;
+  // Stamps the header with `step` and checks the payload: "" if every field
+  // is finite, else the name of the first bad field.
+  virtual std::string stamp(int64_t step) = 0;
+  virtual void publish() = 0;
+
+ private:
+  std::string name_;
+  std::string topic_;
+  TopicKind kind_;
+};
+
+template <class T>
+class OutputPort final : public OutputPortBase {
+ public:
+  explicit OutputPort(std::string name) : OutputPortBase(std::move(name), TopicTraits<T>::kind) {}
+  T& sample() { return sample_; }
+  const T& sample() const { return sample_; }
+  void bind(const std::shared_ptr<ChannelBase>& channel, uint64_t run_id, const std::string& producer,
+            uint64_t deployment_hash) override {
+    channel_ = std::static_pointer_cast<Channel<T>>(channel);
+    auto& h = sample_.header();
+    h.run_id(run_id);
+    h.producer(producer);
+    h.deployment_hash(deployment_hash);
+  }
+  std::string stamp(int64_t step) override {
+    sample_.header().step(step);
+    return first_non_finite_field(sample_);
+  }
+  void publish() override { channel_->publish(sample_); }
+
+ private:
+  T sample_{};
+  std::shared_ptr<Channel<T>> channel_;
+};
+
+// What a step may report. Anything but kOk ends a lockstep run cleanly at
+// this step; its outputs are not published.
+struct StepStatus {
+  enum class Code { kOk, kDiverged, kFailed } code = Code::kOk;
+  std::string message;
+  static StepStatus ok() { return {}; }
+  static StepStatus diverged(std::string m) { return {Code::kDiverged, std::move(m)}; }
+  static StepStatus failed(std::string m) { return {Code::kFailed, std::move(m)}; }
+  bool is_ok() const { return code == Code::kOk; }
+};
+
+struct StepContext {
+  int64_t step = 0;       // k
+  double time = 0;        // t_k = k * period, seconds
+  double period = 0;      // this component's period (base period * every), seconds
+};
+
+class Component {
+ public:
+  explicit Component(std::string name) : name_(std::move(name)) {}
+  virtual ~Component() = default;
+  Component(const Component&) = delete;
+  Component& operator=(const Component&) = delete;
+
+  const std::string& name() const { return name_; }
+  const std::vector<InputPortBase*>& inputs() const { return inputs_; }
+  const std::vector<OutputPortBase*>& outputs() const { return outputs_; }
+
+  virtual StepStatus step(const StepContext& ctx) = 0;
+  // Called once after the last step (also after a failed run): flush files.
+  virtual void finish() {}
+
+ protected:
+  // Ports live as members of the derived class; register them in its constructor.
+  void declare(InputPortBase& port, const std::string& default_topic) {
+    port.set_topic(default_topic);
+    inputs_.push_back(&port);
+  }
+  void declare(OutputPortBase& port, const std::string& default_topic) {
+    port.set_topic(default_topic);
+    outputs_.push_back(&port);
+  }
+
+ private:
+  std::string name_;
+  std::vector<InputPortBase*> inputs_;
+  std::vector<OutputPortBase*> outputs_;
+};
+
+}  // namespace sbw

@@ -1,0 +1,160 @@
+#include "runtime/config.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace sbw {
+
+std::string ConfigLocation::prefix() const {
+  std::string s = file.empty() ? std::string("<config>") : file;
+  if (line > 0) s += ":" + std::to_string(line);
+  s += ": ";
+  s += path.empty() ? std::string("(top level)") : path;
+  return s;
+}
+
+void throw_config_error(const ConfigLocation& where, const std::string& message) {
+  throw ConfigError(where.prefix() + ": " + message);
+}
+
+Check<double> positive() {
+  return [](const double& x) { return x > 0 ? "" : fmt::format("must be > 0, got {}", x); };
+}
+Check<double> non_negative() {
+  return [](const double& x) { return x >= 0 ? "" : fmt::format("must be >= 0, got {}", x); };
+}
+Check<double> between(double lo, double hi) {
+  return [lo, hi](const double& x) {
+    return (x >= lo && x <= hi) ? "" : fmt::format("must be in [{}, {}], got {}", lo, hi, x);
+  };
+}
+Check<double> open_between(double lo, double hi) {
+  return [lo, hi](const double& x) {
+    return (x > lo && x < hi) ? "" : fmt::format("must be in ({}, {}), got {}", lo, hi, x);
+  };
+}
+Check<int64_t> at_least(int64_t lo) {
+  return [lo](const int64_t& x) { return x >= lo ? "" : fmt::format("must be >= {}, got {}", lo, x); };
+}
+Check<std::string> one_of(std::vector<std::string> choices) {
+  return [choices](const std::string& x) {
+    for (const auto& c : choices)
+      if (c == x) return std::string();
+    return fmt::format("must be one of [{}], got '{}'", fmt::join(choices, ", "), x);
+  };
+}
+Check<std::vector<double>> all_positive() {
+  return [](const std::vector<double>& v) {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!(v[i] > 0)) return fmt::format("entry {} must be > 0, got {}", i, v[i]);
+    return std::string();
+  };
+}
+
+ParamReader::ParamReader(YAML::Node map, ConfigLocation where) : where_(std::move(where)) {
+  // An absent or empty section reads as an empty mapping: every default applies.
+  if (!map.IsDefined() || map.IsNull()) {
+    map_ = YAML::Node(YAML::NodeType::Map);
+    return;
+  }
+  if (!map.IsMap()) throw_config_error(where_, "must be a mapping");
+  map_ = map;
+}
+
+ConfigLocation ParamReader::child_location(const std::string& key, const YAML::Node& child) const {
+  ConfigLocation at = where_;
+  at.path = where_.path.empty() ? key : where_.path + "." + key;
+  at.line = child.Mark().line + 1;
+  return at;
+}
+
+void ParamReader::finish() const {
+  if (!map_.IsDefined() || !map_.IsMap()) return;
+  for (auto it = map_.begin(); it != map_.end(); ++it) {
+    std::string key = it->first.as<std::string>();
+    if (used_.count(key)) continue;
+    ConfigLocation at = where_;
+    at.path = where_.path.empty() ? key : where_.path + "." + key;
+    at.line = it->first.Mark().line + 1;
+    std::vector<std::string> known(used_.begin(), used_.end());
+    throw_config_error(at, fmt::format("unknown key (known keys here: {})", fmt::join(known, ", ")));
+  }
+}
+
+namespace {
+bool scalar_text(const YAML::Node& n, std::string& text) {
+  if (!n.IsScalar()) return false;
+  text = n.Scalar();
+  return true;
+}
+}  // namespace
+
+void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, double& v) {
+  std::string text;
+  if (!scalar_text(n, text)) throw_config_error(at, "must be a number");
+  try {
+    std::size_t used = 0;
+    double x = std::stod(text, &used);
+    if (used != text.size()) throw std::invalid_argument("trailing");
+    if (!std::isfinite(x)) throw_config_error(at, "must be a finite number, got '" + text + "'");
+    v = x;
+  } catch (const std::logic_error&) {
+    throw_config_error(at, "must be a number, got '" + text + "'");
+  }
+}
+
+void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, int64_t& v) {
+  std::string text;
+  if (!scalar_text(n, text)) throw_config_error(at, "must be an integer");
+  try {
+    std::size_t used = 0;
+    long long x = std::stoll(text, &used);
+    if (used != text.size()) throw std::invalid_argument("trailing");
+    v = x;
+  } catch (const std::logic_error&) {
+    throw_config_error(at, "must be an integer, got '" + text + "'");
+  }
+}
+
+void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, bool& v) {
+  std::string text;
+  if (!scalar_text(n, text)) throw_config_error(at, "must be true or false");
+  if (text == "true") v = true;
+  else if (text == "false") v = false;
+  else throw_config_error(at, "must be true or false, got '" + text + "'");
+}
+
+void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, std::string& v) {
+  if (!n.IsScalar()) throw_config_error(at, "must be a string");
+  v = n.Scalar();
+}
+
+void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<double>& v) {
+  if (!n.IsSequence()) throw_config_error(at, "must be a list of numbers");
+  v.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    ConfigLocation item = at;
+    item.path += "[" + std::to_string(i) + "]";
+    double x = 0;
+    read_value(n[i], item, x);
+    v.push_back(x);
+  }
+}
+
+std::string format_double(double v) {
+  std::string s = fmt::format("{}", v);
+  // Keep it a float in YAML even when integral (e.g. "30" -> "30.0").
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+void ParamWriter::write_value(double v) { out_ << format_double(v); }
+
+void ParamWriter::write_value(const std::vector<double>& v) {
+  out_ << YAML::Flow << YAML::BeginSeq;
+  for (double x : v) out_ << format_double(x);
+  out_ << YAML::EndSeq;
+}
+
+}  // namespace sbw

@@ -1,0 +1,152 @@
+#pragma once
+// Reading and writing component parameters from YAML with precise errors.
+//
+// Every parameter struct has one `template <class V> void visit(V& v)` that
+// lists its fields once; ParamReader fills the struct from YAML (checking
+// types, ranges and unknown keys), ParamWriter emits the resolved values.
+// Errors read "FILE:LINE: key.path: message".
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <functional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace sbw {
+
+// A configuration problem found before the run starts.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Where a YAML node came from: for messages.
+struct ConfigLocation {
+  std::string file;
+  std::string path;  // dotted key path, e.g. components.controller.params.c1
+  int line = 0;      // 1-based, 0 if unknown
+  std::string prefix() const;  // "file:line: path"
+};
+
+[[noreturn]] void throw_config_error(const ConfigLocation& where, const std::string& message);
+
+// A check on a value: returns an empty string when fine, else what is wrong.
+template <class T>
+using Check = std::function<std::string(const T&)>;
+
+Check<double> positive();
+Check<double> non_negative();
+Check<double> between(double lo, double hi);           // lo <= x <= hi
+Check<double> open_between(double lo, double hi);      // lo < x < hi
+Check<int64_t> at_least(int64_t lo);
+Check<std::string> one_of(std::vector<std::string> choices);
+Check<std::vector<double>> all_positive();
+
+template <class T, class = void>
+struct has_visit : std::false_type {};
+template <class T>
+struct has_visit<T, std::void_t<decltype(std::declval<T&>().template visit<int>(std::declval<int&>()))>>
+    : std::true_type {};
+
+// Fills a struct from a YAML mapping. Keys that are absent keep the struct's
+// default. Call finish() once all fields are visited: unknown keys are errors.
+class ParamReader {
+ public:
+  ParamReader(YAML::Node map, ConfigLocation where);
+
+  template <class T>
+  void operator()(const char* key, T& value, Check<T> check = {}) {
+    const YAML::Node child = static_cast<const YAML::Node&>(map_)[key];
+    used_.insert(key);
+    if (!child.IsDefined() || child.IsNull()) return;
+    ConfigLocation at = child_location(key, child);
+    read_value(child, at, value);
+    if (check) {
+      std::string problem = check(value);
+      if (!problem.empty()) throw_config_error(at, problem);
+    }
+  }
+
+  // A key handled outside visit(): not unknown.
+  void mark_used(const std::string& key) { used_.insert(key); }
+  void finish() const;
+  const ConfigLocation& where() const { return where_; }
+
+ private:
+  ConfigLocation child_location(const std::string& key, const YAML::Node& child) const;
+
+  static void read_value(const YAML::Node& n, const ConfigLocation& at, double& v);
+  static void read_value(const YAML::Node& n, const ConfigLocation& at, int64_t& v);
+  static void read_value(const YAML::Node& n, const ConfigLocation& at, bool& v);
+  static void read_value(const YAML::Node& n, const ConfigLocation& at, std::string& v);
+  static void read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<double>& v);
+
+  template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
+  static void read_value(const YAML::Node& n, const ConfigLocation& at, S& s) {
+    if (!n.IsMap()) throw_config_error(at, "must be a mapping");
+    ParamReader sub(n, at);
+    s.visit(sub);
+    sub.finish();
+  }
+
+  template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
+  static void read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<S>& v) {
+    if (!n.IsSequence()) throw_config_error(at, "must be a list");
+    v.clear();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      ConfigLocation item = at;
+      item.path += "[" + std::to_string(i) + "]";
+      item.line = n[i].Mark().line + 1;
+      S s{};
+      read_value(n[i], item, s);
+      v.push_back(s);
+    }
+  }
+
+  YAML::Node map_;
+  ConfigLocation where_;
+  std::set<std::string> used_;
+};
+
+// Emits a struct's fields as a YAML mapping body (keys and values), in visit order.
+class ParamWriter {
+ public:
+  explicit ParamWriter(YAML::Emitter& out) : out_(out) {}
+
+  template <class T>
+  void operator()(const char* key, const T& value, Check<T> = {}) {
+    out_ << YAML::Key << key << YAML::Value;
+    write_value(value);
+  }
+
+ private:
+  void write_value(double v);
+  void write_value(int64_t v) { out_ << v; }
+  void write_value(bool v) { out_ << v; }
+  void write_value(const std::string& v) { out_ << v; }
+  void write_value(const std::vector<double>& v);
+
+  template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
+  void write_value(const S& s) {
+    out_ << YAML::BeginMap;
+    const_cast<S&>(s).visit(*this);
+    out_ << YAML::EndMap;
+  }
+  template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
+  void write_value(const std::vector<S>& v) {
+    out_ << YAML::BeginSeq;
+    for (const S& s : v) write_value(s);
+    out_ << YAML::EndSeq;
+  }
+
+  YAML::Emitter& out_;
+};
+
+// Shortest text that reads back as exactly the same double.
+std::string format_double(double v);
+
+}  // namespace sbw

@@ -1,0 +1,200 @@
+#include "runtime/deployment.h"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "runtime/hashing.h"
+
+namespace sbw {
+namespace {
+
+constexpr std::size_t kMaxNameLength = 31;  // SampleHeader.producer is string<31>
+
+// The top-level keys, visited in the order they are written back.
+struct TopLevel {
+  std::string name = "unnamed";
+  std::string description;
+  int64_t seed = 1;
+  double period = 0.001;
+  double duration = 30.0;
+  std::string mode = "lockstep";
+  std::string transport = "local";
+
+  template <class V>
+  void visit(V& v) {
+    v("name", name);
+    v("description", description);
+    v("seed", seed, at_least(0));
+    v("period", period, positive());
+    v("duration", duration, positive());
+    v("mode", mode, one_of({"lockstep"}));
+    v("transport", transport, one_of({"local"}));
+  }
+};
+
+ConfigLocation child(const ConfigLocation& parent, const std::string& key, const YAML::Node& node) {
+  ConfigLocation at = parent;
+  at.path = parent.path.empty() ? key : parent.path + "." + key;
+  if (node.IsDefined()) at.line = node.Mark().line + 1;
+  return at;
+}
+
+bool valid_name(const std::string& s) {
+  if (s.empty() || s.size() > kMaxNameLength) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  return true;
+}
+
+ComponentSpec parse_component(const std::string& name, const YAML::Node& node, const ConfigLocation& at,
+                              const ComponentRegistry& registry) {
+  if (!valid_name(name))
+    throw_config_error(at, fmt::format("component name must be 1-{} characters of [A-Za-z0-9_-]", kMaxNameLength));
+  if (!node.IsMap()) throw_config_error(at, "must be a mapping with at least 'type'");
+  ComponentSpec spec;
+  spec.name = name;
+  spec.where = at;
+  std::set<std::string> known = {"type", "every", "remap", "params"};
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    std::string key = it->first.as<std::string>();
+    if (!known.count(key))
+      throw_config_error(child(at, key, it->first), "unknown key (known keys here: every, params, remap, type)");
+  }
+  YAML::Node type = node["type"];
+  if (!type.IsDefined() || !type.IsScalar()) throw_config_error(at, "missing 'type' (a component type name)");
+  spec.type = type.Scalar();
+  const ComponentType* ct = registry.find(spec.type);
+  if (ct == nullptr)
+    throw_config_error(child(at, "type", type),
+                       fmt::format("unknown component type '{}' (known types: {})", spec.type,
+                                   fmt::join(registry.names(), ", ")));
+  if (YAML::Node every = node["every"]; every.IsDefined()) {
+    ParamReader r(node, at);
+    r("every", spec.every, at_least(1));
+  }
+  if (YAML::Node remap = node["remap"]; remap.IsDefined() && !remap.IsNull()) {
+    ConfigLocation rat = child(at, "remap", remap);
+    if (!remap.IsMap()) throw_config_error(rat, "must be a mapping of port name to topic name");
+    for (auto it = remap.begin(); it != remap.end(); ++it) {
+      std::string port = it->first.as<std::string>();
+      if (!it->second.IsScalar()) throw_config_error(child(rat, port, it->second), "must be a topic name");
+      spec.remap[port] = it->second.Scalar();
+    }
+  }
+  YAML::Node params = node["params"];
+  ParamReader reader(params, child(at, "params", params.IsDefined() ? params : node));
+  spec.params = ct->parse(reader);
+  return spec;
+}
+
+std::string emit_resolved(const TopLevel& top, const std::vector<ComponentSpec>& components) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  ParamWriter w(out);
+  const_cast<TopLevel&>(top).visit(w);
+  out << YAML::Key << "components" << YAML::Value << YAML::BeginMap;
+  for (const ComponentSpec& c : components) {
+    out << YAML::Key << c.name << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "type" << YAML::Value << c.type;
+    out << YAML::Key << "every" << YAML::Value << c.every;
+    if (!c.remap.empty()) {
+      out << YAML::Key << "remap" << YAML::Value << YAML::BeginMap;
+      for (const auto& [port, topic] : c.remap) out << YAML::Key << port << YAML::Value << topic;
+      out << YAML::EndMap;
+    }
+    out << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+    ParamWriter pw(out);
+    c.params->write(pw);
+    out << YAML::EndMap;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace
+
+const ComponentSpec* Deployment::find(const std::string& component) const {
+  for (const ComponentSpec& c : components)
+    if (c.name == component) return &c;
+  return nullptr;
+}
+
+Deployment parse_deployment(const std::string& yaml_text, const std::string& file_label,
+                            const ComponentRegistry& registry, const DeploymentOverrides& overrides) {
+  ConfigLocation root{file_label, "", 0};
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    ConfigLocation at = root;
+    at.line = e.mark.line + 1;
+    throw_config_error(at, "YAML syntax error: " + e.msg);
+  }
+  if (!doc.IsMap()) throw_config_error(root, "a deployment file must be a YAML mapping");
+
+  TopLevel top;
+  ParamReader reader(doc, root);
+  top.visit(reader);
+  reader.mark_used("components");
+  reader.finish();
+  if (overrides.has_seed) top.seed = overrides.seed;
+  if (overrides.has_duration) top.duration = overrides.duration;
+
+  Deployment d;
+  d.file = file_label;
+  d.name = top.name;
+  d.description = top.description;
+  d.seed = top.seed;
+  d.period = top.period;
+  d.duration = top.duration;
+  d.mode = top.mode;
+  d.transport = top.transport;
+
+  // Time is integer nanoseconds; the duration must be a whole number of periods.
+  const double period_ns = top.period * 1e9;
+  d.period_ns = std::llround(period_ns);
+  if (d.period_ns < 1 || std::fabs(period_ns - static_cast<double>(d.period_ns)) > 1e-3)
+    throw_config_error(child(root, "period", doc["period"]),
+                       fmt::format("must be a whole number of nanoseconds, got {} s", top.period));
+  const double steps = top.duration / top.period;
+  d.steps = std::llround(steps);
+  if (d.steps < 1 || std::fabs(steps - static_cast<double>(d.steps)) > 1e-6)
+    throw_config_error(child(root, "duration", doc["duration"]),
+                       fmt::format("must be a whole number of periods ({} s), got {} s", top.period, top.duration));
+
+  YAML::Node comps = doc["components"];
+  ConfigLocation cat = child(root, "components", comps);
+  if (!comps.IsDefined() || comps.IsNull()) throw_config_error(root, "missing 'components'");
+  if (!comps.IsMap()) throw_config_error(cat, "must be a mapping of component name to its description");
+  for (auto it = comps.begin(); it != comps.end(); ++it) {
+    std::string name = it->first.as<std::string>();
+    d.components.push_back(parse_component(name, it->second, child(cat, name, it->first), registry));
+  }
+
+  d.resolved_yaml = emit_resolved(top, d.components);
+  d.hash = fnv1a64(d.resolved_yaml);
+  d.run_id = mix64(d.hash ^ static_cast<uint64_t>(d.seed));
+  return d;
+}
+
+Deployment load_deployment(const std::string& path, const ComponentRegistry& registry,
+                           const DeploymentOverrides& overrides) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open deployment file: {}", path, std::strerror(errno)));
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_deployment(text.str(), path, registry, overrides);
+}
+
+uint64_t component_seed(const Deployment& d, const std::string& component) {
+  return mix64(static_cast<uint64_t>(d.seed) ^ fnv1a64(component));
+}
+
+}  // namespace sbw

@@ -1,0 +1,181 @@
+#include "runtime/executor.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <map>
+
+#include "runtime/config.h"
+
+namespace sbw {
+namespace {
+
+struct Producer {
+  std::size_t node;
+  OutputPortBase* port;
+};
+
+// Finds one cycle among same-step edges (adjacency: producer -> consumers)
+// restricted to `remaining` nodes; returns the names on it, closed.
+std::vector<std::size_t> find_cycle(const std::vector<std::vector<std::size_t>>& consumers,
+                                    const std::vector<bool>& remaining) {
+  std::size_t n = consumers.size();
+  std::vector<int> state(n, 0);  // 0 new, 1 on stack, 2 done
+  std::vector<std::size_t> stack;
+  std::vector<std::size_t> cycle;
+  std::function<bool(std::size_t)> dfs = [&](std::size_t v) {
+    state[v] = 1;
+    stack.push_back(v);
+    for (std::size_t w : consumers[v]) {
+      if (!remaining[w]) continue;
+      if (state[w] == 1) {
+        auto it = std::find(stack.begin(), stack.end(), w);
+        cycle.assign(it, stack.end());
+        cycle.push_back(w);
+        return true;
+      }
+      if (state[w] == 0 && dfs(w)) return true;
+    }
+    stack.pop_back();
+    state[v] = 2;
+    return false;
+  };
+  for (std::size_t v = 0; v < n; ++v)
+    if (remaining[v] && state[v] == 0 && dfs(v)) break;
+  return cycle;
+}
+
+}  // namespace
+
+Executor::Executor(std::vector<ScheduledComponent> components, Transport& transport, RunIdentity identity)
+    : identity_(identity) {
+  const std::size_t n = components.size();
+  std::map<std::string, Producer> producers;
+  for (std::size_t i = 0; i < n; ++i) {
+    Component& c = *components[i].component;
+    if (components[i].every < 1) throw ConfigError(fmt::format("component '{}': every must be >= 1", c.name()));
+    for (OutputPortBase* out : c.outputs()) {
+      auto [it, fresh] = producers.emplace(out->topic(), Producer{i, out});
+      if (!fresh) {
+        const Component& other = *components[it->second.node].component;
+        throw ConfigError(fmt::format("topic '{}' is published twice: by output '{}' of '{}' and output '{}' of '{}'",
+                                      out->topic(), it->second.port->name(), other.name(), out->name(), c.name()));
+      }
+    }
+  }
+
+  // Same-step dependency graph and the producer rate of each input.
+  std::vector<std::vector<std::size_t>> consumers(n);
+  std::vector<int> pending(n, 0);
+  std::vector<std::vector<Input>> inputs(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Component& c = *components[i].component;
+    for (InputPortBase* in : c.inputs()) {
+      auto it = producers.find(in->topic());
+      if (it == producers.end())
+        throw ConfigError(fmt::format("input '{}' of component '{}' reads topic '{}', which no component publishes",
+                                      in->name(), c.name(), in->topic()));
+      const Producer& p = it->second;
+      const Component& pc = *components[p.node].component;
+      if (p.port->kind() != in->kind())
+        throw ConfigError(fmt::format(
+            "type mismatch on topic '{}': output '{}' of '{}' publishes {}, input '{}' of '{}' expects {}", in->topic(),
+            p.port->name(), pc.name(), topic_kind_name(p.port->kind()), in->name(), c.name(),
+            topic_kind_name(in->kind())));
+      inputs[i].push_back(Input{in, components[p.node].every});
+      if (in->delay() == Delay::kSameStep) {
+        consumers[p.node].push_back(i);
+        ++pending[i];
+      }
+    }
+  }
+
+  // Kahn's algorithm, stable: among ready components, declaration order.
+  std::vector<std::size_t> order;
+  std::vector<bool> remaining(n, true);
+  while (order.size() < n) {
+    bool progressed = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!remaining[i] || pending[i] != 0) continue;
+      remaining[i] = false;
+      order.push_back(i);
+      for (std::size_t w : consumers[i]) --pending[w];
+      progressed = true;
+      break;
+    }
+    if (!progressed) {
+      std::vector<std::size_t> cycle = find_cycle(consumers, remaining);
+      std::vector<std::string> names;
+      for (std::size_t v : cycle) names.push_back(components[v].component->name());
+      throw ConfigError(fmt::format("same-step cycle: {} (make one of these inputs delayed)", fmt::join(names, " -> ")));
+    }
+  }
+
+  for (std::size_t i : order) {
+    Component& c = *components[i].component;
+    for (OutputPortBase* out : c.outputs())
+      out->bind(transport.open_channel(out->topic(), out->kind()), identity_.run_id, c.name(),
+                identity_.deployment_hash);
+    for (const Input& in : inputs[i]) in.port->bind(transport.open_channel(in.port->topic(), in.port->kind()));
+    nodes_.push_back(Node{std::move(components[i]), std::move(inputs[i])});
+  }
+}
+
+std::vector<std::string> Executor::order() const {
+  std::vector<std::string> names;
+  for (const Node& n : nodes_) names.push_back(n.scheduled.component->name());
+  return names;
+}
+
+Component* Executor::find(const std::string& name) const {
+  for (const Node& n : nodes_)
+    if (n.scheduled.component->name() == name) return n.scheduled.component.get();
+  return nullptr;
+}
+
+RunOutcome Executor::run(int64_t steps, const std::function<void(int64_t)>& progress, int64_t progress_every) {
+  RunOutcome outcome;
+  const double period_s = static_cast<double>(identity_.period_ns) * 1e-9;
+  for (int64_t k = 0; k < steps && outcome.completed(); ++k) {
+    for (Node& node : nodes_) {
+      const int64_t every = node.scheduled.every;
+      if (k % every != 0) continue;
+      Component& c = *node.scheduled.component;
+      for (const Input& in : node.inputs) {
+        int64_t want = in.port->delay() == Delay::kSameStep ? k : k - 1;
+        if (want >= 0) want = (want / in.producer_every) * in.producer_every;
+        if (!in.port->fetch(want)) {
+          outcome = {RunOutcome::Code::kFailed, k, c.name(),
+                     fmt::format("step {}: input '{}' has no sample of step {} on topic '{}'", k, in.port->name(),
+                                 want, in.port->topic())};
+          break;
+        }
+      }
+      if (!outcome.completed()) break;
+      StepContext ctx{k, static_cast<double>(k * identity_.period_ns) * 1e-9, period_s * static_cast<double>(every)};
+      StepStatus status = c.step(ctx);
+      if (!status.is_ok()) {
+        outcome = {status.code == StepStatus::Code::kDiverged ? RunOutcome::Code::kDiverged : RunOutcome::Code::kFailed,
+                   k, c.name(), fmt::format("step {} (t = {} s): {}", k, ctx.time, status.message)};
+        break;
+      }
+      for (OutputPortBase* out : c.outputs()) {
+        std::string bad = out->stamp(k);
+        if (!bad.empty()) {
+          outcome = {RunOutcome::Code::kDiverged, k, c.name(),
+                     fmt::format("step {} (t = {} s): output '{}' field '{}' is not finite", k, ctx.time, out->name(),
+                                 bad)};
+          break;
+        }
+      }
+      if (!outcome.completed()) break;
+      for (OutputPortBase* out : c.outputs()) out->publish();
+    }
+    if (outcome.completed()) outcome.steps_completed = k + 1;
+    if (progress && progress_every > 0 && (k + 1) % progress_every == 0) progress(k + 1);
+  }
+  for (Node& node : nodes_) node.scheduled.component->finish();
+  return outcome;
+}
+
+}  // namespace sbw

@@ -1,0 +1,45 @@
+#pragma once
+// Transports carry samples between components. The executor only sees
+// Channel<T>: publish the sample of a step, read the sample of a step.
+// `local` (in-process) is here; the DDS transport implements the same
+// interface in its own library, so components never change.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "runtime/topics.h"
+
+namespace sbw {
+
+class ChannelBase {
+ public:
+  virtual ~ChannelBase() = default;
+};
+
+template <class T>
+class Channel : public ChannelBase {
+ public:
+  // Publishes the sample stamped `step` (header already filled).
+  virtual void publish(const T& sample) = 0;
+  // The sample of exactly `step`, or nullptr if it is not (yet) available.
+  // A blocking transport may wait for it; `local` never waits.
+  virtual const T* read(int64_t step) = 0;
+};
+
+class Transport {
+ public:
+  virtual ~Transport() = default;
+  virtual std::string name() const = 0;
+
+  // One channel per topic; producer and consumers share it.
+  template <class T>
+  std::shared_ptr<Channel<T>> open(const std::string& topic) {
+    return std::static_pointer_cast<Channel<T>>(open_channel(topic, TopicTraits<T>::kind));
+  }
+
+  // Type-erased form of open<T>(): the channel behind `topic` for the type `kind`.
+  virtual std::shared_ptr<ChannelBase> open_channel(const std::string& topic, TopicKind kind) = 0;
+};
+
+}  // namespace sbw
