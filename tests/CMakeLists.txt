@@ -1,1 +1,32 @@
-# placeholder
+# Shared helpers for tests and benchmarks.
+add_library(sbw_test_support STATIC test_support/deployments.cc)
+target_include_directories(sbw_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sbw_test_support PUBLIC sbw_app)
+target_compile_definitions(sbw_test_support PUBLIC SBW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                   SBW_BINARY="$<TARGET_FILE:sbw>")
+
+# sbw_add_test(<name> <sources...>): one GoogleTest executable, its tests registered with CTest.
+function(sbw_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE sbw_test_support GTest::gtest GTest::gtest_main)
+  add_dependencies(${name} sbw)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+# Unit tests live next to their component.
+set(C ${CMAKE_SOURCE_DIR}/components)
+sbw_add_test(unit_tests
+  ${C}/runtime/executor_test.cc
+  ${C}/control_math/control_math_test.cc
+  ${C}/plant/plant_test.cc
+  ${C}/fault_injector/fault_injector_test.cc)
+
+# Whole-system tests.
+sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc)
+
+if(SBW_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_paper_scenario bench/bench_paper_scenario.cc)
+  target_link_libraries(bench_paper_scenario PRIVATE sbw_test_support benchmark::benchmark)
+  set_target_properties(bench_paper_scenario PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()

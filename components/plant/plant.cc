@@ -21,8 +21,11 @@ void PlantComponent::Params::validate(const ConfigLocation& where) const {
                                           initial_state.size()));
 }
 
-PlantComponent::PlantComponent(std::string name, const Params& params, const BuildContext&)
-    : Component(std::move(name)), params_(params) {
+PlantComponent::PlantComponent(std::string name, const Params& params, const BuildContext& ctx)
+    : Component(std::move(name)), params_(params), coefficients_(params.vehicle) {
+  const double half_substep = static_cast<double>(ctx.period_ns * ctx.every) * 1e-9 / static_cast<double>(params.substeps) / 2.0;
+  rot_sin_ = std::sin(params.disturbance_frequency * half_substep);
+  rot_cos_ = std::cos(params.disturbance_frequency * half_substep);
   std::copy(params.initial_state.begin(), params.initial_state.end(), x_.begin());
   declare(actuation_, "actuation");
   declare(out_, "plant_state");
@@ -40,12 +43,26 @@ StepStatus PlantComponent::step(const StepContext& ctx) {
     const int64_t n = params_.substeps;
     const double h = ctx.period / static_cast<double>(n);
     const double t0 = ctx.time - ctx.period;
+    // d(t) = A sin(w t) at the 2n+1 RK4 stage times t0 + j h/2, by rotating
+    // (sin, cos)(w t0) by w h/2: one sin/cos pair per period instead of 2n
+    // sin calls; exact to a few ulp, and the same bits on every run.
+    const double A = params_.disturbance_amplitude;
+    double sn = std::sin(params_.disturbance_frequency * t0), cs = std::cos(params_.disturbance_frequency * t0);
+    auto advance_half_substep = [&] {
+      const double s2 = sn * rot_cos_ + cs * rot_sin_;
+      cs = cs * rot_cos_ - sn * rot_sin_;
+      sn = s2;
+      return A * sn;
+    };
+    double d_start = A * sn;
     for (int64_t i = 0; i < n; ++i) {
-      const double t = t0 + static_cast<double>(i) * h;
-      const plant::State k1 = plant::derivative(p, x_, u, disturbance(t));
-      const plant::State k2 = plant::derivative(p, axpy(x_, 0.5 * h, k1), u, disturbance(t + 0.5 * h));
-      const plant::State k3 = plant::derivative(p, axpy(x_, 0.5 * h, k2), u, disturbance(t + 0.5 * h));
-      const plant::State k4 = plant::derivative(p, axpy(x_, h, k3), u, disturbance(t + h));
+      const double d_mid = advance_half_substep();
+      const double d_end = advance_half_substep();
+      const plant::State k1 = plant::derivative(coefficients_, x_, u, d_start);
+      const plant::State k2 = plant::derivative(coefficients_, axpy(x_, 0.5 * h, k1), u, d_mid);
+      const plant::State k3 = plant::derivative(coefficients_, axpy(x_, 0.5 * h, k2), u, d_mid);
+      const plant::State k4 = plant::derivative(coefficients_, axpy(x_, h, k3), u, d_end);
+      d_start = d_end;
       for (int j = 0; j < 4; ++j) x_[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
     }
     for (int j = 0; j < 4; ++j)

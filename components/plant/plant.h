@@ -54,7 +54,9 @@ class PlantComponent final : public Component {
   double disturbance(double t) const;
 
   Params params_;
+  plant::Coefficients coefficients_;
   plant::State x_{};
+  double rot_sin_ = 0, rot_cos_ = 1;  // rotation by w h/2 for the disturbance
   InputPort<msg::Actuation> actuation_{"actuation", Delay::kDelayed};
   OutputPort<msg::PlantState> out_{"plant_state"};
 };

@@ -59,6 +59,14 @@ struct VehicleParams {
   double h_bar() const { return ratio / j_eq(); }  // known control gain of eq. (5)
 };
 
+// Every parameter combination of eq. (4), computed once: the derivative is
+// evaluated 40 times per control step and should not divide.
+struct Coefficients {
+  explicit Coefficients(const VehicleParams& p);
+  double c_f, inv_m_vx, c_r, l_f, l_r_c_r, inv_m_vx2, inv_i_z, l_f2, l_r2_c_r, inv_i_z_vx;
+  double k_align, l_f_over_vx, damping, f_s, ratio, inv_j_eq;
+};
+
 using State = std::array<double, 4>;  // delta_f, beta, yaw_rate, delta_f_dot
 enum StateIndex { kDelta = 0, kBeta = 1, kYawRate = 2, kDeltaDot = 3 };
 
@@ -66,7 +74,7 @@ double self_aligning_torque(const VehicleParams& p, const State& x);   // tau_a,
 double friction_torque(const VehicleParams& p, double delta_dot);      // tau_f,fw
 
 // dx/dt for motor torque tau_sm [N m] and disturbance d [rad/s^2] (eq. 4).
-State derivative(const VehicleParams& p, const State& x, double tau_sm, double disturbance);
+State derivative(const Coefficients& c, const State& x, double tau_sm, double disturbance);
 
 // Steady state of the lateral dynamics (beta, r) for a fixed steering angle:
 // the linear single-track model with front stiffness Cf cos(delta).

@@ -3,8 +3,8 @@
 #include <fmt/format.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cstring>
-#include <iterator>
 #include <stdexcept>
 
 namespace sbw {
@@ -56,9 +56,13 @@ StepStatus RecorderComponent::step(const StepContext& ctx) {
              params_.rho_max, params_.settle_time);
   if (file_ == nullptr) return StepStatus::ok();
 
-  auto out = std::back_inserter(buffer_);
-  fmt::format_to(out, "{},{}", ctx.time, chi_1);
-  auto add = [&out](const char*, int, double v) { fmt::format_to(out, ",{}", v); };
+  append_number(ctx.time);
+  buffer_ += ',';
+  append_number(chi_1);
+  auto add = [this](const char*, int, double v) {
+    buffer_ += ',';
+    append_number(v);
+  };
   visit_fields(ref, add);
   visit_fields(x, add);
   visit_fields(measurement_.get(), add);
@@ -68,6 +72,14 @@ StepStatus RecorderComponent::step(const StepContext& ctx) {
   buffer_ += '\n';
   if (buffer_.size() >= kFlushBytes) flush();
   return StepStatus::ok();
+}
+
+void RecorderComponent::append_number(double v) {
+  // std::to_chars without a format: the shortest text that reads back as
+  // exactly v (about 5x faster than a format string).
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof text, v);
+  buffer_.append(text, result.ptr);
 }
 
 void RecorderComponent::flush() {

@@ -55,6 +55,7 @@ class RecorderComponent final : public Component {
  private:
   void write_header();
   void flush();
+  void append_number(double v);
 
   Params params_;
   std::string path_;

@@ -1,0 +1,147 @@
+// The lockstep executor: ordering, same-step cycles, wiring errors, delayed
+// edges with initial values, multi-rate hold.
+#include "runtime/executor.h"
+
+#include <gtest/gtest.h>
+
+#include "runtime/config.h"
+#include "runtime/local_transport.h"
+
+namespace sbw {
+namespace {
+
+// y_out(k) = y_in (same-step or delayed) + 1; a source if it has no input.
+class Adder final : public Component {
+ public:
+  Adder(std::string name, const std::string& in_topic, Delay delay, const std::string& out_topic, double initial = 0)
+      : Component(std::move(name)), in_("in", delay, make(initial)) {
+    if (!in_topic.empty()) declare(in_, in_topic), has_input_ = true;
+    declare(out_, out_topic);
+  }
+  StepStatus step(const StepContext& ctx) override {
+    out_.sample().y((has_input_ ? in_.get().y() : 100.0 * static_cast<double>(ctx.step)) + 1.0);
+    seen_.push_back(out_.sample().y());
+    return StepStatus::ok();
+  }
+  static msg::Measurement make(double y) {
+    msg::Measurement m;
+    m.y(y);
+    return m;
+  }
+  std::vector<double> seen_;
+
+ private:
+  bool has_input_ = false;
+  InputPort<msg::Measurement> in_;
+  OutputPort<msg::Measurement> out_{"out"};
+};
+
+std::vector<ScheduledComponent> chain(std::vector<std::unique_ptr<Component>> cs, std::vector<int64_t> every = {}) {
+  std::vector<ScheduledComponent> out;
+  for (std::size_t i = 0; i < cs.size(); ++i) out.push_back({std::move(cs[i]), every.empty() ? 1 : every[i]});
+  return out;
+}
+
+TEST(Executor, OrdersSameStepProducersFirstWhateverTheDeclarationOrder) {
+  std::vector<std::unique_ptr<Component>> cs;
+  cs.push_back(std::make_unique<Adder>("c", "b_out", Delay::kSameStep, "c_out"));
+  cs.push_back(std::make_unique<Adder>("b", "a_out", Delay::kSameStep, "b_out"));
+  cs.push_back(std::make_unique<Adder>("a", "", Delay::kSameStep, "a_out"));
+  LocalTransport t;
+  Executor ex(chain(std::move(cs)), t, {});
+  EXPECT_EQ(ex.order(), (std::vector<std::string>{"a", "b", "c"}));
+  ASSERT_TRUE(ex.run(3).completed());
+  EXPECT_EQ(static_cast<Adder*>(ex.find("c"))->seen_, (std::vector<double>{3, 103, 203}));
+}
+
+TEST(Executor, SameStepCycleIsRejectedWithTheNamesOnIt) {
+  std::vector<std::unique_ptr<Component>> cs;
+  cs.push_back(std::make_unique<Adder>("source", "", Delay::kSameStep, "s_out"));
+  cs.push_back(std::make_unique<Adder>("observer", "controller_out", Delay::kSameStep, "observer_out"));
+  cs.push_back(std::make_unique<Adder>("controller", "observer_out", Delay::kSameStep, "controller_out"));
+  LocalTransport t;
+  try {
+    Executor ex(chain(std::move(cs)), t, {});
+    FAIL() << "expected a cycle error";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("same-step cycle"), std::string::npos) << m;
+    EXPECT_TRUE(m.find("observer -> controller -> observer") != std::string::npos ||
+                m.find("controller -> observer -> controller") != std::string::npos)
+        << m;
+    EXPECT_EQ(m.find("source"), std::string::npos) << "only the names on the cycle: " << m;
+  }
+}
+
+TEST(Executor, DelayedEdgeBreaksTheCycleAndUsesTheInitialValue) {
+  std::vector<std::unique_ptr<Component>> cs;
+  cs.push_back(std::make_unique<Adder>("observer", "controller_out", Delay::kDelayed, "observer_out", 10.0));
+  cs.push_back(std::make_unique<Adder>("controller", "observer_out", Delay::kSameStep, "controller_out"));
+  LocalTransport t;
+  Executor ex(chain(std::move(cs)), t, {});
+  ASSERT_TRUE(ex.run(3).completed());
+  // k=0: observer = 10 + 1 = 11, controller = 12; k=1: observer = 12 + 1 = 13, controller 14 ...
+  EXPECT_EQ(static_cast<Adder*>(ex.find("observer"))->seen_, (std::vector<double>{11, 13, 15}));
+  EXPECT_EQ(static_cast<Adder*>(ex.find("controller"))->seen_, (std::vector<double>{12, 14, 16}));
+}
+
+TEST(Executor, SlowerProducerIsHeldBetweenReleases) {
+  std::vector<std::unique_ptr<Component>> cs;
+  cs.push_back(std::make_unique<Adder>("slow", "", Delay::kSameStep, "slow_out"));
+  cs.push_back(std::make_unique<Adder>("fast", "slow_out", Delay::kSameStep, "fast_out"));
+  cs.push_back(std::make_unique<Adder>("fast_delayed", "slow_out", Delay::kDelayed, "fd_out", -1.0));
+  LocalTransport t;
+  Executor ex(chain(std::move(cs), {3, 1, 1}), t, {});
+  ASSERT_TRUE(ex.run(7).completed());
+  EXPECT_EQ(static_cast<Adder*>(ex.find("slow"))->seen_, (std::vector<double>{1, 301, 601}));
+  EXPECT_EQ(static_cast<Adder*>(ex.find("fast"))->seen_, (std::vector<double>{2, 2, 2, 302, 302, 302, 602}));
+  EXPECT_EQ(static_cast<Adder*>(ex.find("fast_delayed"))->seen_, (std::vector<double>{0, 2, 2, 2, 302, 302, 302}));
+}
+
+TEST(Executor, MissingProducerNamesTheInputAndTopic) {
+  std::vector<std::unique_ptr<Component>> cs;
+  cs.push_back(std::make_unique<Adder>("lonely", "nobody_publishes_this", Delay::kSameStep, "x"));
+  LocalTransport t;
+  try {
+    Executor ex(chain(std::move(cs)), t, {});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "input 'in' of component 'lonely' reads topic 'nobody_publishes_this', which no component publishes");
+  }
+}
+
+TEST(Executor, DuplicateProducerIsRejected) {
+  std::vector<std::unique_ptr<Component>> cs;
+  cs.push_back(std::make_unique<Adder>("a", "", Delay::kSameStep, "same"));
+  cs.push_back(std::make_unique<Adder>("b", "", Delay::kSameStep, "same"));
+  LocalTransport t;
+  EXPECT_THROW(Executor(chain(std::move(cs)), t, {}), ConfigError);
+}
+
+class NaNSource final : public Component {
+ public:
+  NaNSource() : Component("nan_source") { declare(out_, "n"); }
+  StepStatus step(const StepContext& ctx) override {
+    out_.sample().y(ctx.step == 2 ? std::nan("") : 1.0);
+    return StepStatus::ok();
+  }
+  OutputPort<msg::Measurement> out_{"out"};
+};
+
+TEST(Executor, NonFiniteOutputStopsTheRunBeforeItIsPublished) {
+  std::vector<std::unique_ptr<Component>> cs;
+  cs.push_back(std::make_unique<NaNSource>());
+  cs.push_back(std::make_unique<Adder>("sink", "n", Delay::kSameStep, "s"));
+  LocalTransport t;
+  Executor ex(chain(std::move(cs)), t, {});
+  const RunOutcome o = ex.run(10);
+  EXPECT_EQ(o.code, RunOutcome::Code::kDiverged);
+  EXPECT_EQ(o.steps_completed, 2);
+  EXPECT_EQ(o.component, "nan_source");
+  EXPECT_NE(o.message.find("field 'y' is not finite"), std::string::npos) << o.message;
+  EXPECT_EQ(static_cast<Adder*>(ex.find("sink"))->seen_.size(), 2u) << "the sink never saw the NaN";
+}
+
+}  // namespace
+}  // namespace sbw

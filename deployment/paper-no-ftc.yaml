@@ -1,0 +1,59 @@
+# The comparison of section 5, "fuzzy control without fault-tolerant
+# technology": the working variant of deployment/paper.yaml with the fault
+# compensation switched off (varpi_hat = 1, r_hat = 0), same faults.
+name: paper-no-ftc
+description: Section 5 scenario, working variant without fault compensation (varpi_hat = 1, r_hat = 0)
+seed: 1
+period: 0.001        # base period [s]: controller and observer at 1 kHz
+duration: 30.0       # simulated time [s]
+mode: lockstep
+transport: local
+
+components:
+  reference:
+    type: reference
+    params:
+      shape: sine
+      amplitude: 0.4       # y_d = 0.4 sin(0.4 t)
+      frequency: 0.4
+      mu_0: 0.3            # mu(t) = (0.3 - 0.01) e^{-0.5 t} + 0.01
+      mu_inf: 0.01
+      mu_rate: 0.5
+
+  plant:
+    type: plant
+    params:
+      initial_state: [0.1, 0.0, 0.0, 0.0]   # x_1(0) = 0.1, x_i(0) = 0
+      substeps: 10                          # RK4 at 10 kHz
+      disturbance_amplitude: 5.0            # d(t) = 5 sin(0.5 t)
+      disturbance_frequency: 0.5
+
+  sensor:
+    type: sensor
+
+  observer:
+    type: fuzzy_observer
+    params:
+      states: 2
+      gains: [120.0, 3600.0]
+
+  controller:
+    type: ppc_controller
+    params:
+      design: relative_degree_2
+      fault_compensation: false
+      observer_gains: [120.0, 3600.0]
+      c: [10.0, 20.0]
+      kappa: [0.02]
+      k_psi: 0.05
+
+  fault_injector:
+    type: fault_injector
+    params:
+      intermittent:
+        t_star: 5.0        # faulty on [k T*, (k+1) T*), k = 1, 3, 5, ...
+        eta: 0.8
+        u_k: 5.0
+
+  recorder:
+    type: recorder

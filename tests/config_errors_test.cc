@@ -1,0 +1,130 @@
+// Configuration errors: each names the file, the line and the key path, and
+// the command line exits non-zero with that message.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "runtime/config.h"
+#include "test_support/deployments.h"
+
+namespace sbw {
+namespace {
+
+// A valid minimal deployment with one line replaceable.
+std::string deployment_with(const std::string& extra_top, const std::string& plant_params) {
+  return "name: t\n"                 // line 1
+         "period: 0.001\n"           // 2
+         "duration: 0.01\n" +        // 3
+         extra_top +                 //
+         "components:\n"             // 4 (+ lines of extra_top)
+         "  plant:\n"
+         "    type: plant\n"
+         "    params:\n" +
+         plant_params;
+}
+
+std::string error_of(const std::string& yaml) {
+  try {
+    testing::parse_text(yaml, "deployment/t.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ConfigErrors, UnknownTopLevelKey) {
+  EXPECT_EQ(error_of(deployment_with("sed: 3\n", "      substeps: 4\n")),
+            "deployment/t.yaml:4: sed: unknown key (known keys here: components, description, duration, mode, name, "
+            "period, seed, transport)");
+}
+
+TEST(ConfigErrors, UnknownParameterKeyNamesTheWholePath) {
+  const std::string e = error_of(deployment_with("", "      vehicle:\n        mass: 2000\n"));
+  EXPECT_EQ(e.rfind("deployment/t.yaml:9: components.plant.params.vehicle.mass: unknown key", 0), 0u) << e;
+}
+
+TEST(ConfigErrors, WrongType) {
+  EXPECT_EQ(error_of(deployment_with("", "      substeps: ten\n")),
+            "deployment/t.yaml:8: components.plant.params.substeps: must be an integer, got 'ten'");
+  EXPECT_EQ(error_of(deployment_with("", "      initial_state: 0.1\n")),
+            "deployment/t.yaml:8: components.plant.params.initial_state: must be a list of numbers");
+}
+
+TEST(ConfigErrors, OutOfRange) {
+  EXPECT_EQ(error_of(deployment_with("", "      substeps: 0\n")),
+            "deployment/t.yaml:8: components.plant.params.substeps: must be >= 1, got 0");
+  EXPECT_EQ(error_of(deployment_with("", "      vehicle:\n        m: -3\n")),
+            "deployment/t.yaml:9: components.plant.params.vehicle.m: must be > 0, got -3");
+  const std::string bad_period = "name: t\nperiod: -0.001\nduration: 1\ncomponents: {}\n";
+  EXPECT_EQ(error_of(bad_period), "deployment/t.yaml:2: period: must be > 0, got -0.001");
+}
+
+TEST(ConfigErrors, DurationMustBeWholePeriods) {
+  const std::string e = error_of("period: 0.001\nduration: 0.0105\ncomponents: {}\n");
+  EXPECT_EQ(e, "deployment/t.yaml:2: duration: must be a whole number of periods (0.001 s), got 0.0105 s");
+}
+
+TEST(ConfigErrors, UnknownComponentType) {
+  const std::string e = error_of("components:\n  c:\n    type: pid_controller\n");
+  EXPECT_EQ(e.rfind("deployment/t.yaml:3: components.c.type: unknown component type 'pid_controller' (known types: "
+                    "fault_injector, fuzzy_observer, plant, ppc_controller, recorder, reference, sensor)",
+                    0),
+            0u)
+      << e;
+}
+
+TEST(ConfigErrors, CrossFieldCheckNamesTheSection) {
+  const std::string e = error_of(
+      "components:\n  observer:\n    type: fuzzy_observer\n    params:\n      states: 4\n      gains: [1, 2]\n");
+  EXPECT_NE(e.find("deployment/t.yaml:5: components.observer.params: gains must have 4 entries"), std::string::npos)
+      << e;
+}
+
+TEST(ConfigErrors, MissingFile) {
+  try {
+    load_deployment("/nonexistent/nowhere.yaml", builtin_components());
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "/nonexistent/nowhere.yaml: cannot open deployment file: No such file or directory");
+  }
+}
+
+TEST(ConfigErrors, YamlSyntaxError) {
+  const std::string e = error_of("name: t\ncomponents:\n  a: [1, 2\n");
+  EXPECT_EQ(e.rfind("deployment/t.yaml:", 0), 0u) << e;
+  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
+}
+
+TEST(ConfigErrors, UnknownRemapPortIsReportedAtLoad) {
+  const Deployment d = testing::parse_text("components:\n  sensor:\n    type: sensor\n    remap: {nope: x}\n");
+  try {
+    build_components(d, builtin_components(), "");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("components.sensor.remap.nope: component type 'sensor' has no port 'nope'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// The command line: exit code 2 and the message on stderr.
+TEST(ConfigErrors, CommandLineExitsWithCodeTwo) {
+  const std::string dir = testing::make_temp_dir("cli_config");
+  const std::string file = dir + "/bad.yaml";
+  std::ofstream(file) << deployment_with("", "      substeps: -2\n");
+  const std::string cmd = std::string(SBW_BINARY) + " validate " + file + " 2>" + dir + "/err.txt";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_EQ(testing::read_file(dir + "/err.txt"),
+            "error: " + file + ":8: components.plant.params.substeps: must be >= 1, got -2\n");
+  const std::string run_cmd = std::string(SBW_BINARY) + " run " + file + " --out " + dir + "/out 2>/dev/null";
+  const int run_status = std::system(run_cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(run_status), 2);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sbw
