@@ -83,7 +83,8 @@ TEST(Ppc, PsiIsTheDerivativeOfXiWithRespectToChi) {
   for (auto [rmin, rmax] : {std::pair{1.0, 1.0}, std::pair{0.5, 2.0}}) {
     const PpcTransform ppc(rmin, rmax);
     const double mu = 0.07;
-    for (double chi : {-0.06, -0.001, 0.0, 0.02, 0.065}) {
+    for (double fraction : {-0.85, -0.01, 0.0, 0.3, 0.93}) {  // of the funnel half-width on that side
+      const double chi = fraction * (fraction < 0 ? rmin : rmax) * mu;
       const double h = 1e-7;
       const double fd = (ppc.evaluate(chi + h, mu).xi - ppc.evaluate(chi - h, mu).xi) / (2 * h);
       EXPECT_NEAR(ppc.evaluate(chi, mu).psi, fd, 1e-5 * fd) << "chi = " << chi;
