@@ -28,7 +28,7 @@ add_library(sbw_components STATIC
 target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen)
 
 # Running deployments (one process), the registry of built-in types.
-add_library(sbw_app STATIC app/builtin_components.cc app/run.cc)
+add_library(sbw_app STATIC app/builtin_components.cc app/consistency.cc app/run.cc)
 target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json)
 
 add_executable(sbw cli/main.cc)

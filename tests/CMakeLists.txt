@@ -19,7 +19,9 @@ sbw_add_test(unit_tests
   ${C}/runtime/executor_test.cc
   ${C}/control_math/control_math_test.cc
   ${C}/plant/plant_test.cc
-  ${C}/fault_injector/fault_injector_test.cc)
+  ${C}/fault_injector/fault_injector_test.cc
+  ${C}/observer/observer_test.cc
+  ${C}/controller/controller_test.cc)
 
 # Whole-system tests.
 sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc)

@@ -128,3 +128,24 @@ TEST(ConfigErrors, CommandLineExitsWithCodeTwo) {
 
 }  // namespace
 }  // namespace sbw
+
+namespace sbw {
+namespace {
+
+TEST(ConfigErrors, ControllerAndObserverMustAgree) {
+  std::string yaml = testing::read_file(testing::repo_deployment_path("paper.yaml"));
+  yaml.replace(yaml.find("observer_gains: [120.0, 3600.0]"), 31, "observer_gains: [100.0, 3600.0]");
+  const Deployment d = parse_deployment(yaml, "deployment/paper.yaml", builtin_components());
+  try {
+    build_components(d, builtin_components(), "");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("components.controller.params: observer_gains [100, 3600] must equal the "
+                                         "gains [120, 3600] of observer 'observer'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace sbw

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "app/consistency.h"
 #include "recorder/recorder.h"
 #include "runtime/local_transport.h"
 
@@ -32,6 +33,7 @@ const char* outcome_name(RunOutcome::Code c) {
 
 std::vector<ScheduledComponent> build_components(const Deployment& d, const ComponentRegistry& registry,
                                                  const std::string& out_dir) {
+  check_consistency(d);
   std::vector<ScheduledComponent> out;
   for (const ComponentSpec& spec : d.components) {
     const ComponentType* type = registry.find(spec.type);

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# The test command (also what CI runs): install packages, build, run every
+# test with CTest on 2 cores. Benchmarks are built but not run (see README).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+bash scripts/build.sh
+cd build
+ctest -j2 --output-on-failure --timeout 600
