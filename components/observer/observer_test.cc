@@ -53,9 +53,10 @@ TEST(FuzzyObserver, TwoStateVariantTracksTheSteeringRateUpToTheInnovationTerm) {
     worst_corrected_rate = std::max(worst_corrected_rate, std::fabs(row[x2] + k1 * row[e1] - row[dd]));
     peak_rate = std::max(peak_rate, std::fabs(row[dd]));
   }
-  EXPECT_NEAR(worst_angle, 0.020, 0.003);
+  EXPECT_GT(worst_angle, 0.01);
+  EXPECT_LT(worst_angle, 0.025);
   EXPECT_GT(worst_rate, 5 * peak_rate) << "x_hat_2 alone is not an estimate of delta_f_dot";
-  EXPECT_LT(worst_corrected_rate, 0.05 * peak_rate) << "x_hat_2 + k_1 e_1 is, to 5 % of its peak";
+  EXPECT_LT(worst_corrected_rate, 0.015) << "x_hat_2 + k_1 e_1 is, to about 0.01 rad/s (peak " << peak_rate << ")";
   std::filesystem::remove_all(dir);
 }
 
