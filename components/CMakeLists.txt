@@ -23,9 +23,11 @@ add_library(sbw_components STATIC
   controller/ppc_backstepping_controller.cc
   fault_injector/fault_schedule.cc
   fault_injector/fault_injector.cc
+  recorder/csv_writer.cc
   recorder/run_statistics.cc
   recorder/recorder.cc)
-target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen)
+find_package(Threads REQUIRED)
+target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen Threads::Threads)
 
 # Running deployments (one process), the registry of built-in types.
 add_library(sbw_app STATIC app/builtin_components.cc app/consistency.cc app/run.cc)

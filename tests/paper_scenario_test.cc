@@ -105,6 +105,20 @@ TEST(PaperScenario, WithoutFaultCompensationTheErrorDuringFaultsIsLarger) {
   std::filesystem::remove_all(without.dir);
 }
 
+// docs/deviations.md: the (4+tau)/2 psi z_1 term of (33) with its published
+// weight destabilises the 1 kHz loop once the funnel narrows.
+TEST(PaperScenario, PublishedPsiTermWeightLeavesTheFunnel) {
+  std::string yaml = testing::read_file(testing::repo_deployment_path("paper.yaml"));
+  yaml.replace(yaml.find("k_psi: 0.05"), 11, "k_psi: 2.5");
+  const Deployment d = parse_deployment(yaml, "k_psi.yaml", builtin_components());
+  const std::string dir = testing::make_temp_dir("kpsi");
+  const RunReport r = run_deployment(d, builtin_components(), RunOptions{dir, {}});
+  EXPECT_EQ(r.outcome.code, RunOutcome::Code::kDiverged);
+  EXPECT_GT(r.stats.funnel_violations, 0);
+  EXPECT_NEAR(r.stats.first_violation_time, 5.884, 0.05);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Determinism, TwoRunsOfTheSameDeploymentAreByteIdentical) {
   FinishedRun a = run_to_files("paper.yaml", "det_a", {false, 0, true, 5.0});
   FinishedRun b = run_to_files("paper.yaml", "det_b", {false, 0, true, 5.0});

@@ -91,6 +91,9 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
     if (auto* rec = dynamic_cast<RecorderComponent*>(executor.find(name))) {
       report.stats = rec->statistics();
       report.has_stats = true;
+      if (!rec->write_error().empty() && report.outcome.code != RunOutcome::Code::kFailed)
+        report.outcome = {RunOutcome::Code::kFailed, report.outcome.steps_completed, name,
+                          "recording " + rec->path() + ": " + rec->write_error()};
       break;
     }
   }

@@ -16,10 +16,13 @@
 // the order above (names from runtime/topics.h). SI units, radians. Numbers
 // are written in the shortest form that reads back as the same double, so
 // the file is exact and byte-identical across runs of the same deployment.
+// Formatting and writing happen on a background thread (CsvWriter).
 
-#include <cstdio>
+#include <array>
+#include <memory>
 #include <string>
 
+#include "recorder/csv_writer.h"
 #include "recorder/run_statistics.h"
 #include "runtime/component.h"
 #include "runtime/config.h"
@@ -51,17 +54,20 @@ class RecorderComponent final : public Component {
 
   const RunStatistics& statistics() const { return stats_; }
   const std::string& path() const { return path_; }
+  // "" or what went wrong writing the file (known after finish()).
+  const std::string& write_error() const { return write_error_; }
 
  private:
-  void write_header();
-  void flush();
-  void append_number(double v);
+  static constexpr std::size_t kMaxColumns = 96;
+  std::string header() const;
 
   Params params_;
   std::string path_;
-  std::FILE* file_ = nullptr;
-  std::string buffer_;
+  std::unique_ptr<CsvWriter> writer_;
+  std::array<double, kMaxColumns> row_{};
+  std::size_t columns_ = 0;
   RunStatistics stats_;
+  std::string write_error_;
   bool finished_ = false;
 
   InputPort<msg::Reference> reference_{"reference", Delay::kSameStep};
