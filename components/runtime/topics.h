@@ -110,6 +110,10 @@ void visit_fields(const msg::Actuation& s, F&& f) {
 // The name of the first non-finite payload field of a sample, or "" if all are finite.
 template <class T>
 std::string first_non_finite_field(const T& sample) {
+  // Fast path, every step: v * 0 is 0 for finite v and NaN for inf or NaN.
+  double probe = 0.0;
+  visit_fields(sample, [&probe](const char*, int, double v) { probe += v * 0.0; });
+  if (probe == 0.0) return {};
   std::string bad;
   visit_fields(sample, [&bad](const char* name, int index, double v) {
     if (bad.empty() && !std::isfinite(v)) bad = field_name(name, index);
