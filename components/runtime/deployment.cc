@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <set>
@@ -25,6 +26,7 @@ struct TopLevel {
   double duration = 30.0;
   std::string mode = "lockstep";
   std::string transport = "local";
+  DdsSettings dds;
 
   template <class V>
   void visit(V& v) {
@@ -34,7 +36,8 @@ struct TopLevel {
     v("period", period, positive());
     v("duration", duration, positive());
     v("mode", mode, one_of({"lockstep"}));
-    v("transport", transport, one_of({"local"}));
+    v("transport", transport, one_of({"local", "dds"}));
+    v("dds", dds);
   }
 };
 
@@ -60,11 +63,15 @@ ComponentSpec parse_component(const std::string& name, const YAML::Node& node, c
   ComponentSpec spec;
   spec.name = name;
   spec.where = at;
-  std::set<std::string> known = {"type", "every", "remap", "params"};
+  std::set<std::string> known = {"type", "every", "host", "remap", "params"};
   for (auto it = node.begin(); it != node.end(); ++it) {
     std::string key = it->first.as<std::string>();
     if (!known.count(key))
-      throw_config_error(child(at, key, it->first), "unknown key (known keys here: every, params, remap, type)");
+      throw_config_error(child(at, key, it->first), "unknown key (known keys here: every, host, params, remap, type)");
+  }
+  if (YAML::Node host = node["host"]; host.IsDefined()) {
+    if (!host.IsScalar()) throw_config_error(child(at, "host", host), "must be a host name");
+    spec.host = host.Scalar();
   }
   YAML::Node type = node["type"];
   if (!type.IsDefined() || !type.IsScalar()) throw_config_error(at, "missing 'type' (a component type name)");
@@ -93,15 +100,56 @@ ComponentSpec parse_component(const std::string& name, const YAML::Node& node, c
   return spec;
 }
 
-std::string emit_resolved(const TopLevel& top, const std::vector<ComponentSpec>& components) {
+struct HostAddress {
+  std::string address;
+  template <class V>
+  void visit(V& v) {
+    v("address", address);
+  }
+};
+
+std::vector<HostSpec> parse_hosts(const YAML::Node& hosts, const ConfigLocation& root) {
+  std::vector<HostSpec> out;
+  if (!hosts.IsDefined() || hosts.IsNull()) return {HostSpec{"localhost", "127.0.0.1"}};
+  ConfigLocation hat = child(root, "hosts", hosts);
+  if (!hosts.IsMap() || hosts.size() == 0) throw_config_error(hat, "must be a mapping of host name to {address: IPv4}");
+  for (auto it = hosts.begin(); it != hosts.end(); ++it) {
+    HostSpec h;
+    h.name = it->first.as<std::string>();
+    ConfigLocation at = child(hat, h.name, it->first);
+    if (!valid_name(h.name)) throw_config_error(at, "host name must be 1-31 characters of [A-Za-z0-9_-]");
+    HostAddress a;
+    ParamReader r(it->second, at);
+    a.visit(r);
+    r.finish();
+    int parts[4];
+    char tail = 0;
+    if (std::sscanf(a.address.c_str(), "%d.%d.%d.%d%c", &parts[0], &parts[1], &parts[2], &parts[3], &tail) != 4 ||
+        parts[0] < 0 || parts[0] > 255 || parts[1] < 0 || parts[1] > 255 || parts[2] < 0 || parts[2] > 255 ||
+        parts[3] < 0 || parts[3] > 255)
+      throw_config_error(at, fmt::format("address must be an IPv4 address, got '{}'", a.address));
+    h.address = a.address;
+    out.push_back(h);
+  }
+  return out;
+}
+
+std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& hosts,
+                          const std::vector<ComponentSpec>& components) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   ParamWriter w(out);
   const_cast<TopLevel&>(top).visit(w);
+  out << YAML::Key << "hosts" << YAML::Value << YAML::BeginMap;
+  for (const HostSpec& h : hosts)
+    out << YAML::Key << h.name << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "address"
+        << YAML::Value << h.address << YAML::EndMap;
+  out << YAML::EndMap;
   out << YAML::Key << "components" << YAML::Value << YAML::BeginMap;
   for (const ComponentSpec& c : components) {
     out << YAML::Key << c.name << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "type" << YAML::Value << c.type;
+    out << YAML::Key << "host" << YAML::Value << c.host;
     out << YAML::Key << "every" << YAML::Value << c.every;
     if (!c.remap.empty()) {
       out << YAML::Key << "remap" << YAML::Value << YAML::BeginMap;
@@ -143,9 +191,11 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   ParamReader reader(doc, root);
   top.visit(reader);
   reader.mark_used("components");
+  reader.mark_used("hosts");
   reader.finish();
   if (overrides.has_seed) top.seed = overrides.seed;
   if (overrides.has_duration) top.duration = overrides.duration;
+  if (overrides.has_domain_id) top.dds.domain_id = overrides.domain_id;
 
   Deployment d;
   d.file = file_label;
@@ -156,6 +206,8 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   d.duration = top.duration;
   d.mode = top.mode;
   d.transport = top.transport;
+  d.dds = top.dds;
+  d.hosts = parse_hosts(doc["hosts"], root);
 
   // Time is integer nanoseconds; the duration must be a whole number of periods.
   const double period_ns = top.period * 1e9;
@@ -175,10 +227,19 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   if (!comps.IsMap()) throw_config_error(cat, "must be a mapping of component name to its description");
   for (auto it = comps.begin(); it != comps.end(); ++it) {
     std::string name = it->first.as<std::string>();
-    d.components.push_back(parse_component(name, it->second, child(cat, name, it->first), registry));
+    ComponentSpec spec = parse_component(name, it->second, child(cat, name, it->first), registry);
+    if (spec.host.empty()) spec.host = d.hosts.front().name;
+    if (d.find_host(spec.host) == nullptr) {
+      std::vector<std::string> names;
+      for (const HostSpec& h : d.hosts) names.push_back(h.name);
+      throw_config_error(child(child(cat, name, it->first), "host", it->second["host"]),
+                         fmt::format("unknown host '{}' (hosts: {})", spec.host, fmt::join(names, ", ")));
+    }
+    if (d.find(spec.name) != nullptr) throw_config_error(spec.where, "component defined twice");
+    d.components.push_back(std::move(spec));
   }
 
-  d.resolved_yaml = emit_resolved(top, d.components);
+  d.resolved_yaml = emit_resolved(top, d.hosts, d.components);
   d.hash = fnv1a64(d.resolved_yaml);
   d.run_id = mix64(d.hash ^ static_cast<uint64_t>(d.seed));
   return d;
@@ -191,6 +252,24 @@ Deployment load_deployment(const std::string& path, const ComponentRegistry& reg
   std::stringstream text;
   text << in.rdbuf();
   return parse_deployment(text.str(), path, registry, overrides);
+}
+
+const HostSpec* Deployment::find_host(const std::string& host) const {
+  for (const HostSpec& h : hosts)
+    if (h.name == host) return &h;
+  return nullptr;
+}
+
+int Deployment::index_of(const std::string& component) const {
+  for (std::size_t i = 0; i < components.size(); ++i)
+    if (components[i].name == component) return static_cast<int>(i);
+  return -1;
+}
+
+Check<int64_t> DdsSettings::in_domain_range() {
+  return [](const int64_t& id) {
+    return (id >= 0 && id <= 232) ? std::string() : fmt::format("must be in [0, 232], got {}", id);
+  };
 }
 
 uint64_t component_seed(const Deployment& d, const std::string& component) {

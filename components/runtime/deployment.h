@@ -15,9 +15,38 @@
 
 namespace sbw {
 
+// How a distributed (transport: dds) run talks. Plain data: only the DDS
+// transport library interprets it.
+struct DdsSettings {
+  int64_t domain_id = 0;          // keep <= ~100 (higher ids reach the ephemeral port range)
+  bool shared_memory = true;      // SHM between processes of one host (UDP is always on)
+  double match_timeout = 15.0;    // s: bounded wait for every peer before step 0
+  double input_timeout = 5.0;     // s: a sample missing this long ends the run, naming its producer
+  double lease_duration = 2.0;    // s: DDS participant lease (a crashed peer is noticed after this)
+  int64_t lookahead = 16;         // steps a process may run ahead of the slowest peer
+
+  template <class V>
+  void visit(V& v) {
+    v("domain_id", domain_id, in_domain_range());
+    v("shared_memory", shared_memory);
+    v("match_timeout", match_timeout, positive());
+    v("input_timeout", input_timeout, positive());
+    v("lease_duration", lease_duration, positive());
+    v("lookahead", lookahead, at_least(1));
+  }
+  static Check<int64_t> in_domain_range();
+};
+
+// A machine of a multi-host run; components are placed on hosts by name.
+struct HostSpec {
+  std::string name;
+  std::string address;  // IPv4 the host's processes bind to and are reached at
+};
+
 struct ComponentSpec {
   std::string name;
   std::string type;
+  std::string host;   // name of a HostSpec
   int64_t every = 1;
   std::map<std::string, std::string> remap;  // port name -> topic
   std::shared_ptr<ParamsBase> params;
@@ -33,6 +62,8 @@ struct Deployment {
   double duration = 30.0;   // simulated time [s]
   std::string mode = "lockstep";
   std::string transport = "local";
+  DdsSettings dds;
+  std::vector<HostSpec> hosts;  // at least one ("localhost", 127.0.0.1 by default)
   std::vector<ComponentSpec> components;
 
   // Derived at load.
@@ -43,6 +74,9 @@ struct Deployment {
   uint64_t run_id = 0;        // from hash and seed: the same run has the same id
 
   const ComponentSpec* find(const std::string& component) const;
+  const HostSpec* find_host(const std::string& host) const;
+  // Index of a component in `components` (its DDS participant id); -1 if absent.
+  int index_of(const std::string& component) const;
 };
 
 // Overrides applied on top of the file (command line).
@@ -51,6 +85,8 @@ struct DeploymentOverrides {
   int64_t seed = 0;
   bool has_duration = false;
   double duration = 0;
+  bool has_domain_id = false;
+  int64_t domain_id = 0;
 };
 
 Deployment load_deployment(const std::string& path, const ComponentRegistry& registry,
