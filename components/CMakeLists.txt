@@ -33,6 +33,15 @@ target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3:
 add_library(sbw_app STATIC app/builtin_components.cc app/consistency.cc app/run.cc)
 target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json)
 
+
+# The Fast DDS transport: the only library that links Fast DDS.
+add_library(sbw_dds STATIC dds/dds_transport.cc)
+target_link_libraries(sbw_dds PUBLIC sbw_runtime PRIVATE sbw_msgs_pubsub fmt::fmt)
+
+# Multi-process runs over DDS: component processes and the launcher.
+add_library(sbw_distributed STATIC app/distributed.cc)
+target_link_libraries(sbw_distributed PUBLIC sbw_app sbw_dds spdlog::spdlog)
+
 add_executable(sbw cli/main.cc)
-target_link_libraries(sbw PRIVATE sbw_app CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(sbw PRIVATE sbw_distributed CLI11::CLI11 spdlog::spdlog)
 set_target_properties(sbw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,6 +1,8 @@
-// sbw: run, validate (and later launch) steer-by-wire deployments.
+// sbw: run, launch and validate steer-by-wire deployments.
 //
 //   sbw run DEPLOYMENT --out DIR [--seed N] [--duration S] [--quiet]
+//   sbw launch DEPLOYMENT --out DIR [--host NAME] [--domain-id N] [--seed N] [--duration S]
+//   sbw component NAME --deployment F --out DIR [--domain-id N] [--quiet]
 //   sbw validate DEPLOYMENT
 //   sbw components
 //
@@ -11,6 +13,13 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <climits>
+
+#include "app/distributed.h"
 #include "app/run.h"
 #include "runtime/deployment.h"
 #include "runtime/registry.h"
@@ -22,11 +31,26 @@ constexpr int kExitConfig = 2;
 constexpr int kExitDiverged = 3;
 constexpr int kExitFailed = 4;
 
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_stop_signal(int) { g_stop.store(true); }
+
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
 struct RunArgs {
   std::string deployment;
   std::string out_dir;
+  std::string component;
+  std::string host;
   int64_t seed = 0;
   double duration = 0;
+  int64_t domain_id = 0;
   bool quiet = false;
 };
 
@@ -34,7 +58,35 @@ sbw::DeploymentOverrides overrides_from(const CLI::App& cmd, const RunArgs& a) {
   sbw::DeploymentOverrides o;
   if (cmd.count("--seed") > 0) o.has_seed = true, o.seed = a.seed;
   if (cmd.count("--duration") > 0) o.has_duration = true, o.duration = a.duration;
+  if (cmd.count("--domain-id") > 0) o.has_domain_id = true, o.domain_id = a.domain_id;
   return o;
+}
+
+std::string self_executable() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("cannot find the sbw executable (/proc/self/exe)");
+  return std::string(buf, static_cast<std::size_t>(n));
+}
+
+int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
+  const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
+  install_stop_handlers();
+  if (!a.quiet)
+    spdlog::info("launching '{}' ({} components, DDS domain {}) into {}", d.name, d.components.size(),
+                 d.dds.domain_id, a.out_dir);
+  const sbw::LaunchReport r = sbw::launch_deployment(d, {a.out_dir, a.host, self_executable(), &g_stop});
+  fmt::print("{}", sbw::summary_text(d, r.run));
+  fmt::print("  launch to step 0: {:.3f} s\n", r.launch_to_step0_seconds);
+  fmt::print("  results: {}/recording.csv, {}/{}, {}/{}\n", a.out_dir, a.out_dir, sbw::kSummaryFile, a.out_dir,
+             sbw::kResolvedDeploymentFile);
+  return r.exit_code;
+}
+
+int cmd_component(const CLI::App& cmd, const RunArgs& a) {
+  const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
+  install_stop_handlers();
+  return sbw::run_component_process(d, {a.component, a.out_dir, !a.quiet, &g_stop});
 }
 
 int cmd_run(const CLI::App& cmd, const RunArgs& a) {
@@ -86,7 +138,35 @@ int main(int argc, char** argv) {
   run->add_option("--seed", run_args.seed, "Override the deployment's seed")->check(CLI::NonNegativeNumber);
   run->add_option("--duration", run_args.duration, "Override the simulated duration [s]")
       ->check(CLI::PositiveNumber);
+  run->add_option("--domain-id", run_args.domain_id, "Override dds.domain_id (kept in the resolved deployment)")
+      ->check(CLI::Range(0, 232));
   run->add_flag("--quiet,-q", run_args.quiet, "No progress output");
+
+  RunArgs launch_args;
+  CLI::App* launch =
+      app.add_subcommand("launch", "Run a deployment as one process per component over DDS, on this host");
+  launch->add_option("deployment", launch_args.deployment, "Deployment YAML file (transport: dds)")->required();
+  launch->add_option("--out,-o", launch_args.out_dir, "Output directory (created if missing)")->required();
+  launch->add_option("--host", launch_args.host, "Start only the components placed on this host of the deployment");
+  launch->add_option("--domain-id", launch_args.domain_id, "Override dds.domain_id")->check(CLI::Range(0, 232));
+  launch->add_option("--seed", launch_args.seed, "Override the deployment's seed")->check(CLI::NonNegativeNumber);
+  launch->add_option("--duration", launch_args.duration, "Override the simulated duration [s]")
+      ->check(CLI::PositiveNumber);
+  launch->add_flag("--quiet,-q", launch_args.quiet, "No progress output");
+
+  RunArgs component_args;
+  CLI::App* component =
+      app.add_subcommand("component", "Run one component of a deployment in this process, over DDS");
+  component->add_option("name", component_args.component, "Component name in the deployment")->required();
+  component->add_option("--deployment,-d", component_args.deployment, "Deployment YAML file (transport: dds)")
+      ->required();
+  component->add_option("--out,-o", component_args.out_dir, "Output directory (shared by all components)")
+      ->required();
+  component->add_option("--domain-id", component_args.domain_id, "Override dds.domain_id")->check(CLI::Range(0, 232));
+  component->add_option("--seed", component_args.seed, "Override the deployment's seed")->check(CLI::NonNegativeNumber);
+  component->add_option("--duration", component_args.duration, "Override the simulated duration [s]")
+      ->check(CLI::PositiveNumber);
+  component->add_flag("--quiet,-q", component_args.quiet, "No progress output");
 
   std::string validate_path;
   CLI::App* validate = app.add_subcommand("validate", "Check a deployment file (keys, values, wiring) without running");
@@ -97,6 +177,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cmd_run(*run, run_args);
+    if (*launch) return cmd_launch(*launch, launch_args);
+    if (*component) return cmd_component(*component, component_args);
     if (*validate) return cmd_validate(validate_path);
     if (*components) return cmd_components();
   } catch (const sbw::ConfigError& e) {

@@ -47,8 +47,9 @@ std::vector<std::size_t> find_cycle(const std::vector<std::vector<std::size_t>>&
 
 }  // namespace
 
-Executor::Executor(std::vector<ScheduledComponent> components, Transport& transport, RunIdentity identity)
-    : identity_(identity) {
+Executor::Executor(std::vector<ScheduledComponent> components, Transport& transport, RunIdentity identity,
+                   const std::map<std::string, RemoteProducer>& remote)
+    : identity_(identity), transport_(transport) {
   const std::size_t n = components.size();
   std::map<std::string, Producer> producers;
   for (std::size_t i = 0; i < n; ++i) {
@@ -72,6 +73,13 @@ Executor::Executor(std::vector<ScheduledComponent> components, Transport& transp
     Component& c = *components[i].component;
     for (InputPortBase* in : c.inputs()) {
       auto it = producers.find(in->topic());
+      if (it == producers.end()) {
+        auto r = remote.find(in->topic());
+        if (r != remote.end()) {
+          inputs[i].push_back(Input{in, r->second.every, r->second.component, nullptr});
+          continue;
+        }
+      }
       if (it == producers.end())
         throw ConfigError(fmt::format("input '{}' of component '{}' reads topic '{}', which no component publishes",
                                       in->name(), c.name(), in->topic()));
@@ -82,7 +90,7 @@ Executor::Executor(std::vector<ScheduledComponent> components, Transport& transp
             "type mismatch on topic '{}': output '{}' of '{}' publishes {}, input '{}' of '{}' expects {}", in->topic(),
             p.port->name(), pc.name(), topic_kind_name(p.port->kind()), in->name(), c.name(),
             topic_kind_name(in->kind())));
-      inputs[i].push_back(Input{in, components[p.node].every});
+      inputs[i].push_back(Input{in, components[p.node].every, pc.name(), nullptr});
       if (in->delay() == Delay::kSameStep) {
         consumers[p.node].push_back(i);
         ++pending[i];
@@ -116,7 +124,11 @@ Executor::Executor(std::vector<ScheduledComponent> components, Transport& transp
     for (OutputPortBase* out : c.outputs())
       out->bind(transport.open_channel(out->topic(), out->kind()), identity_.run_id, c.name(),
                 identity_.deployment_hash);
-    for (const Input& in : inputs[i]) in.port->bind(transport.open_channel(in.port->topic(), in.port->kind()));
+    for (Input& in : inputs[i]) {
+      std::shared_ptr<ChannelBase> ch = transport.open_channel(in.port->topic(), in.port->kind());
+      in.channel = ch.get();
+      in.port->bind(ch);
+    }
     nodes_.push_back(Node{std::move(components[i]), std::move(inputs[i])});
   }
 }
@@ -133,10 +145,20 @@ Component* Executor::find(const std::string& name) const {
   return nullptr;
 }
 
-RunOutcome Executor::run(int64_t steps, const std::function<void(int64_t)>& progress, int64_t progress_every) {
+RunOutcome Executor::run(int64_t steps, const std::function<void(int64_t)>& progress, int64_t progress_every,
+                         const std::atomic<bool>* stop) {
   RunOutcome outcome;
   const double period_s = static_cast<double>(identity_.period_ns) * 1e-9;
   for (int64_t k = 0; k < steps && outcome.completed(); ++k) {
+    if (stop != nullptr && stop->load()) {
+      outcome = {RunOutcome::Code::kFailed, k, "", fmt::format("step {}: interrupted (stop requested)", k)};
+      break;
+    }
+    std::string error;
+    if (!transport_.before_step(k, error)) {
+      outcome = {RunOutcome::Code::kFailed, k, "", fmt::format("step {}: {}", k, error)};
+      break;
+    }
     for (Node& node : nodes_) {
       const int64_t every = node.scheduled.every;
       if (k % every != 0) continue;
@@ -145,9 +167,11 @@ RunOutcome Executor::run(int64_t steps, const std::function<void(int64_t)>& prog
         int64_t want = in.port->delay() == Delay::kSameStep ? k : k - 1;
         if (want >= 0) want = (want / in.producer_every) * in.producer_every;
         if (!in.port->fetch(want)) {
+          const std::string why = in.channel->failure();
           outcome = {RunOutcome::Code::kFailed, k, c.name(),
-                     fmt::format("step {}: input '{}' has no sample of step {} on topic '{}'", k, in.port->name(),
-                                 want, in.port->topic())};
+                     fmt::format("step {}: input '{}' of '{}' got no sample of step {} from '{}' on topic '{}'{}{}", k,
+                                 in.port->name(), c.name(), want, in.producer, in.port->topic(),
+                                 why.empty() ? "" : ": ", why)};
           break;
         }
       }
@@ -171,7 +195,10 @@ RunOutcome Executor::run(int64_t steps, const std::function<void(int64_t)>& prog
       if (!outcome.completed()) break;
       for (OutputPortBase* out : c.outputs()) out->publish();
     }
-    if (outcome.completed()) outcome.steps_completed = k + 1;
+    if (outcome.completed()) {
+      outcome.steps_completed = k + 1;
+      transport_.after_step(k);
+    }
     if (progress && progress_every > 0 && (k + 1) % progress_every == 0) progress(k + 1);
   }
   for (Node& node : nodes_) node.scheduled.component->finish();

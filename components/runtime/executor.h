@@ -9,8 +9,10 @@
 // slower producer: its last release), calls step(), stamps and checks the
 // outputs, and publishes them. It never reads a clock.
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +33,12 @@ struct RunIdentity {
   int64_t period_ns = 1'000'000;
 };
 
+// A topic produced by a component of another process (distributed runs).
+struct RemoteProducer {
+  std::string component;
+  int64_t every = 1;
+};
+
 struct RunOutcome {
   enum class Code { kCompleted, kDiverged, kFailed } code = Code::kCompleted;
   int64_t steps_completed = 0;  // steps 0 .. steps_completed-1 ran fully
@@ -42,8 +50,10 @@ struct RunOutcome {
 class Executor {
  public:
   // Wires and orders the components; throws ConfigError on a missing or
-  // duplicate producer, a type mismatch, or a same-step cycle.
-  Executor(std::vector<ScheduledComponent> components, Transport& transport, RunIdentity identity);
+  // duplicate producer, a type mismatch, or a same-step cycle. Topics in
+  // `remote` are produced in another process and read through the transport.
+  Executor(std::vector<ScheduledComponent> components, Transport& transport, RunIdentity identity,
+           const std::map<std::string, RemoteProducer>& remote = {});
 
   // Component names in execution order.
   std::vector<std::string> order() const;
@@ -52,12 +62,16 @@ class Executor {
   // Runs steps 0 .. steps-1 (stops early on divergence or failure), then
   // calls finish() on every component. `progress(k)` is called every
   // `progress_every` steps if given.
-  RunOutcome run(int64_t steps, const std::function<void(int64_t)>& progress = {}, int64_t progress_every = 0);
+  // `stop`, if given, is polled between steps (signal handlers set it).
+  RunOutcome run(int64_t steps, const std::function<void(int64_t)>& progress = {}, int64_t progress_every = 0,
+                 const std::atomic<bool>* stop = nullptr);
 
  private:
   struct Input {
     InputPortBase* port;
     int64_t producer_every;
+    std::string producer;
+    ChannelBase* channel;
   };
   struct Node {
     ScheduledComponent scheduled;
@@ -66,6 +80,7 @@ class Executor {
 
   std::vector<Node> nodes_;  // in execution order
   RunIdentity identity_;
+  Transport& transport_;
 };
 
 }  // namespace sbw

@@ -15,6 +15,8 @@ namespace sbw {
 class ChannelBase {
  public:
   virtual ~ChannelBase() = default;
+  // Why the last read() returned nullptr ("" if it simply was not there).
+  virtual std::string failure() const { return {}; }
 };
 
 template <class T>
@@ -40,6 +42,12 @@ class Transport {
 
   // Type-erased form of open<T>(): the channel behind `topic` for the type `kind`.
   virtual std::shared_ptr<ChannelBase> open_channel(const std::string& topic, TopicKind kind) = 0;
+
+  // Run-control hooks around each step of the local components. A distributed
+  // transport uses them to bound lookahead and to notice failed peers;
+  // returning false from before_step stops the run with `error`.
+  virtual bool before_step(int64_t step, std::string& error) { return true; }
+  virtual void after_step(int64_t step) {}
 };
 
 }  // namespace sbw

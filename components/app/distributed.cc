@@ -1,0 +1,366 @@
+#include "app/distributed.h"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <thread>
+
+#include "dds/dds_transport.h"
+#include "recorder/recorder.h"
+#include "runtime/executor.h"
+#include "runtime/local_transport.h"
+
+namespace sbw {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const char* code_name(RunOutcome::Code c) {
+  switch (c) {
+    case RunOutcome::Code::kCompleted: return "completed";
+    case RunOutcome::Code::kDiverged: return "diverged";
+    case RunOutcome::Code::kFailed: break;
+  }
+  return "failed";
+}
+
+RunOutcome::Code code_of(const std::string& s) {
+  if (s == "completed") return RunOutcome::Code::kCompleted;
+  if (s == "diverged") return RunOutcome::Code::kDiverged;
+  return RunOutcome::Code::kFailed;
+}
+
+int exit_code_of(RunOutcome::Code c) {
+  return c == RunOutcome::Code::kCompleted ? 0 : c == RunOutcome::Code::kDiverged ? 3 : 4;
+}
+
+// Who produces and who reads each topic, over the whole deployment.
+struct TopicMap {
+  std::map<std::string, std::pair<std::string, int64_t>> producer;  // topic -> (component, every)
+  std::map<std::string, std::set<std::string>> readers;           // topic -> components
+  std::map<std::string, TopicKind> kind;
+};
+
+TopicMap map_topics(const Deployment& d) {
+  TopicMap m;
+  for (ScheduledComponent& sc : build_components(d, builtin_components(), "")) {
+    const Component& c = *sc.component;
+    for (const OutputPortBase* o : c.outputs()) {
+      m.producer[o->topic()] = {c.name(), sc.every};
+      m.kind[o->topic()] = o->kind();
+    }
+    for (const InputPortBase* i : c.inputs()) m.readers[i->topic()].insert(c.name());
+  }
+  return m;
+}
+
+nlohmann::json stats_json(const RunStatistics& s) {
+  return {{"max_funnel_ratio", s.max_funnel_ratio},   {"funnel_violations", s.funnel_violations},
+          {"first_violation_time", s.first_violation_time}, {"rms_error", s.rms_error},
+          {"max_abs_error", s.max_abs_error},         {"rms_error_after", s.rms_error_after},
+          {"max_abs_error_after", s.max_abs_error_after}, {"peak_abs_u_m", s.peak_abs_u_m},
+          {"rows", s.rows},                           {"last_time", s.last_time}};
+}
+
+RunStatistics stats_from(const nlohmann::json& j) {
+  RunStatistics s;
+  s.max_funnel_ratio = j.at("max_funnel_ratio");
+  s.funnel_violations = j.at("funnel_violations");
+  s.first_violation_time = j.at("first_violation_time");
+  s.rms_error = j.at("rms_error");
+  s.max_abs_error = j.at("max_abs_error");
+  s.rms_error_after = j.at("rms_error_after");
+  s.max_abs_error_after = j.at("max_abs_error_after");
+  s.peak_abs_u_m = j.at("peak_abs_u_m");
+  s.rows = j.at("rows");
+  s.last_time = j.at("last_time");
+  return s;
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  const std::string tmp = path + ".tmp";
+  std::ofstream(tmp) << j.dump(2) << "\n";
+  std::filesystem::rename(tmp, path);  // readers never see half a file
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+int run_component_process(const Deployment& d, const ComponentProcessOptions& options) {
+  const auto started = Clock::now();
+  const ComponentSpec* self = d.find(options.component);
+  if (self == nullptr) {
+    std::vector<std::string> names;
+    for (const ComponentSpec& c : d.components) names.push_back(c.name);
+    throw ConfigError(fmt::format("{}: no component '{}' (components: {})", d.file, options.component,
+                                  fmt::join(names, ", ")));
+  }
+  if (d.transport != "dds")
+    throw ConfigError(fmt::format("{}: transport: must be dds to run components as processes, got '{}'", d.file,
+                                  d.transport));
+  check_wiring(d, builtin_components());  // the whole loop: every port wired, no same-step cycle anywhere
+  const TopicMap topics = map_topics(d);
+
+  std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
+  BuildContext ctx{component_seed(d, self->name), d.period_ns, self->every, d.steps, options.out_dir};
+  std::vector<ScheduledComponent> mine;
+  {
+    // Build all, keep ours: remaps are applied the same way as in one process.
+    Deployment only = d;
+    only.components = {*self};
+    mine = build_components(only, builtin_components(), options.out_dir);
+  }
+  Component& component = *mine.front().component;
+
+  DdsProcessPlan plan;
+  plan.self = self->name;
+  plan.participant_id = d.index_of(self->name);
+  plan.address = d.find_host(self->host)->address;
+  plan.settings = d.dds;
+  plan.run_id = d.run_id;
+  plan.deployment_hash = d.hash;
+  for (const ComponentSpec& c : d.components)
+    if (c.name != self->name) plan.peers.push_back({c.name, d.find_host(c.host)->address, d.index_of(c.name)});
+  std::map<std::string, RemoteProducer> remote;
+  for (const OutputPortBase* o : component.outputs()) {
+    DdsTopicRoute r{o->topic(), o->kind(), true, {}, ""};
+    for (const std::string& reader : topics.readers.count(o->topic()) ? topics.readers.at(o->topic())
+                                                                        : std::set<std::string>{})
+      if (reader != self->name) r.remote_readers.push_back(reader);
+    plan.routes.push_back(r);
+  }
+  for (const InputPortBase* i : component.inputs()) {
+    const auto& [producer, every] = topics.producer.at(i->topic());
+    if (producer == self->name) continue;
+    bool seen = false;
+    for (const DdsTopicRoute& r : plan.routes) seen |= r.topic == i->topic();
+    if (!seen) plan.routes.push_back({i->topic(), i->kind(), false, {}, producer});
+    remote[i->topic()] = {producer, every};
+  }
+
+  RunOutcome outcome;
+  double step0_seconds = -1;
+  int64_t rejected = 0;
+  std::string rejection;
+  RunStatistics stats;
+  bool has_stats = false;
+  std::string write_error;
+  {
+    DdsTransport transport(plan);
+    Executor executor(std::move(mine), transport, RunIdentity{d.run_id, d.hash, d.period_ns}, remote);
+    try {
+      transport.wait_for_peers();
+      step0_seconds = std::chrono::duration<double>(Clock::now() - started).count();
+      std::function<void(int64_t)> progress;
+      if (options.progress)
+        progress = [&](int64_t k) {
+          spdlog::info("[{}] step {}/{} ({:.0f} %)", self->name, k, d.steps,
+                       100.0 * static_cast<double>(k) / static_cast<double>(d.steps));
+        };
+      outcome = executor.run(d.steps, progress, std::max<int64_t>(1, d.steps / 10), options.stop);
+    } catch (const std::exception& e) {
+      outcome = {RunOutcome::Code::kFailed, 0, self->name, e.what()};
+      executor.run(0);  // finish(): close files
+    }
+    if (outcome.component.empty()) outcome.component = self->name;
+    transport.finish(outcome);
+    rejected = transport.rejected_samples();
+    rejection = transport.first_rejection();
+    if (auto* rec = dynamic_cast<RecorderComponent*>(executor.find(self->name))) {
+      stats = rec->statistics();
+      has_stats = true;
+      write_error = rec->write_error();
+    }
+  }
+  if (!write_error.empty() && outcome.completed())
+    outcome = {RunOutcome::Code::kFailed, outcome.steps_completed, self->name, "recording: " + write_error};
+
+  nlohmann::json j;
+  j["component"] = self->name;
+  j["outcome"] = code_name(outcome.code);
+  j["steps_completed"] = outcome.steps_completed;
+  j["message"] = outcome.message;
+  j["rejected_samples"] = rejected;
+  j["first_rejection"] = rejection;
+  j["seconds_to_step0"] = step0_seconds;
+  j["wall_seconds"] = std::chrono::duration<double>(Clock::now() - started).count();
+  if (has_stats) j["statistics"] = stats_json(stats);
+  write_json(options.out_dir + "/" + kProcessDir + "/" + self->name + ".json", j);
+  if (!outcome.completed()) spdlog::error("[{}] {}: {}", self->name, code_name(outcome.code), outcome.message);
+  return exit_code_of(outcome.code);
+}
+
+// ---------------------------------------------------------------------------
+namespace {
+
+struct Child {
+  std::string component;
+  pid_t pid = -1;
+  bool running = true;
+  int status = 0;
+};
+
+pid_t spawn(const std::vector<std::string>& argv) {
+  pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "exec %s failed: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string describe_exit(int status) {
+  if (WIFSIGNALED(status)) return fmt::format("killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
+  return fmt::format("exit code {}", WEXITSTATUS(status));
+}
+
+}  // namespace
+
+LaunchReport launch_deployment(const Deployment& d, const LaunchOptions& options) {
+  if (d.transport != "dds")
+    throw ConfigError(fmt::format("{}: transport: must be dds for a multi-process launch, got '{}'", d.file,
+                                  d.transport));
+  if (!options.host.empty() && d.find_host(options.host) == nullptr)
+    throw ConfigError(fmt::format("{}: no host '{}' in hosts", d.file, options.host));
+  check_wiring(d, builtin_components());
+  std::filesystem::create_directories(options.out_dir);
+  std::filesystem::remove_all(options.out_dir + "/" + kProcessDir);
+  std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
+  const std::string resolved = options.out_dir + "/" + kResolvedDeploymentFile;
+  std::ofstream(resolved) << d.resolved_yaml;
+
+  const auto start = Clock::now();
+  std::vector<Child> children;
+  for (const ComponentSpec& c : d.components) {
+    if (!options.host.empty() && c.host != options.host) continue;
+    std::vector<std::string> argv = {options.executable, "component", c.name, "--deployment", resolved,
+                                     "--out", options.out_dir};
+    if (c.type != "recorder") argv.push_back("--quiet");
+    children.push_back({c.name, spawn(argv)});
+  }
+
+  // Wait for the children. After the first abnormal end, the others must stop
+  // on their own (they notice the lost peer); past a grace period they are
+  // terminated, then killed.
+  const double grace = d.dds.input_timeout + d.dds.lease_duration + 5.0;
+  std::optional<Clock::time_point> first_failure;
+  bool terminated = false, killed = false, forwarded = false;
+  for (;;) {
+    bool any_running = false;
+    for (Child& ch : children) {
+      if (!ch.running) continue;
+      int status = 0;
+      pid_t r = waitpid(ch.pid, &status, WNOHANG);
+      if (r == ch.pid) {
+        ch.running = false;
+        ch.status = status;
+        if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) && !first_failure) first_failure = Clock::now();
+      } else {
+        any_running = true;
+      }
+    }
+    if (!any_running) break;
+    if (options.stop != nullptr && options.stop->load() && !forwarded) {
+      for (Child& ch : children)
+        if (ch.running) kill(ch.pid, SIGTERM);
+      forwarded = true;
+      first_failure = Clock::now();
+    }
+    if (first_failure) {
+      const double waited = std::chrono::duration<double>(Clock::now() - *first_failure).count();
+      if (waited > grace && !terminated) {
+        for (Child& ch : children)
+          if (ch.running) kill(ch.pid, SIGTERM);
+        terminated = true;
+      }
+      if (waited > grace + 3.0 && !killed) {
+        for (Child& ch : children)
+          if (ch.running) kill(ch.pid, SIGKILL);
+        killed = true;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  // Shared-memory segments of killed processes stay behind otherwise.
+  if (std::system("fastdds shm clean > /dev/null 2>&1") != 0) spdlog::warn("'fastdds shm clean' failed");
+
+  // Merge the per-process results.
+  LaunchReport report;
+  RunReport& run = report.run;
+  run.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  nlohmann::json processes = nlohmann::json::array();
+  std::string root_cause_component, root_cause;
+  RunOutcome::Code worst = RunOutcome::Code::kCompleted;
+  int64_t steps = d.steps;
+  for (const Child& ch : children) {
+    const std::string path = options.out_dir + "/" + kProcessDir + "/" + ch.component + ".json";
+    nlohmann::json p;
+    if (std::filesystem::exists(path)) {
+      p = nlohmann::json::parse(std::ifstream(path));
+    } else {
+      p = {{"component", ch.component}, {"outcome", "failed"}, {"steps_completed", 0},
+           {"message", "process " + describe_exit(ch.status) + " before writing its result"}};
+      // A process that died without a word is the root cause.
+      root_cause_component = ch.component;
+      root_cause = p["message"];
+      worst = RunOutcome::Code::kFailed;
+    }
+    p["exit"] = describe_exit(ch.status);
+    if (p.contains("statistics")) {
+      run.stats = stats_from(p["statistics"]);
+      run.has_stats = true;
+    }
+    if (p.value("seconds_to_step0", -1.0) > report.launch_to_step0_seconds)
+      report.launch_to_step0_seconds = p.value("seconds_to_step0", -1.0);
+    const RunOutcome::Code c = code_of(p.value("outcome", "failed"));
+    steps = std::min<int64_t>(steps, p.value("steps_completed", int64_t{0}));
+    // The root cause is the process that stopped by itself (not because of a peer).
+    const std::string msg = p.value("message", "");
+    if (c != RunOutcome::Code::kCompleted && root_cause.empty() && msg.find("peer '") == std::string::npos &&
+        msg.find("is gone") == std::string::npos && msg.find("nothing arrived") == std::string::npos) {
+      root_cause_component = ch.component;
+      root_cause = msg;
+    }
+    if (c == RunOutcome::Code::kDiverged && worst == RunOutcome::Code::kCompleted) worst = c;
+    if (c == RunOutcome::Code::kFailed) worst = c;
+    processes.push_back(p);
+  }
+  if (worst != RunOutcome::Code::kCompleted && root_cause.empty()) {
+    for (const auto& p : processes)
+      if (p.value("outcome", "") != "completed") {
+        root_cause_component = p.value("component", "");
+        root_cause = p.value("message", "");
+        break;
+      }
+  }
+  run.outcome = {worst, steps, worst == RunOutcome::Code::kCompleted ? "" : root_cause_component, root_cause};
+  run.simulated_seconds = static_cast<double>(steps * d.period_ns) * 1e-9;
+  run.real_time_factor = run.wall_seconds > 0 ? run.simulated_seconds / run.wall_seconds : 0;
+  for (const ComponentSpec& c : d.components) run.order.push_back(c.name);
+
+  nlohmann::ordered_json summary = nlohmann::ordered_json::parse(summary_json(d, run));
+  summary["transport"] = "dds";
+  summary["launch_to_step0_seconds"] = report.launch_to_step0_seconds;
+  summary["processes"] = processes;
+  write_json(options.out_dir + "/" + kSummaryFile, summary);
+  report.exit_code = exit_code_of(worst);
+  return report;
+}
+
+}  // namespace sbw

@@ -1,0 +1,480 @@
+#include "dds/dds_transport.h"
+
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+#include "sbw/msg/sbw_topicsPubSubTypes.h"
+
+namespace sbw {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+template <class T>
+struct PubSubOf;
+template <>
+struct PubSubOf<msg::Reference> {
+  using type = msg::ReferencePubSubType;
+};
+template <>
+struct PubSubOf<msg::PlantState> {
+  using type = msg::PlantStatePubSubType;
+};
+template <>
+struct PubSubOf<msg::Measurement> {
+  using type = msg::MeasurementPubSubType;
+};
+template <>
+struct PubSubOf<msg::StateEstimate> {
+  using type = msg::StateEstimatePubSubType;
+};
+template <>
+struct PubSubOf<msg::ActuatorCommand> {
+  using type = msg::ActuatorCommandPubSubType;
+};
+template <>
+struct PubSubOf<msg::Actuation> {
+  using type = msg::ActuationPubSubType;
+};
+template <>
+struct PubSubOf<msg::StepProgress> {
+  using type = msg::StepProgressPubSubType;
+};
+
+Duration_t seconds(double s) {
+  const double whole = std::floor(s);
+  return Duration_t(static_cast<int32_t>(whole), static_cast<uint32_t>((s - whole) * 1e9));
+}
+
+// RTPS well-known ports (spec 9.6.1.1): metatraffic unicast of a participant.
+uint32_t metatraffic_unicast_port(int64_t domain, int participant_id) {
+  return static_cast<uint32_t>(7400 + 250 * domain + 10 + 2 * participant_id);
+}
+
+constexpr uint8_t kRunning = 0, kCompleted = 1, kDiverged = 2, kFailed = 3;
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+struct DdsTransport::Impl {
+  DdsProcessPlan plan;
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  std::map<std::string, dds::TypeSupport> types;
+
+  // Run control.
+  dds::DataWriter* progress_writer = nullptr;
+  dds::DataReader* progress_reader = nullptr;
+  dds::WaitSet progress_waitset;
+  struct PeerState {
+    int64_t step = -2;  // -2: not heard of yet; -1: ready
+    uint8_t state = kRunning;
+    std::string message;
+  };
+  std::map<std::string, PeerState> peer_states;
+  std::string peer_failure;  // first failure a peer reported
+
+  // Data endpoints, for the barrier and the drain.
+  struct Endpoint {
+    std::string topic;
+    dds::DataWriter* writer = nullptr;
+    dds::DataReader* reader = nullptr;
+    std::vector<std::string> expected_readers;
+    std::string producer;
+  };
+  std::vector<Endpoint> endpoints;
+  std::map<std::string, std::shared_ptr<ChannelBase>> channels;
+
+  int64_t rejected = 0;
+  std::string first_rejection;
+
+  explicit Impl(const DdsProcessPlan& p) : plan(p) {}
+
+  dds::TypeSupport& type_for(dds::TopicDataType* t) {
+    std::string name = t->getName();
+    auto it = types.find(name);
+    if (it != types.end()) {
+      delete t;
+      return it->second;
+    }
+    dds::TypeSupport ts(t);
+    if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("DDS: cannot register type " + name);
+    return types.emplace(name, ts).first->second;
+  }
+
+  dds::Topic* topic(const std::string& name, dds::TopicDataType* type) {
+    dds::TypeSupport& ts = type_for(type);
+    const std::string dds_name = "sbw_" + name;
+    if (dds::TopicDescription* d = participant->lookup_topicdescription(dds_name))
+      return static_cast<dds::Topic*>(d);
+    dds::Topic* t = participant->create_topic(dds_name, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw std::runtime_error("DDS: cannot create topic " + dds_name);
+    return t;
+  }
+
+  int32_t history_limit() const { return static_cast<int32_t>(4 * plan.settings.lookahead + 64); }
+
+  dds::DataWriterQos writer_qos() const {
+    dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    q.reliability().max_blocking_time = seconds(plan.settings.input_timeout);
+    q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = history_limit();
+    q.resource_limits().max_instances = 1;
+    q.resource_limits().max_samples_per_instance = history_limit();
+    q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+    q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+    q.reliable_writer_qos().times.heartbeatPeriod = seconds(0.1);
+    q.data_sharing().off();
+    return q;
+  }
+
+  dds::DataReaderQos reader_qos() const {
+    dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = history_limit();
+    q.resource_limits().max_instances = 1;
+    q.resource_limits().max_samples_per_instance = history_limit();
+    q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+    q.data_sharing().off();
+    return q;
+  }
+
+  bool valid_header(const msg::SampleHeader& h, const std::string& topic) {
+    if (h.run_id() == plan.run_id && h.deployment_hash() == plan.deployment_hash) return true;
+    ++rejected;
+    if (first_rejection.empty())
+      first_rejection = fmt::format("topic '{}': sample from '{}' of another run or deployment (hash {:016x}, ours {:016x})",
+                                    topic, h.producer().to_string(), h.deployment_hash(), plan.deployment_hash);
+    return false;
+  }
+
+  // Takes every progress sample waiting; remembers the first peer failure.
+  void poll_progress() {
+    msg::StepProgress p;
+    dds::SampleInfo info;
+    while (progress_reader->take_next_sample(&p, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || !valid_header(p.header(), "progress")) continue;
+      PeerState& s = peer_states[p.header().producer().to_string()];
+      if (p.header().step() >= s.step) s.step = p.header().step();
+      s.state = p.state();
+      s.message = p.message().to_string();
+      if (p.state() >= kDiverged && peer_failure.empty())
+        peer_failure = fmt::format("peer '{}' stopped at step {}: {}", p.header().producer().to_string(),
+                                   p.header().step() + 1, s.message);
+    }
+  }
+
+  void publish_progress(int64_t step, uint8_t state, const std::string& message) {
+    msg::StepProgress p;
+    p.header().run_id(plan.run_id);
+    p.header().deployment_hash(plan.deployment_hash);
+    p.header().producer(plan.self);
+    p.header().step(step);
+    p.state(state);
+    p.message(message.substr(0, 255));
+    progress_writer->write(&p);
+  }
+};
+
+// ---------------------------------------------------------------------------
+namespace {
+
+// One topic of one process: local cache, optional writer, optional reader.
+template <class T>
+class DdsChannel final : public Channel<T> {
+ public:
+  DdsChannel(DdsTransport::Impl& impl, std::string topic, dds::DataWriter* writer, dds::DataReader* reader,
+             std::string producer)
+      : impl_(impl), topic_(std::move(topic)), writer_(writer), reader_(reader), producer_(std::move(producer)) {
+    if (reader_ != nullptr) {
+      reader_->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
+      waitset_.attach_condition(reader_->get_statuscondition());
+    }
+  }
+
+  void publish(const T& sample) override {
+    store(sample);
+    if (writer_ != nullptr && writer_->write(const_cast<T*>(&sample)) != ReturnCode_t::RETCODE_OK)
+      failure_ = fmt::format("write of step {} on topic '{}' failed or timed out", sample.header().step(), topic_);
+  }
+
+  const T* read(int64_t step) override {
+    failure_.clear();
+    if (const T* s = find(step)) return s;
+    if (reader_ == nullptr) return nullptr;
+    const auto deadline = Clock::now() + std::chrono::duration<double>(impl_.plan.settings.input_timeout);
+    for (;;) {
+      take_all();
+      if (const T* s = find(step)) return s;
+      impl_.poll_progress();
+      if (!impl_.peer_failure.empty()) {
+        failure_ = impl_.peer_failure;
+        return nullptr;
+      }
+      dds::SubscriptionMatchedStatus matched;
+      reader_->get_subscription_matched_status(matched);
+      if (matched.current_count == 0 && matched.total_count > 0) {
+        failure_ = fmt::format("'{}' is gone (its DDS participant was lost)", producer_);
+        return nullptr;
+      }
+      const auto now = Clock::now();
+      if (now >= deadline) {
+        failure_ = fmt::format("nothing arrived for {} s", impl_.plan.settings.input_timeout);
+        return nullptr;
+      }
+      dds::ConditionSeq active;
+      const double wait = std::min(0.05, std::chrono::duration<double>(deadline - now).count());
+      waitset_.wait(active, seconds(wait));
+    }
+  }
+
+  std::string failure() const override { return failure_; }
+
+ private:
+  const T* find(int64_t step) const {
+    auto it = cache_.find(step);
+    return it == cache_.end() ? nullptr : &it->second;
+  }
+
+  void store(const T& sample) {
+    const int64_t step = sample.header().step();
+    cache_[step] = sample;
+    // Readers ask for steps k and k-1 at most `lookahead` behind the newest.
+    const int64_t keep = 2 * impl_.plan.settings.lookahead + 4;
+    while (!cache_.empty() && cache_.begin()->first < step - keep) cache_.erase(cache_.begin());
+  }
+
+  void take_all() {
+    T sample;
+    dds::SampleInfo info;
+    while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || !impl_.valid_header(sample.header(), topic_)) continue;
+      const std::string bad = first_non_finite_field(sample);
+      if (!bad.empty()) {
+        ++impl_.rejected;
+        if (impl_.first_rejection.empty())
+          impl_.first_rejection = fmt::format("topic '{}': step {} has a non-finite field '{}'", topic_,
+                                              sample.header().step(), bad);
+        continue;
+      }
+      if (cache_.count(sample.header().step()) == 0) store(sample);  // duplicates are dropped
+    }
+  }
+
+  DdsTransport::Impl& impl_;
+  std::string topic_;
+  dds::DataWriter* writer_;
+  dds::DataReader* reader_;
+  std::string producer_;
+  dds::WaitSet waitset_;
+  std::map<int64_t, T> cache_;
+  std::string failure_;
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+DdsTransport::DdsTransport(const DdsProcessPlan& plan) : impl_(std::make_unique<Impl>(plan)) {
+  Impl& m = *impl_;
+  const DdsSettings& s = plan.settings;
+  dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
+  pq.name(plan.self);
+  pq.wire_protocol().participant_id = plan.participant_id;
+  auto& builtin = pq.wire_protocol().builtin;
+  builtin.discovery_config.leaseDuration = seconds(s.lease_duration);
+  builtin.discovery_config.leaseDuration_announcementperiod = seconds(s.lease_duration / 4);
+  builtin.avoid_builtin_multicast = true;
+  // An unset locator makes Fast DDS use unicast metatraffic only (no multicast locators).
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.push_back(Locator_t());
+  for (const DdsPeer& peer : plan.peers) {
+    Locator_t loc;
+    IPLocator::setIPv4(loc, peer.address);
+    loc.port = metatraffic_unicast_port(s.domain_id, peer.participant_id);
+    builtin.initialPeersList.push_back(loc);
+  }
+  pq.transport().use_builtin_transports = false;
+  if (s.shared_memory)
+    pq.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.push_back(plan.address);
+  pq.transport().user_transports.push_back(udp);
+
+  m.participant = dds::DomainParticipantFactory::get_instance()->create_participant(
+      static_cast<dds::DomainId_t>(s.domain_id), pq);
+  if (m.participant == nullptr)
+    throw std::runtime_error(fmt::format("DDS: cannot create the participant of '{}' on domain {} (address {})",
+                                         plan.self, s.domain_id, plan.address));
+  m.publisher = m.participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  m.subscriber = m.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+
+  dds::Topic* progress = m.topic("progress", new msg::StepProgressPubSubType());
+  m.progress_writer = m.publisher->create_datawriter(progress, m.writer_qos());
+  m.progress_reader = m.subscriber->create_datareader(progress, m.reader_qos());
+  if (m.progress_writer == nullptr || m.progress_reader == nullptr)
+    throw std::runtime_error("DDS: cannot create the progress endpoints");
+  m.progress_reader->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
+  m.progress_waitset.attach_condition(m.progress_reader->get_statuscondition());
+  for (const DdsPeer& peer : plan.peers) m.peer_states[peer.component] = {};
+
+  for (const DdsTopicRoute& r : plan.routes) {
+    dispatch_topic(r.kind, [&](auto sample) {
+      using T = decltype(sample);
+      dds::Topic* t = m.topic(r.topic, new typename PubSubOf<T>::type());
+      Impl::Endpoint e;
+      e.topic = r.topic;
+      e.expected_readers = r.remote_readers;
+      e.producer = r.remote_producer;
+      if (r.local_producer && !r.remote_readers.empty()) e.writer = m.publisher->create_datawriter(t, m.writer_qos());
+      if (!r.local_producer) e.reader = m.subscriber->create_datareader(t, m.reader_qos());
+      if ((r.local_producer && !r.remote_readers.empty() && e.writer == nullptr) ||
+          (!r.local_producer && e.reader == nullptr))
+        throw std::runtime_error("DDS: cannot create the endpoint of topic " + r.topic);
+      m.channels[r.topic] =
+          std::make_shared<DdsChannel<T>>(m, r.topic, e.writer, e.reader, r.local_producer ? plan.self : r.remote_producer);
+      m.endpoints.push_back(e);
+      return 0;
+    });
+  }
+}
+
+DdsTransport::~DdsTransport() {
+  Impl& m = *impl_;
+  m.channels.clear();
+  if (m.participant != nullptr) {
+    m.progress_waitset.detach_condition(m.progress_reader->get_statuscondition());
+    m.participant->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(m.participant);
+  }
+}
+
+std::shared_ptr<ChannelBase> DdsTransport::open_channel(const std::string& topic, TopicKind kind) {
+  auto it = impl_->channels.find(topic);
+  if (it == impl_->channels.end())
+    throw std::logic_error("DdsTransport: topic '" + topic + "' is not in this process's plan");
+  return it->second;
+}
+
+void DdsTransport::wait_for_peers() {
+  Impl& m = *impl_;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(m.plan.settings.match_timeout);
+  auto last_ready = Clock::now() - std::chrono::seconds(1);
+  bool announced = false;
+  for (;;) {
+    std::vector<std::string> missing;
+    for (const Impl::Endpoint& e : m.endpoints) {
+      if (e.writer != nullptr) {
+        dds::PublicationMatchedStatus st;
+        e.writer->get_publication_matched_status(st);
+        if (st.current_count < static_cast<int32_t>(e.expected_readers.size()))
+          missing.push_back(fmt::format("topic '{}': {} of {} readers ({})", e.topic, st.current_count,
+                                        e.expected_readers.size(), fmt::join(e.expected_readers, ", ")));
+      }
+      if (e.reader != nullptr) {
+        dds::SubscriptionMatchedStatus st;
+        e.reader->get_subscription_matched_status(st);
+        if (st.current_count < 1) missing.push_back(fmt::format("topic '{}': no writer ({})", e.topic, e.producer));
+      }
+    }
+    const bool matched = missing.empty();
+    if (matched && (!announced || Clock::now() - last_ready > std::chrono::milliseconds(200))) {
+      m.publish_progress(-1, kRunning, "ready");  // repeated: a peer may match our writer late
+      announced = true;
+      last_ready = Clock::now();
+    }
+    m.poll_progress();
+    if (!m.peer_failure.empty()) throw std::runtime_error("before step 0: " + m.peer_failure);
+    std::vector<std::string> not_ready;
+    for (const auto& [name, st] : m.peer_states)
+      if (st.step < -1) not_ready.push_back(name);
+    if (matched && not_ready.empty()) return;
+    if (Clock::now() >= deadline) {
+      std::string what;
+      if (!not_ready.empty()) what += fmt::format("components not ready: {}", fmt::join(not_ready, ", "));
+      if (!missing.empty()) what += fmt::format("{}unmatched: {}", what.empty() ? "" : "; ", fmt::join(missing, "; "));
+      throw std::runtime_error(fmt::format("'{}' waited {} s for its peers on DDS domain {}: {}", m.plan.self,
+                                           m.plan.settings.match_timeout, m.plan.settings.domain_id, what));
+    }
+    dds::ConditionSeq active;
+    m.progress_waitset.wait(active, seconds(0.02));
+  }
+}
+
+bool DdsTransport::before_step(int64_t step, std::string& error) {
+  Impl& m = *impl_;
+  const int64_t need = step - m.plan.settings.lookahead;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(m.plan.settings.input_timeout);
+  for (;;) {
+    m.poll_progress();
+    if (!m.peer_failure.empty()) {
+      error = m.peer_failure;
+      return false;
+    }
+    std::string behind;
+    for (const auto& [name, st] : m.peer_states)
+      if (st.step < need && st.state == kRunning) {
+        behind = name;
+        break;
+      }
+    if (behind.empty()) return true;
+    if (Clock::now() >= deadline) {
+      error = fmt::format("peer '{}' made no progress past step {} for {} s", behind, m.peer_states[behind].step,
+                          m.plan.settings.input_timeout);
+      return false;
+    }
+    dds::ConditionSeq active;
+    m.progress_waitset.wait(active, seconds(0.05));
+  }
+}
+
+void DdsTransport::after_step(int64_t step) {
+  const int64_t every = std::max<int64_t>(1, impl_->plan.settings.lookahead / 4);
+  if (step % every == 0) impl_->publish_progress(step, kRunning, "");
+}
+
+void DdsTransport::finish(const RunOutcome& outcome) {
+  Impl& m = *impl_;
+  const uint8_t state = outcome.code == RunOutcome::Code::kCompleted  ? kCompleted
+                        : outcome.code == RunOutcome::Code::kDiverged ? kDiverged
+                                                                       : kFailed;
+  m.publish_progress(outcome.steps_completed - 1, state, outcome.message);
+  const Duration_t wait = seconds(m.plan.settings.input_timeout);
+  for (const Impl::Endpoint& e : m.endpoints)
+    if (e.writer != nullptr) e.writer->wait_for_acknowledgments(wait);
+  m.progress_writer->wait_for_acknowledgments(wait);
+}
+
+int64_t DdsTransport::rejected_samples() const { return impl_->rejected; }
+std::string DdsTransport::first_rejection() const { return impl_->first_rejection; }
+
+}  // namespace sbw

@@ -1,0 +1,78 @@
+#pragma once
+// The Fast DDS transport: the same Channel<T> interface as the local
+// transport, so components run unchanged in one process per component.
+//
+// - Receive path: WaitSet + take_next_sample (no listener callbacks).
+// - QoS: reliable, keep-all with bounded resource limits, 100 ms heartbeat,
+//   synchronous publish, data-sharing off (see docs/distributed.md).
+// - Discovery: unicast only. Every participant has a fixed participant id
+//   (its component's index in the deployment), so the initial peers are
+//   exact (host address, metatraffic port) pairs; no multicast is sent.
+// - Run control: each process publishes StepProgress. Before step k a
+//   process waits until every peer has completed step k - lookahead (so a
+//   source cannot run away); a peer that fails or disappears stops the run
+//   with a message naming it and the step.
+// Only this library links Fast DDS.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "runtime/deployment.h"
+#include "runtime/executor.h"
+#include "runtime/transport.h"
+
+namespace sbw {
+
+// Where one topic of this process comes from and goes to.
+struct DdsTopicRoute {
+  std::string topic;
+  TopicKind kind = TopicKind::kReference;
+  bool local_producer = false;
+  std::vector<std::string> remote_readers;  // components in other processes that read it
+  std::string remote_producer;              // component in another process that writes it ("" if local)
+};
+
+struct DdsPeer {
+  std::string component;
+  std::string address;
+  int participant_id = 0;
+};
+
+struct DdsProcessPlan {
+  std::string self;  // the component this process runs
+  int participant_id = 0;
+  std::string address;          // this host's address
+  std::vector<DdsPeer> peers;   // every other process of the run
+  std::vector<DdsTopicRoute> routes;
+  DdsSettings settings;
+  uint64_t run_id = 0;
+  uint64_t deployment_hash = 0;
+};
+
+class DdsTransport final : public Transport {
+ public:
+  explicit DdsTransport(const DdsProcessPlan& plan);  // throws std::runtime_error if DDS cannot start
+  ~DdsTransport() override;
+
+  std::string name() const override { return "dds"; }
+  std::shared_ptr<ChannelBase> open_channel(const std::string& topic, TopicKind kind) override;
+
+  // Blocks until every endpoint is matched and every peer is ready; throws
+  // std::runtime_error naming who is missing after match_timeout.
+  void wait_for_peers();
+  bool before_step(int64_t step, std::string& error) override;
+  void after_step(int64_t step) override;
+  // Announces how this process ended and waits (bounded) until its samples are acknowledged.
+  void finish(const RunOutcome& outcome);
+
+  int64_t rejected_samples() const;
+  std::string first_rejection() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sbw
