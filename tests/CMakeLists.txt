@@ -1,5 +1,5 @@
 # Shared helpers for tests and benchmarks.
-add_library(sbw_test_support STATIC test_support/deployments.cc)
+add_library(sbw_test_support STATIC test_support/deployments.cc test_support/processes.cc)
 target_include_directories(sbw_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sbw_test_support PUBLIC sbw_app)
 target_compile_definitions(sbw_test_support PUBLIC SBW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -25,6 +25,8 @@ sbw_add_test(unit_tests
 
 # Whole-system tests.
 sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc)
+# Multi-process tests over DDS (each test on its own domain id).
+sbw_add_test(distributed_tests distributed_test.cc)
 
 if(SBW_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

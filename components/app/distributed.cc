@@ -158,6 +158,7 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
   std::string write_error;
   {
     DdsTransport transport(plan);
+    transport.set_stop_flag(options.stop);
     Executor executor(std::move(mine), transport, RunIdentity{d.run_id, d.hash, d.period_ns}, remote);
     try {
       transport.wait_for_peers();
@@ -299,57 +300,67 @@ LaunchReport launch_deployment(const Deployment& d, const LaunchOptions& options
   }
   // Shared-memory segments of killed processes stay behind otherwise.
   if (std::system("fastdds shm clean > /dev/null 2>&1") != 0) spdlog::warn("'fastdds shm clean' failed");
+  if (options.host.empty()) remove_shared_memory_ports(d.dds.domain_id);  // every process of the run was ours
 
   // Merge the per-process results.
   LaunchReport report;
   RunReport& run = report.run;
   run.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   nlohmann::json processes = nlohmann::json::array();
+  // The run's outcome is the root cause's: the process that stopped by itself
+  // (diverged, failed, died), not those that stopped because a peer did.
   std::string root_cause_component, root_cause;
-  RunOutcome::Code worst = RunOutcome::Code::kCompleted;
+  RunOutcome::Code root_code = RunOutcome::Code::kCompleted;
+  bool all_completed = true;
   int64_t steps = d.steps;
+  auto is_consequence = [](const std::string& msg) {
+    return msg.find("peer '") != std::string::npos || msg.find("is gone") != std::string::npos ||
+           msg.find("nothing arrived") != std::string::npos;
+  };
   for (const Child& ch : children) {
     const std::string path = options.out_dir + "/" + kProcessDir + "/" + ch.component + ".json";
     nlohmann::json p;
-    if (std::filesystem::exists(path)) {
-      p = nlohmann::json::parse(std::ifstream(path));
-    } else {
+    const bool died = !std::filesystem::exists(path);
+    if (died) {
       p = {{"component", ch.component}, {"outcome", "failed"}, {"steps_completed", 0},
            {"message", "process " + describe_exit(ch.status) + " before writing its result"}};
-      // A process that died without a word is the root cause.
-      root_cause_component = ch.component;
-      root_cause = p["message"];
-      worst = RunOutcome::Code::kFailed;
+    } else {
+      p = nlohmann::json::parse(std::ifstream(path));
     }
     p["exit"] = describe_exit(ch.status);
     if (p.contains("statistics")) {
       run.stats = stats_from(p["statistics"]);
       run.has_stats = true;
     }
-    if (p.value("seconds_to_step0", -1.0) > report.launch_to_step0_seconds)
-      report.launch_to_step0_seconds = p.value("seconds_to_step0", -1.0);
+    report.launch_to_step0_seconds = std::max(report.launch_to_step0_seconds, p.value("seconds_to_step0", -1.0));
     const RunOutcome::Code c = code_of(p.value("outcome", "failed"));
-    steps = std::min<int64_t>(steps, p.value("steps_completed", int64_t{0}));
-    // The root cause is the process that stopped by itself (not because of a peer).
+    if (!died) steps = std::min<int64_t>(steps, p.value("steps_completed", int64_t{0}));
     const std::string msg = p.value("message", "");
-    if (c != RunOutcome::Code::kCompleted && root_cause.empty() && msg.find("peer '") == std::string::npos &&
-        msg.find("is gone") == std::string::npos && msg.find("nothing arrived") == std::string::npos) {
-      root_cause_component = ch.component;
-      root_cause = msg;
+    if (c != RunOutcome::Code::kCompleted) {
+      all_completed = false;
+      // A process that died without a word outranks one that reported.
+      const bool better = root_cause.empty() || (died && root_code != RunOutcome::Code::kFailed) ||
+                          (died && is_consequence(root_cause));
+      if ((died || !is_consequence(msg)) && better) {
+        root_cause_component = ch.component;
+        root_cause = msg;
+        root_code = c;
+      }
     }
-    if (c == RunOutcome::Code::kDiverged && worst == RunOutcome::Code::kCompleted) worst = c;
-    if (c == RunOutcome::Code::kFailed) worst = c;
     processes.push_back(p);
   }
-  if (worst != RunOutcome::Code::kCompleted && root_cause.empty()) {
+  if (!all_completed && root_cause.empty()) {  // everyone blames a peer: take the first report
     for (const auto& p : processes)
       if (p.value("outcome", "") != "completed") {
         root_cause_component = p.value("component", "");
         root_cause = p.value("message", "");
+        root_code = RunOutcome::Code::kFailed;
         break;
       }
   }
-  run.outcome = {worst, steps, worst == RunOutcome::Code::kCompleted ? "" : root_cause_component, root_cause};
+  const RunOutcome::Code worst = all_completed ? RunOutcome::Code::kCompleted : root_code;
+  if (run.has_stats) steps = std::min<int64_t>(steps, run.stats.rows);
+  run.outcome = {worst, steps, all_completed ? "" : root_cause_component, root_cause};
   run.simulated_seconds = static_cast<double>(steps * d.period_ns) * 1e-9;
   run.real_time_factor = run.wall_seconds > 0 ? run.simulated_seconds / run.wall_seconds : 0;
   for (const ComponentSpec& c : d.components) run.order.push_back(c.name);

@@ -19,7 +19,10 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fmt/format.h>
 
+#include <atomic>
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -114,6 +117,9 @@ struct DdsTransport::Impl {
 
   int64_t rejected = 0;
   std::string first_rejection;
+  const std::atomic<bool>* stop = nullptr;
+
+  bool stop_requested() const { return stop != nullptr && stop->load(); }
 
   explicit Impl(const DdsProcessPlan& p) : plan(p) {}
 
@@ -241,6 +247,10 @@ class DdsChannel final : public Channel<T> {
         failure_ = impl_.peer_failure;
         return nullptr;
       }
+      if (impl_.stop_requested()) {
+        failure_ = "interrupted (stop requested)";
+        return nullptr;
+      }
       dds::SubscriptionMatchedStatus matched;
       reader_->get_subscription_matched_status(matched);
       if (matched.current_count == 0 && matched.total_count > 0) {
@@ -338,9 +348,19 @@ DdsTransport::DdsTransport(const DdsProcessPlan& plan) : impl_(std::make_unique<
   m.publisher = m.participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   m.subscriber = m.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
 
+  // Progress is state, not a stream: the newest sample of each peer is what
+  // counts, and a peer that matches late must still get it (transient local).
   dds::Topic* progress = m.topic("progress", new msg::StepProgressPubSubType());
-  m.progress_writer = m.publisher->create_datawriter(progress, m.writer_qos());
-  m.progress_reader = m.subscriber->create_datareader(progress, m.reader_qos());
+  dds::DataWriterQos pwq = m.writer_qos();
+  pwq.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  pwq.history().depth = 1;
+  pwq.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  dds::DataReaderQos prq = m.reader_qos();
+  prq.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  prq.resource_limits().max_samples = 64 * static_cast<int32_t>(plan.peers.size() + 1);
+  prq.resource_limits().max_samples_per_instance = prq.resource_limits().max_samples;
+  m.progress_writer = m.publisher->create_datawriter(progress, pwq);
+  m.progress_reader = m.subscriber->create_datareader(progress, prq);
   if (m.progress_writer == nullptr || m.progress_reader == nullptr)
     throw std::runtime_error("DDS: cannot create the progress endpoints");
   m.progress_reader->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
@@ -414,6 +434,7 @@ void DdsTransport::wait_for_peers() {
     }
     m.poll_progress();
     if (!m.peer_failure.empty()) throw std::runtime_error("before step 0: " + m.peer_failure);
+    if (m.stop_requested()) throw std::runtime_error("before step 0: interrupted (stop requested)");
     std::vector<std::string> not_ready;
     for (const auto& [name, st] : m.peer_states)
       if (st.step < -1) not_ready.push_back(name);
@@ -438,6 +459,10 @@ bool DdsTransport::before_step(int64_t step, std::string& error) {
     m.poll_progress();
     if (!m.peer_failure.empty()) {
       error = m.peer_failure;
+      return false;
+    }
+    if (m.stop_requested()) {
+      error = "interrupted (stop requested)";
       return false;
     }
     std::string behind;
@@ -468,11 +493,35 @@ void DdsTransport::finish(const RunOutcome& outcome) {
                         : outcome.code == RunOutcome::Code::kDiverged ? kDiverged
                                                                        : kFailed;
   m.publish_progress(outcome.steps_completed - 1, state, outcome.message);
-  const Duration_t wait = seconds(m.plan.settings.input_timeout);
+  // Drain: every reader must have what we wrote (the recorder needs the last
+  // step). One deadline for all writers; a dead reader is unmatched after the lease.
+  const auto deadline = Clock::now() + std::chrono::duration<double>(m.plan.settings.input_timeout);
+  auto remaining = [&] {
+    return seconds(std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count()));
+  };
   for (const Impl::Endpoint& e : m.endpoints)
-    if (e.writer != nullptr) e.writer->wait_for_acknowledgments(wait);
-  m.progress_writer->wait_for_acknowledgments(wait);
+    if (e.writer != nullptr) e.writer->wait_for_acknowledgments(remaining());
+  m.progress_writer->wait_for_acknowledgments(remaining());
 }
+
+void remove_shared_memory_ports(int64_t domain_id) {
+  // Fast DDS names a shared-memory port after its port number; the ports of a
+  // domain are 7400 + 250 d + [0, 250) (RTPS well-known ports).
+  const int64_t first = 7400 + 250 * domain_id, last = first + 250;
+  std::error_code ec;
+  if (!std::filesystem::exists("/dev/shm", ec)) return;
+  for (const auto& entry : std::filesystem::directory_iterator("/dev/shm", ec)) {
+    const std::string name = entry.path().filename().string();
+    long port = -1;
+    for (const char* prefix : {"fastrtps_port", "sem.fastrtps_port"}) {
+      const std::string p = prefix;
+      if (name.rfind(p, 0) == 0) port = std::strtol(name.c_str() + p.size(), nullptr, 10);
+    }
+    if (port >= first && port < last) std::filesystem::remove(entry.path(), ec);
+  }
+}
+
+void DdsTransport::set_stop_flag(const std::atomic<bool>* stop) { impl_->stop = stop; }
 
 int64_t DdsTransport::rejected_samples() const { return impl_->rejected; }
 std::string DdsTransport::first_rejection() const { return impl_->first_rejection; }

@@ -14,6 +14,7 @@
 //   with a message naming it and the step.
 // Only this library links Fast DDS.
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -66,6 +67,9 @@ class DdsTransport final : public Transport {
   // Announces how this process ended and waits (bounded) until its samples are acknowledged.
   void finish(const RunOutcome& outcome);
 
+  // Waits (barrier, reads, lookahead) give up when *stop becomes true.
+  void set_stop_flag(const std::atomic<bool>* stop);
+
   int64_t rejected_samples() const;
   std::string first_rejection() const;
 
@@ -74,5 +78,11 @@ class DdsTransport final : public Transport {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// Removes the shared-memory port files of a DDS domain. Only safe when no
+// process uses the domain any more: the launcher calls it after every
+// component process has exited (a killed process leaves its peers' ports
+// referenced, which `fastdds shm clean` does not remove).
+void remove_shared_memory_ports(int64_t domain_id);
 
 }  // namespace sbw

@@ -1,0 +1,193 @@
+// Distributed runs: every component in its own process over Fast DDS.
+// Each test uses its own DDS domain id, so tests can run in parallel.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "test_support/deployments.h"
+#include "test_support/processes.h"
+
+namespace sbw {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Launch {
+  int status = -1;
+  std::string dir;
+  nlohmann::json summary;
+  std::string log;
+};
+
+Launch launch(const std::string& deployment, int domain, const std::vector<std::string>& extra = {},
+              double timeout_s = 240) {
+  Launch l;
+  l.dir = testing::make_temp_dir("launch_d" + std::to_string(domain));
+  std::vector<std::string> argv = {SBW_BINARY, "launch", deployment, "--out", l.dir, "--domain-id",
+                                   std::to_string(domain), "--quiet"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  l.status = testing::wait_process(testing::start_process(argv, l.dir + "/launch.log"), timeout_s);
+  l.log = testing::read_file(l.dir + "/launch.log");
+  if (std::filesystem::exists(l.dir + "/summary.json"))
+    l.summary = nlohmann::json::parse(testing::read_file(l.dir + "/summary.json"));
+  return l;
+}
+
+std::string one_process_recording(const std::string& deployment, double duration) {
+  const std::string dir = testing::make_temp_dir("one_process");
+  run_deployment(load_deployment(deployment, builtin_components(), {false, 0, true, duration}), builtin_components(),
+                 RunOptions{dir, {}});
+  std::string text = testing::read_file(dir + "/recording.csv");
+  std::filesystem::remove_all(dir);
+  return text;
+}
+
+TEST(Distributed, PaperScenarioOverDdsIsByteIdenticalToOneProcess) {
+  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
+  const auto before = testing::dds_shm_files();
+  Launch l = launch(file, 21);
+  ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;
+  EXPECT_EQ(l.summary["outcome"], "completed");
+  EXPECT_EQ(l.summary["steps_completed"], 30000);
+  EXPECT_EQ(l.summary["processes"].size(), 7u) << "one process per component";
+  for (const auto& p : l.summary["processes"]) EXPECT_EQ(p["rejected_samples"], 0) << p.dump();
+  const std::string distributed = testing::read_file(l.dir + "/recording.csv");
+  const std::string local = one_process_recording(testing::repo_deployment_path("paper.yaml"), 30.0);
+  EXPECT_EQ(distributed.size(), local.size());
+  EXPECT_TRUE(distributed == local) << "recordings differ";
+  // Nothing left behind.
+  EXPECT_TRUE(testing::find_processes({"component", "--out", l.dir}).empty());
+  EXPECT_EQ(testing::dds_shm_files(), before);
+  std::filesystem::remove_all(l.dir);
+}
+
+TEST(Distributed, DivergenceInOneProcessStopsAllCleanly) {
+  // The published design as one process per component: the plant diverges at step 1.
+  std::string yaml = testing::read_file(testing::repo_deployment_path("paper-as-published.yaml"));
+  yaml.replace(yaml.find("transport: local"), 16, "transport: dds");
+  const std::string dir = testing::make_temp_dir("published_dds");
+  const std::string file = dir + "/published-dds.yaml";
+  std::ofstream(file) << yaml;
+  Launch l = launch(file, 22, {}, 120);
+  ASSERT_TRUE(WIFEXITED(l.status)) << l.log;
+  EXPECT_EQ(WEXITSTATUS(l.status), 3) << l.log;
+  EXPECT_EQ(l.summary["outcome"], "diverged");
+  EXPECT_EQ(l.summary["stopped_by"], "plant");
+  EXPECT_NE(l.summary["message"].get<std::string>().find("divergence limit"), std::string::npos);
+  const auto rec = testing::read_recording(l.dir + "/recording.csv");
+  EXPECT_EQ(rec.rows.size(), 1u) << "only step 0 completed everywhere";
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(l.dir);
+}
+
+TEST(Distributed, MissingPeerIsNamedAfterTheBoundedWait) {
+  // Start only the plant: it must give up after match_timeout and name who is missing.
+  std::string yaml = testing::read_file(testing::repo_deployment_path("paper-distributed.yaml"));
+  yaml.replace(yaml.find("match_timeout: 15.0"), 19, "match_timeout: 1.5");
+  const std::string dir = testing::make_temp_dir("missing_peer");
+  const std::string file = dir + "/d.yaml";
+  std::ofstream(file) << yaml;
+  const auto start = Clock::now();
+  const int status = testing::wait_process(
+      testing::start_process({SBW_BINARY, "component", "plant", "--deployment", file, "--out", dir, "--domain-id",
+                              "23", "--quiet"},
+                             dir + "/plant.log"),
+      60);
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 4);
+  EXPECT_LT(seconds, 10.0);
+  const auto result = nlohmann::json::parse(testing::read_file(dir + "/processes/plant.json"));
+  const std::string msg = result["message"];
+  EXPECT_NE(msg.find("'plant' waited 1.5 s for its peers on DDS domain 23"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("components not ready: controller, fault_injector, observer, recorder, reference, sensor"),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("topic 'actuation': no writer (fault_injector)"), std::string::npos) << msg;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecording) {
+  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
+  const std::string dir = testing::make_temp_dir("kill");
+  const auto shm_before = testing::dds_shm_files();
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "24", "--quiet"}, dir + "/launch.log");
+  // Wait until the run is well under way (the recording grows in 1024-row chunks).
+  const auto until = Clock::now() + std::chrono::seconds(60);
+  while (Clock::now() < until) {
+    if (std::filesystem::exists(dir + "/recording.csv") && std::filesystem::file_size(dir + "/recording.csv") > 1'500'000)
+      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const auto victims = testing::find_processes({"component", "controller", "--out", dir});
+  ASSERT_EQ(victims.size(), 1u) << "the controller process";
+  ASSERT_EQ(kill(victims[0], SIGKILL), 0);
+  const auto killed_at = Clock::now();
+  const int status = testing::wait_process(launcher, 60);
+  const double detection = std::chrono::duration<double>(Clock::now() - killed_at).count();
+
+  ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
+  EXPECT_EQ(WEXITSTATUS(status), 4) << "failed";
+  // Bounded: lease (2 s) + input timeout (5 s) + margin.
+  EXPECT_LT(detection, 10.0);
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
+  EXPECT_EQ(summary["outcome"], "failed");
+  EXPECT_EQ(summary["stopped_by"], "controller");
+  EXPECT_NE(summary["message"].get<std::string>().find("killed by signal 9"), std::string::npos) << summary.dump(2);
+  // The peers name the dead component and the step.
+  bool named = false;
+  for (const auto& p : summary["processes"]) {
+    const std::string m = p["message"];
+    if (p["component"] == "fault_injector") {
+      named = m.find("'controller'") != std::string::npos && m.find("step ") != std::string::npos;
+      EXPECT_TRUE(named) << m;
+    }
+  }
+  EXPECT_TRUE(named);
+  // The recording up to the stop is complete and readable: consecutive steps, full rows.
+  const auto rec = testing::read_recording(dir + "/recording.csv");
+  ASSERT_GT(rec.rows.size(), 1000u);
+  EXPECT_LT(rec.rows.size(), 30000u);
+  const std::size_t t = rec.column("t");
+  for (std::size_t i = 0; i < rec.rows.size(); ++i) ASSERT_NEAR(rec.row(i)[t], 0.001 * static_cast<double>(i), 1e-9);
+  EXPECT_EQ(static_cast<int64_t>(rec.rows.size()), summary["rows_recorded"].get<int64_t>());
+  // And it is the same as the one-process run up to there.
+  const std::string local = one_process_recording(testing::repo_deployment_path("paper.yaml"), 30.0);
+  const std::string got = testing::read_file(dir + "/recording.csv");
+  EXPECT_EQ(local.compare(0, got.size(), got), 0) << "prefix of the full run";
+  // Nothing left running, no shared-memory files left.
+  EXPECT_TRUE(testing::find_processes({"component", "--out", dir}).empty());
+  EXPECT_EQ(testing::dds_shm_files(), shm_before);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Distributed, SigtermToTheLauncherStopsEveryProcess) {
+  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
+  const std::string dir = testing::make_temp_dir("sigterm");
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "25", "--quiet"}, dir + "/launch.log");
+  const auto until = Clock::now() + std::chrono::seconds(60);
+  while (Clock::now() < until && !(std::filesystem::exists(dir + "/recording.csv") &&
+                                   std::filesystem::file_size(dir + "/recording.csv") > 100'000))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(kill(launcher, SIGTERM), 0);
+  const int status = testing::wait_process(launcher, 30);
+  ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
+  EXPECT_EQ(WEXITSTATUS(status), 4);
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
+  EXPECT_NE(summary["message"].get<std::string>().find("interrupted"), std::string::npos) << summary.dump(2);
+  EXPECT_TRUE(testing::find_processes({"component", "--out", dir}).empty());
+  const auto rec = testing::read_recording(dir + "/recording.csv");
+  EXPECT_GT(rec.rows.size(), 0u);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sbw

@@ -1,0 +1,21 @@
+#pragma once
+// Process helpers for multi-process tests: start a command, find processes
+// by their command line, wait with a deadline.
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+namespace sbw::testing {
+
+// Starts argv[0] with arguments, stdout/stderr to `log_file`. Returns the pid.
+pid_t start_process(const std::vector<std::string>& argv, const std::string& log_file);
+// Waits up to `timeout_s`; returns the wait status, or -1 on timeout (the process is then killed).
+int wait_process(pid_t pid, double timeout_s);
+// Pids of processes whose command line contains every one of `parts` (as whole arguments).
+std::vector<pid_t> find_processes(const std::vector<std::string>& parts);
+// Names in /dev/shm that Fast DDS creates.
+std::vector<std::string> dds_shm_files();
+
+}  // namespace sbw::testing
