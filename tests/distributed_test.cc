@@ -50,7 +50,6 @@ std::string one_process_recording(const std::string& deployment, double duration
 
 TEST(Distributed, PaperScenarioOverDdsIsByteIdenticalToOneProcess) {
   const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
-  const auto before = testing::dds_shm_files();
   Launch l = launch(file, 21);
   ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;
   EXPECT_EQ(l.summary["outcome"], "completed");
@@ -63,7 +62,7 @@ TEST(Distributed, PaperScenarioOverDdsIsByteIdenticalToOneProcess) {
   EXPECT_TRUE(distributed == local) << "recordings differ";
   // Nothing left behind.
   EXPECT_TRUE(testing::find_processes({"component", "--out", l.dir}).empty());
-  EXPECT_EQ(testing::dds_shm_files(), before);
+  EXPECT_TRUE(testing::dds_shm_port_files(21).empty());
   std::filesystem::remove_all(l.dir);
 }
 
@@ -116,7 +115,6 @@ TEST(Distributed, MissingPeerIsNamedAfterTheBoundedWait) {
 TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecording) {
   const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
   const std::string dir = testing::make_temp_dir("kill");
-  const auto shm_before = testing::dds_shm_files();
   const pid_t launcher = testing::start_process(
       {SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "24", "--quiet"}, dir + "/launch.log");
   // Wait until the run is well under way (the recording grows in 1024-row chunks).
@@ -164,7 +162,7 @@ TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecord
   EXPECT_EQ(local.compare(0, got.size(), got), 0) << "prefix of the full run";
   // Nothing left running, no shared-memory files left.
   EXPECT_TRUE(testing::find_processes({"component", "--out", dir}).empty());
-  EXPECT_EQ(testing::dds_shm_files(), shm_before);
+  EXPECT_TRUE(testing::dds_shm_port_files(24).empty()) << "the survivors' ports, referenced by the killed peer";
   std::filesystem::remove_all(dir);
 }
 
@@ -184,6 +182,7 @@ TEST(Distributed, SigtermToTheLauncherStopsEveryProcess) {
   const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
   EXPECT_NE(summary["message"].get<std::string>().find("interrupted"), std::string::npos) << summary.dump(2);
   EXPECT_TRUE(testing::find_processes({"component", "--out", dir}).empty());
+  EXPECT_TRUE(testing::dds_shm_port_files(25).empty());
   const auto rec = testing::read_recording(dir + "/recording.csv");
   EXPECT_GT(rec.rows.size(), 0u);
   std::filesystem::remove_all(dir);

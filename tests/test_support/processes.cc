@@ -64,13 +64,17 @@ std::vector<pid_t> find_processes(const std::vector<std::string>& parts) {
   return out;
 }
 
-std::vector<std::string> dds_shm_files() {
+std::vector<std::string> dds_shm_port_files(int domain) {
   std::vector<std::string> out;
   if (!std::filesystem::exists("/dev/shm")) return out;
+  const long first = 7400 + 250L * domain, last = first + 250;
   for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) {
     const std::string n = e.path().filename().string();
-    if (n.rfind("fastrtps_", 0) == 0 || n.rfind("fast_datasharing", 0) == 0 || n.rfind("sem.fastrtps_", 0) == 0)
-      out.push_back(n);
+    for (const std::string prefix : {"fastrtps_port", "sem.fastrtps_port"}) {
+      if (n.rfind(prefix, 0) != 0) continue;
+      const long port = std::strtol(n.c_str() + prefix.size(), nullptr, 10);
+      if (port >= first && port < last) out.push_back(n);
+    }
   }
   std::sort(out.begin(), out.end());
   return out;

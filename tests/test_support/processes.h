@@ -15,7 +15,9 @@ pid_t start_process(const std::vector<std::string>& argv, const std::string& log
 int wait_process(pid_t pid, double timeout_s);
 // Pids of processes whose command line contains every one of `parts` (as whole arguments).
 std::vector<pid_t> find_processes(const std::vector<std::string>& parts);
-// Names in /dev/shm that Fast DDS creates.
-std::vector<std::string> dds_shm_files();
+// Fast DDS shared-memory port files in /dev/shm that belong to DDS domain
+// `domain` (ports 7400 + 250 d + [0, 250)). Segment files carry random names
+// and cannot be told apart between concurrent tests, so tests check ports.
+std::vector<std::string> dds_shm_port_files(int domain);
 
 }  // namespace sbw::testing
