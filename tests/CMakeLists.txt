@@ -34,3 +34,8 @@ if(SBW_BUILD_BENCHMARKS)
   target_link_libraries(bench_paper_scenario PRIVATE sbw_test_support benchmark::benchmark)
   set_target_properties(bench_paper_scenario PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()
+
+# Two hosts as network namespaces (needs root; skipped otherwise): byte-identical, unicast only.
+add_test(NAME MultiHost.TwoNetworkNamespacesByteIdentical
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/multihost_netns_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR} 30 26)
+set_tests_properties(MultiHost.TwoNetworkNamespacesByteIdentical PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
