@@ -5,6 +5,7 @@ add_library(sbw_runtime STATIC
   runtime/executor.cc
   runtime/local_transport.cc
   runtime/registry.cc
+  runtime/timing_summary.cc
   runtime/topics.cc)
 target_include_directories(sbw_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sbw_runtime PUBLIC sbw_msgs yaml-cpp fmt::fmt)

@@ -26,7 +26,7 @@ sbw_add_test(unit_tests
 # Whole-system tests.
 sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc)
 # Multi-process tests over DDS (each test on its own domain id).
-sbw_add_test(distributed_tests distributed_test.cc)
+sbw_add_test(distributed_tests distributed_test.cc realtime_test.cc)
 
 if(SBW_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

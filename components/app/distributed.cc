@@ -66,11 +66,13 @@ TopicMap map_topics(const Deployment& d) {
 }
 
 nlohmann::json stats_json(const RunStatistics& s) {
-  return {{"max_funnel_ratio", s.max_funnel_ratio},   {"funnel_violations", s.funnel_violations},
+  nlohmann::json j = {{"max_funnel_ratio", s.max_funnel_ratio},   {"funnel_violations", s.funnel_violations},
           {"first_violation_time", s.first_violation_time}, {"rms_error", s.rms_error},
           {"max_abs_error", s.max_abs_error},         {"rms_error_after", s.rms_error_after},
           {"max_abs_error_after", s.max_abs_error_after}, {"peak_abs_u_m", s.peak_abs_u_m},
           {"rows", s.rows},                           {"last_time", s.last_time}};
+  j["latency_us"] = {s.latency.p50, s.latency.p99, s.latency.max, s.latency.count};
+  return j;
 }
 
 RunStatistics stats_from(const nlohmann::json& j) {
@@ -85,6 +87,10 @@ RunStatistics stats_from(const nlohmann::json& j) {
   s.peak_abs_u_m = j.at("peak_abs_u_m");
   s.rows = j.at("rows");
   s.last_time = j.at("last_time");
+  if (j.contains("latency_us")) {
+    const auto& l = j.at("latency_us");
+    s.latency = {l.at(0).get<double>(), l.at(1).get<double>(), l.at(2).get<double>(), l.at(3).get<int64_t>()};
+  }
   return s;
 }
 
@@ -156,9 +162,12 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
   RunStatistics stats;
   bool has_stats = false;
   std::string write_error;
+  std::map<std::string, ComponentTiming> timing;
+  std::string peer_note;
   {
     DdsTransport transport(plan);
     transport.set_stop_flag(options.stop);
+    transport.set_realtime(d.mode == "realtime");
     Executor executor(std::move(mine), transport, RunIdentity{d.run_id, d.hash, d.period_ns}, remote);
     try {
       transport.wait_for_peers();
@@ -169,7 +178,16 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
           spdlog::info("[{}] step {}/{} ({:.0f} %)", self->name, k, d.steps,
                        100.0 * static_cast<double>(k) / static_cast<double>(d.steps));
         };
-      outcome = executor.run(d.steps, progress, std::max<int64_t>(1, d.steps / 10), options.stop);
+      if (d.mode == "realtime") {
+        RealtimeOptions rt;
+        rt.start = transport.agree_start_time(0.3);
+        rt.policies[self->name] = self->realtime;
+        outcome = executor.run_realtime(d.steps, rt, timing, progress, std::max<int64_t>(1, d.steps / 10), options.stop);
+        // In real time a failed peer does not stop the run; say so in the result.
+        if (outcome.completed() && !transport.peer_failure().empty()) peer_note = transport.peer_failure();
+      } else {
+        outcome = executor.run(d.steps, progress, std::max<int64_t>(1, d.steps / 10), options.stop);
+      }
     } catch (const std::exception& e) {
       outcome = {RunOutcome::Code::kFailed, 0, self->name, e.what()};
       executor.run(0);  // finish(): close files
@@ -197,6 +215,17 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
   j["seconds_to_step0"] = step0_seconds;
   j["wall_seconds"] = std::chrono::duration<double>(Clock::now() - started).count();
   if (has_stats) j["statistics"] = stats_json(stats);
+  if (!peer_note.empty()) j["peer_failure"] = peer_note;
+  for (auto& [name, t] : timing) {
+    const TimingSummary ts = summarize(t);
+    j["timing"] = {{"steps", ts.steps},
+                   {"deadline_misses", ts.deadline_misses},
+                   {"overruns", ts.overruns},
+                   {"stale_steps", ts.stale_steps},
+                   {"first_stale_input", t.first_stale},
+                   {"compute_us", {ts.compute_us.p50, ts.compute_us.p99, ts.compute_us.max}},
+                   {"input_age_us", {ts.input_age_us.p50, ts.input_age_us.p99, ts.input_age_us.max}}};
+  }
   write_json(options.out_dir + "/" + kProcessDir + "/" + self->name + ".json", j);
   if (!outcome.completed()) spdlog::error("[{}] {}: {}", self->name, code_name(outcome.code), outcome.message);
   return exit_code_of(outcome.code);
@@ -331,6 +360,18 @@ LaunchReport launch_deployment(const Deployment& d, const LaunchOptions& options
     if (p.contains("statistics")) {
       run.stats = stats_from(p["statistics"]);
       run.has_stats = true;
+    }
+    if (p.contains("timing")) {
+      const auto& t = p["timing"];
+      TimingSummary ts;
+      ts.steps = t["steps"];
+      ts.deadline_misses = t["deadline_misses"];
+      ts.overruns = t["overruns"];
+      ts.stale_steps = t["stale_steps"];
+      ts.compute_us = {t["compute_us"][0], t["compute_us"][1], t["compute_us"][2], ts.steps};
+      ts.input_age_us = {t["input_age_us"][0], t["input_age_us"][1], t["input_age_us"][2], ts.steps};
+      run.timing[ch.component] = ts;
+      run.realtime = true;
     }
     report.launch_to_step0_seconds = std::max(report.launch_to_step0_seconds, p.value("seconds_to_step0", -1.0));
     const RunOutcome::Code c = code_of(p.value("outcome", "failed"));

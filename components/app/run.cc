@@ -60,6 +60,10 @@ std::vector<ScheduledComponent> build_components(const Deployment& d, const Comp
   return out;
 }
 
+std::chrono::steady_clock::time_point realtime_start_soon() {
+  return std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
+}
+
 std::vector<std::string> check_wiring(const Deployment& d, const ComponentRegistry& registry) {
   LocalTransport transport;
   Executor executor(build_components(d, registry, ""), transport, RunIdentity{d.run_id, d.hash, d.period_ns});
@@ -82,7 +86,17 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
   const int64_t progress_every = std::max<int64_t>(1, d.steps / 10);
 
   const auto start = std::chrono::steady_clock::now();
-  report.outcome = executor.run(d.steps, progress, progress_every);
+  if (d.mode == "realtime") {
+    RealtimeOptions rt;
+    rt.start = realtime_start_soon();
+    for (const ComponentSpec& c : d.components) rt.policies[c.name] = c.realtime;
+    std::map<std::string, ComponentTiming> timing;
+    report.outcome = executor.run_realtime(d.steps, rt, timing, progress, progress_every);
+    report.realtime = true;
+    for (auto& [name, t] : timing) report.timing[name] = summarize(t);
+  } else {
+    report.outcome = executor.run(d.steps, progress, progress_every);
+  }
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   report.simulated_seconds = static_cast<double>(report.outcome.steps_completed * d.period_ns) * 1e-9;
   report.real_time_factor = report.wall_seconds > 0 ? report.simulated_seconds / report.wall_seconds : 0.0;
@@ -127,6 +141,24 @@ std::string summary_json(const Deployment& d, const RunReport& r) {
                            {"max_abs_after_settle", s.max_abs_error_after}};
     j["peak_abs_u_m"] = s.peak_abs_u_m;
   }
+  if (r.has_stats && r.stats.latency.count > 0)
+    j["end_to_end_latency_us"] = {{"p50", r.stats.latency.p50},
+                                  {"p99", r.stats.latency.p99},
+                                  {"max", r.stats.latency.max},
+                                  {"count", r.stats.latency.count}};
+  j["mode"] = d.mode;
+  if (r.realtime || !r.timing.empty()) {
+    nlohmann::ordered_json rt;
+    for (const auto& [name, t] : r.timing)
+      rt[name] = {{"steps", t.steps},
+                  {"deadline_misses", t.deadline_misses},
+                  {"overruns", t.overruns},
+                  {"stale_input_steps", t.stale_steps},
+                  {"compute_us", {{"p50", t.compute_us.p50}, {"p99", t.compute_us.p99}, {"max", t.compute_us.max}}},
+                  {"input_age_us",
+                   {{"p50", t.input_age_us.p50}, {"p99", t.input_age_us.p99}, {"max", t.input_age_us.max}}}};
+    j["realtime"] = rt;
+  }
   j["wall_seconds"] = r.wall_seconds;
   j["real_time_factor"] = r.real_time_factor;
   j["execution_order"] = r.order;
@@ -146,7 +178,15 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
     s += fmt::format("  tracking error: rms {:.3e} rad, max {:.3e} rad; after settling: rms {:.3e}, max {:.3e}\n",
                      st.rms_error, st.max_abs_error, st.rms_error_after, st.max_abs_error_after);
     s += fmt::format("  peak |u_m| = {:.4g} N m\n", st.peak_abs_u_m);
+    if (st.latency.count > 0)
+      s += fmt::format("  end-to-end latency sensor -> torque: p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us ({} steps)\n",
+                       st.latency.p50, st.latency.p99, st.latency.max, st.latency.count);
   }
+  for (const auto& [name, t] : r.timing)
+    s += fmt::format("  {:15} misses {:5} overruns {:4} stale {:5}  compute p50/p99/max {:.0f}/{:.0f}/{:.0f} us  "
+                     "input age p50/p99/max {:.0f}/{:.0f}/{:.0f} us\n",
+                     name, t.deadline_misses, t.overruns, t.stale_steps, t.compute_us.p50, t.compute_us.p99,
+                     t.compute_us.max, t.input_age_us.p50, t.input_age_us.p99, t.input_age_us.max);
   return s;
 }
 

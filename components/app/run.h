@@ -3,11 +3,14 @@
 // the local transport, run the lockstep executor, and write the results
 // (resolved deployment, recording.csv, summary.json) into a directory.
 
+#include <chrono>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "recorder/run_statistics.h"
+#include "runtime/timing_summary.h"
 #include "runtime/deployment.h"
 #include "runtime/executor.h"
 
@@ -27,7 +30,12 @@ struct RunReport {
   double real_time_factor = 0;   // simulated seconds per wall second
   std::vector<std::string> order;
   double simulated_seconds = 0;
+  bool realtime = false;
+  std::map<std::string, TimingSummary> timing;  // real-time mode, by component
 };
+
+// The release time of step 0 for a one-process real-time run: a little after now.
+std::chrono::steady_clock::time_point realtime_start_soon();
 
 // Builds every component of the deployment (with its remapped topics).
 std::vector<ScheduledComponent> build_components(const Deployment& d, const ComponentRegistry& registry,

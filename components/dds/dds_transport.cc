@@ -118,6 +118,7 @@ struct DdsTransport::Impl {
   int64_t rejected = 0;
   std::string first_rejection;
   const std::atomic<bool>* stop = nullptr;
+  bool realtime = false;
 
   bool stop_requested() const { return stop != nullptr && stop->load(); }
 
@@ -266,6 +267,23 @@ class DdsChannel final : public Channel<T> {
       const double wait = std::min(0.05, std::chrono::duration<double>(deadline - now).count());
       waitset_.wait(active, seconds(wait));
     }
+  }
+
+  const T* read_newest(int64_t step, Clock::time_point deadline) override {
+    failure_.clear();
+    if (reader_ != nullptr) {
+      for (;;) {
+        take_all();
+        if (find(step) != nullptr) break;
+        const auto now = Clock::now();
+        if (now >= deadline || impl_.stop_requested()) break;
+        dds::ConditionSeq active;
+        waitset_.wait(active, seconds(std::min(0.05, std::chrono::duration<double>(deadline - now).count())));
+      }
+    }
+    auto it = cache_.upper_bound(step);  // first entry after `step`
+    if (it == cache_.begin()) return nullptr;
+    return &std::prev(it)->second;
   }
 
   std::string failure() const override { return failure_; }
@@ -453,6 +471,14 @@ void DdsTransport::wait_for_peers() {
 
 bool DdsTransport::before_step(int64_t step, std::string& error) {
   Impl& m = *impl_;
+  if (m.realtime) {  // paced: never wait for peers, keep going when one fails
+    m.poll_progress();
+    if (m.stop_requested()) {
+      error = "interrupted (stop requested)";
+      return false;
+    }
+    return true;
+  }
   const int64_t need = step - m.plan.settings.lookahead;
   const auto deadline = Clock::now() + std::chrono::duration<double>(m.plan.settings.input_timeout);
   for (;;) {
@@ -521,7 +547,39 @@ void remove_shared_memory_ports(int64_t domain_id) {
   }
 }
 
+std::chrono::steady_clock::time_point DdsTransport::agree_start_time(double delay_s) {
+  Impl& m = *impl_;
+  using System = std::chrono::system_clock;
+  auto to_steady = [](int64_t system_ns) {
+    const int64_t now_sys = std::chrono::duration_cast<std::chrono::nanoseconds>(System::now().time_since_epoch()).count();
+    return Clock::now() + std::chrono::nanoseconds(system_ns - now_sys);
+  };
+  if (m.plan.participant_id == 0) {
+    const int64_t start = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                              (System::now() + std::chrono::duration<double>(delay_s)).time_since_epoch())
+                              .count();
+    m.publish_progress(-1, kRunning, "start " + std::to_string(start));
+    return to_steady(start);
+  }
+  std::string proposer;
+  for (const DdsPeer& p : m.plan.peers)
+    if (p.participant_id == 0) proposer = p.component;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(m.plan.settings.match_timeout);
+  for (;;) {
+    m.poll_progress();
+    const std::string& msg = m.peer_states[proposer].message;
+    if (msg.rfind("start ", 0) == 0) return to_steady(std::stoll(msg.substr(6)));
+    if (m.stop_requested()) throw std::runtime_error("before step 0: interrupted (stop requested)");
+    if (Clock::now() > deadline)
+      throw std::runtime_error(fmt::format("no start time from '{}' within {} s", proposer, m.plan.settings.match_timeout));
+    dds::ConditionSeq active;
+    m.progress_waitset.wait(active, seconds(0.01));
+  }
+}
+
 void DdsTransport::set_stop_flag(const std::atomic<bool>* stop) { impl_->stop = stop; }
+void DdsTransport::set_realtime(bool on) { impl_->realtime = on; }
+std::string DdsTransport::peer_failure() const { return impl_->peer_failure; }
 
 int64_t DdsTransport::rejected_samples() const { return impl_->rejected; }
 std::string DdsTransport::first_rejection() const { return impl_->first_rejection; }

@@ -15,6 +15,7 @@
 // Only this library links Fast DDS.
 
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -69,6 +70,15 @@ class DdsTransport final : public Transport {
 
   // Waits (barrier, reads, lookahead) give up when *stop becomes true.
   void set_stop_flag(const std::atomic<bool>* stop);
+  // Real-time mode: no lookahead waits, and a failed peer does not stop this process.
+  void set_realtime(bool on);
+  // Real-time mode, after wait_for_peers(): the release time of step 0, the
+  // same instant for every process. The process with participant id 0
+  // proposes "now + delay" on the system clock; on several hosts this needs
+  // synchronised clocks (NTP/PTP). Throws after match_timeout.
+  std::chrono::steady_clock::time_point agree_start_time(double delay_s);
+  // The first failure a peer reported ("" if none).
+  std::string peer_failure() const;
 
   int64_t rejected_samples() const;
   std::string first_rejection() const;

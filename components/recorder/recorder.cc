@@ -48,6 +48,13 @@ StepStatus RecorderComponent::step(const StepContext& ctx) {
   const double chi_1 = y - ref.y_d();
   stats_.add(ctx.time, chi_1, ref.mu(), x.delta_f() - ref.y_d(), command_.get().u_m(), params_.rho_min,
              params_.rho_max, params_.settle_time);
+  // Real-time mode stamps publication times: end-to-end latency of this step's
+  // sensor sample to its applied torque (both from step k, same host clock).
+  const msg::SampleHeader& sensed = measurement_.get().header();
+  const msg::SampleHeader& applied = actuation_.get().header();
+  if (sensed.publish_time_ns() > 0 && applied.publish_time_ns() > 0 && sensed.step() == ctx.step &&
+      applied.step() == ctx.step)
+    stats_.latency_us.push_back(static_cast<float>(applied.publish_time_ns() - sensed.publish_time_ns()) * 1e-3f);
   if (!writer_) return StepStatus::ok();
 
   std::size_t i = 0;

@@ -29,6 +29,7 @@ void RunStatistics::add(double t, double chi_1, double mu, double e, double u_m,
 void RunStatistics::finalize() {
   rms_error = rows > 0 ? std::sqrt(sum_sq_ / static_cast<double>(rows)) : 0.0;
   rms_error_after = rows_after_ > 0 ? std::sqrt(sum_sq_after_ / static_cast<double>(rows_after_)) : 0.0;
+  latency = percentiles(latency_us);
 }
 
 }  // namespace sbw

@@ -4,6 +4,9 @@
 
 #include <cstdint>
 #include <limits>
+#include <vector>
+
+#include "runtime/timing_summary.h"
 
 namespace sbw {
 
@@ -18,6 +21,9 @@ struct RunStatistics {
   double peak_abs_u_m = 0;
   int64_t rows = 0;
   double last_time = 0;
+  // Real-time mode: sensor sample published -> applied torque published, per step [us].
+  std::vector<float> latency_us;
+  Percentiles latency;
 
   void add(double t, double chi_1, double mu, double tracking_error, double u_m, double rho_min, double rho_max,
            double settle_time);

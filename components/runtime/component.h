@@ -32,6 +32,13 @@ class InputPortBase {
   // Makes the sample of producer step `step` current (step < 0: the initial
   // value). Returns false if the transport has no such sample.
   virtual bool fetch(int64_t step) = 0;
+  // Real-time: the sample of `step` if it arrives by `deadline`, else the
+  // newest older one (hold); the step actually used (-1: none, initial value).
+  virtual int64_t fetch_newest(int64_t step, std::chrono::steady_clock::time_point deadline) = 0;
+  // Uses the declared initial value (the fail-safe input) for this step.
+  virtual void use_initial() = 0;
+  // Monotonic publication time of the current sample (real-time mode), 0 if unknown.
+  virtual int64_t current_publish_time_ns() const = 0;
 
  private:
   std::string name_;
@@ -59,6 +66,21 @@ class InputPort final : public InputPortBase {
     current_ = s;
     return true;
   }
+  int64_t fetch_newest(int64_t step, std::chrono::steady_clock::time_point deadline) override {
+    if (step < 0) {
+      current_ = &initial_;
+      return -1;
+    }
+    const T* s = channel_->read_newest(step, deadline);
+    if (s == nullptr) {
+      current_ = &initial_;
+      return -1;
+    }
+    current_ = s;
+    return s->header().step();
+  }
+  void use_initial() override { current_ = &initial_; }
+  int64_t current_publish_time_ns() const override { return current_->header().publish_time_ns(); }
 
  private:
   T initial_;
@@ -76,10 +98,15 @@ class OutputPortBase {
   TopicKind kind() const { return kind_; }
   virtual void bind(const std::shared_ptr<ChannelBase>& channel, uint64_t run_id, const std::string& producer,
                     uint64_t deployment_hash) = 0;
-  // Stamps the header with `step` and checks the payload: "" if every field
-  // is finite, else the name of the first bad field.
-  virtual std::string stamp(int64_t step) = 0;
+  // Stamps the header with `step` (and the publication time, real-time mode
+  // only) and checks the payload: "" if every field is finite, else the name
+  // of the first bad field.
+  virtual std::string stamp(int64_t step, int64_t publish_time_ns = 0) = 0;
   virtual void publish() = 0;
+  // Real-time overrun policies: replace this step's sample before publishing.
+  virtual void restore_previous() = 0;   // hold the last published output
+  virtual void set_fail_safe() = 0;      // all payload fields zero (e.g. zero torque)
+  virtual void set_keep_previous(bool on) = 0;  // real-time mode keeps the last output for "hold"
 
  private:
   std::string name_;
@@ -101,14 +128,31 @@ class OutputPort final : public OutputPortBase {
     h.producer(producer);
     h.deployment_hash(deployment_hash);
   }
-  std::string stamp(int64_t step) override {
+  std::string stamp(int64_t step, int64_t publish_time_ns) override {
     sample_.header().step(step);
+    sample_.header().publish_time_ns(publish_time_ns);
     return first_non_finite_field(sample_);
   }
-  void publish() override { channel_->publish(sample_); }
+  void publish() override {
+    channel_->publish(sample_);
+    if (keep_previous_) previous_ = sample_;
+  }
+  void restore_previous() override {
+    const msg::SampleHeader h = sample_.header();
+    sample_ = previous_;
+    sample_.header() = h;
+  }
+  void set_fail_safe() override {
+    const msg::SampleHeader h = sample_.header();
+    sample_ = T{};
+    sample_.header() = h;
+  }
+  void set_keep_previous(bool on) override { keep_previous_ = on; }
 
  private:
   T sample_{};
+  T previous_{};
+  bool keep_previous_ = false;
   std::shared_ptr<Channel<T>> channel_;
 };
 

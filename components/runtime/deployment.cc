@@ -35,7 +35,7 @@ struct TopLevel {
     v("seed", seed, at_least(0));
     v("period", period, positive());
     v("duration", duration, positive());
-    v("mode", mode, one_of({"lockstep"}));
+    v("mode", mode, one_of({"lockstep", "realtime"}));
     v("transport", transport, one_of({"local", "dds"}));
     v("dds", dds);
   }
@@ -55,6 +55,35 @@ bool valid_name(const std::string& s) {
   return true;
 }
 
+// `realtime:` of a component: its overrun policy and stale-input limit.
+struct RealtimeSection {
+  std::string overrun = "publish";
+  int64_t stale_limit = 50;
+  template <class V>
+  void visit(V& v) {
+    v("overrun", overrun, one_of({"publish", "hold", "fail_safe", "abort"}));
+    v("stale_limit", stale_limit, at_least(1));
+  }
+  RealtimePolicy policy() const {
+    RealtimePolicy p;
+    p.overrun = overrun == "publish"     ? RealtimePolicy::Overrun::kPublish
+                : overrun == "hold"      ? RealtimePolicy::Overrun::kHold
+                : overrun == "fail_safe" ? RealtimePolicy::Overrun::kFailSafe
+                                         : RealtimePolicy::Overrun::kAbort;
+    p.stale_limit = stale_limit;
+    return p;
+  }
+  static RealtimeSection of(const RealtimePolicy& p) {
+    RealtimeSection s;
+    s.overrun = p.overrun == RealtimePolicy::Overrun::kPublish    ? "publish"
+                : p.overrun == RealtimePolicy::Overrun::kHold     ? "hold"
+                : p.overrun == RealtimePolicy::Overrun::kFailSafe ? "fail_safe"
+                                                                   : "abort";
+    s.stale_limit = p.stale_limit;
+    return s;
+  }
+};
+
 ComponentSpec parse_component(const std::string& name, const YAML::Node& node, const ConfigLocation& at,
                               const ComponentRegistry& registry) {
   if (!valid_name(name))
@@ -63,11 +92,11 @@ ComponentSpec parse_component(const std::string& name, const YAML::Node& node, c
   ComponentSpec spec;
   spec.name = name;
   spec.where = at;
-  std::set<std::string> known = {"type", "every", "host", "remap", "params"};
+  std::set<std::string> known = {"type", "every", "host", "realtime", "remap", "params"};
   for (auto it = node.begin(); it != node.end(); ++it) {
     std::string key = it->first.as<std::string>();
     if (!known.count(key))
-      throw_config_error(child(at, key, it->first), "unknown key (known keys here: every, host, params, remap, type)");
+      throw_config_error(child(at, key, it->first), "unknown key (known keys here: every, host, params, realtime, remap, type)");
   }
   if (YAML::Node host = node["host"]; host.IsDefined()) {
     if (!host.IsScalar()) throw_config_error(child(at, "host", host), "must be a host name");
@@ -93,6 +122,13 @@ ComponentSpec parse_component(const std::string& name, const YAML::Node& node, c
       if (!it->second.IsScalar()) throw_config_error(child(rat, port, it->second), "must be a topic name");
       spec.remap[port] = it->second.Scalar();
     }
+  }
+  if (YAML::Node rt = node["realtime"]; rt.IsDefined()) {
+    RealtimeSection section;
+    ParamReader r(rt, child(at, "realtime", rt));
+    section.visit(r);
+    r.finish();
+    spec.realtime = section.policy();
   }
   YAML::Node params = node["params"];
   ParamReader reader(params, child(at, "params", params.IsDefined() ? params : node));
@@ -151,6 +187,13 @@ std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& host
     out << YAML::Key << "type" << YAML::Value << c.type;
     out << YAML::Key << "host" << YAML::Value << c.host;
     out << YAML::Key << "every" << YAML::Value << c.every;
+    {
+      RealtimeSection rt = RealtimeSection::of(c.realtime);
+      out << YAML::Key << "realtime" << YAML::Value << YAML::Flow << YAML::BeginMap;
+      ParamWriter rw(out);
+      rt.visit(rw);
+      out << YAML::EndMap;
+    }
     if (!c.remap.empty()) {
       out << YAML::Key << "remap" << YAML::Value << YAML::BeginMap;
       for (const auto& [port, topic] : c.remap) out << YAML::Key << port << YAML::Value << topic;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "runtime/config.h"
+#include "runtime/executor.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -49,6 +50,7 @@ struct ComponentSpec {
   std::string host;   // name of a HostSpec
   int64_t every = 1;
   std::map<std::string, std::string> remap;  // port name -> topic
+  RealtimePolicy realtime;                   // used in mode: realtime
   std::shared_ptr<ParamsBase> params;
   ConfigLocation where;
 };

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <map>
+#include <thread>
 
 #include "runtime/config.h"
 
@@ -185,6 +186,113 @@ RunOutcome Executor::run(int64_t steps, const std::function<void(int64_t)>& prog
       }
       for (OutputPortBase* out : c.outputs()) {
         std::string bad = out->stamp(k);
+        if (!bad.empty()) {
+          outcome = {RunOutcome::Code::kDiverged, k, c.name(),
+                     fmt::format("step {} (t = {} s): output '{}' field '{}' is not finite", k, ctx.time, out->name(),
+                                 bad)};
+          break;
+        }
+      }
+      if (!outcome.completed()) break;
+      for (OutputPortBase* out : c.outputs()) out->publish();
+    }
+    if (outcome.completed()) {
+      outcome.steps_completed = k + 1;
+      transport_.after_step(k);
+    }
+    if (progress && progress_every > 0 && (k + 1) % progress_every == 0) progress(k + 1);
+  }
+  for (Node& node : nodes_) node.scheduled.component->finish();
+  return outcome;
+}
+
+RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
+                                  std::map<std::string, ComponentTiming>& timing,
+                                  const std::function<void(int64_t)>& progress, int64_t progress_every,
+                                  const std::atomic<bool>* stop) {
+  using Clock = std::chrono::steady_clock;
+  auto ns_since_epoch = [](Clock::time_point t) {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  };
+  RunOutcome outcome;
+  const double period_s = static_cast<double>(identity_.period_ns) * 1e-9;
+  const std::chrono::nanoseconds period(identity_.period_ns);
+  for (Node& node : nodes_) {
+    for (OutputPortBase* out : node.scheduled.component->outputs()) out->set_keep_previous(true);
+    ComponentTiming& t = timing[node.scheduled.component->name()];
+    t.compute_us.reserve(static_cast<std::size_t>(steps / node.scheduled.every + 1));
+    t.input_age_us.reserve(static_cast<std::size_t>(steps / node.scheduled.every + 1));
+  }
+  for (int64_t k = 0; k < steps && outcome.completed(); ++k) {
+    if (stop != nullptr && stop->load()) {
+      outcome = {RunOutcome::Code::kFailed, k, "", fmt::format("step {}: interrupted (stop requested)", k)};
+      break;
+    }
+    std::string error;
+    if (!transport_.before_step(k, error)) {
+      outcome = {RunOutcome::Code::kFailed, k, "", fmt::format("step {}: {}", k, error)};
+      break;
+    }
+    const Clock::time_point release = options.start + k * period;
+    std::this_thread::sleep_until(release);  // absolute: no drift
+    for (Node& node : nodes_) {
+      const int64_t every = node.scheduled.every;
+      if (k % every != 0) continue;
+      Component& c = *node.scheduled.component;
+      auto pol = options.policies.find(c.name());
+      const RealtimePolicy policy = pol == options.policies.end() ? RealtimePolicy{} : pol->second;
+      ComponentTiming& t = timing[c.name()];
+      const Clock::time_point deadline = release + every * period;
+      bool late = false, stale = false;
+      int64_t oldest_publish = 0;
+      for (const Input& in : node.inputs) {
+        int64_t want = in.port->delay() == Delay::kSameStep ? k : k - 1;
+        if (want >= 0) want = (want / in.producer_every) * in.producer_every;
+        // Delayed inputs are due at release: never wait for them.
+        const Clock::time_point wait_until = in.port->delay() == Delay::kSameStep ? deadline : Clock::now();
+        const int64_t got = in.port->fetch_newest(want, wait_until);
+        if (got != want && want >= 0) late = true;
+        if (want >= 0 && (got < 0 ? want + 1 : want - got) > policy.stale_limit) {
+          in.port->use_initial();  // fail-safe input
+          stale = true;
+          if (t.first_stale.empty())
+            t.first_stale = fmt::format("step {}: input '{}' from '{}' is {} steps old: using its fail-safe value", k,
+                                        in.port->name(), in.producer, got < 0 ? want + 1 : want - got);
+        }
+        const int64_t published = in.port->current_publish_time_ns();
+        if (published > 0 && (oldest_publish == 0 || published < oldest_publish)) oldest_publish = published;
+      }
+      const Clock::time_point begin = Clock::now();
+      if (oldest_publish > 0)
+        t.input_age_us.push_back(static_cast<float>(ns_since_epoch(begin) - oldest_publish) * 1e-3f);
+      StepContext ctx{k, static_cast<double>(k * identity_.period_ns) * 1e-9, period_s * static_cast<double>(every)};
+      StepStatus status = c.step(ctx);
+      const Clock::time_point end = Clock::now();
+      t.compute_us.push_back(std::chrono::duration<float, std::micro>(end - begin).count());
+      ++t.steps;
+      t.deadline_misses += late ? 1 : 0;
+      t.stale_steps += stale ? 1 : 0;
+      if (!status.is_ok()) {
+        outcome = {status.code == StepStatus::Code::kDiverged ? RunOutcome::Code::kDiverged : RunOutcome::Code::kFailed,
+                   k, c.name(), fmt::format("step {} (t = {} s): {}", k, ctx.time, status.message)};
+        break;
+      }
+      if (end > deadline) {
+        ++t.overruns;
+        if (policy.overrun == RealtimePolicy::Overrun::kAbort) {
+          outcome = {RunOutcome::Code::kFailed, k, c.name(),
+                     fmt::format("step {}: overran its deadline by {:.1f} us (overrun policy: abort)", k,
+                                 std::chrono::duration<double, std::micro>(end - deadline).count())};
+          break;
+        }
+        for (OutputPortBase* out : c.outputs()) {
+          if (policy.overrun == RealtimePolicy::Overrun::kHold) out->restore_previous();
+          if (policy.overrun == RealtimePolicy::Overrun::kFailSafe) out->set_fail_safe();
+        }
+      }
+      const int64_t now_ns = ns_since_epoch(Clock::now());
+      for (OutputPortBase* out : c.outputs()) {
+        std::string bad = out->stamp(k, now_ns);
         if (!bad.empty()) {
           outcome = {RunOutcome::Code::kDiverged, k, c.name(),
                      fmt::format("step {} (t = {} s): output '{}' field '{}' is not finite", k, ctx.time, out->name(),

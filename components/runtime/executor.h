@@ -10,6 +10,7 @@
 // outputs, and publishes them. It never reads a clock.
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -39,6 +40,31 @@ struct RemoteProducer {
   int64_t every = 1;
 };
 
+// Real-time mode: what a component does when it misses its deadline, and
+// when an input has not been updated for too long.
+struct RealtimePolicy {
+  // publish: the late result goes out anyway (counted); hold: the last
+  // output is repeated instead; fail_safe: all-zero output; abort: stop.
+  enum class Overrun { kPublish, kHold, kFailSafe, kAbort } overrun = Overrun::kPublish;
+  int64_t stale_limit = 50;  // steps: an input older than this is replaced by its fail-safe (initial) value
+};
+
+struct RealtimeOptions {
+  std::chrono::steady_clock::time_point start;      // release time of step 0
+  std::map<std::string, RealtimePolicy> policies;   // by component name (absent: defaults)
+};
+
+// Per-component real-time measurements.
+struct ComponentTiming {
+  std::vector<float> compute_us;    // duration of step()
+  std::vector<float> input_age_us;  // oldest input at use: now - its publication time
+  int64_t steps = 0;
+  int64_t deadline_misses = 0;      // steps where an input needed for this step was late (held)
+  int64_t overruns = 0;             // steps that finished after their deadline
+  int64_t stale_steps = 0;          // steps that used a fail-safe input
+  std::string first_stale;          // which input went stale first, from whom, at which step
+};
+
 struct RunOutcome {
   enum class Code { kCompleted, kDiverged, kFailed } code = Code::kCompleted;
   int64_t steps_completed = 0;  // steps 0 .. steps_completed-1 ran fully
@@ -65,6 +91,16 @@ class Executor {
   // `stop`, if given, is polled between steps (signal handlers set it).
   RunOutcome run(int64_t steps, const std::function<void(int64_t)>& progress = {}, int64_t progress_every = 0,
                  const std::atomic<bool>* stop = nullptr);
+
+  // Real-time mode (HIL style): step k is released at start + k T on the
+  // monotonic clock (absolute deadlines, no drift). Delayed inputs never wait
+  // (the newest sample is held); same-step inputs wait until the component's
+  // deadline at most. Late inputs, overruns and stale inputs are counted in
+  // `timing` and handled by each component's RealtimePolicy.
+  RunOutcome run_realtime(int64_t steps, const RealtimeOptions& options,
+                          std::map<std::string, ComponentTiming>& timing,
+                          const std::function<void(int64_t)>& progress = {}, int64_t progress_every = 0,
+                          const std::atomic<bool>* stop = nullptr);
 
  private:
   struct Input {

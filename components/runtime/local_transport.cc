@@ -18,6 +18,12 @@ class LocalChannel : public Channel<T> {
     if (steps_[newest_ ^ 1] == step) return &slots_[newest_ ^ 1];
     return nullptr;
   }
+  const T* read_newest(int64_t step, std::chrono::steady_clock::time_point) override {
+    // Sequential execution: whatever is here now is all there will be.
+    if (steps_[newest_] >= 0 && steps_[newest_] <= step) return &slots_[newest_];
+    if (steps_[newest_ ^ 1] >= 0 && steps_[newest_ ^ 1] <= step) return &slots_[newest_ ^ 1];
+    return nullptr;
+  }
 
  private:
   std::array<T, 2> slots_{};

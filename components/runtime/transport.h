@@ -4,6 +4,7 @@
 // `local` (in-process) is here; the DDS transport implements the same
 // interface in its own library, so components never change.
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -27,6 +28,9 @@ class Channel : public ChannelBase {
   // The sample of exactly `step`, or nullptr if it is not (yet) available.
   // A blocking transport may wait for it; `local` never waits.
   virtual const T* read(int64_t step) = 0;
+  // Real-time read: the sample of `step` if it arrives before `deadline`,
+  // else the newest sample of a step <= `step` (held), else nullptr.
+  virtual const T* read_newest(int64_t step, std::chrono::steady_clock::time_point deadline) = 0;
 };
 
 class Transport {

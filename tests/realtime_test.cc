@@ -1,0 +1,108 @@
+// Real-time mode: paced steps, per-component statistics, fail-safe on a dead
+// peer. The tests check that the statistics are present and consistent, not
+// timing thresholds (the machine is shared).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "test_support/deployments.h"
+#include "test_support/processes.h"
+
+namespace sbw {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void expect_consistent_timing(const nlohmann::json& rt, const std::string& component, int64_t steps) {
+  ASSERT_TRUE(rt.contains(component)) << component;
+  const auto& c = rt[component];
+  EXPECT_EQ(c["steps"], steps) << component;
+  for (const char* counter : {"deadline_misses", "overruns", "stale_input_steps"}) {
+    EXPECT_GE(c[counter].get<int64_t>(), 0) << component << " " << counter;
+    EXPECT_LE(c[counter].get<int64_t>(), steps) << component << " " << counter;
+  }
+  for (const char* stat : {"compute_us", "input_age_us"}) {
+    const double p50 = c[stat]["p50"], p99 = c[stat]["p99"], max = c[stat]["max"];
+    EXPECT_GE(p50, 0.0) << component << " " << stat;
+    EXPECT_LE(p50, p99) << component << " " << stat;
+    EXPECT_LE(p99, max) << component << " " << stat;
+  }
+}
+
+TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
+  std::string yaml = testing::read_file(testing::repo_deployment_path("paper.yaml"));
+  yaml.replace(yaml.find("mode: lockstep"), 14, "mode: realtime");
+  const Deployment d = parse_deployment(yaml, "rt.yaml", builtin_components(), {false, 0, true, 1.0});
+  const std::string dir = testing::make_temp_dir("rt_one");
+  const RunReport r = run_deployment(d, builtin_components(), RunOptions{dir, {}});
+  ASSERT_TRUE(r.outcome.completed()) << r.outcome.message;
+  EXPECT_GE(r.wall_seconds, 1.0) << "1 s simulated at 1 kHz takes at least 1 s of wall time";
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
+  EXPECT_EQ(summary["mode"], "realtime");
+  for (const char* c : {"reference", "plant", "sensor", "observer", "controller", "fault_injector", "recorder"})
+    expect_consistent_timing(summary["realtime"], c, 1000);
+  const auto& lat = summary["end_to_end_latency_us"];
+  EXPECT_GT(lat["count"].get<int64_t>(), 0);
+  EXPECT_LE(lat["count"].get<int64_t>(), 1000);
+  EXPECT_LE(lat["p50"].get<double>(), lat["p99"].get<double>());
+  EXPECT_LE(lat["p99"].get<double>(), lat["max"].get<double>());
+  // In one process every same-step input is there in time: the recording is
+  // the lockstep one, whatever the timing.
+  const std::string lockstep_dir = testing::make_temp_dir("rt_lockstep");
+  run_deployment(testing::load_repo_deployment("paper.yaml", {false, 0, true, 1.0}), builtin_components(),
+                 RunOptions{lockstep_dir, {}});
+  EXPECT_TRUE(testing::read_file(dir + "/recording.csv") == testing::read_file(lockstep_dir + "/recording.csv"));
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(lockstep_dir);
+}
+
+TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
+  std::string yaml = testing::read_file(testing::repo_deployment_path("paper-distributed.yaml"));
+  yaml.replace(yaml.find("mode: lockstep"), 14, "mode: realtime");
+  const std::string dir = testing::make_temp_dir("rt_kill");
+  const std::string file = dir + "/rt.yaml";
+  std::ofstream(file) << yaml;
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", file, "--out", dir + "/out", "--domain-id", "31", "--duration", "4", "--quiet"},
+      dir + "/launch.log");
+  // Kill the fault injector about 1.5 s into the run.
+  const auto until = Clock::now() + std::chrono::seconds(30);
+  while (Clock::now() < until && !std::filesystem::exists(dir + "/out/recording.csv"))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1800));
+  const auto victims = testing::find_processes({"component", "fault_injector", "--out", dir + "/out"});
+  ASSERT_EQ(victims.size(), 1u);
+  ASSERT_EQ(kill(victims[0], SIGKILL), 0);
+  const int status = testing::wait_process(launcher, 60);
+  ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
+  EXPECT_EQ(WEXITSTATUS(status), 4) << "a process died: the run is reported failed";
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/out/summary.json"));
+  EXPECT_EQ(summary["stopped_by"], "fault_injector");
+  nlohmann::json plant;
+  for (const auto& p : summary["processes"])
+    if (p["component"] == "plant") plant = p;
+  ASSERT_FALSE(plant.is_null());
+  // The plant never waits: it ran every step, on the fail-safe torque once its input went stale.
+  EXPECT_EQ(plant["outcome"], "completed") << plant.dump(2);
+  EXPECT_EQ(plant["steps_completed"], 4000);
+  EXPECT_GT(plant["timing"]["stale_steps"].get<int64_t>(), 0);
+  const std::string stale = plant["timing"]["first_stale_input"];
+  EXPECT_NE(stale.find("input 'actuation' from 'fault_injector'"), std::string::npos) << stale;
+  EXPECT_NE(stale.find("using its fail-safe value"), std::string::npos) << stale;
+  // The recording goes on to the end, with the fail-safe (zero) torque at the end.
+  const auto rec = testing::read_recording(dir + "/out/recording.csv");
+  EXPECT_EQ(rec.rows.size(), 4000u);
+  EXPECT_EQ(rec.rows.back()[rec.column("u")], 0.0);
+  expect_consistent_timing(summary["realtime"], "plant", 4000);
+  EXPECT_TRUE(testing::find_processes({"component", "--out", dir + "/out"}).empty());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sbw
