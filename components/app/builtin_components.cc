@@ -5,6 +5,7 @@
 #include "plant/plant.h"
 #include "recorder/recorder.h"
 #include "reference/reference.h"
+#include "relay/relay.h"
 #include "runtime/registry.h"
 #include "sensor/sensor.h"
 
@@ -20,6 +21,7 @@ const ComponentRegistry& builtin_components() {
     r.add<PpcBacksteppingController>("ppc_controller", "prescribed-performance adaptive fuzzy FTC, eq. (25)-(59)");
     r.add<FaultInjectorComponent>("fault_injector", "intermittent actuator fault, eq. (6)-(7)");
     r.add<RecorderComponent>("recorder", "every topic to recording.csv, run statistics");
+    r.add<RelayComponent>("relay", "out = in + 1: transport tests and the DDS ping-pong benchmark");
     return r;
   }();
   return registry;

@@ -157,6 +157,7 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
 
   RunOutcome outcome;
   double step0_seconds = -1;
+  double run_seconds = 0;
   int64_t rejected = 0;
   std::string rejection;
   RunStatistics stats;
@@ -178,6 +179,12 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
           spdlog::info("[{}] step {}/{} ({:.0f} %)", self->name, k, d.steps,
                        100.0 * static_cast<double>(k) / static_cast<double>(d.steps));
         };
+      const auto run_start = Clock::now();
+      struct RunTimer {
+        Clock::time_point start;
+        double& out;
+        ~RunTimer() { out = std::chrono::duration<double>(Clock::now() - start).count(); }
+      } timer{run_start, run_seconds};
       if (d.mode == "realtime") {
         RealtimeOptions rt;
         rt.start = transport.agree_start_time(0.3);
@@ -213,6 +220,7 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
   j["rejected_samples"] = rejected;
   j["first_rejection"] = rejection;
   j["seconds_to_step0"] = step0_seconds;
+  j["run_seconds"] = run_seconds;  // from step 0 to the last step, before the drain
   j["wall_seconds"] = std::chrono::duration<double>(Clock::now() - started).count();
   if (has_stats) j["statistics"] = stats_json(stats);
   if (!peer_note.empty()) j["peer_failure"] = peer_note;

@@ -119,6 +119,7 @@ struct DdsTransport::Impl {
   std::string first_rejection;
   const std::atomic<bool>* stop = nullptr;
   bool realtime = false;
+  int64_t progress_write_failures = 0;
 
   bool stop_requested() const { return stop != nullptr && stop->load(); }
 
@@ -147,7 +148,10 @@ struct DdsTransport::Impl {
     return t;
   }
 
-  int32_t history_limit() const { return static_cast<int32_t>(4 * plan.settings.lookahead + 64); }
+  // Keep-all histories: a sample leaves the writer's history when every reader
+  // has acknowledged it, which happens on heartbeats (every 100 ms). The
+  // history must hold more than 100 ms of steps at the fastest lockstep rate.
+  int32_t history_limit() const { return 4096; }
 
   dds::DataWriterQos writer_qos() const {
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
@@ -209,7 +213,7 @@ struct DdsTransport::Impl {
     p.header().step(step);
     p.state(state);
     p.message(message.substr(0, 255));
-    progress_writer->write(&p);
+    if (!progress_writer->write(&p)) ++progress_write_failures;
   }
 };
 
@@ -229,10 +233,13 @@ class DdsChannel final : public Channel<T> {
     }
   }
 
-  void publish(const T& sample) override {
+  bool publish(const T& sample) override {
     store(sample);
-    if (writer_ != nullptr && writer_->write(const_cast<T*>(&sample)) != ReturnCode_t::RETCODE_OK)
-      failure_ = fmt::format("write of step {} on topic '{}' failed or timed out", sample.header().step(), topic_);
+    // Fast DDS 2.9: write(void*) returns bool (true = written), not a ReturnCode_t.
+    if (writer_ == nullptr || writer_->write(const_cast<T*>(&sample))) return true;
+    failure_ = fmt::format("DDS write of step {} failed or timed out after {} s (history full, readers not acknowledging)",
+                           sample.header().step(), impl_.plan.settings.input_timeout);
+    return false;
   }
 
   const T* read(int64_t step) override {

@@ -102,7 +102,8 @@ class OutputPortBase {
   // only) and checks the payload: "" if every field is finite, else the name
   // of the first bad field.
   virtual std::string stamp(int64_t step, int64_t publish_time_ns = 0) = 0;
-  virtual void publish() = 0;
+  // "" if sent, else why not.
+  virtual std::string publish() = 0;
   // Real-time overrun policies: replace this step's sample before publishing.
   virtual void restore_previous() = 0;   // hold the last published output
   virtual void set_fail_safe() = 0;      // all payload fields zero (e.g. zero torque)
@@ -133,9 +134,11 @@ class OutputPort final : public OutputPortBase {
     sample_.header().publish_time_ns(publish_time_ns);
     return first_non_finite_field(sample_);
   }
-  void publish() override {
-    channel_->publish(sample_);
+  std::string publish() override {
     if (keep_previous_) previous_ = sample_;
+    if (channel_->publish(sample_)) return {};
+    const std::string why = channel_->failure();
+    return why.empty() ? std::string("publish failed") : why;
   }
   void restore_previous() override {
     const msg::SampleHeader h = sample_.header();

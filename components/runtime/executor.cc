@@ -194,7 +194,15 @@ RunOutcome Executor::run(int64_t steps, const std::function<void(int64_t)>& prog
         }
       }
       if (!outcome.completed()) break;
-      for (OutputPortBase* out : c.outputs()) out->publish();
+      for (OutputPortBase* out : c.outputs()) {
+        const std::string why = out->publish();
+        if (!why.empty()) {
+          outcome = {RunOutcome::Code::kFailed, k, c.name(),
+                     fmt::format("step {}: output '{}' on topic '{}': {}", k, out->name(), out->topic(), why)};
+          break;
+        }
+      }
+      if (!outcome.completed()) break;
     }
     if (outcome.completed()) {
       outcome.steps_completed = k + 1;
@@ -301,7 +309,15 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
         }
       }
       if (!outcome.completed()) break;
-      for (OutputPortBase* out : c.outputs()) out->publish();
+      for (OutputPortBase* out : c.outputs()) {
+        const std::string why = out->publish();
+        if (!why.empty()) {
+          outcome = {RunOutcome::Code::kFailed, k, c.name(),
+                     fmt::format("step {}: output '{}' on topic '{}': {}", k, out->name(), out->topic(), why)};
+          break;
+        }
+      }
+      if (!outcome.completed()) break;
     }
     if (outcome.completed()) {
       outcome.steps_completed = k + 1;

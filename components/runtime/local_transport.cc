@@ -8,10 +8,11 @@ namespace {
 template <class T>
 class LocalChannel : public Channel<T> {
  public:
-  void publish(const T& sample) override {
+  bool publish(const T& sample) override {
     newest_ ^= 1;  // the older of the two slots becomes the newest
     slots_[newest_] = sample;
     steps_[newest_] = sample.header().step();
+    return true;
   }
   const T* read(int64_t step) override {
     if (steps_[newest_] == step) return &slots_[newest_];

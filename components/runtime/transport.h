@@ -23,8 +23,9 @@ class ChannelBase {
 template <class T>
 class Channel : public ChannelBase {
  public:
-  // Publishes the sample stamped `step` (header already filled).
-  virtual void publish(const T& sample) = 0;
+  // Publishes the sample stamped `step` (header already filled). False if it
+  // could not be sent (failure() says why).
+  virtual bool publish(const T& sample) = 0;
   // The sample of exactly `step`, or nullptr if it is not (yet) available.
   // A blocking transport may wait for it; `local` never waits.
   virtual const T* read(int64_t step) = 0;
