@@ -296,7 +296,9 @@ LaunchReport launch_deployment(const Deployment& d, const LaunchOptions& options
   // Wait for the children. After the first abnormal end, the others must stop
   // on their own (they notice the lost peer); past a grace period they are
   // terminated, then killed.
-  const double grace = d.dds.input_timeout + d.dds.lease_duration + 5.0;
+  // Lockstep peers stop within input_timeout + lease of a failure; in real time
+  // the survivors keep running (fail-safe) until the end of the run.
+  const double grace = d.dds.input_timeout + d.dds.lease_duration + 5.0 + (d.mode == "realtime" ? d.duration : 0.0);
   std::optional<Clock::time_point> first_failure;
   bool terminated = false, killed = false, forwarded = false;
   for (;;) {

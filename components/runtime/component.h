@@ -37,6 +37,8 @@ class InputPortBase {
   virtual int64_t fetch_newest(int64_t step, std::chrono::steady_clock::time_point deadline) = 0;
   // Uses the declared initial value (the fail-safe input) for this step.
   virtual void use_initial() = 0;
+  // Whether a sample ever arrived on this input (real-time mode).
+  virtual bool has_received() const = 0;
   // Monotonic publication time of the current sample (real-time mode), 0 if unknown.
   virtual int64_t current_publish_time_ns() const = 0;
 
@@ -77,14 +79,17 @@ class InputPort final : public InputPortBase {
       return -1;
     }
     current_ = s;
+    received_ = true;
     return s->header().step();
   }
   void use_initial() override { current_ = &initial_; }
+  bool has_received() const override { return received_; }
   int64_t current_publish_time_ns() const override { return current_->header().publish_time_ns(); }
 
  private:
   T initial_;
   const T* current_ = &initial_;
+  bool received_ = false;
   std::shared_ptr<Channel<T>> channel_;
 };
 

@@ -251,7 +251,7 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
       const RealtimePolicy policy = pol == options.policies.end() ? RealtimePolicy{} : pol->second;
       ComponentTiming& t = timing[c.name()];
       const Clock::time_point deadline = release + every * period;
-      bool late = false, stale = false;
+      bool late = false, stale = false, never_received = false;
       int64_t oldest_publish = 0;
       for (const Input& in : node.inputs) {
         int64_t want = in.port->delay() == Delay::kSameStep ? k : k - 1;
@@ -260,6 +260,7 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
         const Clock::time_point wait_until = in.port->delay() == Delay::kSameStep ? deadline : Clock::now();
         const int64_t got = in.port->fetch_newest(want, wait_until);
         if (got != want && want >= 0) late = true;
+        if (got < 0 && want >= 0 && !in.port->has_received()) never_received = true;
         if (want >= 0 && (got < 0 ? want + 1 : want - got) > policy.stale_limit) {
           in.port->use_initial();  // fail-safe input
           stale = true;
@@ -269,6 +270,13 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
         }
         const int64_t published = in.port->current_publish_time_ns();
         if (published > 0 && (oldest_publish == 0 || published < oldest_publish)) oldest_publish = published;
+      }
+      if (never_received && !stale) {
+        // An input has never delivered: running on default samples would be
+        // garbage (mu = 0, ...). Skip the step; it counts as a deadline miss.
+        ++t.steps;
+        ++t.deadline_misses;
+        continue;
       }
       const Clock::time_point begin = Clock::now();
       if (oldest_publish > 0)

@@ -1,0 +1,121 @@
+#!/usr/bin/env python3
+"""Benchmarks of distributed runs, measured side by side in one invocation.
+
+1. DDS ping-pong between two processes (deployment/pingpong-dds.yaml): one
+   lockstep step = one round trip = 2 hops, so one-way latency = step / 2.
+2. The paper scenario in lockstep, one process per component
+   (deployment/paper-distributed.yaml): per-step time, compared with the
+   bound "sequential hops per step x one-way latency" (5 hops: plant ->
+   sensor -> observer -> controller -> fault_injector -> plant).
+3. Launch to step 0 of the full deployment (slowest process).
+4. A real-time run at 1 kHz (default 60 s): deadline-miss rate of the plant
+   and end-to-end latency sensor sample -> applied torque (p50/p99).
+
+Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
+       [--lockstep-seconds 10] [--json runs/bench_distributed.json]
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+HOPS_PER_STEP = 5
+
+
+def launch(sbw, deployment, out, domain, duration=None, extra_yaml=None, must_complete=True):
+    if extra_yaml is not None:
+        text = open(deployment).read()
+        for old, new in extra_yaml:
+            assert old in text, old
+            text = text.replace(old, new)
+        deployment = os.path.join(out + ".yaml")
+        with open(deployment, "w") as f:
+            f.write(text)
+    cmd = [sbw, "launch", deployment, "--out", out, "--domain-id", str(domain), "--quiet"]
+    if duration is not None:
+        cmd += ["--duration", str(duration)]
+    print("  $", " ".join(cmd), flush=True)
+    result = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    if result.returncode != 0 and must_complete:
+        print(result.stdout)
+        sys.exit("benchmark run failed: %s" % summary.get("message"))
+    return summary
+
+
+def run_seconds(summary):
+    """Time from step 0 to the last step: the slowest process."""
+    return max(p["run_seconds"] for p in summary["processes"])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--lockstep-seconds", type=float, default=10.0)
+    ap.add_argument("--realtime-seconds", type=float, default=60.0)
+    ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_distributed.json"))
+    args = ap.parse_args()
+    sbw = os.path.join(args.build, "sbw")
+    work = tempfile.mkdtemp(prefix="sbw_bench_")
+    results = {}
+
+    print("1/4 DDS ping-pong (2 processes)")
+    pp = launch(sbw, os.path.join(ROOT, "deployment", "pingpong-dds.yaml"), os.path.join(work, "pingpong"), 91)
+    pp_step_us = run_seconds(pp) / pp["steps_completed"] * 1e6
+    one_way_us = pp_step_us / 2
+    results["pingpong"] = {"steps": pp["steps_completed"], "round_trip_us": pp_step_us, "one_way_us": one_way_us}
+
+    print("2/4 paper scenario, lockstep, 7 processes")
+    ls = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"), os.path.join(work, "lockstep"), 92,
+                args.lockstep_seconds)
+    step_us = run_seconds(ls) / ls["steps_completed"] * 1e6
+    bound_us = HOPS_PER_STEP * one_way_us
+    results["lockstep"] = {"steps": ls["steps_completed"], "step_us": step_us, "steps_per_second": 1e6 / step_us,
+                           "bound_us": bound_us, "fraction_of_bound": bound_us / step_us}
+
+    print("3/4 launch to step 0")
+    results["launch_to_step0_seconds"] = ls["launch_to_step0_seconds"]
+
+    print("4/4 real-time run at 1 kHz, %.0f s" % args.realtime_seconds)
+    rt = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"), os.path.join(work, "realtime"), 93,
+                args.realtime_seconds, [("mode: lockstep", "mode: realtime")], must_complete=False)
+    plant = rt["realtime"]["plant"]
+    results["realtime"] = {
+        "seconds": args.realtime_seconds,
+        "plant_steps": plant["steps"],
+        "plant_deadline_misses": plant["deadline_misses"],
+        "plant_miss_rate": plant["deadline_misses"] / max(1, plant["steps"]),
+        "end_to_end_latency_us": rt.get("end_to_end_latency_us"),
+        "outcome": rt["outcome"],
+        "stopped_at_seconds": rt["simulated_seconds"],
+        "message": rt["message"],
+        "per_component": rt["realtime"],
+    }
+
+    r = results
+    print()
+    print("| measurement | value |")
+    print("|---|---|")
+    print("| DDS ping-pong round trip (2 processes) | %.0f us (one way %.0f us) |" % (pp_step_us, one_way_us))
+    print("| lockstep step, 7 processes | %.0f us (%.0f steps/s) |" % (step_us, 1e6 / step_us))
+    print("| bound: %d hops x one way | %.0f us |" % (HOPS_PER_STEP, bound_us))
+    print("| lockstep step / bound | %.0f %% of the bound (target >= 70 %%) |" % (100 * r["lockstep"]["fraction_of_bound"]))
+    print("| launch to step 0 | %.3f s (target < 2 s) |" % r["launch_to_step0_seconds"])
+    lat = r["realtime"]["end_to_end_latency_us"] or {}
+    print("| real-time 1 kHz, %.0f s: plant deadline misses | %d of %d = %.2f %% (target < 0.1 %%) |" % (
+        args.realtime_seconds, plant["deadline_misses"], plant["steps"], 100 * r["realtime"]["plant_miss_rate"]))
+    print("| real-time end-to-end latency sensor -> torque | p50 %.0f us, p99 %.0f us (%d steps in time) |" % (
+        lat.get("p50", 0), lat.get("p99", 0), lat.get("count", 0)))
+    print("| real-time run outcome | %s after %.3f s simulated %s |" % (
+        rt["outcome"], rt["simulated_seconds"], ("(" + rt["message"][:100] + ")") if rt["message"] else ""))
+    os.makedirs(os.path.dirname(args.json), exist_ok=True)
+    with open(args.json, "w") as f:
+        json.dump(results, f, indent=2)
+    print("\nresults: %s" % args.json)
+
+
+if __name__ == "__main__":
+    main()
