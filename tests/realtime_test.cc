@@ -96,8 +96,10 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   EXPECT_NE(stale.find("input 'actuation' from 'fault_injector'"), std::string::npos) << stale;
   EXPECT_NE(stale.find("using its fail-safe value"), std::string::npos) << stale;
   // The recording goes on to the end, with the fail-safe (zero) torque at the end.
+  // (A component runs once all its inputs have delivered: the first steps may be missing.)
   const auto rec = testing::read_recording(dir + "/out/recording.csv");
-  EXPECT_EQ(rec.rows.size(), 4000u);
+  EXPECT_GT(rec.rows.size(), 3000u);
+  EXPECT_NEAR(rec.rows.back()[rec.column("t")], 3.999, 1e-9) << "recorded to the last step";
   EXPECT_EQ(rec.rows.back()[rec.column("u")], 0.0);
   expect_consistent_timing(summary["realtime"], "plant", 4000);
   EXPECT_TRUE(testing::find_processes({"component", "--out", dir + "/out"}).empty());
