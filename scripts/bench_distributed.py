@@ -79,10 +79,27 @@ def main():
     print("3/4 launch to step 0")
     results["launch_to_step0_seconds"] = ls["launch_to_step0_seconds"]
 
+    print("   the same, grouped in 3 processes (deployment/paper-hil.yaml, 2 hops per step)")
+    hil = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "hil"), 94,
+                 args.lockstep_seconds)
+    hil_step_us = run_seconds(hil) / hil["steps_completed"] * 1e6
+    hil_bound_us = 2 * one_way_us
+    results["lockstep_3_processes"] = {"step_us": hil_step_us, "steps_per_second": 1e6 / hil_step_us,
+                                       "bound_us": hil_bound_us, "fraction_of_bound": hil_bound_us / hil_step_us}
+
     print("4/4 real-time run at 1 kHz, %.0f s" % args.realtime_seconds)
     rt = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"), os.path.join(work, "realtime"), 93,
                 args.realtime_seconds, [("mode: lockstep", "mode: realtime")], must_complete=False)
     plant = rt["realtime"]["plant"]
+    print("   the same, 3 processes")
+    rt3 = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "realtime3"), 95,
+                 args.realtime_seconds, [("mode: lockstep", "mode: realtime")], must_complete=False)
+    plant3 = rt3["realtime"]["plant"]
+    results["realtime_3_processes"] = {
+        "plant_steps": plant3["steps"], "plant_deadline_misses": plant3["deadline_misses"],
+        "plant_miss_rate": plant3["deadline_misses"] / max(1, plant3["steps"]),
+        "end_to_end_latency_us": rt3.get("end_to_end_latency_us"), "outcome": rt3["outcome"],
+        "stopped_at_seconds": rt3["simulated_seconds"], "message": rt3["message"]}
     results["realtime"] = {
         "seconds": args.realtime_seconds,
         "plant_steps": plant["steps"],
@@ -111,6 +128,15 @@ def main():
         lat.get("p50", 0), lat.get("p99", 0), lat.get("count", 0)))
     print("| real-time run outcome | %s after %.3f s simulated %s |" % (
         rt["outcome"], rt["simulated_seconds"], ("(" + rt["message"][:100] + ")") if rt["message"] else ""))
+    h = r["lockstep_3_processes"]
+    print("| lockstep step, 3 processes | %.0f us (%.0f steps/s); %.0f %% of its bound (2 hops x one way = %.0f us) |" % (
+        h["step_us"], h["steps_per_second"], 100 * h["fraction_of_bound"], h["bound_us"]))
+    r3 = r["realtime_3_processes"]
+    lat3 = r3["end_to_end_latency_us"] or {}
+    print("| real-time 1 kHz, %.0f s, 3 processes: plant deadline misses | %d of %d = %.2f %%; %s after %.3f s |" % (
+        args.realtime_seconds, r3["plant_deadline_misses"], r3["plant_steps"], 100 * r3["plant_miss_rate"],
+        r3["outcome"], r3["stopped_at_seconds"]))
+    print("| real-time latency, 3 processes | p50 %.0f us, p99 %.0f us |" % (lat3.get("p50", 0), lat3.get("p99", 0)))
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:
         json.dump(results, f, indent=2)

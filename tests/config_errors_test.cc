@@ -149,3 +149,24 @@ TEST(ConfigErrors, ControllerAndObserverMustAgree) {
 
 }  // namespace
 }  // namespace sbw
+
+namespace sbw {
+namespace {
+
+TEST(ConfigErrors, AProcessCannotSpanHosts) {
+  const std::string e = [] {
+    try {
+      testing::parse_text(
+          "hosts: {a: {address: 10.0.0.1}, b: {address: 10.0.0.2}}\ncomponents:\n"
+          "  s1: {type: sensor, host: a, process: p}\n  s2: {type: sensor, host: b, process: p}\n",
+          "deployment/t.yaml");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  }();
+  EXPECT_EQ(e, "deployment/t.yaml:4: components.s2: process 'p' cannot span hosts: 's1' is on 'a', 's2' on 'b'");
+}
+
+}  // namespace
+}  // namespace sbw

@@ -61,8 +61,22 @@ TEST(Distributed, PaperScenarioOverDdsIsByteIdenticalToOneProcess) {
   EXPECT_EQ(distributed.size(), local.size());
   EXPECT_TRUE(distributed == local) << "recordings differ";
   // Nothing left behind.
-  EXPECT_TRUE(testing::find_processes({"component", "--out", l.dir}).empty());
+  EXPECT_TRUE(testing::find_processes({"--deployment", "--out", l.dir}).empty());
   EXPECT_TRUE(testing::dds_shm_port_files(21).empty());
+  std::filesystem::remove_all(l.dir);
+}
+
+TEST(Distributed, ComponentsGroupedInThreeProcessesGiveTheSameBits) {
+  // deployment/paper-hil.yaml: rig (plant, sensor), ecu (reference, observer,
+  // controller, fault_injector), logger (recorder).
+  Launch l = launch(testing::repo_deployment_path("paper-hil.yaml"), 28, {"--duration", "10"});
+  ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;
+  ASSERT_EQ(l.summary["processes"].size(), 3u);
+  for (const auto& p : l.summary["processes"])
+    if (p["process"] == "ecu")
+      EXPECT_EQ(p["components"], nlohmann::json({"reference", "observer", "controller", "fault_injector"}));
+  EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") ==
+              one_process_recording(testing::repo_deployment_path("paper.yaml"), 10.0));
   std::filesystem::remove_all(l.dir);
 }
 
@@ -124,7 +138,7 @@ TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecord
       break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  const auto victims = testing::find_processes({"component", "controller", "--out", dir});
+  const auto victims = testing::find_processes({"process", "controller", "--out", dir});
   ASSERT_EQ(victims.size(), 1u) << "the controller process";
   ASSERT_EQ(kill(victims[0], SIGKILL), 0);
   const auto killed_at = Clock::now();
@@ -143,7 +157,7 @@ TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecord
   bool named = false;
   for (const auto& p : summary["processes"]) {
     const std::string m = p["message"];
-    if (p["component"] == "fault_injector") {
+    if (p["process"] == "fault_injector") {
       named = m.find("'controller'") != std::string::npos && m.find("step ") != std::string::npos;
       EXPECT_TRUE(named) << m;
     }
@@ -161,7 +175,7 @@ TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecord
   const std::string got = testing::read_file(dir + "/recording.csv");
   EXPECT_EQ(local.compare(0, got.size(), got), 0) << "prefix of the full run";
   // Nothing left running, no shared-memory files left.
-  EXPECT_TRUE(testing::find_processes({"component", "--out", dir}).empty());
+  EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir}).empty());
   EXPECT_TRUE(testing::dds_shm_port_files(24).empty()) << "the survivors' ports, referenced by the killed peer";
   std::filesystem::remove_all(dir);
 }
@@ -181,7 +195,7 @@ TEST(Distributed, SigtermToTheLauncherStopsEveryProcess) {
   EXPECT_EQ(WEXITSTATUS(status), 4);
   const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
   EXPECT_NE(summary["message"].get<std::string>().find("interrupted"), std::string::npos) << summary.dump(2);
-  EXPECT_TRUE(testing::find_processes({"component", "--out", dir}).empty());
+  EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir}).empty());
   EXPECT_TRUE(testing::dds_shm_port_files(25).empty());
   const auto rec = testing::read_recording(dir + "/recording.csv");
   EXPECT_GT(rec.rows.size(), 0u);

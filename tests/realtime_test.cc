@@ -76,7 +76,7 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   while (Clock::now() < until && !std::filesystem::exists(dir + "/out/recording.csv"))
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(1800));
-  const auto victims = testing::find_processes({"component", "fault_injector", "--out", dir + "/out"});
+  const auto victims = testing::find_processes({"process", "fault_injector", "--out", dir + "/out"});
   ASSERT_EQ(victims.size(), 1u);
   ASSERT_EQ(kill(victims[0], SIGKILL), 0);
   const int status = testing::wait_process(launcher, 60);
@@ -86,13 +86,13 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   EXPECT_EQ(summary["stopped_by"], "fault_injector");
   nlohmann::json plant;
   for (const auto& p : summary["processes"])
-    if (p["component"] == "plant") plant = p;
+    if (p["process"] == "plant") plant = p;
   ASSERT_FALSE(plant.is_null());
   // The plant never waits: it ran every step, on the fail-safe torque once its input went stale.
   EXPECT_EQ(plant["outcome"], "completed") << plant.dump(2);
   EXPECT_EQ(plant["steps_completed"], 4000);
-  EXPECT_GT(plant["timing"]["stale_steps"].get<int64_t>(), 0);
-  const std::string stale = plant["timing"]["first_stale_input"];
+  EXPECT_GT(plant["timing"]["plant"]["stale_steps"].get<int64_t>(), 0);
+  const std::string stale = plant["timing"]["plant"]["first_stale_input"];
   EXPECT_NE(stale.find("input 'actuation' from 'fault_injector'"), std::string::npos) << stale;
   EXPECT_NE(stale.find("using its fail-safe value"), std::string::npos) << stale;
   // The recording goes on to the end, with the fail-safe (zero) torque at the end.
@@ -102,7 +102,7 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   EXPECT_NEAR(rec.rows.back()[rec.column("t")], 3.999, 1e-9) << "recorded to the last step";
   EXPECT_EQ(rec.rows.back()[rec.column("u")], 0.0);
   expect_consistent_timing(summary["realtime"], "plant", 4000);
-  EXPECT_TRUE(testing::find_processes({"component", "--out", dir + "/out"}).empty());
+  EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir + "/out"}).empty());
   std::filesystem::remove_all(dir);
 }
 

@@ -103,57 +103,71 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 }  // namespace
 
 // ---------------------------------------------------------------------------
-int run_component_process(const Deployment& d, const ComponentProcessOptions& options) {
-  const auto started = Clock::now();
-  const ComponentSpec* self = d.find(options.component);
-  if (self == nullptr) {
+std::string process_of(const Deployment& d, const std::string& component_or_process, bool is_process) {
+  if (!is_process) {
+    if (const ComponentSpec* c = d.find(component_or_process)) return c->process;
     std::vector<std::string> names;
     for (const ComponentSpec& c : d.components) names.push_back(c.name);
-    throw ConfigError(fmt::format("{}: no component '{}' (components: {})", d.file, options.component,
+    throw ConfigError(fmt::format("{}: no component '{}' (components: {})", d.file, component_or_process,
                                   fmt::join(names, ", ")));
   }
+  if (d.process_index(component_or_process) < 0)
+    throw ConfigError(fmt::format("{}: no process '{}' (processes: {})", d.file, component_or_process,
+                                  fmt::join(d.processes(), ", ")));
+  return component_or_process;
+}
+
+int run_component_process(const Deployment& d, const ComponentProcessOptions& options) {
+  const auto started = Clock::now();
   if (d.transport != "dds")
     throw ConfigError(fmt::format("{}: transport: must be dds to run components as processes, got '{}'", d.file,
                                   d.transport));
+  const std::string self = process_of(d, options.name, options.is_process);
   check_wiring(d, builtin_components());  // the whole loop: every port wired, no same-step cycle anywhere
   const TopicMap topics = map_topics(d);
+  std::map<std::string, std::string> process_of_component;
+  for (const ComponentSpec& c : d.components) process_of_component[c.name] = c.process;
 
   std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
-  BuildContext ctx{component_seed(d, self->name), d.period_ns, self->every, d.steps, options.out_dir};
-  std::vector<ScheduledComponent> mine;
-  {
-    // Build all, keep ours: remaps are applied the same way as in one process.
-    Deployment only = d;
-    only.components = {*self};
-    mine = build_components(only, builtin_components(), options.out_dir);
-  }
-  Component& component = *mine.front().component;
+  Deployment only = d;  // build ours exactly as in one process (remaps included)
+  only.components.clear();
+  for (const ComponentSpec* c : d.members(self)) only.components.push_back(*c);
+  std::vector<ScheduledComponent> mine = build_components(only, builtin_components(), options.out_dir);
 
   DdsProcessPlan plan;
-  plan.self = self->name;
-  plan.participant_id = d.index_of(self->name);
-  plan.address = d.find_host(self->host)->address;
+  plan.self = self;
+  plan.participant_id = d.process_index(self);
+  plan.address = d.find_host(only.components.front().host)->address;
   plan.settings = d.dds;
   plan.run_id = d.run_id;
   plan.deployment_hash = d.hash;
-  for (const ComponentSpec& c : d.components)
-    if (c.name != self->name) plan.peers.push_back({c.name, d.find_host(c.host)->address, d.index_of(c.name)});
+  for (const std::string& p : d.processes())
+    if (p != self) plan.peers.push_back({p, d.find_host(d.members(p).front()->host)->address, d.process_index(p)});
   std::map<std::string, RemoteProducer> remote;
-  for (const OutputPortBase* o : component.outputs()) {
-    DdsTopicRoute r{o->topic(), o->kind(), true, {}, ""};
-    for (const std::string& reader : topics.readers.count(o->topic()) ? topics.readers.at(o->topic())
-                                                                        : std::set<std::string>{})
-      if (reader != self->name) r.remote_readers.push_back(reader);
-    plan.routes.push_back(r);
-  }
-  for (const InputPortBase* i : component.inputs()) {
-    const auto& [producer, every] = topics.producer.at(i->topic());
-    if (producer == self->name) continue;
-    bool seen = false;
-    for (const DdsTopicRoute& r : plan.routes) seen |= r.topic == i->topic();
-    if (!seen) plan.routes.push_back({i->topic(), i->kind(), false, {}, producer});
-    remote[i->topic()] = {producer, every};
-  }
+  auto has_route = [&plan](const std::string& topic) {
+    for (const DdsTopicRoute& r : plan.routes)
+      if (r.topic == topic) return true;
+    return false;
+  };
+  for (const ScheduledComponent& sc : mine)
+    for (const OutputPortBase* o : sc.component->outputs()) {
+      DdsTopicRoute r{o->topic(), o->kind(), true, {}, ""};
+      std::set<std::string> reader_processes;
+      if (topics.readers.count(o->topic()))
+        for (const std::string& reader : topics.readers.at(o->topic()))
+          if (process_of_component[reader] != self) reader_processes.insert(process_of_component[reader]);
+      r.remote_readers.assign(reader_processes.begin(), reader_processes.end());
+      plan.routes.push_back(r);
+    }
+  for (const ScheduledComponent& sc : mine)
+    for (const InputPortBase* i : sc.component->inputs()) {
+      const auto& [producer, every] = topics.producer.at(i->topic());
+      if (process_of_component[producer] == self || has_route(i->topic())) continue;
+      plan.routes.push_back({i->topic(), i->kind(), false, {}, producer});
+      remote[i->topic()] = {producer, every};
+    }
+  bool has_recorder = false;
+  for (const ScheduledComponent& sc : mine) has_recorder |= dynamic_cast<RecorderComponent*>(sc.component.get()) != nullptr;
 
   RunOutcome outcome;
   double step0_seconds = -1;
@@ -161,10 +175,11 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
   int64_t rejected = 0;
   std::string rejection;
   RunStatistics stats;
-  bool has_stats = false;
   std::string write_error;
   std::map<std::string, ComponentTiming> timing;
   std::string peer_note;
+  std::vector<std::string> member_names;
+  for (const ComponentSpec& c : only.components) member_names.push_back(c.name);
   {
     DdsTransport transport(plan);
     transport.set_stop_flag(options.stop);
@@ -176,7 +191,7 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
       std::function<void(int64_t)> progress;
       if (options.progress)
         progress = [&](int64_t k) {
-          spdlog::info("[{}] step {}/{} ({:.0f} %)", self->name, k, d.steps,
+          spdlog::info("[{}] step {}/{} ({:.0f} %)", self, k, d.steps,
                        100.0 * static_cast<double>(k) / static_cast<double>(d.steps));
         };
       const auto run_start = Clock::now();
@@ -188,7 +203,7 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
       if (d.mode == "realtime") {
         RealtimeOptions rt;
         rt.start = transport.agree_start_time(0.3);
-        rt.policies[self->name] = self->realtime;
+        for (const ComponentSpec& c : only.components) rt.policies[c.name] = c.realtime;
         outcome = executor.run_realtime(d.steps, rt, timing, progress, std::max<int64_t>(1, d.steps / 10), options.stop);
         // In real time a failed peer does not stop the run; say so in the result.
         if (outcome.completed() && !transport.peer_failure().empty()) peer_note = transport.peer_failure();
@@ -196,25 +211,27 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
         outcome = executor.run(d.steps, progress, std::max<int64_t>(1, d.steps / 10), options.stop);
       }
     } catch (const std::exception& e) {
-      outcome = {RunOutcome::Code::kFailed, 0, self->name, e.what()};
+      outcome = {RunOutcome::Code::kFailed, 0, self, e.what()};
       executor.run(0);  // finish(): close files
     }
-    if (outcome.component.empty()) outcome.component = self->name;
+    if (outcome.component.empty()) outcome.component = self;
     transport.finish(outcome);
     rejected = transport.rejected_samples();
     rejection = transport.first_rejection();
-    if (auto* rec = dynamic_cast<RecorderComponent*>(executor.find(self->name))) {
-      stats = rec->statistics();
-      has_stats = true;
-      write_error = rec->write_error();
-    }
+    for (const std::string& name : member_names)
+      if (auto* rec = dynamic_cast<RecorderComponent*>(executor.find(name))) {
+        stats = rec->statistics();
+        write_error = rec->write_error();
+      }
   }
   if (!write_error.empty() && outcome.completed())
-    outcome = {RunOutcome::Code::kFailed, outcome.steps_completed, self->name, "recording: " + write_error};
+    outcome = {RunOutcome::Code::kFailed, outcome.steps_completed, self, "recording: " + write_error};
 
   nlohmann::json j;
-  j["component"] = self->name;
+  j["process"] = self;
+  j["components"] = member_names;
   j["outcome"] = code_name(outcome.code);
+  j["stopped_by"] = outcome.component;
   j["steps_completed"] = outcome.steps_completed;
   j["message"] = outcome.message;
   j["rejected_samples"] = rejected;
@@ -222,20 +239,20 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
   j["seconds_to_step0"] = step0_seconds;
   j["run_seconds"] = run_seconds;  // from step 0 to the last step, before the drain
   j["wall_seconds"] = std::chrono::duration<double>(Clock::now() - started).count();
-  if (has_stats) j["statistics"] = stats_json(stats);
+  if (has_recorder) j["statistics"] = stats_json(stats);
   if (!peer_note.empty()) j["peer_failure"] = peer_note;
   for (auto& [name, t] : timing) {
     const TimingSummary ts = summarize(t);
-    j["timing"] = {{"steps", ts.steps},
-                   {"deadline_misses", ts.deadline_misses},
-                   {"overruns", ts.overruns},
-                   {"stale_steps", ts.stale_steps},
-                   {"first_stale_input", t.first_stale},
-                   {"compute_us", {ts.compute_us.p50, ts.compute_us.p99, ts.compute_us.max}},
-                   {"input_age_us", {ts.input_age_us.p50, ts.input_age_us.p99, ts.input_age_us.max}}};
+    j["timing"][name] = {{"steps", ts.steps},
+                         {"deadline_misses", ts.deadline_misses},
+                         {"overruns", ts.overruns},
+                         {"stale_steps", ts.stale_steps},
+                         {"first_stale_input", t.first_stale},
+                         {"compute_us", {ts.compute_us.p50, ts.compute_us.p99, ts.compute_us.max}},
+                         {"input_age_us", {ts.input_age_us.p50, ts.input_age_us.p99, ts.input_age_us.max}}};
   }
-  write_json(options.out_dir + "/" + kProcessDir + "/" + self->name + ".json", j);
-  if (!outcome.completed()) spdlog::error("[{}] {}: {}", self->name, code_name(outcome.code), outcome.message);
+  write_json(options.out_dir + "/" + kProcessDir + "/" + self + ".json", j);
+  if (!outcome.completed()) spdlog::error("[{}] {}: {}", self, code_name(outcome.code), outcome.message);
   return exit_code_of(outcome.code);
 }
 
@@ -285,12 +302,15 @@ LaunchReport launch_deployment(const Deployment& d, const LaunchOptions& options
 
   const auto start = Clock::now();
   std::vector<Child> children;
-  for (const ComponentSpec& c : d.components) {
-    if (!options.host.empty() && c.host != options.host) continue;
-    std::vector<std::string> argv = {options.executable, "component", c.name, "--deployment", resolved,
+  for (const std::string& process : d.processes()) {
+    const std::vector<const ComponentSpec*> members = d.members(process);
+    if (!options.host.empty() && members.front()->host != options.host) continue;
+    std::vector<std::string> argv = {options.executable, "process", process, "--deployment", resolved,
                                      "--out", options.out_dir};
-    if (c.type != "recorder") argv.push_back("--quiet");
-    children.push_back({c.name, spawn(argv)});
+    bool records = false;
+    for (const ComponentSpec* c : members) records |= c->type == "recorder";
+    if (!records) argv.push_back("--quiet");
+    children.push_back({process, spawn(argv)});
   }
 
   // Wait for the children. After the first abnormal end, the others must stop
@@ -361,8 +381,10 @@ LaunchReport launch_deployment(const Deployment& d, const LaunchOptions& options
     nlohmann::json p;
     const bool died = !std::filesystem::exists(path);
     if (died) {
-      p = {{"component", ch.component}, {"outcome", "failed"}, {"steps_completed", 0},
-           {"message", "process " + describe_exit(ch.status) + " before writing its result"}};
+      std::vector<std::string> names;
+      for (const ComponentSpec* c : d.members(ch.component)) names.push_back(c->name);
+      p = {{"process", ch.component}, {"components", names}, {"outcome", "failed"}, {"stopped_by", ch.component},
+           {"steps_completed", 0}, {"message", "process " + describe_exit(ch.status) + " before writing its result"}};
     } else {
       p = nlohmann::json::parse(std::ifstream(path));
     }
@@ -371,18 +393,18 @@ LaunchReport launch_deployment(const Deployment& d, const LaunchOptions& options
       run.stats = stats_from(p["statistics"]);
       run.has_stats = true;
     }
-    if (p.contains("timing")) {
-      const auto& t = p["timing"];
-      TimingSummary ts;
-      ts.steps = t["steps"];
-      ts.deadline_misses = t["deadline_misses"];
-      ts.overruns = t["overruns"];
-      ts.stale_steps = t["stale_steps"];
-      ts.compute_us = {t["compute_us"][0], t["compute_us"][1], t["compute_us"][2], ts.steps};
-      ts.input_age_us = {t["input_age_us"][0], t["input_age_us"][1], t["input_age_us"][2], ts.steps};
-      run.timing[ch.component] = ts;
-      run.realtime = true;
-    }
+    if (p.contains("timing"))
+      for (const auto& [name, t] : p["timing"].items()) {
+        TimingSummary ts;
+        ts.steps = t["steps"];
+        ts.deadline_misses = t["deadline_misses"];
+        ts.overruns = t["overruns"];
+        ts.stale_steps = t["stale_steps"];
+        ts.compute_us = {t["compute_us"][0], t["compute_us"][1], t["compute_us"][2], ts.steps};
+        ts.input_age_us = {t["input_age_us"][0], t["input_age_us"][1], t["input_age_us"][2], ts.steps};
+        run.timing[name] = ts;
+        run.realtime = true;
+      }
     report.launch_to_step0_seconds = std::max(report.launch_to_step0_seconds, p.value("seconds_to_step0", -1.0));
     const RunOutcome::Code c = code_of(p.value("outcome", "failed"));
     if (!died) steps = std::min<int64_t>(steps, p.value("steps_completed", int64_t{0}));
@@ -393,7 +415,7 @@ LaunchReport launch_deployment(const Deployment& d, const LaunchOptions& options
       const bool better = root_cause.empty() || (died && root_code != RunOutcome::Code::kFailed) ||
                           (died && is_consequence(root_cause));
       if ((died || !is_consequence(msg)) && better) {
-        root_cause_component = ch.component;
+        root_cause_component = p.value("stopped_by", ch.component);
         root_cause = msg;
         root_code = c;
       }
@@ -403,7 +425,7 @@ LaunchReport launch_deployment(const Deployment& d, const LaunchOptions& options
   if (!all_completed && root_cause.empty()) {  // everyone blames a peer: take the first report
     for (const auto& p : processes)
       if (p.value("outcome", "") != "completed") {
-        root_cause_component = p.value("component", "");
+        root_cause_component = p.value("stopped_by", p.value("process", ""));
         root_cause = p.value("message", "");
         root_code = RunOutcome::Code::kFailed;
         break;

@@ -1,12 +1,13 @@
 #pragma once
 // Distributed runs: one process per component over the DDS transport.
 //
-//   run_component_process()  what `sbw component NAME --deployment F --out DIR` does
+//   run_component_process()  what `sbw component NAME` / `sbw process NAME` do
 //   launch_deployment()      what `sbw launch F --out DIR` does: one child per
 //                            component of this host, then merges their results
 //
-// Each component process writes DIR/processes/NAME.json; the process that runs
-// the recorder writes DIR/recording.csv. The launcher writes DIR/summary.json
+// Each process writes DIR/processes/PROCESS.json; the process that runs the
+// recorder writes DIR/recording.csv. Components are grouped into processes by
+// their `process:` key (default: one process per component, named after it). The launcher writes DIR/summary.json
 // in the format of a one-process run, plus the per-process outcomes.
 
 #include <atomic>
@@ -18,13 +19,15 @@
 namespace sbw {
 
 struct ComponentProcessOptions {
-  std::string component;
+  std::string name;         // a component (runs the process that holds it) or, with is_process, a process
+  bool is_process = false;
   std::string out_dir;
   bool progress = false;                    // log progress every 10 %
   const std::atomic<bool>* stop = nullptr;  // set by SIGINT/SIGTERM
 };
 
-// Runs one component of `d` in this process; returns the exit code (0, 3 or 4).
+// Runs one process of `d` (its components, over DDS to the others); returns
+// the exit code (0, 3 or 4). Components without `process:` each have their own.
 int run_component_process(const Deployment& d, const ComponentProcessOptions& options);
 
 struct LaunchOptions {

@@ -3,6 +3,7 @@
 //   sbw run DEPLOYMENT --out DIR [--seed N] [--duration S] [--quiet]
 //   sbw launch DEPLOYMENT --out DIR [--host NAME] [--domain-id N] [--seed N] [--duration S]
 //   sbw component NAME --deployment F --out DIR [--domain-id N] [--quiet]
+//   sbw process NAME --deployment F --out DIR [--domain-id N] [--quiet]
 //   sbw validate DEPLOYMENT
 //   sbw components
 //
@@ -52,6 +53,7 @@ struct RunArgs {
   double duration = 0;
   int64_t domain_id = 0;
   bool quiet = false;
+  bool is_process = false;
 };
 
 sbw::DeploymentOverrides overrides_from(const CLI::App& cmd, const RunArgs& a) {
@@ -86,7 +88,7 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
 int cmd_component(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
   install_stop_handlers();
-  return sbw::run_component_process(d, {a.component, a.out_dir, !a.quiet, &g_stop});
+  return sbw::run_component_process(d, {a.component, a.is_process, a.out_dir, !a.quiet, &g_stop});
 }
 
 int cmd_run(const CLI::App& cmd, const RunArgs& a) {
@@ -155,8 +157,8 @@ int main(int argc, char** argv) {
   launch->add_flag("--quiet,-q", launch_args.quiet, "No progress output");
 
   RunArgs component_args;
-  CLI::App* component =
-      app.add_subcommand("component", "Run one component of a deployment in this process, over DDS");
+  CLI::App* component = app.add_subcommand(
+      "component", "Run one component of a deployment (with the others of its process, if grouped), over DDS");
   component->add_option("name", component_args.component, "Component name in the deployment")->required();
   component->add_option("--deployment,-d", component_args.deployment, "Deployment YAML file (transport: dds)")
       ->required();
@@ -167,6 +169,19 @@ int main(int argc, char** argv) {
   component->add_option("--duration", component_args.duration, "Override the simulated duration [s]")
       ->check(CLI::PositiveNumber);
   component->add_flag("--quiet,-q", component_args.quiet, "No progress output");
+
+  RunArgs process_args;
+  process_args.is_process = true;
+  CLI::App* process = app.add_subcommand(
+      "process", "Run one process of a deployment (the components with that `process:`), over DDS");
+  process->add_option("name", process_args.component, "Process name in the deployment")->required();
+  process->add_option("--deployment,-d", process_args.deployment, "Deployment YAML file (transport: dds)")->required();
+  process->add_option("--out,-o", process_args.out_dir, "Output directory (shared by all processes)")->required();
+  process->add_option("--domain-id", process_args.domain_id, "Override dds.domain_id")->check(CLI::Range(0, 232));
+  process->add_option("--seed", process_args.seed, "Override the deployment's seed")->check(CLI::NonNegativeNumber);
+  process->add_option("--duration", process_args.duration, "Override the simulated duration [s]")
+      ->check(CLI::PositiveNumber);
+  process->add_flag("--quiet,-q", process_args.quiet, "No progress output");
 
   std::string validate_path;
   CLI::App* validate = app.add_subcommand("validate", "Check a deployment file (keys, values, wiring) without running");
@@ -179,6 +194,7 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(*run, run_args);
     if (*launch) return cmd_launch(*launch, launch_args);
     if (*component) return cmd_component(*component, component_args);
+    if (*process) return cmd_component(*process, process_args);
     if (*validate) return cmd_validate(validate_path);
     if (*components) return cmd_components();
   } catch (const sbw::ConfigError& e) {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -92,15 +93,22 @@ ComponentSpec parse_component(const std::string& name, const YAML::Node& node, c
   ComponentSpec spec;
   spec.name = name;
   spec.where = at;
-  std::set<std::string> known = {"type", "every", "host", "realtime", "remap", "params"};
+  std::set<std::string> known = {"type", "every", "host", "process", "realtime", "remap", "params"};
   for (auto it = node.begin(); it != node.end(); ++it) {
     std::string key = it->first.as<std::string>();
     if (!known.count(key))
-      throw_config_error(child(at, key, it->first), "unknown key (known keys here: every, host, params, realtime, remap, type)");
+      throw_config_error(child(at, key, it->first), "unknown key (known keys here: every, host, params, process, realtime, remap, type)");
   }
   if (YAML::Node host = node["host"]; host.IsDefined()) {
     if (!host.IsScalar()) throw_config_error(child(at, "host", host), "must be a host name");
     spec.host = host.Scalar();
+  }
+  spec.process = name;
+  if (YAML::Node process = node["process"]; process.IsDefined()) {
+    if (!process.IsScalar() || !valid_name(process.Scalar()))
+      throw_config_error(child(at, "process", process),
+                         fmt::format("must be a process name of 1-{} characters of [A-Za-z0-9_-]", kMaxNameLength));
+    spec.process = process.Scalar();
   }
   YAML::Node type = node["type"];
   if (!type.IsDefined() || !type.IsScalar()) throw_config_error(at, "missing 'type' (a component type name)");
@@ -186,6 +194,7 @@ std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& host
     out << YAML::Key << c.name << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "type" << YAML::Value << c.type;
     out << YAML::Key << "host" << YAML::Value << c.host;
+    out << YAML::Key << "process" << YAML::Value << c.process;
     out << YAML::Key << "every" << YAML::Value << c.every;
     {
       RealtimeSection rt = RealtimeSection::of(c.realtime);
@@ -279,6 +288,10 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
                          fmt::format("unknown host '{}' (hosts: {})", spec.host, fmt::join(names, ", ")));
     }
     if (d.find(spec.name) != nullptr) throw_config_error(spec.where, "component defined twice");
+    for (const ComponentSpec& other : d.components)
+      if (other.process == spec.process && other.host != spec.host)
+        throw_config_error(spec.where, fmt::format("process '{}' cannot span hosts: '{}' is on '{}', '{}' on '{}'",
+                                                   spec.process, other.name, other.host, spec.name, spec.host));
     d.components.push_back(std::move(spec));
   }
 
@@ -307,6 +320,26 @@ int Deployment::index_of(const std::string& component) const {
   for (std::size_t i = 0; i < components.size(); ++i)
     if (components[i].name == component) return static_cast<int>(i);
   return -1;
+}
+
+std::vector<std::string> Deployment::processes() const {
+  std::vector<std::string> out;
+  for (const ComponentSpec& c : components)
+    if (std::find(out.begin(), out.end(), c.process) == out.end()) out.push_back(c.process);
+  return out;
+}
+
+int Deployment::process_index(const std::string& process) const {
+  const std::vector<std::string> all = processes();
+  auto it = std::find(all.begin(), all.end(), process);
+  return it == all.end() ? -1 : static_cast<int>(it - all.begin());
+}
+
+std::vector<const ComponentSpec*> Deployment::members(const std::string& process) const {
+  std::vector<const ComponentSpec*> out;
+  for (const ComponentSpec& c : components)
+    if (c.process == process) out.push_back(&c);
+  return out;
 }
 
 Check<int64_t> DdsSettings::in_domain_range() {

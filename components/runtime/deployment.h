@@ -47,7 +47,8 @@ struct HostSpec {
 struct ComponentSpec {
   std::string name;
   std::string type;
-  std::string host;   // name of a HostSpec
+  std::string host;     // name of a HostSpec
+  std::string process;  // distributed runs: the process it runs in (default: its own, named after it)
   int64_t every = 1;
   std::map<std::string, std::string> remap;  // port name -> topic
   RealtimePolicy realtime;                   // used in mode: realtime
@@ -77,8 +78,12 @@ struct Deployment {
 
   const ComponentSpec* find(const std::string& component) const;
   const HostSpec* find_host(const std::string& host) const;
-  // Index of a component in `components` (its DDS participant id); -1 if absent.
+  // Index of a component in `components`; -1 if absent.
   int index_of(const std::string& component) const;
+  // Process names in order of first appearance; a process's index is its DDS participant id.
+  std::vector<std::string> processes() const;
+  int process_index(const std::string& process) const;
+  std::vector<const ComponentSpec*> members(const std::string& process) const;
 };
 
 // Overrides applied on top of the file (command line).

@@ -1,0 +1,78 @@
+# deployment/paper.yaml as a HIL-style split in three processes over Fast
+# DDS: the rig (plant and sensor), the ECU (reference, observer, controller,
+# fault injector) and the logger (recorder). Only `transport`, `dds`, `hosts`
+# and the `process:` keys differ from paper.yaml; in lockstep the recording
+# is byte-identical to the one-process run. Two hops per step instead of five.
+#   sbw launch deployment/paper-hil.yaml --out runs/paper-hil
+name: paper
+description: Section 5 scenario, working variant, three processes (rig, ecu, logger) over DDS
+seed: 1
+period: 0.001        # base period [s]: controller and observer at 1 kHz
+duration: 30.0       # simulated time [s]
+mode: lockstep
+transport: dds
+dds:
+  domain_id: 44
+  shared_memory: true
+  match_timeout: 15.0
+  input_timeout: 5.0
+  lease_duration: 2.0
+  lookahead: 16
+hosts:
+  localhost: {address: 127.0.0.1}
+
+components:
+  reference:
+    process: ecu
+    type: reference
+    params:
+      shape: sine
+      amplitude: 0.4       # y_d = 0.4 sin(0.4 t)
+      frequency: 0.4
+      mu_0: 0.3            # mu(t) = (0.3 - 0.01) e^{-0.5 t} + 0.01
+      mu_inf: 0.01
+      mu_rate: 0.5
+
+  plant:
+    process: rig
+    type: plant
+    params:
+      initial_state: [0.1, 0.0, 0.0, 0.0]   # x_1(0) = 0.1, x_i(0) = 0
+      substeps: 10                          # RK4 at 10 kHz
+      disturbance_amplitude: 5.0            # d(t) = 5 sin(0.5 t)
+      disturbance_frequency: 0.5
+
+  sensor:
+    process: rig
+    type: sensor
+
+  observer:
+    process: ecu
+    type: fuzzy_observer
+    params:
+      states: 2
+      gains: [120.0, 3600.0]
+
+  controller:
+    process: ecu
+    type: ppc_controller
+    params:
+      design: relative_degree_2
+      fault_compensation: true
+      observer_gains: [120.0, 3600.0]
+      c: [10.0, 20.0]
+      kappa: [0.02]
+      k_psi: 0.05
+
+  fault_injector:
+    process: ecu
+    type: fault_injector
+    params:
+      intermittent:
+        t_star: 5.0        # faulty on [k T*, (k+1) T*), k = 1, 3, 5, ...
+        eta: 0.8
+        u_k: 5.0
+
+  recorder:
+    process: logger
+    type: recorder
