@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -62,8 +63,10 @@ TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
   std::filesystem::remove_all(lockstep_dir);
 }
 
+// On the 3-process split (paper-hil.yaml, robust enough at 1 kHz on 2 cores,
+// see docs/distributed.md): the ECU process dies, the rig goes on.
 TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
-  std::string yaml = testing::read_file(testing::repo_deployment_path("paper-distributed.yaml"));
+  std::string yaml = testing::read_file(testing::repo_deployment_path("paper-hil.yaml"));
   yaml.replace(yaml.find("mode: lockstep"), 14, "mode: realtime");
   const std::string dir = testing::make_temp_dir("rt_kill");
   const std::string file = dir + "/rt.yaml";
@@ -71,36 +74,40 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   const pid_t launcher = testing::start_process(
       {SBW_BINARY, "launch", file, "--out", dir + "/out", "--domain-id", "31", "--duration", "4", "--quiet"},
       dir + "/launch.log");
-  // Kill the fault injector about 1.5 s into the run.
+  // Kill the ECU (reference, observer, controller, fault injector) about 1.8 s into the run.
   const auto until = Clock::now() + std::chrono::seconds(30);
   while (Clock::now() < until && !std::filesystem::exists(dir + "/out/recording.csv"))
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(1800));
-  const auto victims = testing::find_processes({"process", "fault_injector", "--out", dir + "/out"});
+  const auto victims = testing::find_processes({"process", "ecu", "--out", dir + "/out"});
   ASSERT_EQ(victims.size(), 1u);
   ASSERT_EQ(kill(victims[0], SIGKILL), 0);
   const int status = testing::wait_process(launcher, 60);
-  ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
-  EXPECT_EQ(WEXITSTATUS(status), 4) << "a process died: the run is reported failed";
+  const std::string log = testing::read_file(dir + "/launch.log");
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  EXPECT_EQ(WEXITSTATUS(status), 4) << "a process died: the run is reported failed\n" << log;
   const auto summary = nlohmann::json::parse(testing::read_file(dir + "/out/summary.json"));
-  EXPECT_EQ(summary["stopped_by"], "fault_injector");
+  EXPECT_EQ(summary["stopped_by"], "ecu");
   nlohmann::json plant;
   for (const auto& p : summary["processes"])
-    if (p["process"] == "plant") plant = p;
+    if (p["process"] == "rig") plant = p;
   ASSERT_FALSE(plant.is_null());
   // The plant never waits: it ran every step, on the fail-safe torque once its input went stale.
   EXPECT_EQ(plant["outcome"], "completed") << plant.dump(2);
   EXPECT_EQ(plant["steps_completed"], 4000);
   EXPECT_GT(plant["timing"]["plant"]["stale_steps"].get<int64_t>(), 0);
   const std::string stale = plant["timing"]["plant"]["first_stale_input"];
-  EXPECT_NE(stale.find("input 'actuation' from 'fault_injector'"), std::string::npos) << stale;
+  EXPECT_NE(stale.find("input 'actuation' from 'fault_injector'"), std::string::npos) << stale;  // in the dead ECU
   EXPECT_NE(stale.find("using its fail-safe value"), std::string::npos) << stale;
   // The recording goes on to the end, with the fail-safe (zero) torque at the end.
-  // (A component runs once all its inputs have delivered: the first steps may be missing.)
+  // The recorder holds the dead ECU's last samples, and records the plant's
+  // fail-safe torque. (A component runs once all its inputs have delivered:
+  // the first steps may be missing.)
   const auto rec = testing::read_recording(dir + "/out/recording.csv");
   EXPECT_GT(rec.rows.size(), 3000u);
   EXPECT_NEAR(rec.rows.back()[rec.column("t")], 3.999, 1e-9) << "recorded to the last step";
-  EXPECT_EQ(rec.rows.back()[rec.column("u")], 0.0);
+  EXPECT_EQ(rec.rows.back()[rec.column("tau_motor")], 0.0);
+  EXPECT_LT(std::fabs(rec.rows.back()[rec.column("delta_f")]), 0.5) << "the unpowered rack stays bounded";
   expect_consistent_timing(summary["realtime"], "plant", 4000);
   EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir + "/out"}).empty());
   std::filesystem::remove_all(dir);

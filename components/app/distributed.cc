@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -25,21 +26,6 @@ namespace sbw {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-const char* code_name(RunOutcome::Code c) {
-  switch (c) {
-    case RunOutcome::Code::kCompleted: return "completed";
-    case RunOutcome::Code::kDiverged: return "diverged";
-    case RunOutcome::Code::kFailed: break;
-  }
-  return "failed";
-}
-
-RunOutcome::Code code_of(const std::string& s) {
-  if (s == "completed") return RunOutcome::Code::kCompleted;
-  if (s == "diverged") return RunOutcome::Code::kDiverged;
-  return RunOutcome::Code::kFailed;
-}
 
 int exit_code_of(RunOutcome::Code c) {
   return c == RunOutcome::Code::kCompleted ? 0 : c == RunOutcome::Code::kDiverged ? 3 : 4;
@@ -75,21 +61,24 @@ nlohmann::json stats_json(const RunStatistics& s) {
   return j;
 }
 
+// A number of a process result; JSON writes NaN as null, which reads back as NaN.
+double number(const nlohmann::json& j) { return j.is_number() ? j.get<double>() : std::nan(""); }
+
 RunStatistics stats_from(const nlohmann::json& j) {
   RunStatistics s;
-  s.max_funnel_ratio = j.at("max_funnel_ratio");
+  s.max_funnel_ratio = number(j.at("max_funnel_ratio"));
   s.funnel_violations = j.at("funnel_violations");
-  s.first_violation_time = j.at("first_violation_time");
-  s.rms_error = j.at("rms_error");
-  s.max_abs_error = j.at("max_abs_error");
-  s.rms_error_after = j.at("rms_error_after");
-  s.max_abs_error_after = j.at("max_abs_error_after");
-  s.peak_abs_u_m = j.at("peak_abs_u_m");
+  s.first_violation_time = number(j.at("first_violation_time"));
+  s.rms_error = number(j.at("rms_error"));
+  s.max_abs_error = number(j.at("max_abs_error"));
+  s.rms_error_after = number(j.at("rms_error_after"));
+  s.max_abs_error_after = number(j.at("max_abs_error_after"));
+  s.peak_abs_u_m = number(j.at("peak_abs_u_m"));
   s.rows = j.at("rows");
-  s.last_time = j.at("last_time");
+  s.last_time = number(j.at("last_time"));
   if (j.contains("latency_us")) {
     const auto& l = j.at("latency_us");
-    s.latency = {l.at(0).get<double>(), l.at(1).get<double>(), l.at(2).get<double>(), l.at(3).get<int64_t>()};
+    s.latency = {number(l.at(0)), number(l.at(1)), number(l.at(2)), l.at(3).get<int64_t>()};
   }
   return s;
 }
@@ -230,7 +219,7 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
   nlohmann::json j;
   j["process"] = self;
   j["components"] = member_names;
-  j["outcome"] = code_name(outcome.code);
+  j["outcome"] = outcome_code_name(outcome.code);
   j["stopped_by"] = outcome.component;
   j["steps_completed"] = outcome.steps_completed;
   j["message"] = outcome.message;
@@ -252,7 +241,7 @@ int run_component_process(const Deployment& d, const ComponentProcessOptions& op
                          {"input_age_us", {ts.input_age_us.p50, ts.input_age_us.p99, ts.input_age_us.max}}};
   }
   write_json(options.out_dir + "/" + kProcessDir + "/" + self + ".json", j);
-  if (!outcome.completed()) spdlog::error("[{}] {}: {}", self, code_name(outcome.code), outcome.message);
+  if (!outcome.completed()) spdlog::error("[{}] {}: {}", self, outcome_code_name(outcome.code), outcome.message);
   return exit_code_of(outcome.code);
 }
 
@@ -400,13 +389,14 @@ LaunchReport launch_deployment(const Deployment& d, const LaunchOptions& options
         ts.deadline_misses = t["deadline_misses"];
         ts.overruns = t["overruns"];
         ts.stale_steps = t["stale_steps"];
-        ts.compute_us = {t["compute_us"][0], t["compute_us"][1], t["compute_us"][2], ts.steps};
-        ts.input_age_us = {t["input_age_us"][0], t["input_age_us"][1], t["input_age_us"][2], ts.steps};
+        ts.compute_us = {number(t["compute_us"][0]), number(t["compute_us"][1]), number(t["compute_us"][2]), ts.steps};
+        ts.input_age_us = {number(t["input_age_us"][0]), number(t["input_age_us"][1]), number(t["input_age_us"][2]),
+                           ts.steps};
         run.timing[name] = ts;
         run.realtime = true;
       }
     report.launch_to_step0_seconds = std::max(report.launch_to_step0_seconds, p.value("seconds_to_step0", -1.0));
-    const RunOutcome::Code c = code_of(p.value("outcome", "failed"));
+    const RunOutcome::Code c = outcome_code_of(p.value("outcome", "failed"));
     if (!died) steps = std::min<int64_t>(steps, p.value("steps_completed", int64_t{0}));
     const std::string msg = p.value("message", "");
     if (c != RunOutcome::Code::kCompleted) {

@@ -20,15 +20,6 @@ void write_text_file(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
-const char* outcome_name(RunOutcome::Code c) {
-  switch (c) {
-    case RunOutcome::Code::kCompleted: return "completed";
-    case RunOutcome::Code::kDiverged: return "diverged";
-    case RunOutcome::Code::kFailed: break;
-  }
-  return "failed";
-}
-
 }  // namespace
 
 std::vector<ScheduledComponent> build_components(const Deployment& d, const ComponentRegistry& registry,
@@ -121,7 +112,7 @@ std::string summary_json(const Deployment& d, const RunReport& r) {
   j["deployment_file"] = d.file;
   j["deployment_hash"] = fmt::format("{:016x}", d.hash);
   j["seed"] = d.seed;
-  j["outcome"] = outcome_name(r.outcome.code);
+  j["outcome"] = outcome_code_name(r.outcome.code);
   j["diverged"] = r.outcome.code == RunOutcome::Code::kDiverged;
   j["stopped_by"] = r.outcome.component;
   j["message"] = r.outcome.message;
@@ -167,7 +158,7 @@ std::string summary_json(const Deployment& d, const RunReport& r) {
 
 std::string summary_text(const Deployment& d, const RunReport& r) {
   std::string s = fmt::format("{}: {} after {} of {} steps ({:.3f} s simulated) in {:.1f} ms wall, {:.0f}x real time\n",
-                              d.name, outcome_name(r.outcome.code), r.outcome.steps_completed, d.steps,
+                              d.name, outcome_code_name(r.outcome.code), r.outcome.steps_completed, d.steps,
                               r.simulated_seconds, r.wall_seconds * 1e3, r.real_time_factor);
   if (!r.outcome.completed()) s += fmt::format("  stopped by '{}': {}\n", r.outcome.component, r.outcome.message);
   if (r.has_stats) {

@@ -91,6 +91,21 @@ int cmd_component(const CLI::App& cmd, const RunArgs& a) {
   return sbw::run_component_process(d, {a.component, a.is_process, a.out_dir, !a.quiet, &g_stop});
 }
 
+// --seed, --duration, --domain-id, --quiet: the same on every subcommand that runs.
+void add_run_overrides(CLI::App& cmd, RunArgs& a) {
+  cmd.add_option("--seed", a.seed, "Override the deployment's seed")->check(CLI::NonNegativeNumber);
+  cmd.add_option("--duration", a.duration, "Override the simulated duration [s]")->check(CLI::PositiveNumber);
+  cmd.add_option("--domain-id", a.domain_id, "Override dds.domain_id (kept in the resolved deployment)")
+      ->check(CLI::Range(0, 232));
+  cmd.add_flag("--quiet,-q", a.quiet, "No progress output");
+}
+
+void add_process_options(CLI::App& cmd, RunArgs& a) {
+  cmd.add_option("--deployment,-d", a.deployment, "Deployment YAML file (transport: dds)")->required();
+  cmd.add_option("--out,-o", a.out_dir, "Output directory (shared by all processes of the run)")->required();
+  add_run_overrides(cmd, a);
+}
+
 int cmd_run(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
   sbw::RunOptions options;
@@ -137,51 +152,28 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "Run a deployment in one process and write its results");
   run->add_option("deployment", run_args.deployment, "Deployment YAML file")->required();
   run->add_option("--out,-o", run_args.out_dir, "Output directory (created if missing)")->required();
-  run->add_option("--seed", run_args.seed, "Override the deployment's seed")->check(CLI::NonNegativeNumber);
-  run->add_option("--duration", run_args.duration, "Override the simulated duration [s]")
-      ->check(CLI::PositiveNumber);
-  run->add_option("--domain-id", run_args.domain_id, "Override dds.domain_id (kept in the resolved deployment)")
-      ->check(CLI::Range(0, 232));
-  run->add_flag("--quiet,-q", run_args.quiet, "No progress output");
+  add_run_overrides(*run, run_args);
 
   RunArgs launch_args;
   CLI::App* launch =
-      app.add_subcommand("launch", "Run a deployment as one process per component over DDS, on this host");
+      app.add_subcommand("launch", "Run a deployment as one process per component (or process group) over DDS");
   launch->add_option("deployment", launch_args.deployment, "Deployment YAML file (transport: dds)")->required();
   launch->add_option("--out,-o", launch_args.out_dir, "Output directory (created if missing)")->required();
   launch->add_option("--host", launch_args.host, "Start only the components placed on this host of the deployment");
-  launch->add_option("--domain-id", launch_args.domain_id, "Override dds.domain_id")->check(CLI::Range(0, 232));
-  launch->add_option("--seed", launch_args.seed, "Override the deployment's seed")->check(CLI::NonNegativeNumber);
-  launch->add_option("--duration", launch_args.duration, "Override the simulated duration [s]")
-      ->check(CLI::PositiveNumber);
-  launch->add_flag("--quiet,-q", launch_args.quiet, "No progress output");
+  add_run_overrides(*launch, launch_args);
 
   RunArgs component_args;
   CLI::App* component = app.add_subcommand(
       "component", "Run one component of a deployment (with the others of its process, if grouped), over DDS");
   component->add_option("name", component_args.component, "Component name in the deployment")->required();
-  component->add_option("--deployment,-d", component_args.deployment, "Deployment YAML file (transport: dds)")
-      ->required();
-  component->add_option("--out,-o", component_args.out_dir, "Output directory (shared by all components)")
-      ->required();
-  component->add_option("--domain-id", component_args.domain_id, "Override dds.domain_id")->check(CLI::Range(0, 232));
-  component->add_option("--seed", component_args.seed, "Override the deployment's seed")->check(CLI::NonNegativeNumber);
-  component->add_option("--duration", component_args.duration, "Override the simulated duration [s]")
-      ->check(CLI::PositiveNumber);
-  component->add_flag("--quiet,-q", component_args.quiet, "No progress output");
+  add_process_options(*component, component_args);
 
   RunArgs process_args;
   process_args.is_process = true;
   CLI::App* process = app.add_subcommand(
       "process", "Run one process of a deployment (the components with that `process:`), over DDS");
   process->add_option("name", process_args.component, "Process name in the deployment")->required();
-  process->add_option("--deployment,-d", process_args.deployment, "Deployment YAML file (transport: dds)")->required();
-  process->add_option("--out,-o", process_args.out_dir, "Output directory (shared by all processes)")->required();
-  process->add_option("--domain-id", process_args.domain_id, "Override dds.domain_id")->check(CLI::Range(0, 232));
-  process->add_option("--seed", process_args.seed, "Override the deployment's seed")->check(CLI::NonNegativeNumber);
-  process->add_option("--duration", process_args.duration, "Override the simulated duration [s]")
-      ->check(CLI::PositiveNumber);
-  process->add_flag("--quiet,-q", process_args.quiet, "No progress output");
+  add_process_options(*process, process_args);
 
   std::string validate_path;
   CLI::App* validate = app.add_subcommand("validate", "Check a deployment file (keys, values, wiring) without running");

@@ -39,36 +39,22 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+// The generated type support of each topic type.
 template <class T>
 struct PubSubOf;
-template <>
-struct PubSubOf<msg::Reference> {
-  using type = msg::ReferencePubSubType;
-};
-template <>
-struct PubSubOf<msg::PlantState> {
-  using type = msg::PlantStatePubSubType;
-};
-template <>
-struct PubSubOf<msg::Measurement> {
-  using type = msg::MeasurementPubSubType;
-};
-template <>
-struct PubSubOf<msg::StateEstimate> {
-  using type = msg::StateEstimatePubSubType;
-};
-template <>
-struct PubSubOf<msg::ActuatorCommand> {
-  using type = msg::ActuatorCommandPubSubType;
-};
-template <>
-struct PubSubOf<msg::Actuation> {
-  using type = msg::ActuationPubSubType;
-};
-template <>
-struct PubSubOf<msg::StepProgress> {
-  using type = msg::StepProgressPubSubType;
-};
+#define SBW_PUBSUB_OF(Type)           \
+  template <>                         \
+  struct PubSubOf<msg::Type> {        \
+    using type = msg::Type##PubSubType; \
+  };
+SBW_PUBSUB_OF(Reference)
+SBW_PUBSUB_OF(PlantState)
+SBW_PUBSUB_OF(Measurement)
+SBW_PUBSUB_OF(StateEstimate)
+SBW_PUBSUB_OF(ActuatorCommand)
+SBW_PUBSUB_OF(Actuation)
+SBW_PUBSUB_OF(StepProgress)
+#undef SBW_PUBSUB_OF
 
 Duration_t seconds(double s) {
   const double whole = std::floor(s);

@@ -42,7 +42,9 @@ class FaultInjectorComponent final : public Component {
  private:
   fault::Schedule schedule_;
   int64_t period_ns_;
-  InputPort<msg::ActuatorCommand> command_{"command", Delay::kSameStep};
+  // Fail-safe (real time, stale input): u_m = 0, so u = u_k.
+  InputPort<msg::ActuatorCommand> command_{"command", Delay::kSameStep, msg::ActuatorCommand{},
+                                           InputPort<msg::ActuatorCommand>::kFailSafeWhenStale};
   OutputPort<msg::Actuation> out_{"actuation"};
 };
 

@@ -40,6 +40,7 @@ StepStatus PlantComponent::step(const StepContext& ctx) {
   if (ctx.step > 0) {
     double u = actuation_.get().u();
     if (params_.torque_limit > 0) u = std::clamp(u, -params_.torque_limit, params_.torque_limit);
+    applied_torque_ = u;
     const int64_t n = params_.substeps;
     const double h = ctx.period / static_cast<double>(n);
     const double t0 = ctx.time - ctx.period;
@@ -75,6 +76,7 @@ StepStatus PlantComponent::step(const StepContext& ctx) {
   s.beta(x_[plant::kBeta]);
   s.yaw_rate(x_[plant::kYawRate]);
   s.delta_f_dot(x_[plant::kDeltaDot]);
+  s.tau_motor(applied_torque_);
   s.tau_align(plant::self_aligning_torque(p, x_));
   s.tau_friction(plant::friction_torque(p, x_[plant::kDeltaDot]));
   s.disturbance(disturbance(ctx.time));

@@ -4,7 +4,7 @@
 // Ports
 // | port        | dir | topic       | type       | timing |
 // |-------------|-----|-------------|------------|--------|
-// | actuation   | in  | actuation   | Actuation  | delayed (u(k-1)); initial u = 0 |
+// | actuation   | in  | actuation   | Actuation  | delayed (u(k-1)); initial and fail-safe u = 0 |
 // | plant_state | out | plant_state | PlantState | every step: x(k) |
 //
 // x(0) is the configured initial state (section 5: delta_f = 0.1 rad, rest 0).
@@ -57,7 +57,10 @@ class PlantComponent final : public Component {
   plant::Coefficients coefficients_;
   plant::State x_{};
   double rot_sin_ = 0, rot_cos_ = 1;  // rotation by w h/2 for the disturbance
-  InputPort<msg::Actuation> actuation_{"actuation", Delay::kDelayed};
+  // Fail-safe (real time, stale input): zero motor torque.
+  InputPort<msg::Actuation> actuation_{"actuation", Delay::kDelayed, msg::Actuation{},
+                                       InputPort<msg::Actuation>::kFailSafeWhenStale};
+  double applied_torque_ = 0;
   OutputPort<msg::PlantState> out_{"plant_state"};
 };
 

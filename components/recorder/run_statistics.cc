@@ -2,14 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace sbw {
 
 void RunStatistics::add(double t, double chi_1, double mu, double e, double u_m, double rho_min, double rho_max,
                         double settle_time) {
   const double bound = (chi_1 >= 0 ? rho_max : rho_min) * mu;
-  const double ratio = std::fabs(chi_1) / bound;
-  max_funnel_ratio = std::max(max_funnel_ratio, ratio);
+  // A row without a valid bound (real time: no reference received) counts as a violation.
+  const double ratio = bound > 0 ? std::fabs(chi_1) / bound : std::numeric_limits<double>::infinity();
+  if (std::isfinite(ratio)) max_funnel_ratio = std::max(max_funnel_ratio, ratio);
   if (!(ratio < 1.0)) {
     if (funnel_violations == 0) first_violation_time = t;
     ++funnel_violations;

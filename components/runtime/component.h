@@ -21,13 +21,17 @@ enum class Delay { kSameStep, kDelayed };
 
 class InputPortBase {
  public:
-  InputPortBase(std::string name, TopicKind kind, Delay delay) : name_(std::move(name)), kind_(kind), delay_(delay) {}
+  InputPortBase(std::string name, TopicKind kind, Delay delay, bool fail_safe)
+      : name_(std::move(name)), kind_(kind), delay_(delay), fail_safe_(fail_safe) {}
   virtual ~InputPortBase() = default;
   const std::string& name() const { return name_; }
   const std::string& topic() const { return topic_; }
   void set_topic(std::string t) { topic_ = std::move(t); }
   TopicKind kind() const { return kind_; }
   Delay delay() const { return delay_; }
+  // Real-time mode: a stale input with a fail-safe is replaced by the initial
+  // value; one without keeps its newest sample (hold).
+  bool has_fail_safe() const { return fail_safe_; }
   virtual void bind(const std::shared_ptr<ChannelBase>& channel) = 0;
   // Makes the sample of producer step `step` current (step < 0: the initial
   // value). Returns false if the transport has no such sample.
@@ -47,13 +51,16 @@ class InputPortBase {
   std::string topic_;
   TopicKind kind_;
   Delay delay_;
+  bool fail_safe_;
 };
 
 template <class T>
 class InputPort final : public InputPortBase {
  public:
-  InputPort(std::string name, Delay delay, T initial = T{})
-      : InputPortBase(std::move(name), TopicTraits<T>::kind, delay), initial_(std::move(initial)) {}
+  enum FailSafe { kHoldWhenStale, kFailSafeWhenStale };
+  InputPort(std::string name, Delay delay, T initial = T{}, FailSafe stale = kHoldWhenStale)
+      : InputPortBase(std::move(name), TopicTraits<T>::kind, delay, stale == kFailSafeWhenStale),
+        initial_(std::move(initial)) {}
   const T& get() const { return *current_; }
   void bind(const std::shared_ptr<ChannelBase>& channel) override {
     channel_ = std::static_pointer_cast<Channel<T>>(channel);

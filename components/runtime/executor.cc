@@ -134,6 +134,44 @@ Executor::Executor(std::vector<ScheduledComponent> components, Transport& transp
   }
 }
 
+const char* outcome_code_name(RunOutcome::Code code) {
+  switch (code) {
+    case RunOutcome::Code::kCompleted: return "completed";
+    case RunOutcome::Code::kDiverged: return "diverged";
+    case RunOutcome::Code::kFailed: break;
+  }
+  return "failed";
+}
+
+RunOutcome::Code outcome_code_of(const std::string& name) {
+  if (name == "completed") return RunOutcome::Code::kCompleted;
+  if (name == "diverged") return RunOutcome::Code::kDiverged;
+  return RunOutcome::Code::kFailed;
+}
+
+RunOutcome Executor::step_failure(const Component& c, const StepContext& ctx, const StepStatus& status) {
+  return {status.code == StepStatus::Code::kDiverged ? RunOutcome::Code::kDiverged : RunOutcome::Code::kFailed,
+          ctx.step, c.name(), fmt::format("step {} (t = {} s): {}", ctx.step, ctx.time, status.message)};
+}
+
+RunOutcome Executor::publish_outputs(Component& c, const StepContext& ctx, int64_t publish_time_ns) {
+  // Check every output before sending any: a diverged step publishes nothing.
+  for (OutputPortBase* out : c.outputs()) {
+    const std::string bad = out->stamp(ctx.step, publish_time_ns);
+    if (!bad.empty())
+      return {RunOutcome::Code::kDiverged, ctx.step, c.name(),
+              fmt::format("step {} (t = {} s): output '{}' field '{}' is not finite", ctx.step, ctx.time, out->name(),
+                          bad)};
+  }
+  for (OutputPortBase* out : c.outputs()) {
+    const std::string why = out->publish();
+    if (!why.empty())
+      return {RunOutcome::Code::kFailed, ctx.step, c.name(),
+              fmt::format("step {}: output '{}' on topic '{}': {}", ctx.step, out->name(), out->topic(), why)};
+  }
+  return {};
+}
+
 std::vector<std::string> Executor::order() const {
   std::vector<std::string> names;
   for (const Node& n : nodes_) names.push_back(n.scheduled.component->name());
@@ -178,30 +216,12 @@ RunOutcome Executor::run(int64_t steps, const std::function<void(int64_t)>& prog
       }
       if (!outcome.completed()) break;
       StepContext ctx{k, static_cast<double>(k * identity_.period_ns) * 1e-9, period_s * static_cast<double>(every)};
-      StepStatus status = c.step(ctx);
+      const StepStatus status = c.step(ctx);
       if (!status.is_ok()) {
-        outcome = {status.code == StepStatus::Code::kDiverged ? RunOutcome::Code::kDiverged : RunOutcome::Code::kFailed,
-                   k, c.name(), fmt::format("step {} (t = {} s): {}", k, ctx.time, status.message)};
+        outcome = step_failure(c, ctx, status);
         break;
       }
-      for (OutputPortBase* out : c.outputs()) {
-        std::string bad = out->stamp(k);
-        if (!bad.empty()) {
-          outcome = {RunOutcome::Code::kDiverged, k, c.name(),
-                     fmt::format("step {} (t = {} s): output '{}' field '{}' is not finite", k, ctx.time, out->name(),
-                                 bad)};
-          break;
-        }
-      }
-      if (!outcome.completed()) break;
-      for (OutputPortBase* out : c.outputs()) {
-        const std::string why = out->publish();
-        if (!why.empty()) {
-          outcome = {RunOutcome::Code::kFailed, k, c.name(),
-                     fmt::format("step {}: output '{}' on topic '{}': {}", k, out->name(), out->topic(), why)};
-          break;
-        }
-      }
+      outcome = publish_outputs(c, ctx, 0);
       if (!outcome.completed()) break;
     }
     if (outcome.completed()) {
@@ -261,7 +281,7 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
         const int64_t got = in.port->fetch_newest(want, wait_until);
         if (got != want && want >= 0) late = true;
         if (got < 0 && want >= 0 && !in.port->has_received()) never_received = true;
-        if (want >= 0 && (got < 0 ? want + 1 : want - got) > policy.stale_limit) {
+        if (in.port->has_fail_safe() && want >= 0 && (got < 0 ? want + 1 : want - got) > policy.stale_limit) {
           in.port->use_initial();  // fail-safe input
           stale = true;
           if (t.first_stale.empty())
@@ -289,8 +309,7 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
       t.deadline_misses += late ? 1 : 0;
       t.stale_steps += stale ? 1 : 0;
       if (!status.is_ok()) {
-        outcome = {status.code == StepStatus::Code::kDiverged ? RunOutcome::Code::kDiverged : RunOutcome::Code::kFailed,
-                   k, c.name(), fmt::format("step {} (t = {} s): {}", k, ctx.time, status.message)};
+        outcome = step_failure(c, ctx, status);
         break;
       }
       if (end > deadline) {
@@ -306,25 +325,7 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
           if (policy.overrun == RealtimePolicy::Overrun::kFailSafe) out->set_fail_safe();
         }
       }
-      const int64_t now_ns = ns_since_epoch(Clock::now());
-      for (OutputPortBase* out : c.outputs()) {
-        std::string bad = out->stamp(k, now_ns);
-        if (!bad.empty()) {
-          outcome = {RunOutcome::Code::kDiverged, k, c.name(),
-                     fmt::format("step {} (t = {} s): output '{}' field '{}' is not finite", k, ctx.time, out->name(),
-                                 bad)};
-          break;
-        }
-      }
-      if (!outcome.completed()) break;
-      for (OutputPortBase* out : c.outputs()) {
-        const std::string why = out->publish();
-        if (!why.empty()) {
-          outcome = {RunOutcome::Code::kFailed, k, c.name(),
-                     fmt::format("step {}: output '{}' on topic '{}': {}", k, out->name(), out->topic(), why)};
-          break;
-        }
-      }
+      outcome = publish_outputs(c, ctx, ns_since_epoch(Clock::now()));
       if (!outcome.completed()) break;
     }
     if (outcome.completed()) {

@@ -46,7 +46,7 @@ struct RealtimePolicy {
   // publish: the late result goes out anyway (counted); hold: the last
   // output is repeated instead; fail_safe: all-zero output; abort: stop.
   enum class Overrun { kPublish, kHold, kFailSafe, kAbort } overrun = Overrun::kPublish;
-  int64_t stale_limit = 50;  // steps: an input older than this is replaced by its fail-safe (initial) value
+  int64_t stale_limit = 50;  // steps: an input with a fail-safe older than this is replaced by it
 };
 
 struct RealtimeOptions {
@@ -72,6 +72,10 @@ struct RunOutcome {
   std::string message;
   bool completed() const { return code == Code::kCompleted; }
 };
+
+// "completed", "diverged" or "failed" (summary.json), and back.
+const char* outcome_code_name(RunOutcome::Code code);
+RunOutcome::Code outcome_code_of(const std::string& name);
 
 class Executor {
  public:
@@ -113,6 +117,10 @@ class Executor {
     ScheduledComponent scheduled;
     std::vector<Input> inputs;
   };
+
+  static RunOutcome step_failure(const Component& c, const StepContext& ctx, const StepStatus& status);
+  // Stamps, checks and publishes the outputs of a step; a completed outcome if all went out.
+  static RunOutcome publish_outputs(Component& c, const StepContext& ctx, int64_t publish_time_ns);
 
   std::vector<Node> nodes_;  // in execution order
   RunIdentity identity_;

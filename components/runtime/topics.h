@@ -75,6 +75,7 @@ void visit_fields(const msg::PlantState& s, F&& f) {
   f("beta", 0, s.beta());
   f("yaw_rate", 0, s.yaw_rate());
   f("delta_f_dot", 0, s.delta_f_dot());
+  f("tau_motor", 0, s.tau_motor());
   f("tau_align", 0, s.tau_align());
   f("tau_friction", 0, s.tau_friction());
   f("disturbance", 0, s.disturbance());
