@@ -149,6 +149,25 @@ RunOutcome::Code outcome_code_of(const std::string& name) {
   return RunOutcome::Code::kFailed;
 }
 
+RunOutcome Executor::begin_step(int64_t k, const std::atomic<bool>* stop) {
+  if (stop != nullptr && stop->load())
+    return {RunOutcome::Code::kFailed, k, "", fmt::format("step {}: interrupted (stop requested)", k)};
+  std::string error;
+  if (!transport_.before_step(k, error)) return {RunOutcome::Code::kFailed, k, "", fmt::format("step {}: {}", k, error)};
+  RunOutcome ok;
+  ok.steps_completed = k;
+  return ok;
+}
+
+void Executor::end_step(int64_t k, RunOutcome& outcome, const std::function<void(int64_t)>& progress,
+                        int64_t progress_every) {
+  if (outcome.completed()) {
+    outcome.steps_completed = k + 1;
+    transport_.after_step(k);
+  }
+  if (progress && progress_every > 0 && (k + 1) % progress_every == 0) progress(k + 1);
+}
+
 RunOutcome Executor::step_failure(const Component& c, const StepContext& ctx, const StepStatus& status) {
   return {status.code == StepStatus::Code::kDiverged ? RunOutcome::Code::kDiverged : RunOutcome::Code::kFailed,
           ctx.step, c.name(), fmt::format("step {} (t = {} s): {}", ctx.step, ctx.time, status.message)};
@@ -189,15 +208,8 @@ RunOutcome Executor::run(int64_t steps, const std::function<void(int64_t)>& prog
   RunOutcome outcome;
   const double period_s = static_cast<double>(identity_.period_ns) * 1e-9;
   for (int64_t k = 0; k < steps && outcome.completed(); ++k) {
-    if (stop != nullptr && stop->load()) {
-      outcome = {RunOutcome::Code::kFailed, k, "", fmt::format("step {}: interrupted (stop requested)", k)};
-      break;
-    }
-    std::string error;
-    if (!transport_.before_step(k, error)) {
-      outcome = {RunOutcome::Code::kFailed, k, "", fmt::format("step {}: {}", k, error)};
-      break;
-    }
+    outcome = begin_step(k, stop);
+    if (!outcome.completed()) break;
     for (Node& node : nodes_) {
       const int64_t every = node.scheduled.every;
       if (k % every != 0) continue;
@@ -224,11 +236,7 @@ RunOutcome Executor::run(int64_t steps, const std::function<void(int64_t)>& prog
       outcome = publish_outputs(c, ctx, 0);
       if (!outcome.completed()) break;
     }
-    if (outcome.completed()) {
-      outcome.steps_completed = k + 1;
-      transport_.after_step(k);
-    }
-    if (progress && progress_every > 0 && (k + 1) % progress_every == 0) progress(k + 1);
+    end_step(k, outcome, progress, progress_every);
   }
   for (Node& node : nodes_) node.scheduled.component->finish();
   return outcome;
@@ -252,15 +260,8 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
     t.input_age_us.reserve(static_cast<std::size_t>(steps / node.scheduled.every + 1));
   }
   for (int64_t k = 0; k < steps && outcome.completed(); ++k) {
-    if (stop != nullptr && stop->load()) {
-      outcome = {RunOutcome::Code::kFailed, k, "", fmt::format("step {}: interrupted (stop requested)", k)};
-      break;
-    }
-    std::string error;
-    if (!transport_.before_step(k, error)) {
-      outcome = {RunOutcome::Code::kFailed, k, "", fmt::format("step {}: {}", k, error)};
-      break;
-    }
+    outcome = begin_step(k, stop);
+    if (!outcome.completed()) break;
     const Clock::time_point release = options.start + k * period;
     std::this_thread::sleep_until(release);  // absolute: no drift
     for (Node& node : nodes_) {
@@ -328,11 +329,7 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
       outcome = publish_outputs(c, ctx, ns_since_epoch(Clock::now()));
       if (!outcome.completed()) break;
     }
-    if (outcome.completed()) {
-      outcome.steps_completed = k + 1;
-      transport_.after_step(k);
-    }
-    if (progress && progress_every > 0 && (k + 1) % progress_every == 0) progress(k + 1);
+    end_step(k, outcome, progress, progress_every);
   }
   for (Node& node : nodes_) node.scheduled.component->finish();
   return outcome;

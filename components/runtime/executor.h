@@ -118,6 +118,9 @@ class Executor {
     std::vector<Input> inputs;
   };
 
+  // Before step k: stop requested or transport refusal; a completed outcome otherwise.
+  RunOutcome begin_step(int64_t k, const std::atomic<bool>* stop);
+  void end_step(int64_t k, RunOutcome& outcome, const std::function<void(int64_t)>& progress, int64_t progress_every);
   static RunOutcome step_failure(const Component& c, const StepContext& ctx, const StepStatus& status);
   // Stamps, checks and publishes the outputs of a step; a completed outcome if all went out.
   static RunOutcome publish_outputs(Component& c, const StepContext& ctx, int64_t publish_time_ns);
