@@ -39,3 +39,8 @@ endif()
 add_test(NAME MultiHost.TwoNetworkNamespacesByteIdentical
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/multihost_netns_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR} 30 26)
 set_tests_properties(MultiHost.TwoNetworkNamespacesByteIdentical PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
+
+# The reproduction command on a short horizon: runs the three section-5 deployments and draws the figures.
+add_test(NAME Reproduction.ShortHorizonMakesTheFigures
+         COMMAND bash -c "out=$(mktemp -d) && bash ${CMAKE_SOURCE_DIR}/scripts/reproduce.sh --duration 2 --out $out --build ${CMAKE_BINARY_DIR} && for f in tracking_error states control comparison; do test -s $out/$f.png || { echo missing $f.png; exit 1; }; done && grep -q '\"outcome\": \"diverged\"' $out/summary-paper-as-published.json && rm -rf $out")
+set_tests_properties(Reproduction.ShortHorizonMakesTheFigures PROPERTIES TIMEOUT 300)
