@@ -22,6 +22,7 @@ add_library(sbw_components STATIC
   sensor/sensor.cc
   observer/fuzzy_observer.cc
   controller/ppc_backstepping_controller.cc
+  controller/pid_controller.cc
   fault_injector/fault_schedule.cc
   fault_injector/fault_injector.cc
   recorder/csv_writer.cc

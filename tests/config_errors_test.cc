@@ -67,9 +67,9 @@ TEST(ConfigErrors, DurationMustBeWholePeriods) {
 }
 
 TEST(ConfigErrors, UnknownComponentType) {
-  const std::string e = error_of("components:\n  c:\n    type: pid_controller\n");
-  EXPECT_EQ(e.rfind("deployment/t.yaml:3: components.c.type: unknown component type 'pid_controller' (known types: "
-                    "fault_injector, fuzzy_observer, plant, ppc_controller, recorder, reference, relay, sensor)",
+  const std::string e = error_of("components:\n  c:\n    type: lqr_controller\n");
+  EXPECT_EQ(e.rfind("deployment/t.yaml:3: components.c.type: unknown component type 'lqr_controller' (known types: "
+                    "fault_injector, fuzzy_observer, pid_controller, plant, ppc_controller, recorder, reference, relay, sensor)",
                     0),
             0u)
       << e;

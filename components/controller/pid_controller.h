@@ -1,0 +1,60 @@
+#pragma once
+// pid_controller: baseline PID on the measured steering angle, for comparison
+// with the paper's controller on the same loop (issue #4).
+//
+// Ports
+// | port        | dir | topic       | type            | timing |
+// |-------------|-----|-------------|-----------------|--------|
+// | reference   | in  | reference   | Reference       | same step |
+// | measurement | in  | measurement | Measurement     | same step |
+// | command     | out | command     | ActuatorCommand | every step: u_m (other fields 0) |
+//
+//   e = y_d - y
+//   D_k = (T_f D_{k-1} + k_d (e_k - e_{k-1})) / (T_f + T)      filtered derivative (backward Euler)
+//   v   = k_p e + I + D + k_ff y_d_ddot
+//   u_m = sat(v, +-u_max)  (u_max = 0: no limit)
+//   I_{k+1} = I_k + T (k_i e_k + (u_m - v) / T_t)              back-calculation anti-windup
+// The derivative term starts at 0 (no kick from the initial error).
+
+#include "runtime/component.h"
+#include "runtime/config.h"
+#include "runtime/registry.h"
+
+namespace sbw {
+
+class PidController final : public Component {
+ public:
+  struct Params {
+    double kp = 940.0;            // [N m / rad]
+    double ki = 4000.0;           // [N m / (rad s)]
+    double kd = 30.0;             // [N m s / rad]
+    double derivative_filter = 0.002;  // T_f [s]
+    double torque_limit = 0.0;    // u_max [N m]; 0 = none
+    double tracking_time = 0.05;  // T_t [s], anti-windup back-calculation
+    double feedforward = 0.0;     // k_ff [N m s^2 / rad] on y_d_ddot
+
+    template <class V>
+    void visit(V& v) {
+      v("kp", kp, non_negative());
+      v("ki", ki, non_negative());
+      v("kd", kd, non_negative());
+      v("derivative_filter", derivative_filter, positive());
+      v("torque_limit", torque_limit, non_negative());
+      v("tracking_time", tracking_time, positive());
+      v("feedforward", feedforward);
+    }
+  };
+
+  PidController(std::string name, const Params& params, const BuildContext& ctx);
+  StepStatus step(const StepContext& ctx) override;
+
+ private:
+  Params params_;
+  bool first_ = true;
+  double previous_error_ = 0, derivative_ = 0, integral_ = 0;
+  InputPort<msg::Reference> reference_{"reference", Delay::kSameStep};
+  InputPort<msg::Measurement> measurement_{"measurement", Delay::kSameStep};
+  OutputPort<msg::ActuatorCommand> out_{"command"};
+};
+
+}  // namespace sbw

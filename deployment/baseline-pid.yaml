@@ -1,0 +1,61 @@
+# Baseline: the section 5 scenario (plant, sensor, faults, 1 kHz) with a PID
+# controller on the measured angle instead of the paper's controller. The
+# observer still runs (its estimates are recorded) but the PID does not use it.
+# Gains: closed-loop natural frequency about 60 rad/s, damping about 0.9, on
+# the linearised steering dynamics (aligning stiffness 236 s^-2, h = 3.57).
+name: baseline-pid
+description: Section 5 scenario with the baseline PID controller (same plant, faults, rate)
+seed: 1
+period: 0.001        # base period [s]: controller and observer at 1 kHz
+duration: 30.0       # simulated time [s]
+mode: lockstep
+transport: local
+
+components:
+  reference:
+    type: reference
+    params:
+      shape: sine
+      amplitude: 0.4       # y_d = 0.4 sin(0.4 t)
+      frequency: 0.4
+      mu_0: 0.3            # mu(t) = (0.3 - 0.01) e^{-0.5 t} + 0.01
+      mu_inf: 0.01
+      mu_rate: 0.5
+
+  plant:
+    type: plant
+    params:
+      initial_state: [0.1, 0.0, 0.0, 0.0]   # x_1(0) = 0.1, x_i(0) = 0
+      substeps: 10                          # RK4 at 10 kHz
+      disturbance_amplitude: 5.0            # d(t) = 5 sin(0.5 t)
+      disturbance_frequency: 0.5
+
+  sensor:
+    type: sensor
+
+  observer:
+    type: fuzzy_observer
+    params:
+      states: 2
+      gains: [120.0, 3600.0]
+
+  controller:
+    type: pid_controller
+    params:
+      kp: 940.0
+      ki: 4000.0
+      kd: 30.0
+      derivative_filter: 0.002
+      torque_limit: 0.0
+      tracking_time: 0.05
+
+  fault_injector:
+    type: fault_injector
+    params:
+      intermittent:
+        t_star: 5.0        # faulty on [k T*, (k+1) T*), k = 1, 3, 5, ...
+        eta: 0.8
+        u_k: 5.0
+
+  recorder:
+    type: recorder
