@@ -23,6 +23,7 @@ add_library(sbw_components STATIC
   observer/fuzzy_observer.cc
   controller/ppc_backstepping_controller.cc
   controller/pid_controller.cc
+  controller/adrc_controller.cc
   fault_injector/fault_schedule.cc
   fault_injector/fault_injector.cc
   recorder/csv_writer.cc

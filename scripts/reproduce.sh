@@ -3,7 +3,8 @@
 # Usage: scripts/reproduce.sh [--duration S] [--out DIR] [--build DIR]
 #   default: the full 30 s, figures into docs/reproduction/, runs into runs/reproduction/.
 # Writes: tracking_error.png, states.png, control.png, comparison.png (see scripts/plot_run.py)
-# and summary-*.json of the three runs (working, no FTC, as published).
+# summary-*.json of the runs (working, no FTC, as published, PID, ADRC) and
+# comparison.md, the baseline table (scripts/compare_runs.py).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 duration=""
@@ -23,7 +24,7 @@ mkdir -p "$out" "$runs"
 sbw="$build/sbw"
 [[ -x $sbw ]] || { echo "no $sbw: run scripts/build.sh first" >&2; exit 1; }
 
-for d in paper paper-no-ftc paper-as-published; do
+for d in paper paper-no-ftc paper-as-published baseline-pid baseline-adrc; do
   echo "== $d"
   rc=0
   # shellcheck disable=SC2086
@@ -33,3 +34,6 @@ for d in paper paper-no-ftc paper-as-published; do
   cp "$runs/$d/summary.json" "$out/summary-$d.json"
 done
 /usr/bin/python3 "$root/scripts/plot_run.py" "$runs/paper" --out "$out" --compare "$runs/paper-no-ftc"
+/usr/bin/python3 "$root/scripts/compare_runs.py" --out "$out/comparison.md" \
+  "PPC, working variant=$runs/paper" "PPC without fault compensation=$runs/paper-no-ftc" \
+  "PPC as published=$runs/paper-as-published" "PID=$runs/baseline-pid" "linear ADRC=$runs/baseline-adrc"

@@ -23,7 +23,8 @@ sbw_add_test(unit_tests
   ${C}/observer/observer_test.cc
   ${C}/controller/controller_test.cc
   ${C}/sensor/sensor_test.cc
-  ${C}/controller/pid_controller_test.cc)
+  ${C}/controller/pid_controller_test.cc
+  ${C}/controller/adrc_controller_test.cc)
 
 # Whole-system tests.
 sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc)

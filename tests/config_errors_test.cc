@@ -69,7 +69,8 @@ TEST(ConfigErrors, DurationMustBeWholePeriods) {
 TEST(ConfigErrors, UnknownComponentType) {
   const std::string e = error_of("components:\n  c:\n    type: lqr_controller\n");
   EXPECT_EQ(e.rfind("deployment/t.yaml:3: components.c.type: unknown component type 'lqr_controller' (known types: "
-                    "fault_injector, fuzzy_observer, pid_controller, plant, ppc_controller, recorder, reference, relay, sensor)",
+                    "adrc_controller, fault_injector, fuzzy_observer, pid_controller, plant, ppc_controller, recorder, reference, "
+                    "relay, sensor)",
                     0),
             0u)
       << e;

@@ -1,4 +1,5 @@
 // The one place where built-in component types are registered.
+#include "controller/adrc_controller.h"
 #include "controller/pid_controller.h"
 #include "controller/ppc_backstepping_controller.h"
 #include "fault_injector/fault_injector.h"
@@ -20,6 +21,7 @@ const ComponentRegistry& builtin_components() {
     r.add<SensorComponent>("sensor", "measured steering angle with optional noise/quantization");
     r.add<FuzzyObserverComponent>("fuzzy_observer", "fuzzy state observer, eq. (20), 4 or 2 states");
     r.add<PpcBacksteppingController>("ppc_controller", "prescribed-performance adaptive fuzzy FTC, eq. (25)-(59)");
+    r.add<AdrcController>("adrc_controller", "baseline linear ADRC: extended state observer + PD");
     r.add<PidController>("pid_controller", "baseline PID with filtered derivative and anti-windup");
     r.add<FaultInjectorComponent>("fault_injector", "intermittent actuator fault, eq. (6)-(7)");
     r.add<RecorderComponent>("recorder", "every topic to recording.csv, run statistics");

@@ -56,7 +56,9 @@ nlohmann::json stats_json(const RunStatistics& s) {
           {"first_violation_time", s.first_violation_time}, {"rms_error", s.rms_error},
           {"max_abs_error", s.max_abs_error},         {"rms_error_after", s.rms_error_after},
           {"max_abs_error_after", s.max_abs_error_after}, {"peak_abs_u_m", s.peak_abs_u_m},
-          {"rows", s.rows},                           {"last_time", s.last_time}};
+          {"rows", s.rows},                           {"last_time", s.last_time},
+          {"time_outside_funnel", s.time_outside_funnel}, {"control_energy", s.control_energy},
+          {"chattering", s.chattering}};
   j["latency_us"] = {s.latency.p50, s.latency.p99, s.latency.max, s.latency.count};
   return j;
 }
@@ -76,6 +78,9 @@ RunStatistics stats_from(const nlohmann::json& j) {
   s.peak_abs_u_m = number(j.at("peak_abs_u_m"));
   s.rows = j.at("rows");
   s.last_time = number(j.at("last_time"));
+  s.time_outside_funnel = number(j.value("time_outside_funnel", nlohmann::json(0.0)));
+  s.control_energy = number(j.value("control_energy", nlohmann::json(0.0)));
+  s.chattering = number(j.value("chattering", nlohmann::json(0.0)));
   if (j.contains("latency_us")) {
     const auto& l = j.at("latency_us");
     s.latency = {number(l.at(0)), number(l.at(1)), number(l.at(2)), l.at(3).get<int64_t>()};

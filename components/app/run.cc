@@ -131,6 +131,9 @@ std::string summary_json(const Deployment& d, const RunReport& r) {
                            {"rms_after_settle", s.rms_error_after},
                            {"max_abs_after_settle", s.max_abs_error_after}};
     j["peak_abs_u_m"] = s.peak_abs_u_m;
+    j["time_outside_funnel_s"] = s.time_outside_funnel;
+    j["control_energy"] = s.control_energy;
+    j["chattering_total_variation_u_m"] = s.chattering;
   }
   if (r.has_stats && r.stats.latency.count > 0)
     j["end_to_end_latency_us"] = {{"p50", r.stats.latency.p50},

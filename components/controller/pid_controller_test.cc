@@ -73,6 +73,7 @@ TEST(PidController, PaperScenarioClosedLoop) {
   EXPECT_NEAR(r.stats.rms_error_after, 1.816e-3, 0.05 * 1.816e-3);
   EXPECT_NEAR(r.stats.max_abs_error_after, 9.548e-3, 0.05 * 9.548e-3);
   EXPECT_NEAR(r.stats.peak_abs_u_m, 94.0, 1.0);
+  EXPECT_NEAR(r.stats.chattering, 334.4, 0.05 * 334.4);
   std::filesystem::remove_all(dir);
 }
 

@@ -46,7 +46,7 @@ StepStatus RecorderComponent::step(const StepContext& ctx) {
   const msg::PlantState& x = plant_state_.get();
   const double y = measurement_.get().y();
   const double chi_1 = y - ref.y_d();
-  stats_.add(ctx.time, chi_1, ref.mu(), x.delta_f() - ref.y_d(), command_.get().u_m(), params_.rho_min,
+  stats_.add(ctx.time, ctx.period, chi_1, ref.mu(), x.delta_f() - ref.y_d(), command_.get().u_m(), params_.rho_min,
              params_.rho_max, params_.settle_time);
   // Real-time mode stamps publication times: end-to-end latency of this step's
   // sensor sample to its applied torque (both from step k, same host clock).

@@ -1,0 +1,57 @@
+#pragma once
+// adrc_controller: linear active disturbance rejection control (Gao's
+// bandwidth parameterisation), the robust baseline of issue #4.
+//
+// Ports
+// | port        | dir | topic       | type            | timing |
+// |-------------|-----|-------------|-----------------|--------|
+// | reference   | in  | reference   | Reference       | same step: y_d, y_d', y_d'' |
+// | measurement | in  | measurement | Measurement     | same step |
+// | command     | out | command     | ActuatorCommand | every step: u_m (other fields 0) |
+//
+// Model: y'' = f(x, d, faults) + b0 u, b0 = h_bar; the total disturbance f
+// is estimated by the extended state observer (ESO):
+//   z1' = z2 + 3 w_o (y - z1),  z2' = z3 + 3 w_o^2 (y - z1) + b0 u,  z3' = w_o^3 (y - z1)
+//   u0  = w_c^2 (y_d - z1) + 2 w_c (y_d' - z2) + y_d''
+//   u_m = sat((u0 - z3) / b0, +-u_max)
+// The ESO integrates its own command over each period by `eso_substeps`
+// explicit Euler steps (w_o T = 0.16 at the defaults: stable).
+
+#include "runtime/component.h"
+#include "runtime/config.h"
+#include "runtime/registry.h"
+
+namespace sbw {
+
+class AdrcController final : public Component {
+ public:
+  struct Params {
+    double b0 = 20.0 / 5.6;         // control gain h_bar [rad/s^2 per N m]
+    double controller_bandwidth = 40.0;  // w_c [rad/s]
+    double observer_bandwidth = 160.0;   // w_o [rad/s]
+    int64_t eso_substeps = 10;
+    double torque_limit = 0.0;     // [N m]; 0 = none
+
+    template <class V>
+    void visit(V& v) {
+      v("b0", b0, positive());
+      v("controller_bandwidth", controller_bandwidth, positive());
+      v("observer_bandwidth", observer_bandwidth, positive());
+      v("eso_substeps", eso_substeps, at_least(1));
+      v("torque_limit", torque_limit, non_negative());
+    }
+  };
+
+  AdrcController(std::string name, const Params& params, const BuildContext& ctx);
+  StepStatus step(const StepContext& ctx) override;
+
+ private:
+  Params params_;
+  bool first_ = true;
+  double z1_ = 0, z2_ = 0, z3_ = 0;  // ESO: angle, rate, total disturbance
+  InputPort<msg::Reference> reference_{"reference", Delay::kSameStep};
+  InputPort<msg::Measurement> measurement_{"measurement", Delay::kSameStep};
+  OutputPort<msg::ActuatorCommand> out_{"command"};
+};
+
+}  // namespace sbw

@@ -1,0 +1,57 @@
+# Robust baseline: the section 5 scenario (plant, sensor, faults, 1 kHz) with
+# linear ADRC (extended state observer + PD, Gao's bandwidth tuning) instead
+# of the paper's controller. The fuzzy observer still runs (recorded) but the
+# ADRC does not use it: its own ESO estimates the total disturbance, faults included.
+name: baseline-adrc
+description: Section 5 scenario with the linear ADRC baseline (same plant, faults, rate)
+seed: 1
+period: 0.001        # base period [s]: controller and observer at 1 kHz
+duration: 30.0       # simulated time [s]
+mode: lockstep
+transport: local
+
+components:
+  reference:
+    type: reference
+    params:
+      shape: sine
+      amplitude: 0.4       # y_d = 0.4 sin(0.4 t)
+      frequency: 0.4
+      mu_0: 0.3            # mu(t) = (0.3 - 0.01) e^{-0.5 t} + 0.01
+      mu_inf: 0.01
+      mu_rate: 0.5
+
+  plant:
+    type: plant
+    params:
+      initial_state: [0.1, 0.0, 0.0, 0.0]   # x_1(0) = 0.1, x_i(0) = 0
+      substeps: 10                          # RK4 at 10 kHz
+      disturbance_amplitude: 5.0            # d(t) = 5 sin(0.5 t)
+      disturbance_frequency: 0.5
+
+  sensor:
+    type: sensor
+
+  observer:
+    type: fuzzy_observer
+    params:
+      states: 2
+      gains: [120.0, 3600.0]
+
+  controller:
+    type: adrc_controller
+    params:
+      controller_bandwidth: 40.0
+      observer_bandwidth: 160.0
+      eso_substeps: 10
+
+  fault_injector:
+    type: fault_injector
+    params:
+      intermittent:
+        t_star: 5.0        # faulty on [k T*, (k+1) T*), k = 1, 3, 5, ...
+        eta: 0.8
+        u_k: 5.0
+
+  recorder:
+    type: recorder
