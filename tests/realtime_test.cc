@@ -74,11 +74,13 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   const pid_t launcher = testing::start_process(
       {SBW_BINARY, "launch", file, "--out", dir + "/out", "--domain-id", "31", "--duration", "4", "--quiet"},
       dir + "/launch.log");
-  // Kill the ECU (reference, observer, controller, fault injector) about 1.8 s into the run.
+  // Kill the ECU (reference, observer, controller, fault injector) about 1 s into the run.
+  // Only once the recorder has written rows (1024-row chunks of ~1 KB each):
+  // then every process is past its first inputs, whatever the machine load.
+  const std::string csv = dir + "/out/recording.csv";
   const auto until = Clock::now() + std::chrono::seconds(30);
-  while (Clock::now() < until && !std::filesystem::exists(dir + "/out/recording.csv"))
+  while (Clock::now() < until && !(std::filesystem::exists(csv) && std::filesystem::file_size(csv) > 100'000))
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1800));
   const auto victims = testing::find_processes({"process", "ecu", "--out", dir + "/out"});
   ASSERT_EQ(victims.size(), 1u);
   ASSERT_EQ(kill(victims[0], SIGKILL), 0);
@@ -104,7 +106,7 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   // fail-safe torque. (A component runs once all its inputs have delivered:
   // the first steps may be missing.)
   const auto rec = testing::read_recording(dir + "/out/recording.csv");
-  EXPECT_GT(rec.rows.size(), 3000u);
+  ASSERT_GT(rec.rows.size(), 3000u);
   EXPECT_NEAR(rec.rows.back()[rec.column("t")], 3.999, 1e-9) << "recorded to the last step";
   EXPECT_EQ(rec.rows.back()[rec.column("tau_motor")], 0.0);
   EXPECT_LT(std::fabs(rec.rows.back()[rec.column("delta_f")]), 0.5) << "the unpowered rack stays bounded";
