@@ -5,12 +5,20 @@ target_link_libraries(sbw_test_support PUBLIC sbw_app)
 target_compile_definitions(sbw_test_support PUBLIC SBW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                    SBW_BINARY="$<TARGET_FILE:sbw>")
 
-# sbw_add_test(<name> <sources...>): one GoogleTest executable, its tests registered with CTest.
+# sbw_add_test(<name> [SERIAL] <sources...>): one GoogleTest executable, its
+# tests registered with CTest. SERIAL: CTest runs them alone (real-time tests
+# must not share the 2 cores with a saturating lockstep run).
 function(sbw_add_test name)
-  add_executable(${name} ${ARGN})
+  set(serial FALSE)
+  set(sources ${ARGN})
+  if(sources AND "${ARGV1}" STREQUAL "SERIAL")
+    set(serial TRUE)
+    list(REMOVE_AT sources 0)
+  endif()
+  add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE sbw_test_support GTest::gtest GTest::gtest_main)
   add_dependencies(${name} sbw)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL ${serial})
 endfunction()
 
 # Unit tests live next to their component.
@@ -29,7 +37,9 @@ sbw_add_test(unit_tests
 # Whole-system tests.
 sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc)
 # Multi-process tests over DDS (each test on its own domain id).
-sbw_add_test(distributed_tests distributed_test.cc realtime_test.cc)
+sbw_add_test(distributed_tests distributed_test.cc)
+# Real-time runs measure timing: alone on the machine.
+sbw_add_test(realtime_tests SERIAL realtime_test.cc)
 
 if(SBW_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
