@@ -43,6 +43,19 @@ def shade_faults(ax, c):
             start = None
 
 
+def finish_single(fig, ax, c, ylabel, title, path):
+    """The common frame of a one-axis figure over time, faults shaded."""
+    shade_faults(ax, c)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(loc="upper right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run_dir")
@@ -60,15 +73,8 @@ def main():
     ax.plot(t, c["chi_1"], label="tracking error $\\chi_1 = y - y_d$")
     ax.plot(t, c["mu"], "k--", lw=1, label="prescribed bounds $\\pm\\mu(t)$")
     ax.plot(t, [-m for m in c["mu"]], "k--", lw=1)
-    shade_faults(ax, c)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("[rad]")
-    ax.set_title("Tracking error and performance bounds (faults shaded)")
-    ax.legend(loc="upper right")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "tracking_error.png"), dpi=110)
-    plt.close(fig)
+    finish_single(fig, ax, c, "[rad]", "Tracking error and performance bounds (faults shaded)",
+                  os.path.join(out, "tracking_error.png"))
 
     two_states = max(abs(v) for v in c["x_hat_3"]) == 0 and max(abs(v) for v in c["x_hat_4"]) == 0
     panels = [("delta_f", "steering angle $\\delta_f$ [rad]", "x_hat_1"),
@@ -94,15 +100,7 @@ def main():
     fig, ax = plt.subplots(figsize=(8, 3.5))
     ax.plot(t, c["u_m"], label="command $u_m$")
     ax.plot(t, c["u"], lw=1, alpha=0.8, label="applied $u = \\eta u_m + u_k$")
-    shade_faults(ax, c)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("torque [N m]")
-    ax.set_title("Control input (faults shaded)")
-    ax.legend(loc="upper right")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "control.png"), dpi=110)
-    plt.close(fig)
+    finish_single(fig, ax, c, "torque [N m]", "Control input (faults shaded)", os.path.join(out, "control.png"))
 
     if args.compare:
         o = read(args.compare)

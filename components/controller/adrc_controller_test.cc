@@ -20,14 +20,7 @@ TEST(AdrcController, RejectsAConstantDisturbanceOnADoubleIntegrator) {
   double y = 0.05, v = 0;
   const double f = -7.0, T = 0.001;
   for (int64_t k = 0; k < 3000; ++k) {
-    msg::Reference r;
-    r.mu(1);
-    msg::Measurement m;
-    m.y(y);
-    h.feed("reference", k, r);
-    h.feed("measurement", k, m);
-    ASSERT_TRUE(h.step(k).is_ok());
-    const double u = h.output<msg::ActuatorCommand>("command").u_m();
+    const double u = testing::step_tracking_controller(h, k, 0.0, y);
     for (int i = 0; i < 10; ++i) {  // plant, fine steps
       v += T / 10 * (f + p.b0 * u);
       y += T / 10 * v;

@@ -17,17 +17,7 @@ struct Pid {
   testing::ComponentHarness h;
   explicit Pid(const PidController::Params& p)
       : h(std::make_unique<PidController>("pid", p, BuildContext{0, 1'000'000, 1, 10, ""})) {}
-  double step(int64_t k, double y_d, double y) {
-    msg::Reference r;
-    r.y_d(y_d);
-    r.mu(1);
-    msg::Measurement m;
-    m.y(y);
-    h.feed("reference", k, r);
-    h.feed("measurement", k, m);
-    EXPECT_TRUE(h.step(k).is_ok());
-    return h.output<msg::ActuatorCommand>("command").u_m();
-  }
+  double step(int64_t k, double y_d, double y) { return testing::step_tracking_controller(h, k, y_d, y); }
 };
 
 TEST(PidController, TermsByHand) {

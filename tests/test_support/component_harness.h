@@ -63,4 +63,19 @@ class ComponentHarness {
   int64_t period_ns_;
 };
 
+// Steps a controller that reads `reference` and `measurement` (PID, ADRC)
+// with y_d and y, and returns its u_m.
+inline double step_tracking_controller(ComponentHarness& h, int64_t k, double y_d, double y) {
+  msg::Reference r;
+  r.y_d(y_d);
+  r.mu(1);
+  msg::Measurement m;
+  m.y(y);
+  h.feed("reference", k, r);
+  h.feed("measurement", k, m);
+  const StepStatus s = h.step(k);
+  if (!s.is_ok()) throw std::runtime_error("controller step failed: " + s.message);
+  return h.output<msg::ActuatorCommand>("command").u_m();
+}
+
 }  // namespace sbw::testing
