@@ -21,6 +21,7 @@ add_library(sbw_components STATIC
   plant/plant.cc
   sensor/sensor.cc
   observer/fuzzy_observer.cc
+  controller/first_virtual_control.cc
   controller/ppc_backstepping_controller.cc
   controller/pid_controller.cc
   controller/adrc_controller.cc

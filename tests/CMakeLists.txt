@@ -30,12 +30,13 @@ sbw_add_test(unit_tests
   ${C}/fault_injector/fault_injector_test.cc
   ${C}/observer/observer_test.cc
   ${C}/controller/controller_test.cc
+  ${C}/controller/first_virtual_control_test.cc
   ${C}/sensor/sensor_test.cc
   ${C}/controller/pid_controller_test.cc
   ${C}/controller/adrc_controller_test.cc)
 
 # Whole-system tests.
-sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc)
+sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_test.cc)
 # Multi-process tests over DDS (each test on its own domain id).
 sbw_add_test(distributed_tests distributed_test.cc)
 # Real-time runs measure timing: alone on the machine.
@@ -53,7 +54,7 @@ add_test(NAME MultiHost.TwoNetworkNamespacesByteIdentical
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/multihost_netns_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR} 30 26)
 set_tests_properties(MultiHost.TwoNetworkNamespacesByteIdentical PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
 
-# The reproduction command on a short horizon: runs the three section-5 deployments and draws the figures.
+# The reproduction command on a short horizon: runs the section-5 deployments, draws the figures, times Table 2 once.
 add_test(NAME Reproduction.ShortHorizonMakesTheFigures
-         COMMAND bash -c "out=$(mktemp -d) && bash ${CMAKE_SOURCE_DIR}/scripts/reproduce.sh --duration 2 --out $out --build ${CMAKE_BINARY_DIR} && for f in tracking_error states control comparison; do test -s $out/$f.png || { echo missing $f.png; exit 1; }; done && grep -q '\"outcome\": \"diverged\"' $out/summary-paper-as-published.json && rm -rf $out")
+         COMMAND bash -c "out=$(mktemp -d) && bash ${CMAKE_SOURCE_DIR}/scripts/reproduce.sh --duration 2 --out $out --build ${CMAKE_BINARY_DIR} && for f in tracking_error.png states.png control.png comparison.png comparison.md table2.md table2.json; do test -s $out/$f || { echo missing $f; exit 1; }; done && grep -q '\"outcome\": \"diverged\"' $out/summary-paper-as-published.json && rm -rf $out")
 set_tests_properties(Reproduction.ShortHorizonMakesTheFigures PROPERTIES TIMEOUT 300)

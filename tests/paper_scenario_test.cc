@@ -4,30 +4,14 @@
 
 #include <cmath>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
 #include "test_support/deployments.h"
 
 namespace sbw {
 namespace {
 
-struct FinishedRun {
-  std::string dir;
-  RunReport report;
-  testing::Recording recording;
-  nlohmann::json summary;
-};
-
-FinishedRun run_to_files(const std::string& deployment_file, const std::string& tag,
-                         const DeploymentOverrides& o = {}) {
-  FinishedRun r;
-  r.dir = testing::make_temp_dir(tag);
-  const Deployment d = testing::load_repo_deployment(deployment_file, o);
-  r.report = run_deployment(d, builtin_components(), RunOptions{r.dir, {}});
-  r.recording = testing::read_recording(r.dir + "/recording.csv");
-  r.summary = nlohmann::json::parse(testing::read_file(r.dir + "/summary.json"));
-  return r;
-}
+using testing::FinishedRun;
+using testing::run_to_files;
 
 TEST(PaperScenario, WorkingVariantStaysInsideThePrescribedFunnelAtEveryStep) {
   FinishedRun r = run_to_files("paper.yaml", "paper");

@@ -27,26 +27,22 @@ double PpcTransform::phi(double xi) const {
 
 double PpcTransform::xi_of_ratio(double r) const { return 0.5 * std::log((r + rho_min_) / (rho_max_ - r)); }
 
+bool PpcTransform::limit_ratio(double& r) const {
+  if (r > -rho_min_ && r < rho_max_) return true;
+  const double margin = kEdgeFraction * (rho_min_ + rho_max_);
+  if (r >= rho_max_) r = rho_max_ - margin;
+  else if (r <= -rho_min_) r = -rho_min_ + margin;
+  // NaN stays NaN: divergence must surface.
+  return false;
+}
+
 PpcResult PpcTransform::evaluate(double chi_1, double mu) const {
   PpcResult out;
   double r = chi_1 / mu;
-  const double margin = kEdgeFraction * (rho_min_ + rho_max_);
-  if (!(r > -rho_min_ && r < rho_max_)) {
-    out.inside = false;
-    if (r >= rho_max_) r = rho_max_ - margin;
-    else if (r <= -rho_min_) r = -rho_min_ + margin;
-    // NaN stays NaN: divergence must surface.
-  }
+  out.inside = limit_ratio(r);
   out.ratio = r;
-  out.xi = xi_of_ratio(r);
-  out.z1 = out.xi - z_offset_;
-  out.psi = 0.5 / mu * (1.0 / (r + rho_min_) + 1.0 / (rho_max_ - r));
+  transform(r, mu, out.xi, out.z1, out.psi);
   return out;
-}
-
-double sig_pow(double z, double a) {
-  if (z == 0) return 0;
-  return std::copysign(std::pow(std::fabs(z), a), z);
 }
 
 }  // namespace sbw::control

@@ -23,15 +23,19 @@ void PpcBacksteppingController::Params::validate(const ConfigLocation& where) co
   expect("kappa", kappa, n - 1);
   expect("gamma", gamma, n);
   expect("sigma", sigma, n);
+  if (virtual_control_derivative == "exact" && design != "relative_degree_2")
+    throw_config_error(where, "virtual_control_derivative: exact is implemented for design 'relative_degree_2' only");
 }
 
 PpcBacksteppingController::PpcBacksteppingController(std::string name, const Params& params, const BuildContext&)
     : Component(std::move(name)),
       params_(params),
       published_(params.design == "published"),
+      exact_derivative_(params.virtual_control_derivative == "exact"),
       n_(params.order()),
       ppc_(params.rho_min, params.rho_max),
       exponent_(2.0 * params.p - 1.0),
+      first_step_gains_{params.c[0], params.k_psi, 2.0 * params.p - 1.0},
       varpi_hat_(params.varpi_hat_0),
       r_hat_(params.fault_compensation ? params.r_hat_0 : 0.0) {
   declare(reference_, "reference");
@@ -48,29 +52,39 @@ StepStatus PpcBacksteppingController::step(const StepContext& ctx) {
   const double h = P.h_bar;
   const std::size_t n = n_;
 
-  // Tracking error and PPC transform (eq. 13-17).
-  const double chi_1 = y - ref.y_d();
-  const control::PpcResult ppc = ppc_.evaluate(chi_1, ref.mu());
-  const double z1 = ppc.z1;
-  const double psi = ppc.psi;
+  // Tracking error, PPC transform (eq. 13-17) and alpha_1 (eq. 33).
   const double e1 = y - x_hat[0];
+  const FirstStepSignals signals{y, ref.y_d(), ref.y_d_dot(), ref.mu(), ref.mu_dot()};
+  FirstVirtualControl first;
+  if (exact_derivative_) {
+    // y' along the observer (eq. 20, f_1 = 0): x_hat_1' = x_hat_2 + k_1 e_1.
+    const FirstStepRates rates{x_hat[1] + P.observer_gains[0] * e1, ref.y_d_dot(), ref.y_d_ddot(), ref.mu_dot(),
+                               ref.mu_ddot()};
+    first = first_virtual_control_with_rate(ppc_, first_step_gains_, signals, rates);
+  } else {
+    first = first_virtual_control(ppc_, first_step_gains_, signals);
+  }
+  const double z1 = first.z_1;
+  const double psi = first.psi;
 
   Vec z{}, alpha{}, omega_dot{};
   std::array<control::FuzzyBasis, kMaxOrder> phi{};
   z[0] = z1;
-
-  // Step 1: alpha_1 (eq. 33).
-  alpha[0] = -P.c[0] * sig_pow(z1, exponent_) / psi - P.k_psi * psi * z1 + ref.y_d_dot() +
-             chi_1 * ref.mu_dot() / ref.mu();
+  alpha[0] = first.alpha_1;
   if (published_) {
     phi[0] = fuzzy_basis(x_hat.data(), 1);
     alpha[0] -= fuzzy_output(&w_hat_[0], phi[0]);
   }
 
-  // Steps 2..n: DSC filter, error surface, virtual control.
+  // Steps 2..n: error surface against the DSC filter (or alpha_{i-1} itself), virtual control.
   for (std::size_t i = 1; i < n; ++i) {
-    if (first_step_) omega_[i] = alpha[i - 1];  // eq. (26): omega_i(0) = alpha_{i-1}(0)
-    omega_dot[i] = (alpha[i - 1] - omega_[i]) / P.kappa[i - 1];
+    if (exact_derivative_) {  // n = 2: i = 1 only
+      omega_[i] = alpha[i - 1];
+      omega_dot[i] = first.alpha_1_dot;
+    } else {
+      if (first_step_) omega_[i] = alpha[i - 1];  // eq. (26): omega_i(0) = alpha_{i-1}(0)
+      omega_dot[i] = (alpha[i - 1] - omega_[i]) / P.kappa[i - 1];
+    }
     z[i] = x_hat[i] - omega_[i];
     const bool last = (i + 1 == n);
     // Phi_i(x_hat_1..i) in the controller; the last step uses the full estimate.
@@ -95,15 +109,17 @@ StepStatus PpcBacksteppingController::step(const StepContext& ctx) {
   Vec omega_out{};
   for (std::size_t i = 1; i < n; ++i) omega_out[i] = omega_[i];
   out.omega(omega_out);
+  out.omega_dot(omega_dot);
   out.psi(psi);
   out.w_hat(w_hat_);
   out.varpi_hat(varpi_hat_);
   out.r_hat(r_hat_);
-  out.funnel_violation(!ppc.inside);
+  out.funnel_violation(!first.inside);
 
   // Advance the controller state to the next step.
   const double T = ctx.period;
-  for (std::size_t i = 1; i < n; ++i) omega_[i] += (1.0 - std::exp(-T / P.kappa[i - 1])) * (alpha[i - 1] - omega_[i]);
+  if (!exact_derivative_)
+    for (std::size_t i = 1; i < n; ++i) omega_[i] += (1.0 - std::exp(-T / P.kappa[i - 1])) * (alpha[i - 1] - omega_[i]);
   for (std::size_t i = 0; i < n; ++i) {
     if (i == 0 && !published_) continue;  // f_1 = 0 on the true structure: no W_hat_1
     const double drive = (i == 0) ? psi * z1 : z[i];  // eq. (34) vs (43, 49, 55)

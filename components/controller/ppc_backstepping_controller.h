@@ -31,6 +31,13 @@
 //   u_m = -varpi_hat alpha_2 / h   (alpha_2 is an acceleration; u_m a torque)
 //   varpi_hat is projected onto [varpi_min, inf) (varpi* = 1/eta_bar >= 1).
 //
+// virtual_control_derivative (relative_degree_2 only for exact; Table 2):
+//   dsc    omega_2 filters alpha_1 (eq. 26); alpha_2 uses omega_2' = (alpha_1 - omega_2)/kappa_2
+//   exact  no filter: z_2 = x_hat_2 - alpha_1 and alpha_2 uses d alpha_1/dt, computed by
+//          forward-mode AD along the observer's dynamics (first_virtual_control.h);
+//          kappa is unused. The published n = 4 design would need up to the third
+//          derivative of W_hat-dependent virtual controls and is not offered exact.
+//
 // fault_compensation: false freezes varpi_hat = varpi_hat_0 and r_hat = 0
 // (the paper's "fuzzy control without fault-tolerant technology").
 // Controller states advance by one period after each step: filters exactly
@@ -42,6 +49,7 @@
 
 #include "control_math/fuzzy_basis.h"
 #include "control_math/ppc.h"
+#include "controller/first_virtual_control.h"
 #include "runtime/component.h"
 #include "runtime/config.h"
 #include "runtime/registry.h"
@@ -56,6 +64,7 @@ class PpcBacksteppingController final : public Component {
   struct Params {
     std::string design = "relative_degree_2";
     bool fault_compensation = true;
+    std::string virtual_control_derivative = "dsc";
     double h_bar = 20.0 / 5.6;                  // known control gain (Table 1)
     std::vector<double> observer_gains = {120.0, 3600.0};  // k_i: must equal the observer's gains
     std::vector<double> c = {10.0, 20.0};       // c_i
@@ -79,6 +88,7 @@ class PpcBacksteppingController final : public Component {
     void visit(V& v) {
       v("design", design, one_of({"published", "relative_degree_2"}));
       v("fault_compensation", fault_compensation);
+      v("virtual_control_derivative", virtual_control_derivative, one_of({"dsc", "exact"}));
       v("h_bar", h_bar, positive());
       v("observer_gains", observer_gains, all_positive());
       v("c", c, all_positive());
@@ -110,9 +120,11 @@ class PpcBacksteppingController final : public Component {
 
   Params params_;
   bool published_;
+  bool exact_derivative_;  // virtual_control_derivative: exact
   std::size_t n_;
   control::PpcTransform ppc_;
   double exponent_;  // 2p - 1
+  FirstStepGains first_step_gains_;
 
   // Controller state (advanced after each step).
   bool first_step_ = true;

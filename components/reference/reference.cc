@@ -40,6 +40,7 @@ StepStatus ReferenceComponent::step(const StepContext& ctx) {
   r.y_d_ddot(ydd);
   r.mu((params_.mu_0 - params_.mu_inf) * decay + params_.mu_inf);
   r.mu_dot(-params_.mu_rate * (params_.mu_0 - params_.mu_inf) * decay);
+  r.mu_ddot(params_.mu_rate * params_.mu_rate * (params_.mu_0 - params_.mu_inf) * decay);
   return StepStatus::ok();
 }
 

@@ -11,7 +11,7 @@
 //   y_d = offset + A sin(w t)  (shape "sine"; section 5: A = 0.4, w = 0.4 rad/s)
 //       = offset + A cos(w t)  (shape "cosine"),  = offset (shape "constant")
 //   mu(t) = (mu_0 - mu_inf) e^{-l t} + mu_inf  (eq. 12; section 5: 0.3, 0.01, 0.5)
-//   y_d_dot, y_d_ddot, mu_dot are the exact derivatives.
+//   y_d_dot, y_d_ddot, mu_dot, mu_ddot are the exact derivatives.
 
 #include <string>
 

@@ -68,6 +68,7 @@ void visit_fields(const msg::Reference& s, F&& f) {
   f("y_d_ddot", 0, s.y_d_ddot());
   f("mu", 0, s.mu());
   f("mu_dot", 0, s.mu_dot());
+  f("mu_ddot", 0, s.mu_ddot());
 }
 template <class F>
 void visit_fields(const msg::PlantState& s, F&& f) {
@@ -95,6 +96,7 @@ void visit_fields(const msg::ActuatorCommand& s, F&& f) {
   visit_array("z", s.z(), f);
   visit_array("alpha", s.alpha(), f);
   visit_array("omega", s.omega(), f);
+  visit_array("omega_dot", s.omega_dot(), f);
   f("psi", 0, s.psi());
   visit_array("w_hat", s.w_hat(), f);
   f("varpi_hat", 0, s.varpi_hat());

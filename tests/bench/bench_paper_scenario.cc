@@ -2,7 +2,11 @@
 //
 //   BM_PaperScenario/files:0  the 30 s paper scenario, no files (simulation only)
 //   BM_PaperScenario/files:1  the same, writing recording.csv, summary.json, resolved deployment
-//   BM_<Component>Step        the cost of one step of each component, inputs fixed
+//   BM_ComponentStep/<name>   the cost of one step of each component, inputs fixed
+//   BM_Table2/dsc:D/horizon:H the paper scenario for H = 30, 50, 100 s of simulated time, no files,
+//                             with the DSC controller (D = 0, paper.yaml) or with exact derivatives
+//                             (D = 1, paper-no-dsc.yaml): the paper's Table 2. scripts/table2.py runs
+//                             these interleaved and writes docs/reproduction/table2.md.
 //
 // Run: build/bench_paper_scenario  (see README.md "Performance").
 
@@ -32,11 +36,29 @@ void BM_PaperScenario(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperScenario)->ArgName("files")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-// One step of each component of the paper deployment, inputs as wired in a
-// real run: the executor is driven step by step and each component is timed
-// by repeating its step on the same inputs.
-void BM_ComponentStep(benchmark::State& state, const std::string& component) {
-  const sbw::Deployment d = sbw::testing::load_repo_deployment("paper.yaml");
+// Table 2: execution time of the whole one-process loop, DSC against exact derivatives.
+void BM_Table2(benchmark::State& state) {
+  const bool exact = state.range(0) == 0;  // dsc:0 = without DSC
+  sbw::DeploymentOverrides horizon;
+  horizon.has_duration = true;
+  horizon.duration = static_cast<double>(state.range(1));
+  const sbw::Deployment d = sbw::testing::load_repo_deployment(exact ? "paper-no-dsc.yaml" : "paper.yaml", horizon);
+  for (auto _ : state) {
+    sbw::RunReport r = sbw::run_deployment(d, sbw::builtin_components(), sbw::RunOptions{"", {}});
+    if (!r.outcome.completed()) state.SkipWithError("the run did not complete");
+    benchmark::DoNotOptimize(r.stats.max_funnel_ratio);
+  }
+}
+BENCHMARK(BM_Table2)
+    ->ArgNames({"dsc", "horizon"})
+    ->ArgsProduct({{1, 0}, {30, 50, 100}})
+    ->Unit(benchmark::kMillisecond);
+
+// One step of each component of a deployment, inputs as wired in a real run:
+// the executor is driven step by step and each component is timed by
+// repeating its step on the same inputs.
+void BM_ComponentStep(benchmark::State& state, const std::string& deployment, const std::string& component) {
+  const sbw::Deployment d = sbw::testing::load_repo_deployment(deployment);
   sbw::testing::SteppedLoop loop(d, 1000);  // run 1 s so inputs are realistic
   sbw::Component& c = loop.component(component);
   sbw::StepContext ctx = loop.context();
@@ -45,13 +67,15 @@ void BM_ComponentStep(benchmark::State& state, const std::string& component) {
     benchmark::DoNotOptimize(s.code);
   }
 }
-BENCHMARK_CAPTURE(BM_ComponentStep, reference, std::string("reference"));
-BENCHMARK_CAPTURE(BM_ComponentStep, plant_10_substeps, std::string("plant"));
-BENCHMARK_CAPTURE(BM_ComponentStep, sensor, std::string("sensor"));
-BENCHMARK_CAPTURE(BM_ComponentStep, observer, std::string("observer"));
-BENCHMARK_CAPTURE(BM_ComponentStep, controller, std::string("controller"));
-BENCHMARK_CAPTURE(BM_ComponentStep, fault_injector, std::string("fault_injector"));
-BENCHMARK_CAPTURE(BM_ComponentStep, recorder_no_file, std::string("recorder"));
+BENCHMARK_CAPTURE(BM_ComponentStep, reference, std::string("paper.yaml"), std::string("reference"));
+BENCHMARK_CAPTURE(BM_ComponentStep, plant_10_substeps, std::string("paper.yaml"), std::string("plant"));
+BENCHMARK_CAPTURE(BM_ComponentStep, sensor, std::string("paper.yaml"), std::string("sensor"));
+BENCHMARK_CAPTURE(BM_ComponentStep, observer, std::string("paper.yaml"), std::string("observer"));
+BENCHMARK_CAPTURE(BM_ComponentStep, controller, std::string("paper.yaml"), std::string("controller"));
+BENCHMARK_CAPTURE(BM_ComponentStep, controller_without_dsc, std::string("paper-no-dsc.yaml"),
+                  std::string("controller"));
+BENCHMARK_CAPTURE(BM_ComponentStep, fault_injector, std::string("paper.yaml"), std::string("fault_injector"));
+BENCHMARK_CAPTURE(BM_ComponentStep, recorder_no_file, std::string("paper.yaml"), std::string("recorder"));
 
 void BM_VehicleDerivative(benchmark::State& state) {
   const sbw::plant::Coefficients k{sbw::plant::VehicleParams{}};

@@ -79,6 +79,16 @@ Recording read_recording(const std::string& csv_path) {
   return rec;
 }
 
+FinishedRun run_to_files(const std::string& deployment_file, const std::string& tag, const DeploymentOverrides& o) {
+  FinishedRun r;
+  r.dir = make_temp_dir(tag);
+  const Deployment d = load_repo_deployment(deployment_file, o);
+  r.report = run_deployment(d, builtin_components(), RunOptions{r.dir, {}});
+  r.recording = read_recording(r.dir + "/recording.csv");
+  r.summary = nlohmann::json::parse(read_file(r.dir + "/summary.json"));
+  return r;
+}
+
 SteppedLoop::SteppedLoop(const Deployment& d, int64_t steps_to_run) : steps_(steps_to_run), period_ns_(d.period_ns) {
   executor_ = std::make_unique<Executor>(build_components(d, builtin_components(), ""), transport_,
                                          RunIdentity{d.run_id, d.hash, d.period_ns});

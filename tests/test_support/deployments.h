@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "app/run.h"
 #include "runtime/deployment.h"
 #include "runtime/executor.h"
@@ -32,6 +34,15 @@ struct Recording {
   std::vector<double> values(const std::string& name) const;
 };
 Recording read_recording(const std::string& csv_path);
+
+// A one-process run of a repository deployment, read back from its files.
+struct FinishedRun {
+  std::string dir;  // a fresh temp dir; the caller removes it
+  RunReport report;
+  Recording recording;
+  nlohmann::json summary;
+};
+FinishedRun run_to_files(const std::string& deployment_file, const std::string& tag, const DeploymentOverrides& o = {});
 
 // Runs a deployment's components over the local transport, one step at a time.
 class SteppedLoop {

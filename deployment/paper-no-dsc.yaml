@@ -1,0 +1,63 @@
+# Table 2's "without DSC": deployment/paper.yaml with the dynamic surface filter
+# replaced by the exact derivative of alpha_1 (forward-mode AD along the
+# observer's dynamics, components/controller/first_virtual_control.h).
+# The rest as in paper.yaml: working variant (relative-degree-2 structure, see
+# docs/deviations.md), 30 s, controller and
+# observer at 1 kHz, plant integrated by RK4 at 10 kHz, intermittent faults
+# eta = 0.8, u_k = 5 N m on [5,10), [15,20), [25,30) s.
+name: paper-no-dsc
+description: Section 5 scenario, working variant, exact virtual-control derivatives instead of DSC (Table 2)
+seed: 1
+period: 0.001        # base period [s]: controller and observer at 1 kHz
+duration: 30.0       # simulated time [s]
+mode: lockstep
+transport: local
+
+components:
+  reference:
+    type: reference
+    params:
+      shape: sine
+      amplitude: 0.4       # y_d = 0.4 sin(0.4 t)
+      frequency: 0.4
+      mu_0: 0.3            # mu(t) = (0.3 - 0.01) e^{-0.5 t} + 0.01
+      mu_inf: 0.01
+      mu_rate: 0.5
+
+  plant:
+    type: plant
+    params:
+      initial_state: [0.1, 0.0, 0.0, 0.0]   # x_1(0) = 0.1, x_i(0) = 0
+      substeps: 10                          # RK4 at 10 kHz
+      disturbance_amplitude: 5.0            # d(t) = 5 sin(0.5 t)
+      disturbance_frequency: 0.5
+
+  sensor:
+    type: sensor
+
+  observer:
+    type: fuzzy_observer
+    params:
+      states: 2
+      gains: [120.0, 3600.0]
+
+  controller:
+    type: ppc_controller
+    params:
+      design: relative_degree_2
+      fault_compensation: true
+      virtual_control_derivative: exact    # no DSC filter: d alpha_1/dt by forward-mode AD
+      observer_gains: [120.0, 3600.0]
+      c: [10.0, 20.0]
+      k_psi: 0.05
+
+  fault_injector:
+    type: fault_injector
+    params:
+      intermittent:
+        t_star: 5.0        # faulty on [k T*, (k+1) T*), k = 1, 3, 5, ...
+        eta: 0.8
+        u_k: 5.0
+
+  recorder:
+    type: recorder
