@@ -12,7 +12,8 @@ sides alike):
   BM_ComponentStep/controller, BM_ComponentStep/controller_without_dsc
 and writes DIR/table2.md (the table next to the paper's numbers, the machine)
 and DIR/table2.json (the medians and the benchmark's raw JSON context).
-Times are medians over the repetitions; min-max in brackets.
+Times are medians over the repetitions, min-max in brackets; ratios of the
+medians and of the minima (the least disturbed repetition of each side).
 """
 import argparse
 import json
@@ -97,7 +98,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bench", default=os.path.join(root, "build", "bench_paper_scenario"))
     ap.add_argument("--out", default=os.path.join(root, "docs", "reproduction"))
-    ap.add_argument("--repetitions", type=int, default=7)
+    ap.add_argument("--repetitions", type=int, default=11)
     ap.add_argument("--min-time", type=float, default=0.5, help="seconds per repetition of each case")
     ap.add_argument("--horizons", default="30,50,100")
     args = ap.parse_args()
@@ -115,6 +116,7 @@ def main():
             sys.exit("benchmark results missing for horizon %d s (see the output above)" % h)
         rows.append({"horizon_s": h, "dsc_ms": summary(dsc), "without_dsc_ms": summary(exact),
                      "ratio": statistics.median(exact) / statistics.median(dsc),
+                     "ratio_of_minima": min(exact) / min(dsc),
                      "paper_s": PAPER.get(h)})
     step_dsc = times.get("BM_ComponentStep/controller")
     step_exact = times.get("BM_ComponentStep/controller_without_dsc")
@@ -122,7 +124,8 @@ def main():
     if step_dsc and step_exact:
         steps = {"dsc_ns": summary([t * 1e6 for t in step_dsc]),
                  "without_dsc_ns": summary([t * 1e6 for t in step_exact]),
-                 "ratio": statistics.median(step_exact) / statistics.median(step_dsc)}
+                 "ratio": statistics.median(step_exact) / statistics.median(step_dsc),
+                 "ratio_of_minima": min(step_exact) / min(step_dsc)}
 
     ctx = data.get("context", {})
     machine = "%s, %s logical CPUs, Linux %s, %s; this project built %s" % (
@@ -136,22 +139,24 @@ def main():
         "# Table 2: execution time with and without dynamic surface control",
         "",
         "Written by `scripts/table2.py` (%d interleaved repetitions of %g s per case). "
-        "Medians, min-max in brackets. Machine: %s." % (args.repetitions, args.min_time, machine),
+        "Medians, min-max in brackets; ratios of the medians and of the minima. Machine: %s." % (args.repetitions, args.min_time, machine),
         "",
         "| simulated time [s] | paper: with DSC [s] | paper: without DSC [s] | paper ratio | "
-        "ours: with DSC [ms] | ours: without DSC [ms] | our ratio |",
-        "|---|---|---|---|---|---|---|",
+        "ours: with DSC [ms] | ours: without DSC [ms] | our ratio (medians) | our ratio (minima) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         p = r["paper_s"]
         paper = ("%.2f | %.2f | %.2f" % (p[0], p[1], p[1] / p[0])) if p else "- | - | -"
-        lines.append("| %d | %s | %s | %s | %.3f |" % (r["horizon_s"], paper, span(r["dsc_ms"], "%.1f"),
-                                                      span(r["without_dsc_ms"], "%.1f"), r["ratio"]))
+        lines.append("| %d | %s | %s | %s | %.3f | %.3f |" % (
+            r["horizon_s"], paper, span(r["dsc_ms"], "%.1f"), span(r["without_dsc_ms"], "%.1f"), r["ratio"],
+            r["ratio_of_minima"]))
     if steps:
         lines += ["", "One controller step on the inputs of t = 1 s (the rest of the loop excluded):", "",
-                  "| | with DSC [ns] | without DSC [ns] | ratio |", "|---|---|---|---|",
-                  "| controller step | %s | %s | %.3f |" % (span(steps["dsc_ns"], "%.0f"),
-                                                            span(steps["without_dsc_ns"], "%.0f"), steps["ratio"])]
+                  "| | with DSC [ns] | without DSC [ns] | ratio (medians) | ratio (minima) |", "|---|---|---|---|---|",
+                  "| controller step | %s | %s | %.3f | %.3f |" % (
+                      span(steps["dsc_ns"], "%.0f"), span(steps["without_dsc_ns"], "%.0f"), steps["ratio"],
+                      steps["ratio_of_minima"])]
     text = "\n".join(lines) + "\n"
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "table2.md"), "w") as f:

@@ -72,9 +72,11 @@ TEST(Distributed, ComponentsGroupedInThreeProcessesGiveTheSameBits) {
   Launch l = launch(testing::repo_deployment_path("paper-hil.yaml"), 28, {"--duration", "10"});
   ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;
   ASSERT_EQ(l.summary["processes"].size(), 3u);
-  for (const auto& p : l.summary["processes"])
-    if (p["process"] == "ecu")
+  for (const auto& p : l.summary["processes"]) {
+    if (p["process"] == "ecu") {
       EXPECT_EQ(p["components"], nlohmann::json({"reference", "observer", "controller", "fault_injector"}));
+    }
+  }
   EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") ==
               one_process_recording(testing::repo_deployment_path("paper.yaml"), 10.0));
   std::filesystem::remove_all(l.dir);
