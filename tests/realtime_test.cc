@@ -82,7 +82,7 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   while (Clock::now() < until && !(std::filesystem::exists(csv) && std::filesystem::file_size(csv) > 100'000))
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   const auto victims = testing::find_processes({"process", "ecu", "--out", dir + "/out"});
-  ASSERT_EQ(victims.size(), 1u);
+  ASSERT_EQ(victims.size(), 1u) << "no ECU process to kill; launch log:\n" << testing::read_file(dir + "/launch.log");
   ASSERT_EQ(kill(victims[0], SIGKILL), 0);
   const int status = testing::wait_process(launcher, 60);
   const std::string log = testing::read_file(dir + "/launch.log");

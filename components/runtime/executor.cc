@@ -281,7 +281,12 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
         const Clock::time_point wait_until = in.port->delay() == Delay::kSameStep ? deadline : Clock::now();
         const int64_t got = in.port->fetch_newest(want, wait_until);
         if (got != want && want >= 0) late = true;
-        if (got < 0 && want >= 0 && !in.port->has_received()) never_received = true;
+        // A same-step input that has never delivered blocks the step. A delayed one
+        // keeps its declared initial value until its first sample, as at k = 0:
+        // blocking on it would deadlock a loop whose first step was missed
+        // (observer waits for the controller's command, the controller for the estimate).
+        if (got < 0 && want >= 0 && !in.port->has_received() && in.port->delay() == Delay::kSameStep)
+          never_received = true;
         if (in.port->has_fail_safe() && want >= 0 && (got < 0 ? want + 1 : want - got) > policy.stale_limit) {
           in.port->use_initial();  // fail-safe input
           stale = true;

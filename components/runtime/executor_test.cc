@@ -143,5 +143,80 @@ TEST(Executor, NonFiniteOutputStopsTheRunBeforeItIsPublished) {
   EXPECT_EQ(static_cast<Adder*>(ex.find("sink"))->seen_.size(), 2u) << "the sink never saw the NaN";
 }
 
+
+// A remote topic whose first samples never arrive (a peer that starts late):
+// nothing for steps < first_step, then every step on time.
+class LateRemoteTransport final : public Transport {
+ public:
+  explicit LateRemoteTransport(int64_t first_step) : late_(std::make_shared<LateChannel>(first_step)) {}
+  std::string name() const override { return "late-remote"; }
+  std::shared_ptr<ChannelBase> open_channel(const std::string& topic, TopicKind kind) override {
+    return topic == "measurement" ? late_ : local_.open_channel(topic, kind);
+  }
+
+ private:
+  class LateChannel final : public Channel<msg::Measurement> {
+   public:
+    explicit LateChannel(int64_t first_step) : first_step_(first_step) {}
+    bool publish(const msg::Measurement&) override { return false; }
+    const msg::Measurement* read(int64_t step) override { return read_newest(step, {}); }
+    const msg::Measurement* read_newest(int64_t step, std::chrono::steady_clock::time_point) override {
+      if (step < first_step_) return nullptr;
+      sample_.header().step(step);
+      sample_.y(0.5);
+      return &sample_;
+    }
+
+   private:
+    int64_t first_step_;
+    msg::Measurement sample_;
+  };
+  LocalTransport local_;
+  std::shared_ptr<LateChannel> late_;
+};
+
+// out = measurement (same step, remote) + command (delayed) + 1.
+class TwoInputObserver final : public Component {
+ public:
+  TwoInputObserver() : Component("observer") {
+    declare(measurement_, "measurement");
+    declare(command_, "controller_out");
+    declare(out_, "observer_out");
+  }
+  StepStatus step(const StepContext&) override {
+    out_.sample().y(measurement_.get().y() + command_.get().y() + 1.0);
+    ++steps_run_;
+    return StepStatus::ok();
+  }
+  int steps_run_ = 0;
+
+ private:
+  InputPort<msg::Measurement> measurement_{"measurement", Delay::kSameStep};
+  InputPort<msg::Measurement> command_{"command", Delay::kDelayed};
+  OutputPort<msg::Measurement> out_{"out"};
+};
+
+TEST(ExecutorRealtime, AMissedFirstStepDoesNotDeadlockALoopClosedByADelayedEdge) {
+  // observer <- measurement (remote, first sample at step 3), command (delayed, from the controller);
+  // controller <- estimate (same step). The controller's command has never been published when the
+  // observer first gets a measurement: the delayed edge must give its initial value, not block.
+  std::vector<std::unique_ptr<Component>> cs;
+  cs.push_back(std::make_unique<TwoInputObserver>());
+  cs.push_back(std::make_unique<Adder>("controller", "observer_out", Delay::kSameStep, "controller_out"));
+  LateRemoteTransport t(3);
+  Executor ex(chain(std::move(cs)), t, {}, {{"measurement", RemoteProducer{"sensor", 1}}});
+  std::map<std::string, ComponentTiming> timing;
+  RealtimeOptions options;
+  options.start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(ex.run_realtime(10, options, timing).completed());
+  EXPECT_EQ(static_cast<TwoInputObserver*>(ex.find("observer"))->steps_run_, 7) << "steps 3..9";
+  // k = 3: observer = 0.5 + 0 (initial command) + 1, controller = 2.5; k = 4: observer = 0.5 + 2.5 + 1 ...
+  const std::vector<double>& controller = static_cast<Adder*>(ex.find("controller"))->seen_;
+  ASSERT_EQ(controller.size(), 7u);
+  EXPECT_EQ(controller[0], 2.5);
+  EXPECT_EQ(controller[1], 5.0);
+  EXPECT_EQ(timing["observer"].deadline_misses, 4) << "3 steps without a measurement, 1 without a command";
+}
+
 }  // namespace
 }  // namespace sbw
