@@ -134,8 +134,8 @@ namespace sbw {
 namespace {
 
 TEST(ConfigErrors, ControllerAndObserverMustAgree) {
-  std::string yaml = testing::read_file(testing::repo_deployment_path("paper.yaml"));
-  yaml.replace(yaml.find("observer_gains: [120.0, 3600.0]"), 31, "observer_gains: [100.0, 3600.0]");
+  const std::string yaml = testing::edited_repo_deployment("paper.yaml", "observer_gains: [120.0, 3600.0]",
+                                                           "observer_gains: [100.0, 3600.0]");
   const Deployment d = parse_deployment(yaml, "deployment/paper.yaml", builtin_components());
   try {
     build_components(d, builtin_components(), "");

@@ -84,8 +84,8 @@ TEST(Distributed, ComponentsGroupedInThreeProcessesGiveTheSameBits) {
 
 TEST(Distributed, DivergenceInOneProcessStopsAllCleanly) {
   // The published design as one process per component: the plant diverges at step 1.
-  std::string yaml = testing::read_file(testing::repo_deployment_path("paper-as-published.yaml"));
-  yaml.replace(yaml.find("transport: local"), 16, "transport: dds");
+  const std::string yaml =
+      testing::edited_repo_deployment("paper-as-published.yaml", "transport: local", "transport: dds");
   const std::string dir = testing::make_temp_dir("published_dds");
   const std::string file = dir + "/published-dds.yaml";
   std::ofstream(file) << yaml;
@@ -103,8 +103,8 @@ TEST(Distributed, DivergenceInOneProcessStopsAllCleanly) {
 
 TEST(Distributed, MissingPeerIsNamedAfterTheBoundedWait) {
   // Start only the plant: it must give up after match_timeout and name who is missing.
-  std::string yaml = testing::read_file(testing::repo_deployment_path("paper-distributed.yaml"));
-  yaml.replace(yaml.find("match_timeout: 15.0"), 19, "match_timeout: 1.5");
+  const std::string yaml =
+      testing::edited_repo_deployment("paper-distributed.yaml", "match_timeout: 15.0", "match_timeout: 1.5");
   const std::string dir = testing::make_temp_dir("missing_peer");
   const std::string file = dir + "/d.yaml";
   std::ofstream(file) << yaml;

@@ -92,8 +92,8 @@ TEST(PaperScenario, WithoutFaultCompensationTheErrorDuringFaultsIsLarger) {
 // docs/deviations.md: the (4+tau)/2 psi z_1 term of (33) with its published
 // weight destabilises the 1 kHz loop once the funnel narrows.
 TEST(PaperScenario, PublishedPsiTermWeightLeavesTheFunnel) {
-  std::string yaml = testing::read_file(testing::repo_deployment_path("paper.yaml"));
-  yaml.replace(yaml.find("k_psi: 0.05"), 11, "k_psi: 2.5");
+  const std::string yaml =
+      testing::edited_repo_deployment("paper.yaml", "k_psi: 0.05", "k_psi: 2.5");
   const Deployment d = parse_deployment(yaml, "k_psi.yaml", builtin_components());
   const std::string dir = testing::make_temp_dir("kpsi");
   const RunReport r = run_deployment(d, builtin_components(), RunOptions{dir, {}});
@@ -129,8 +129,8 @@ TEST(Determinism, TheResolvedDeploymentRepeatsTheRunExactly) {
 
 TEST(Determinism, TheSeedDrivesSensorNoiseReproducibly) {
   auto noisy = [](int64_t seed) {
-    std::string yaml = testing::read_file(testing::repo_deployment_path("paper.yaml"));
-    yaml.replace(yaml.find("    type: sensor\n"), 17, "    type: sensor\n    params: {noise_std: 0.001}\n");
+    const std::string yaml = testing::edited_repo_deployment("paper.yaml", "    type: sensor\n",
+                                                             "    type: sensor\n    params: {noise_std: 0.001}\n");
     Deployment d = parse_deployment(yaml, "noisy.yaml", builtin_components(), {true, seed, true, 0.5});
     const std::string dir = testing::make_temp_dir("noise");
     run_deployment(d, builtin_components(), RunOptions{dir, {}});

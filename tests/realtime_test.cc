@@ -37,8 +37,8 @@ void expect_consistent_timing(const nlohmann::json& rt, const std::string& compo
 }
 
 TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
-  std::string yaml = testing::read_file(testing::repo_deployment_path("paper.yaml"));
-  yaml.replace(yaml.find("mode: lockstep"), 14, "mode: realtime");
+  const std::string yaml =
+      testing::edited_repo_deployment("paper.yaml", "mode: lockstep", "mode: realtime");
   const Deployment d = parse_deployment(yaml, "rt.yaml", builtin_components(), {false, 0, true, 1.0});
   const std::string dir = testing::make_temp_dir("rt_one");
   const RunReport r = run_deployment(d, builtin_components(), RunOptions{dir, {}});
@@ -66,8 +66,8 @@ TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
 // On the 3-process split (paper-hil.yaml, robust enough at 1 kHz on 2 cores,
 // see docs/distributed.md): the ECU process dies, the rig goes on.
 TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
-  std::string yaml = testing::read_file(testing::repo_deployment_path("paper-hil.yaml"));
-  yaml.replace(yaml.find("mode: lockstep"), 14, "mode: realtime");
+  const std::string yaml =
+      testing::edited_repo_deployment("paper-hil.yaml", "mode: lockstep", "mode: realtime");
   const std::string dir = testing::make_temp_dir("rt_kill");
   const std::string file = dir + "/rt.yaml";
   std::ofstream(file) << yaml;

@@ -15,6 +15,13 @@ Deployment load_repo_deployment(const std::string& file, const DeploymentOverrid
   return load_deployment(repo_deployment_path(file), builtin_components(), o);
 }
 
+std::string edited_repo_deployment(const std::string& file, const std::string& from, const std::string& to) {
+  std::string yaml = read_file(repo_deployment_path(file));
+  const std::size_t at = yaml.find(from);
+  if (at == std::string::npos) throw std::runtime_error("deployment/" + file + " no longer contains '" + from + "'");
+  return yaml.replace(at, from.size(), to);
+}
+
 Deployment parse_text(const std::string& yaml, const std::string& label) {
   return parse_deployment(yaml, label, builtin_components());
 }

@@ -20,6 +20,9 @@ namespace sbw::testing {
 std::string repo_deployment_path(const std::string& file);
 Deployment load_repo_deployment(const std::string& file, const DeploymentOverrides& o = {});
 Deployment parse_text(const std::string& yaml, const std::string& label = "test.yaml");
+// The text of a repository deployment with the first occurrence of `from`
+// replaced by `to`; throws if `from` is not in it (the file changed).
+std::string edited_repo_deployment(const std::string& file, const std::string& from, const std::string& to);
 
 // A fresh, empty directory under the system temp dir (removed by the caller).
 std::string make_temp_dir(const std::string& tag);
