@@ -4,6 +4,7 @@ add_library(sbw_runtime STATIC
   runtime/deployment.cc
   runtime/executor.cc
   runtime/local_transport.cc
+  runtime/overrides.cc
   runtime/registry.cc
   runtime/timing_summary.cc
   runtime/topics.cc)

@@ -25,18 +25,13 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HOPS_PER_STEP = 5
 
 
-def launch(sbw, deployment, out, domain, duration=None, extra_yaml=None, must_complete=True):
-    if extra_yaml is not None:
-        text = open(deployment).read()
-        for old, new in extra_yaml:
-            assert old in text, old
-            text = text.replace(old, new)
-        deployment = os.path.join(out + ".yaml")
-        with open(deployment, "w") as f:
-            f.write(text)
+def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=True):
+    """sbw launch; `sets` are --set overrides ("path=value")."""
     cmd = [sbw, "launch", deployment, "--out", out, "--domain-id", str(domain), "--quiet"]
     if duration is not None:
         cmd += ["--duration", str(duration)]
+    for s in sets:
+        cmd += ["--set", s]
     print("  $", " ".join(cmd), flush=True)
     result = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     summary = json.load(open(os.path.join(out, "summary.json")))
@@ -89,11 +84,11 @@ def main():
 
     print("4/4 real-time run at 1 kHz, %.0f s" % args.realtime_seconds)
     rt = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"), os.path.join(work, "realtime"), 93,
-                args.realtime_seconds, [("mode: lockstep", "mode: realtime")], must_complete=False)
+                args.realtime_seconds, ["mode=realtime"], must_complete=False)
     plant = rt["realtime"]["plant"]
     print("   the same, 3 processes")
     rt3 = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "realtime3"), 95,
-                 args.realtime_seconds, [("mode: lockstep", "mode: realtime")], must_complete=False)
+                 args.realtime_seconds, ["mode=realtime"], must_complete=False)
     plant3 = rt3["realtime"]["plant"]
     results["realtime_3_processes"] = {
         "plant_steps": plant3["steps"], "plant_deadline_misses": plant3["deadline_misses"],

@@ -134,9 +134,8 @@ namespace sbw {
 namespace {
 
 TEST(ConfigErrors, ControllerAndObserverMustAgree) {
-  const std::string yaml = testing::edited_repo_deployment("paper.yaml", "observer_gains: [120.0, 3600.0]",
-                                                           "observer_gains: [100.0, 3600.0]");
-  const Deployment d = parse_deployment(yaml, "deployment/paper.yaml", builtin_components());
+  const Deployment d =
+      testing::load_repo_deployment("paper.yaml", {{"components.controller.params.observer_gains", "[100.0, 3600.0]"}});
   try {
     build_components(d, builtin_components(), "");
     FAIL();

@@ -41,7 +41,7 @@ Launch launch(const std::string& deployment, int domain, const std::vector<std::
 
 std::string one_process_recording(const std::string& deployment, double duration) {
   const std::string dir = testing::make_temp_dir("one_process");
-  run_deployment(load_deployment(deployment, builtin_components(), {false, 0, true, duration}), builtin_components(),
+  run_deployment(load_deployment(deployment, builtin_components(), {set_duration(duration)}), builtin_components(),
                  RunOptions{dir, {}});
   std::string text = testing::read_file(dir + "/recording.csv");
   std::filesystem::remove_all(dir);
@@ -84,12 +84,7 @@ TEST(Distributed, ComponentsGroupedInThreeProcessesGiveTheSameBits) {
 
 TEST(Distributed, DivergenceInOneProcessStopsAllCleanly) {
   // The published design as one process per component: the plant diverges at step 1.
-  const std::string yaml =
-      testing::edited_repo_deployment("paper-as-published.yaml", "transport: local", "transport: dds");
-  const std::string dir = testing::make_temp_dir("published_dds");
-  const std::string file = dir + "/published-dds.yaml";
-  std::ofstream(file) << yaml;
-  Launch l = launch(file, 22, {}, 120);
+  Launch l = launch(testing::repo_deployment_path("paper-as-published.yaml"), 22, {"--set", "transport=dds"}, 120);
   ASSERT_TRUE(WIFEXITED(l.status)) << l.log;
   EXPECT_EQ(WEXITSTATUS(l.status), 3) << l.log;
   EXPECT_EQ(l.summary["outcome"], "diverged");
@@ -97,21 +92,17 @@ TEST(Distributed, DivergenceInOneProcessStopsAllCleanly) {
   EXPECT_NE(l.summary["message"].get<std::string>().find("divergence limit"), std::string::npos);
   const auto rec = testing::read_recording(l.dir + "/recording.csv");
   EXPECT_EQ(rec.rows.size(), 1u) << "only step 0 completed everywhere";
-  std::filesystem::remove_all(dir);
   std::filesystem::remove_all(l.dir);
 }
 
 TEST(Distributed, MissingPeerIsNamedAfterTheBoundedWait) {
   // Start only the plant: it must give up after match_timeout and name who is missing.
-  const std::string yaml =
-      testing::edited_repo_deployment("paper-distributed.yaml", "match_timeout: 15.0", "match_timeout: 1.5");
   const std::string dir = testing::make_temp_dir("missing_peer");
-  const std::string file = dir + "/d.yaml";
-  std::ofstream(file) << yaml;
   const auto start = Clock::now();
   const int status = testing::wait_process(
-      testing::start_process({SBW_BINARY, "component", "plant", "--deployment", file, "--out", dir, "--domain-id",
-                              "23", "--quiet"},
+      testing::start_process({SBW_BINARY, "component", "plant", "--deployment",
+                              testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir, "--domain-id",
+                              "23", "--set", "dds.match_timeout=1.5", "--quiet"},
                              dir + "/plant.log"),
       60);
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();

@@ -58,33 +58,17 @@ ip -n "$ns_b" addr add "$subnet.2/24" dev "${tag}y"
 ip -n "$ns_a" link set "${tag}x" up
 ip -n "$ns_b" link set "${tag}y" up
 
-# The deployment: paper-distributed.yaml with two hosts and a placement.
-python3 - "$src/deployment/paper-distributed.yaml" "$dir/two-hosts.yaml" "$subnet" << 'PY'
-import sys
-text = open(sys.argv[1]).read()
-subnet = sys.argv[3]
-text = text.replace("hosts:\n  localhost: {address: 127.0.0.1}\n",
-                    "hosts:\n  a: {address: %s.1}\n  b: {address: %s.2}\n" % (subnet, subnet))
-placement = {"plant": "a", "sensor": "a"}
-out = []
-lines = text.split("\n")
-in_components = False
-for line in lines:
-    out.append(line)
-    if line.startswith("components:"):
-        in_components = True
-        continue
-    if in_components and line.startswith("  ") and not line.startswith("    ") and line.rstrip().endswith(":"):
-        name = line.strip()[:-1]
-        out.append("    host: %s" % placement.get(name, "b"))
-open(sys.argv[2], "w").write("\n".join(out))
-PY
-"$sbw" validate "$dir/two-hosts.yaml" > /dev/null
+# The deployment: paper-distributed.yaml with two hosts (b first: the default
+# host of the components that name none) and the rig (plant, sensor) on a.
+sets=(--set "hosts={b: {address: $subnet.2}, a: {address: $subnet.1}}"
+      --set components.plant.host=a --set components.sensor.host=a)
+deployment="$src/deployment/paper-distributed.yaml"
+"$sbw" validate "$deployment" "${sets[@]}" > /dev/null
 
-ip netns exec "$ns_a" "$sbw" launch "$dir/two-hosts.yaml" --host a --out "$dir/a" --domain-id "$domain" \
+ip netns exec "$ns_a" "$sbw" launch "$deployment" "${sets[@]}" --host a --out "$dir/a" --domain-id "$domain" \
   --duration "$duration" --quiet > "$dir/a.log" 2>&1 &
 pids+=($!)
-ip netns exec "$ns_b" "$sbw" launch "$dir/two-hosts.yaml" --host b --out "$dir/b" --domain-id "$domain" \
+ip netns exec "$ns_b" "$sbw" launch "$deployment" "${sets[@]}" --host b --out "$dir/b" --domain-id "$domain" \
   --duration "$duration" --quiet > "$dir/b.log" 2>&1 &
 pids+=($!)
 rc_a=0

@@ -66,7 +66,7 @@ TEST(PaperScenario, PublishedDesignDivergesAndIsReportedCleanly) {
 }
 
 TEST(PaperScenario, WithoutFaultCompensationTheErrorDuringFaultsIsLarger) {
-  FinishedRun with = run_to_files("paper.yaml", "ftc", {false, 0, true, 30.0});
+  FinishedRun with = run_to_files("paper.yaml", "ftc", {set_duration(30.0)});
   FinishedRun without = run_to_files("paper-no-ftc.yaml", "noftc");
   EXPECT_EQ(without.summary["outcome"], "completed");
   // Max |delta_f - y_d| over the fault windows after the first one.
@@ -92,9 +92,8 @@ TEST(PaperScenario, WithoutFaultCompensationTheErrorDuringFaultsIsLarger) {
 // docs/deviations.md: the (4+tau)/2 psi z_1 term of (33) with its published
 // weight destabilises the 1 kHz loop once the funnel narrows.
 TEST(PaperScenario, PublishedPsiTermWeightLeavesTheFunnel) {
-  const std::string yaml =
-      testing::edited_repo_deployment("paper.yaml", "k_psi: 0.05", "k_psi: 2.5");
-  const Deployment d = parse_deployment(yaml, "k_psi.yaml", builtin_components());
+  const Deployment d =
+      testing::load_repo_deployment("paper.yaml", {{"components.controller.params.k_psi", "2.5"}});
   const std::string dir = testing::make_temp_dir("kpsi");
   const RunReport r = run_deployment(d, builtin_components(), RunOptions{dir, {}});
   EXPECT_EQ(r.outcome.code, RunOutcome::Code::kDiverged);
@@ -104,8 +103,8 @@ TEST(PaperScenario, PublishedPsiTermWeightLeavesTheFunnel) {
 }
 
 TEST(Determinism, TwoRunsOfTheSameDeploymentAreByteIdentical) {
-  FinishedRun a = run_to_files("paper.yaml", "det_a", {false, 0, true, 5.0});
-  FinishedRun b = run_to_files("paper.yaml", "det_b", {false, 0, true, 5.0});
+  FinishedRun a = run_to_files("paper.yaml", "det_a", {set_duration(5.0)});
+  FinishedRun b = run_to_files("paper.yaml", "det_b", {set_duration(5.0)});
   const std::string ra = testing::read_file(a.dir + "/recording.csv");
   EXPECT_EQ(ra.size(), testing::read_file(b.dir + "/recording.csv").size());
   EXPECT_TRUE(ra == testing::read_file(b.dir + "/recording.csv"));
@@ -116,7 +115,7 @@ TEST(Determinism, TwoRunsOfTheSameDeploymentAreByteIdentical) {
 }
 
 TEST(Determinism, TheResolvedDeploymentRepeatsTheRunExactly) {
-  FinishedRun a = run_to_files("paper.yaml", "resolved_a", {false, 0, true, 2.0});
+  FinishedRun a = run_to_files("paper.yaml", "resolved_a", {set_duration(2.0)});
   const Deployment again = load_deployment(a.dir + "/deployment.resolved.yaml", builtin_components());
   const std::string dir = testing::make_temp_dir("resolved_b");
   run_deployment(again, builtin_components(), RunOptions{dir, {}});
@@ -129,9 +128,8 @@ TEST(Determinism, TheResolvedDeploymentRepeatsTheRunExactly) {
 
 TEST(Determinism, TheSeedDrivesSensorNoiseReproducibly) {
   auto noisy = [](int64_t seed) {
-    const std::string yaml = testing::edited_repo_deployment("paper.yaml", "    type: sensor\n",
-                                                             "    type: sensor\n    params: {noise_std: 0.001}\n");
-    Deployment d = parse_deployment(yaml, "noisy.yaml", builtin_components(), {true, seed, true, 0.5});
+    Deployment d = testing::load_repo_deployment(
+        "paper.yaml", {{"components.sensor.params.noise_std", "0.001"}, set_seed(seed), set_duration(0.5)});
     const std::string dir = testing::make_temp_dir("noise");
     run_deployment(d, builtin_components(), RunOptions{dir, {}});
     std::string text = testing::read_file(dir + "/recording.csv");

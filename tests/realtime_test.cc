@@ -37,9 +37,7 @@ void expect_consistent_timing(const nlohmann::json& rt, const std::string& compo
 }
 
 TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
-  const std::string yaml =
-      testing::edited_repo_deployment("paper.yaml", "mode: lockstep", "mode: realtime");
-  const Deployment d = parse_deployment(yaml, "rt.yaml", builtin_components(), {false, 0, true, 1.0});
+  const Deployment d = testing::load_repo_deployment("paper.yaml", {{"mode", "realtime"}, set_duration(1.0)});
   const std::string dir = testing::make_temp_dir("rt_one");
   const RunReport r = run_deployment(d, builtin_components(), RunOptions{dir, {}});
   ASSERT_TRUE(r.outcome.completed()) << r.outcome.message;
@@ -56,7 +54,7 @@ TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
   // In one process every same-step input is there in time: the recording is
   // the lockstep one, whatever the timing.
   const std::string lockstep_dir = testing::make_temp_dir("rt_lockstep");
-  run_deployment(testing::load_repo_deployment("paper.yaml", {false, 0, true, 1.0}), builtin_components(),
+  run_deployment(testing::load_repo_deployment("paper.yaml", {set_duration(1.0)}), builtin_components(),
                  RunOptions{lockstep_dir, {}});
   EXPECT_TRUE(testing::read_file(dir + "/recording.csv") == testing::read_file(lockstep_dir + "/recording.csv"));
   std::filesystem::remove_all(dir);
@@ -66,14 +64,11 @@ TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
 // On the 3-process split (paper-hil.yaml, robust enough at 1 kHz on 2 cores,
 // see docs/distributed.md): the ECU process dies, the rig goes on.
 TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
-  const std::string yaml =
-      testing::edited_repo_deployment("paper-hil.yaml", "mode: lockstep", "mode: realtime");
   const std::string dir = testing::make_temp_dir("rt_kill");
-  const std::string file = dir + "/rt.yaml";
-  std::ofstream(file) << yaml;
-  const pid_t launcher = testing::start_process(
-      {SBW_BINARY, "launch", file, "--out", dir + "/out", "--domain-id", "31", "--duration", "4", "--quiet"},
-      dir + "/launch.log");
+  const pid_t launcher = testing::start_process({SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"),
+                                                 "--out", dir + "/out", "--domain-id", "31", "--duration", "4",
+                                                 "--set", "mode=realtime", "--quiet"},
+                                                dir + "/launch.log");
   // Kill the ECU (reference, observer, controller, fault injector) about 1 s into the run.
   // Only once the recorder has written rows (1024-row chunks of ~1 KB each):
   // then every process is past its first inputs, whatever the machine load.

@@ -1,10 +1,10 @@
 // sbw: run, launch and validate steer-by-wire deployments.
 //
-//   sbw run DEPLOYMENT --out DIR [--seed N] [--duration S] [--quiet]
-//   sbw launch DEPLOYMENT --out DIR [--host NAME] [--domain-id N] [--seed N] [--duration S]
-//   sbw component NAME --deployment F --out DIR [--domain-id N] [--quiet]
-//   sbw process NAME --deployment F --out DIR [--domain-id N] [--quiet]
-//   sbw validate DEPLOYMENT
+//   sbw run DEPLOYMENT --out DIR [--seed N] [--duration S] [--set PATH=VALUE ...] [--quiet]
+//   sbw launch DEPLOYMENT --out DIR [--host NAME] [--domain-id N] [--seed N] [--duration S] [--set ...]
+//   sbw component NAME --deployment F --out DIR [--domain-id N] [--set ...] [--quiet]
+//   sbw process NAME --deployment F --out DIR [--domain-id N] [--set ...] [--quiet]
+//   sbw validate DEPLOYMENT [--set ...]
 //   sbw components
 //
 // Exit codes: 0 run completed, 1 unexpected error, 2 configuration error,
@@ -52,16 +52,32 @@ struct RunArgs {
   int64_t seed = 0;
   double duration = 0;
   int64_t domain_id = 0;
+  std::vector<std::string> sets;  // --set path=value, in order
   bool quiet = false;
   bool is_process = false;
 };
 
-sbw::DeploymentOverrides overrides_from(const CLI::App& cmd, const RunArgs& a) {
-  sbw::DeploymentOverrides o;
-  if (cmd.count("--seed") > 0) o.has_seed = true, o.seed = a.seed;
-  if (cmd.count("--duration") > 0) o.has_duration = true, o.duration = a.duration;
-  if (cmd.count("--domain-id") > 0) o.has_domain_id = true, o.domain_id = a.domain_id;
+// --seed, --duration and --domain-id are shorthands for --set; the --set
+// assignments follow them, in the order given (a later one wins).
+sbw::Overrides overrides_from(const CLI::App& cmd, const RunArgs& a) {
+  sbw::Overrides o;
+  auto given = [&cmd](const char* name) {
+    const CLI::Option* opt = cmd.get_option_no_throw(name);
+    return opt != nullptr && opt->count() > 0;
+  };
+  if (given("--seed")) o.push_back(sbw::set_seed(a.seed));
+  if (given("--duration")) o.push_back(sbw::set_duration(a.duration));
+  if (given("--domain-id")) o.push_back(sbw::set_domain_id(a.domain_id));
+  for (const std::string& s : a.sets) o.push_back(sbw::Override::parse(s));
   return o;
+}
+
+void add_set_option(CLI::App& cmd, RunArgs& a) {
+  cmd.add_option("--set", a.sets,
+                 "Override one value of the deployment: --set dotted.path=value (repeatable; YAML value), e.g. "
+                 "--set components.plant.params.substeps=20")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 }
 
 std::string self_executable() {
@@ -98,6 +114,7 @@ void add_run_overrides(CLI::App& cmd, RunArgs& a) {
   cmd.add_option("--domain-id", a.domain_id, "Override dds.domain_id (kept in the resolved deployment)")
       ->check(CLI::Range(0, 232));
   cmd.add_flag("--quiet,-q", a.quiet, "No progress output");
+  add_set_option(cmd, a);
 }
 
 void add_process_options(CLI::App& cmd, RunArgs& a) {
@@ -127,8 +144,9 @@ int cmd_run(const CLI::App& cmd, const RunArgs& a) {
   return kExitFailed;
 }
 
-int cmd_validate(const std::string& path) {
-  const sbw::Deployment d = sbw::load_deployment(path, sbw::builtin_components());
+int cmd_validate(const CLI::App& cmd, const RunArgs& a) {
+  const std::string& path = a.deployment;
+  const sbw::Deployment d = sbw::load_deployment(path, sbw::builtin_components(), overrides_from(cmd, a));
   // Building and wiring the components checks ports, types and same-step cycles too.
   const std::vector<std::string> order = sbw::check_wiring(d, sbw::builtin_components());
   fmt::print("{}: ok: '{}', {} components, {} steps of {} ns, hash {:016x}\n  execution order: {}\n", path, d.name,
@@ -175,9 +193,10 @@ int main(int argc, char** argv) {
   process->add_option("name", process_args.component, "Process name in the deployment")->required();
   add_process_options(*process, process_args);
 
-  std::string validate_path;
+  RunArgs validate_args;
   CLI::App* validate = app.add_subcommand("validate", "Check a deployment file (keys, values, wiring) without running");
-  validate->add_option("deployment", validate_path, "Deployment YAML file")->required();
+  validate->add_option("deployment", validate_args.deployment, "Deployment YAML file")->required();
+  add_set_option(*validate, validate_args);
 
   CLI::App* components = app.add_subcommand("components", "List the component types a deployment can use");
 
@@ -187,7 +206,7 @@ int main(int argc, char** argv) {
     if (*launch) return cmd_launch(*launch, launch_args);
     if (*component) return cmd_component(*component, component_args);
     if (*process) return cmd_component(*process, process_args);
-    if (*validate) return cmd_validate(validate_path);
+    if (*validate) return cmd_validate(*validate, validate_args);
     if (*components) return cmd_components();
   } catch (const sbw::ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());

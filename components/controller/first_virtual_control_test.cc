@@ -115,7 +115,7 @@ TEST(FirstVirtualControl, ExactDerivativesAreRefusedForThePublishedDesign) {
   p.gamma = {1, 1, 1, 1};
   p.sigma = {1, 1, 1, 1};
   try {
-    p.validate(ConfigLocation{"deployment/x.yaml", "components.controller.params", 12});
+    p.validate(ConfigLocation{"deployment/x.yaml", "components.controller.params", 12, "", nullptr});
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()),

@@ -38,7 +38,7 @@ TEST(FuzzyObserver, RightHandSideIsEquation20) {
 // while x_hat_2 + k_1 e_1 (= x_hat_1') tracks delta_f_dot closely.
 TEST(FuzzyObserver, TwoStateVariantTracksTheSteeringRateUpToTheInnovationTerm) {
   const std::string dir = testing::make_temp_dir("observer");
-  run_deployment(testing::load_repo_deployment("paper.yaml", {false, 0, true, 10.0}), builtin_components(),
+  run_deployment(testing::load_repo_deployment("paper.yaml", {set_duration(10.0)}), builtin_components(),
                  RunOptions{dir, {}});
   const testing::Recording rec = testing::read_recording(dir + "/recording.csv");
   const std::size_t t = rec.column("t"), d = rec.column("delta_f"), dd = rec.column("delta_f_dot"),

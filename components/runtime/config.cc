@@ -6,12 +6,45 @@
 
 namespace sbw {
 
+std::string OverrideOrigins::origin_of(const YAML::Node& node) const {
+  if (!node.IsDefined()) return {};
+  for (const auto& [n, origin] : nodes)
+    if (n.is(node)) return origin;
+  return {};
+}
+
 std::string ConfigLocation::prefix() const {
-  std::string s = file.empty() ? std::string("<config>") : file;
-  if (line > 0) s += ":" + std::to_string(line);
+  std::string s;
+  if (!origin.empty()) {
+    s = origin;
+  } else {
+    s = file.empty() ? std::string("<config>") : file;
+    if (line > 0) s += ":" + std::to_string(line);
+  }
   s += ": ";
   s += path.empty() ? std::string("(top level)") : path;
   return s;
+}
+
+ConfigLocation ConfigLocation::child(const std::string& key, const YAML::Node& value) const {
+  return child(key, value, value);
+}
+
+ConfigLocation ConfigLocation::child(const std::string& key, const YAML::Node& value, const YAML::Node& mark) const {
+  ConfigLocation at = *this;
+  at.path = path.empty() ? key : path + "." + key;
+  if (mark.IsDefined()) at.line = mark.Mark().line + 1;
+  // A node from an override makes everything below it an override too.
+  if (overrides && at.origin.empty()) at.origin = overrides->origin_of(value);
+  return at;
+}
+
+ConfigLocation ConfigLocation::item(std::size_t index, const YAML::Node& value) const {
+  ConfigLocation at = *this;
+  at.path += "[" + std::to_string(index) + "]";
+  if (value.IsDefined()) at.line = value.Mark().line + 1;
+  if (overrides && at.origin.empty()) at.origin = overrides->origin_of(value);
+  return at;
 }
 
 void throw_config_error(const ConfigLocation& where, const std::string& message) {
@@ -63,10 +96,7 @@ ParamReader::ParamReader(YAML::Node map, ConfigLocation where) : where_(std::mov
 }
 
 ConfigLocation ParamReader::child_location(const std::string& key, const YAML::Node& child) const {
-  ConfigLocation at = where_;
-  at.path = where_.path.empty() ? key : where_.path + "." + key;
-  at.line = child.Mark().line + 1;
-  return at;
+  return where_.child(key, child);
 }
 
 void ParamReader::finish() const {
@@ -74,9 +104,7 @@ void ParamReader::finish() const {
   for (auto it = map_.begin(); it != map_.end(); ++it) {
     std::string key = it->first.as<std::string>();
     if (used_.count(key)) continue;
-    ConfigLocation at = where_;
-    at.path = where_.path.empty() ? key : where_.path + "." + key;
-    at.line = it->first.Mark().line + 1;
+    const ConfigLocation at = where_.child(key, it->second, it->first);
     std::vector<std::string> known(used_.begin(), used_.end());
     throw_config_error(at, fmt::format("unknown key (known keys here: {})", fmt::join(known, ", ")));
   }
@@ -134,10 +162,8 @@ void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, std:
   if (!n.IsSequence()) throw_config_error(at, "must be a list of numbers");
   v.clear();
   for (std::size_t i = 0; i < n.size(); ++i) {
-    ConfigLocation item = at;
-    item.path += "[" + std::to_string(i) + "]";
     double x = 0;
-    read_value(n[i], item, x);
+    read_value(n[i], at.item(i, n[i]), x);
     v.push_back(x);
   }
 }

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -24,12 +25,31 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Nodes of a deployment tree that came from a command-line override
+// (`--set path=value`), with the text of that override: errors in them name
+// the override instead of a line of the file (runtime/overrides.h).
+struct OverrideOrigins {
+  std::vector<std::pair<YAML::Node, std::string>> nodes;  // node, "--set path=value"
+  // The override `node` came from, or "" if it is from the file.
+  std::string origin_of(const YAML::Node& node) const;
+};
+
 // Where a YAML node came from: for messages.
 struct ConfigLocation {
   std::string file;
-  std::string path;  // dotted key path, e.g. components.controller.params.c1
-  int line = 0;      // 1-based, 0 if unknown
-  std::string prefix() const;  // "file:line: path"
+  std::string path;    // dotted key path, e.g. components.controller.params.c1
+  int line = 0;        // 1-based, 0 if unknown
+  std::string origin;  // "--set path=value" when the node came from an override, else ""
+  std::shared_ptr<const OverrideOrigins> overrides;  // to find the origin of child nodes
+
+  // "file:line: path", or "--set path=value: path" for an overridden node.
+  std::string prefix() const;
+  // The location of `key` below this one, holding `value` (line of `value`).
+  ConfigLocation child(const std::string& key, const YAML::Node& value) const;
+  // The same with the line of `mark` (the mapping key of `value`).
+  ConfigLocation child(const std::string& key, const YAML::Node& value, const YAML::Node& mark) const;
+  // The location of entry `index` of a list below this one.
+  ConfigLocation item(std::size_t index, const YAML::Node& value) const;
 };
 
 [[noreturn]] void throw_config_error(const ConfigLocation& where, const std::string& message);
@@ -98,9 +118,7 @@ class ParamReader {
     if (!n.IsSequence()) throw_config_error(at, "must be a list");
     v.clear();
     for (std::size_t i = 0; i < n.size(); ++i) {
-      ConfigLocation item = at;
-      item.path += "[" + std::to_string(i) + "]";
-      item.line = n[i].Mark().line + 1;
+      const ConfigLocation item = at.item(i, n[i]);
       S s{};
       read_value(n[i], item, s);
       v.push_back(s);

@@ -42,13 +42,6 @@ struct TopLevel {
   }
 };
 
-ConfigLocation child(const ConfigLocation& parent, const std::string& key, const YAML::Node& node) {
-  ConfigLocation at = parent;
-  at.path = parent.path.empty() ? key : parent.path + "." + key;
-  if (node.IsDefined()) at.line = node.Mark().line + 1;
-  return at;
-}
-
 bool valid_name(const std::string& s) {
   if (s.empty() || s.size() > kMaxNameLength) return false;
   for (char c : s)
@@ -97,16 +90,16 @@ ComponentSpec parse_component(const std::string& name, const YAML::Node& node, c
   for (auto it = node.begin(); it != node.end(); ++it) {
     std::string key = it->first.as<std::string>();
     if (!known.count(key))
-      throw_config_error(child(at, key, it->first), "unknown key (known keys here: every, host, params, process, realtime, remap, type)");
+      throw_config_error(at.child(key, it->second, it->first), "unknown key (known keys here: every, host, params, process, realtime, remap, type)");
   }
   if (YAML::Node host = node["host"]; host.IsDefined()) {
-    if (!host.IsScalar()) throw_config_error(child(at, "host", host), "must be a host name");
+    if (!host.IsScalar()) throw_config_error(at.child("host", host), "must be a host name");
     spec.host = host.Scalar();
   }
   spec.process = name;
   if (YAML::Node process = node["process"]; process.IsDefined()) {
     if (!process.IsScalar() || !valid_name(process.Scalar()))
-      throw_config_error(child(at, "process", process),
+      throw_config_error(at.child("process", process),
                          fmt::format("must be a process name of 1-{} characters of [A-Za-z0-9_-]", kMaxNameLength));
     spec.process = process.Scalar();
   }
@@ -115,7 +108,7 @@ ComponentSpec parse_component(const std::string& name, const YAML::Node& node, c
   spec.type = type.Scalar();
   const ComponentType* ct = registry.find(spec.type);
   if (ct == nullptr)
-    throw_config_error(child(at, "type", type),
+    throw_config_error(at.child("type", type),
                        fmt::format("unknown component type '{}' (known types: {})", spec.type,
                                    fmt::join(registry.names(), ", ")));
   if (YAML::Node every = node["every"]; every.IsDefined()) {
@@ -123,23 +116,23 @@ ComponentSpec parse_component(const std::string& name, const YAML::Node& node, c
     r("every", spec.every, at_least(1));
   }
   if (YAML::Node remap = node["remap"]; remap.IsDefined() && !remap.IsNull()) {
-    ConfigLocation rat = child(at, "remap", remap);
+    ConfigLocation rat = at.child("remap", remap);
     if (!remap.IsMap()) throw_config_error(rat, "must be a mapping of port name to topic name");
     for (auto it = remap.begin(); it != remap.end(); ++it) {
       std::string port = it->first.as<std::string>();
-      if (!it->second.IsScalar()) throw_config_error(child(rat, port, it->second), "must be a topic name");
+      if (!it->second.IsScalar()) throw_config_error(rat.child(port, it->second), "must be a topic name");
       spec.remap[port] = it->second.Scalar();
     }
   }
   if (YAML::Node rt = node["realtime"]; rt.IsDefined()) {
     RealtimeSection section;
-    ParamReader r(rt, child(at, "realtime", rt));
+    ParamReader r(rt, at.child("realtime", rt));
     section.visit(r);
     r.finish();
     spec.realtime = section.policy();
   }
   YAML::Node params = node["params"];
-  ParamReader reader(params, child(at, "params", params.IsDefined() ? params : node));
+  ParamReader reader(params, at.child("params", params.IsDefined() ? params : node));
   spec.params = ct->parse(reader);
   return spec;
 }
@@ -155,12 +148,12 @@ struct HostAddress {
 std::vector<HostSpec> parse_hosts(const YAML::Node& hosts, const ConfigLocation& root) {
   std::vector<HostSpec> out;
   if (!hosts.IsDefined() || hosts.IsNull()) return {HostSpec{"localhost", "127.0.0.1"}};
-  ConfigLocation hat = child(root, "hosts", hosts);
+  ConfigLocation hat = root.child("hosts", hosts);
   if (!hosts.IsMap() || hosts.size() == 0) throw_config_error(hat, "must be a mapping of host name to {address: IPv4}");
   for (auto it = hosts.begin(); it != hosts.end(); ++it) {
     HostSpec h;
     h.name = it->first.as<std::string>();
-    ConfigLocation at = child(hat, h.name, it->first);
+    ConfigLocation at = hat.child(h.name, it->second, it->first);
     if (!valid_name(h.name)) throw_config_error(at, "host name must be 1-31 characters of [A-Za-z0-9_-]");
     HostAddress a;
     ParamReader r(it->second, at);
@@ -227,8 +220,9 @@ const ComponentSpec* Deployment::find(const std::string& component) const {
 }
 
 Deployment parse_deployment(const std::string& yaml_text, const std::string& file_label,
-                            const ComponentRegistry& registry, const DeploymentOverrides& overrides) {
-  ConfigLocation root{file_label, "", 0};
+                            const ComponentRegistry& registry, const Overrides& overrides) {
+  ConfigLocation root;
+  root.file = file_label;
   YAML::Node doc;
   try {
     doc = YAML::Load(yaml_text);
@@ -238,6 +232,7 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
     throw_config_error(at, "YAML syntax error: " + e.msg);
   }
   if (!doc.IsMap()) throw_config_error(root, "a deployment file must be a YAML mapping");
+  root.overrides = apply_overrides(doc, overrides);
 
   TopLevel top;
   ParamReader reader(doc, root);
@@ -245,9 +240,6 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   reader.mark_used("components");
   reader.mark_used("hosts");
   reader.finish();
-  if (overrides.has_seed) top.seed = overrides.seed;
-  if (overrides.has_duration) top.duration = overrides.duration;
-  if (overrides.has_domain_id) top.dds.domain_id = overrides.domain_id;
 
   Deployment d;
   d.file = file_label;
@@ -265,26 +257,27 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   const double period_ns = top.period * 1e9;
   d.period_ns = std::llround(period_ns);
   if (d.period_ns < 1 || std::fabs(period_ns - static_cast<double>(d.period_ns)) > 1e-3)
-    throw_config_error(child(root, "period", doc["period"]),
+    throw_config_error(root.child("period", doc["period"]),
                        fmt::format("must be a whole number of nanoseconds, got {} s", top.period));
   const double steps = top.duration / top.period;
   d.steps = std::llround(steps);
   if (d.steps < 1 || std::fabs(steps - static_cast<double>(d.steps)) > 1e-6)
-    throw_config_error(child(root, "duration", doc["duration"]),
+    throw_config_error(root.child("duration", doc["duration"]),
                        fmt::format("must be a whole number of periods ({} s), got {} s", top.period, top.duration));
 
   YAML::Node comps = doc["components"];
-  ConfigLocation cat = child(root, "components", comps);
+  ConfigLocation cat = root.child("components", comps);
   if (!comps.IsDefined() || comps.IsNull()) throw_config_error(root, "missing 'components'");
   if (!comps.IsMap()) throw_config_error(cat, "must be a mapping of component name to its description");
   for (auto it = comps.begin(); it != comps.end(); ++it) {
     std::string name = it->first.as<std::string>();
-    ComponentSpec spec = parse_component(name, it->second, child(cat, name, it->first), registry);
+    const ConfigLocation spec_at = cat.child(name, it->second, it->first);
+    ComponentSpec spec = parse_component(name, it->second, spec_at, registry);
     if (spec.host.empty()) spec.host = d.hosts.front().name;
     if (d.find_host(spec.host) == nullptr) {
       std::vector<std::string> names;
       for (const HostSpec& h : d.hosts) names.push_back(h.name);
-      throw_config_error(child(child(cat, name, it->first), "host", it->second["host"]),
+      throw_config_error(spec_at.child("host", it->second["host"]),
                          fmt::format("unknown host '{}' (hosts: {})", spec.host, fmt::join(names, ", ")));
     }
     if (d.find(spec.name) != nullptr) throw_config_error(spec.where, "component defined twice");
@@ -302,7 +295,7 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
 }
 
 Deployment load_deployment(const std::string& path, const ComponentRegistry& registry,
-                           const DeploymentOverrides& overrides) {
+                           const Overrides& overrides) {
   std::ifstream in(path);
   if (!in) throw ConfigError(fmt::format("{}: cannot open deployment file: {}", path, std::strerror(errno)));
   std::stringstream text;

@@ -12,6 +12,7 @@
 
 #include "runtime/config.h"
 #include "runtime/executor.h"
+#include "runtime/overrides.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -86,20 +87,12 @@ struct Deployment {
   std::vector<const ComponentSpec*> members(const std::string& process) const;
 };
 
-// Overrides applied on top of the file (command line).
-struct DeploymentOverrides {
-  bool has_seed = false;
-  int64_t seed = 0;
-  bool has_duration = false;
-  double duration = 0;
-  bool has_domain_id = false;
-  int64_t domain_id = 0;
-};
-
+// `overrides` are applied to the file's YAML tree before it is parsed
+// (runtime/overrides.h): errors in them name the override.
 Deployment load_deployment(const std::string& path, const ComponentRegistry& registry,
-                           const DeploymentOverrides& overrides = {});
+                           const Overrides& overrides = {});
 Deployment parse_deployment(const std::string& yaml_text, const std::string& file_label,
-                            const ComponentRegistry& registry, const DeploymentOverrides& overrides = {});
+                            const ComponentRegistry& registry, const Overrides& overrides = {});
 
 // Seed of one component: independent streams per component name.
 uint64_t component_seed(const Deployment& d, const std::string& component);

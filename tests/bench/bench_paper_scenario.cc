@@ -39,10 +39,8 @@ BENCHMARK(BM_PaperScenario)->ArgName("files")->Arg(0)->Arg(1)->Unit(benchmark::k
 // Table 2: execution time of the whole one-process loop, DSC against exact derivatives.
 void BM_Table2(benchmark::State& state) {
   const bool exact = state.range(0) == 0;  // dsc:0 = without DSC
-  sbw::DeploymentOverrides horizon;
-  horizon.has_duration = true;
-  horizon.duration = static_cast<double>(state.range(1));
-  const sbw::Deployment d = sbw::testing::load_repo_deployment(exact ? "paper-no-dsc.yaml" : "paper.yaml", horizon);
+  const sbw::Deployment d = sbw::testing::load_repo_deployment(exact ? "paper-no-dsc.yaml" : "paper.yaml",
+                                                               {sbw::set_duration(static_cast<double>(state.range(1)))});
   for (auto _ : state) {
     sbw::RunReport r = sbw::run_deployment(d, sbw::builtin_components(), sbw::RunOptions{"", {}});
     if (!r.outcome.completed()) state.SkipWithError("the run did not complete");

@@ -11,15 +11,17 @@ namespace sbw::testing {
 
 std::string repo_deployment_path(const std::string& file) { return std::string(SBW_SOURCE_DIR) + "/deployment/" + file; }
 
-Deployment load_repo_deployment(const std::string& file, const DeploymentOverrides& o) {
+Deployment load_repo_deployment(const std::string& file, const Overrides& o) {
   return load_deployment(repo_deployment_path(file), builtin_components(), o);
 }
 
-std::string edited_repo_deployment(const std::string& file, const std::string& from, const std::string& to) {
-  std::string yaml = read_file(repo_deployment_path(file));
-  const std::size_t at = yaml.find(from);
-  if (at == std::string::npos) throw std::runtime_error("deployment/" + file + " no longer contains '" + from + "'");
-  return yaml.replace(at, from.size(), to);
+std::vector<std::string> set_arguments(const Overrides& overrides) {
+  std::vector<std::string> args;
+  for (const Override& o : overrides) {
+    args.push_back("--set");
+    args.push_back(o.path + "=" + o.value);
+  }
+  return args;
 }
 
 Deployment parse_text(const std::string& yaml, const std::string& label) {
@@ -86,7 +88,7 @@ Recording read_recording(const std::string& csv_path) {
   return rec;
 }
 
-FinishedRun run_to_files(const std::string& deployment_file, const std::string& tag, const DeploymentOverrides& o) {
+FinishedRun run_to_files(const std::string& deployment_file, const std::string& tag, const Overrides& o) {
   FinishedRun r;
   r.dir = make_temp_dir(tag);
   const Deployment d = load_repo_deployment(deployment_file, o);

@@ -18,11 +18,10 @@ namespace sbw::testing {
 
 // Absolute path of a file under deployment/ (SBW_SOURCE_DIR is set by CMake).
 std::string repo_deployment_path(const std::string& file);
-Deployment load_repo_deployment(const std::string& file, const DeploymentOverrides& o = {});
+Deployment load_repo_deployment(const std::string& file, const Overrides& o = {});
 Deployment parse_text(const std::string& yaml, const std::string& label = "test.yaml");
-// The text of a repository deployment with the first occurrence of `from`
-// replaced by `to`; throws if `from` is not in it (the file changed).
-std::string edited_repo_deployment(const std::string& file, const std::string& from, const std::string& to);
+// The `--set` arguments of a command line for `overrides`.
+std::vector<std::string> set_arguments(const Overrides& overrides);
 
 // A fresh, empty directory under the system temp dir (removed by the caller).
 std::string make_temp_dir(const std::string& tag);
@@ -45,7 +44,7 @@ struct FinishedRun {
   Recording recording;
   nlohmann::json summary;
 };
-FinishedRun run_to_files(const std::string& deployment_file, const std::string& tag, const DeploymentOverrides& o = {});
+FinishedRun run_to_files(const std::string& deployment_file, const std::string& tag, const Overrides& o = {});
 
 // Runs a deployment's components over the local transport, one step at a time.
 class SteppedLoop {
