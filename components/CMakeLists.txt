@@ -1,13 +1,19 @@
-# Runtime core: ports, executor, transports interface, local transport, config.
+# Runtime core: ports, topic types, graph, executor, transport interface,
+# local transport, config, deployment loading.
 add_library(sbw_runtime STATIC
+  runtime/component.cc
   runtime/config.cc
   runtime/deployment.cc
   runtime/executor.cc
+  runtime/graph.cc
   runtime/local_transport.cc
   runtime/overrides.cc
   runtime/registry.cc
+  runtime/run_outcome.cc
+  runtime/step.cc
   runtime/timing_summary.cc
-  runtime/topics.cc)
+  runtime/transport_registry.cc
+  runtime/verdict.cc)
 target_include_directories(sbw_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sbw_runtime PUBLIC sbw_msgs yaml-cpp fmt::fmt)
 
@@ -24,27 +30,34 @@ add_library(sbw_components STATIC
   observer/fuzzy_observer.cc
   controller/first_virtual_control.cc
   controller/ppc_backstepping_controller.cc
+  controller/observer_agreement.cc
   controller/pid_controller.cc
   controller/adrc_controller.cc
   fault_injector/fault_schedule.cc
   fault_injector/fault_injector.cc
+  metrics/metrics_accumulator.cc
+  metrics/run_metrics.cc
   recorder/csv_writer.cc
-  recorder/run_statistics.cc
   recorder/recorder.cc)
 find_package(Threads REQUIRED)
 target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen Threads::Threads)
 
-# Running deployments (one process), the registry of built-in types.
-add_library(sbw_app STATIC app/builtin_components.cc app/consistency.cc app/run.cc)
+# Running deployments in one process, the registry of built-in component types.
+add_library(sbw_app STATIC app/builtin_components.cc app/result_json.cc app/run.cc)
 target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json)
-
 
 # The Fast DDS transport: the only library that links Fast DDS.
 add_library(sbw_dds STATIC dds/dds_transport.cc)
-target_link_libraries(sbw_dds PUBLIC sbw_runtime PRIVATE sbw_msgs_pubsub fmt::fmt)
+target_link_libraries(sbw_dds PUBLIC sbw_runtime PRIVATE fastrtps fmt::fmt spdlog::spdlog)
 
-# Multi-process runs over DDS: component processes and the launcher.
-add_library(sbw_distributed STATIC app/distributed.cc)
+# Multi-process runs: planning, component processes, supervision, merging, the launcher.
+add_library(sbw_distributed STATIC
+  app/builtin_transports.cc
+  app/component_process.cc
+  app/launcher.cc
+  app/process_planner.cc
+  app/result_merge.cc
+  app/supervisor.cc)
 target_link_libraries(sbw_distributed PUBLIC sbw_app sbw_dds spdlog::spdlog)
 
 add_executable(sbw cli/main.cc)

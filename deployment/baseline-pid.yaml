@@ -12,6 +12,10 @@ mode: lockstep
 transport: local
 
 components:
+  # First, so that its chi_1 column comes first in the recording (the order of
+  # execution follows the wiring, not this list).
+  metrics:
+    type: run_metrics     # chi_1 = y - y_d against the funnel; summary figures and verdict
   reference:
     type: reference
     params:

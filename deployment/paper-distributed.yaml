@@ -23,6 +23,11 @@ hosts:
   localhost: {address: 127.0.0.1}
 
 components:
+  # First, so that its chi_1 column comes first in the recording (the order of
+  # execution follows the wiring, not this list).
+  metrics:
+    type: run_metrics     # chi_1 = y - y_d against the funnel; summary figures and verdict
+    process: recorder
   reference:
     type: reference
     params:

@@ -70,7 +70,7 @@ TEST(ConfigErrors, UnknownComponentType) {
   const std::string e = error_of("components:\n  c:\n    type: lqr_controller\n");
   EXPECT_EQ(e.rfind("deployment/t.yaml:3: components.c.type: unknown component type 'lqr_controller' (known types: "
                     "adrc_controller, fault_injector, fuzzy_observer, pid_controller, plant, ppc_controller, recorder, reference, "
-                    "relay, sensor)",
+                    "relay, run_metrics, sensor)",
                     0),
             0u)
       << e;

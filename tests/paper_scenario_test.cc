@@ -97,8 +97,8 @@ TEST(PaperScenario, PublishedPsiTermWeightLeavesTheFunnel) {
   const std::string dir = testing::make_temp_dir("kpsi");
   const RunReport r = run_deployment(d, builtin_components(), RunOptions{dir, {}});
   EXPECT_EQ(r.outcome.code, RunOutcome::Code::kDiverged);
-  EXPECT_GT(r.stats.funnel_violations, 0);
-  EXPECT_NEAR(r.stats.first_violation_time, 5.884, 0.05);
+  EXPECT_GT(r.metrics().funnel_violations, 0);
+  EXPECT_NEAR(r.metrics().first_violation_time, 5.884, 0.05);
   std::filesystem::remove_all(dir);
 }
 

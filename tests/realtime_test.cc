@@ -92,7 +92,7 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   // The plant never waits: it ran every step, on the fail-safe torque once its input went stale.
   EXPECT_EQ(plant["outcome"], "completed") << plant.dump(2);
   EXPECT_EQ(plant["steps_completed"], 4000);
-  EXPECT_GT(plant["timing"]["plant"]["stale_steps"].get<int64_t>(), 0);
+  EXPECT_GT(plant["timing"]["plant"]["stale_input_steps"].get<int64_t>(), 0);
   const std::string stale = plant["timing"]["plant"]["first_stale_input"];
   EXPECT_NE(stale.find("input 'actuation' from 'fault_injector'"), std::string::npos) << stale;  // in the dead ECU
   EXPECT_NE(stale.find("using its fail-safe value"), std::string::npos) << stale;

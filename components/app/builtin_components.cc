@@ -1,8 +1,10 @@
 // The one place where built-in component types are registered.
 #include "controller/adrc_controller.h"
+#include "controller/observer_agreement.h"
 #include "controller/pid_controller.h"
 #include "controller/ppc_backstepping_controller.h"
 #include "fault_injector/fault_injector.h"
+#include "metrics/run_metrics.h"
 #include "observer/fuzzy_observer.h"
 #include "plant/plant.h"
 #include "recorder/recorder.h"
@@ -24,8 +26,10 @@ const ComponentRegistry& builtin_components() {
     r.add<AdrcController>("adrc_controller", "baseline linear ADRC: extended state observer + PD");
     r.add<PidController>("pid_controller", "baseline PID with filtered derivative and anti-windup");
     r.add<FaultInjectorComponent>("fault_injector", "intermittent actuator fault, eq. (6)-(7)");
-    r.add<RecorderComponent>("recorder", "every topic to recording.csv, run statistics");
+    r.add<RunMetricsComponent>("run_metrics", "tracking error against the funnel, the run's figures of merit");
+    r.add<RecorderComponent>("recorder", "topics to recording.csv (default: every topic)");
     r.add<RelayComponent>("relay", "out = in + 1: transport tests and the DDS ping-pong benchmark");
+    r.add_check(check_observer_agreement);
     return r;
   }();
   return registry;

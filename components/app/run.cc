@@ -5,10 +5,9 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
+#include <stdexcept>
 
-#include "app/consistency.h"
-#include "recorder/recorder.h"
+#include "app/progress_observer.h"
 #include "runtime/local_transport.h"
 
 namespace sbw {
@@ -20,15 +19,23 @@ void write_text_file(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
-}  // namespace
-
-std::vector<ScheduledComponent> build_components(const Deployment& d, const ComponentRegistry& registry,
-                                                 const std::string& out_dir) {
-  check_consistency(d);
+std::vector<ScheduledComponent> build_once(const Deployment& d, const ComponentRegistry& registry,
+                                           const std::string& out_dir, const std::vector<PublishedTopic>* topics,
+                                           const std::string& only_process) {
   std::vector<ScheduledComponent> out;
   for (const ComponentSpec& spec : d.components) {
+    if (!only_process.empty() && spec.process != only_process) continue;
     const ComponentType* type = registry.find(spec.type);
-    BuildContext ctx{component_seed(d, spec.name), d.period_ns, spec.every, d.steps, out_dir};
+    BuildContext ctx;
+    ctx.seed = component_seed(d, spec.name);
+    ctx.period_ns = d.period_ns;
+    ctx.every = spec.every;
+    ctx.steps = d.steps;
+    ctx.out_dir = out_dir;
+    ctx.topics_known = topics != nullptr;
+    if (topics != nullptr) ctx.topics = *topics;
+    ctx.where = spec.where;
+    ctx.where.path += ".params";
     std::unique_ptr<Component> c = type->create(spec.name, *spec.params, ctx);
     for (const auto& [port, topic] : spec.remap) {
       bool found = false;
@@ -51,6 +58,25 @@ std::vector<ScheduledComponent> build_components(const Deployment& d, const Comp
   return out;
 }
 
+}  // namespace
+
+const RunMetrics& RunReport::metrics() const {
+  if (!results.metrics) throw std::logic_error("the run has no metrics (no run_metrics component)");
+  return *results.metrics;
+}
+
+std::vector<ScheduledComponent> build_components(const Deployment& d, const ComponentRegistry& registry,
+                                                 const std::string& out_dir, const std::string& only_process) {
+  registry.check(d);
+  // First the outputs of every component, then the components for real,
+  // knowing every topic (a recorder of "all topics" needs the list).
+  std::vector<PublishedTopic> topics;
+  for (const ScheduledComponent& sc : build_once(d, registry, "", nullptr, ""))
+    for (const OutputPortBase* o : sc.component->outputs())
+      topics.push_back(PublishedTopic{o->topic(), &o->type(), sc.component->name()});
+  return build_once(d, registry, out_dir, &topics, only_process);
+}
+
 std::chrono::steady_clock::time_point realtime_start_soon() {
   return std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
 }
@@ -70,11 +96,10 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
   LocalTransport transport;
   Executor executor(build_components(d, registry, options.out_dir), transport,
                     RunIdentity{d.run_id, d.hash, d.period_ns});
+  ProgressObserver progress(options.progress);
+  if (options.progress) executor.add_observer(&progress);
   RunReport report;
   report.order = executor.order();
-  std::function<void(int64_t)> progress;
-  if (options.progress) progress = [&](int64_t k) { options.progress(k, d.steps); };
-  const int64_t progress_every = std::max<int64_t>(1, d.steps / 10);
 
   const auto start = std::chrono::steady_clock::now();
   if (d.mode == "realtime") {
@@ -82,80 +107,44 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
     rt.start = realtime_start_soon();
     for (const ComponentSpec& c : d.components) rt.policies[c.name] = c.realtime;
     std::map<std::string, ComponentTiming> timing;
-    report.outcome = executor.run_realtime(d.steps, rt, timing, progress, progress_every);
+    report.outcome = executor.run_realtime(d.steps, rt, timing, options.stop);
     report.realtime = true;
     for (auto& [name, t] : timing) report.timing[name] = summarize(t);
   } else {
-    report.outcome = executor.run(d.steps, progress, progress_every);
+    report.outcome = executor.run(d.steps, options.stop);
   }
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   report.simulated_seconds = static_cast<double>(report.outcome.steps_completed * d.period_ns) * 1e-9;
   report.real_time_factor = report.wall_seconds > 0 ? report.simulated_seconds / report.wall_seconds : 0.0;
-
-  for (const std::string& name : report.order) {
-    if (auto* rec = dynamic_cast<RecorderComponent*>(executor.find(name))) {
-      report.stats = rec->statistics();
-      report.has_stats = true;
-      if (!rec->write_error().empty() && report.outcome.code != RunOutcome::Code::kFailed)
-        report.outcome = {RunOutcome::Code::kFailed, report.outcome.steps_completed, name,
-                          "recording " + rec->path() + ": " + rec->write_error()};
-      break;
-    }
-  }
+  report.results = executor.results();
   if (!options.out_dir.empty()) write_text_file(options.out_dir + "/" + kSummaryFile, summary_json(d, report));
   return report;
 }
 
-std::string summary_json(const Deployment& d, const RunReport& r) {
-  nlohmann::ordered_json j;
+std::string summary_json(const Deployment& d, const RunReport& r, const Json& extra) {
+  Json j;
   j["deployment"] = d.name;
   j["deployment_file"] = d.file;
   j["deployment_hash"] = fmt::format("{:016x}", d.hash);
+  j["scenario_hash"] = fmt::format("{:016x}", d.scenario_hash);
   j["seed"] = d.seed;
-  j["outcome"] = outcome_code_name(r.outcome.code);
-  j["diverged"] = r.outcome.code == RunOutcome::Code::kDiverged;
-  j["stopped_by"] = r.outcome.component;
-  j["message"] = r.outcome.message;
+  j["verdict"] = verdict_name(r.verdict());
+  write_outcome(j, r.outcome);
   j["steps_planned"] = d.steps;
   j["steps_completed"] = r.outcome.steps_completed;
   j["simulated_seconds"] = r.simulated_seconds;
-  if (r.has_stats) {
-    const RunStatistics& s = r.stats;
-    j["rows_recorded"] = s.rows;
-    j["max_funnel_ratio"] = s.max_funnel_ratio;
-    j["funnel_violations"] = {{"count", s.funnel_violations},
-                              {"first_time", s.funnel_violations > 0 ? nlohmann::json(s.first_violation_time)
-                                                                     : nlohmann::json(nullptr)}};
-    j["tracking_error"] = {{"rms", s.rms_error},
-                           {"max_abs", s.max_abs_error},
-                           {"rms_after_settle", s.rms_error_after},
-                           {"max_abs_after_settle", s.max_abs_error_after}};
-    j["peak_abs_u_m"] = s.peak_abs_u_m;
-    j["time_outside_funnel_s"] = s.time_outside_funnel;
-    j["control_energy"] = s.control_energy;
-    j["chattering_total_variation_u_m"] = s.chattering;
-  }
-  if (r.has_stats && r.stats.latency.count > 0)
-    j["end_to_end_latency_us"] = {{"p50", r.stats.latency.p50},
-                                  {"p99", r.stats.latency.p99},
-                                  {"max", r.stats.latency.max},
-                                  {"count", r.stats.latency.count}};
+  if (r.results.recording) j["rows_recorded"] = r.results.recording->rows;
+  if (r.results.metrics) write_metrics(j, *r.results.metrics);
   j["mode"] = d.mode;
   if (r.realtime || !r.timing.empty()) {
-    nlohmann::ordered_json rt;
-    for (const auto& [name, t] : r.timing)
-      rt[name] = {{"steps", t.steps},
-                  {"deadline_misses", t.deadline_misses},
-                  {"overruns", t.overruns},
-                  {"stale_input_steps", t.stale_steps},
-                  {"compute_us", {{"p50", t.compute_us.p50}, {"p99", t.compute_us.p99}, {"max", t.compute_us.max}}},
-                  {"input_age_us",
-                   {{"p50", t.input_age_us.p50}, {"p99", t.input_age_us.p99}, {"max", t.input_age_us.max}}}};
+    Json rt;
+    for (const auto& [name, t] : r.timing) rt[name] = timing_json(t);
     j["realtime"] = rt;
   }
   j["wall_seconds"] = r.wall_seconds;
   j["real_time_factor"] = r.real_time_factor;
   j["execution_order"] = r.order;
+  for (const auto& [key, value] : extra.items()) j[key] = value;
   return j.dump(2) + "\n";
 }
 
@@ -164,17 +153,18 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
                               d.name, outcome_code_name(r.outcome.code), r.outcome.steps_completed, d.steps,
                               r.simulated_seconds, r.wall_seconds * 1e3, r.real_time_factor);
   if (!r.outcome.completed()) s += fmt::format("  stopped by '{}': {}\n", r.outcome.component, r.outcome.message);
-  if (r.has_stats) {
-    const RunStatistics& st = r.stats;
-    s += fmt::format("  funnel: max |chi_1|/mu = {:.4f}, violations = {}", st.max_funnel_ratio, st.funnel_violations);
-    if (st.funnel_violations > 0) s += fmt::format(" (first at t = {:.4f} s)", st.first_violation_time);
+  if (r.results.metrics) {
+    const RunMetrics& m = *r.results.metrics;
+    s += fmt::format("  verdict: {} - funnel: max |chi_1|/mu = {:.4f}, violations = {}", verdict_name(r.verdict()),
+                     m.max_funnel_ratio, m.funnel_violations);
+    if (m.funnel_violations > 0) s += fmt::format(" (first at t = {:.4f} s)", m.first_violation_time);
     s += "\n";
     s += fmt::format("  tracking error: rms {:.3e} rad, max {:.3e} rad; after settling: rms {:.3e}, max {:.3e}\n",
-                     st.rms_error, st.max_abs_error, st.rms_error_after, st.max_abs_error_after);
-    s += fmt::format("  peak |u_m| = {:.4g} N m\n", st.peak_abs_u_m);
-    if (st.latency.count > 0)
+                     m.rms_error, m.max_abs_error, m.rms_error_after, m.max_abs_error_after);
+    s += fmt::format("  peak |u_m| = {:.4g} N m\n", m.peak_abs_u_m);
+    if (m.latency_us.count > 0)
       s += fmt::format("  end-to-end latency sensor -> torque: p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us ({} steps)\n",
-                       st.latency.p50, st.latency.p99, st.latency.max, st.latency.count);
+                       m.latency_us.p50, m.latency_us.p99, m.latency_us.max, m.latency_us.count);
   }
   for (const auto& [name, t] : r.timing)
     s += fmt::format("  {:15} misses {:5} overruns {:4} stale {:5}  compute p50/p99/max {:.0f}/{:.0f}/{:.0f} us  "

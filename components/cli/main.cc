@@ -7,8 +7,9 @@
 //   sbw validate DEPLOYMENT [--set ...]
 //   sbw components
 //
-// Exit codes: 0 run completed, 1 unexpected error, 2 configuration error,
-// 3 run diverged (results written), 4 run failed (results written).
+// Exit codes (app/exit_codes.h): 0 completed inside the funnel, 1 unexpected
+// error, 2 configuration error, 3 run diverged, 4 run failed, 5 completed but
+// the tracking error left the funnel (results written for 3, 4 and 5).
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -20,17 +21,17 @@
 #include <atomic>
 #include <climits>
 
-#include "app/distributed.h"
+#include "app/component_process.h"
+#include "app/exit_codes.h"
+#include "app/launcher.h"
 #include "app/run.h"
 #include "runtime/deployment.h"
 #include "runtime/registry.h"
 
 namespace {
 
-constexpr int kExitError = 1;
-constexpr int kExitConfig = 2;
-constexpr int kExitDiverged = 3;
-constexpr int kExitFailed = 4;
+using sbw::kExitConfig;
+using sbw::kExitError;
 
 std::atomic<bool> g_stop{false};
 
@@ -87,24 +88,31 @@ std::string self_executable() {
   return std::string(buf, static_cast<std::size_t>(n));
 }
 
+void print_result_files(const std::string& out_dir, const sbw::RunReport& r) {
+  std::string files;
+  if (r.results.recording && !r.results.recording->path.empty()) files = r.results.recording->path + ", ";
+  fmt::print("  results: {}{}/{}, {}/{}\n", files, out_dir, sbw::kSummaryFile, out_dir, sbw::kResolvedDeploymentFile);
+}
+
 int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
   install_stop_handlers();
   if (!a.quiet)
     spdlog::info("launching '{}' ({} components, DDS domain {}) into {}", d.name, d.components.size(),
                  d.dds.domain_id, a.out_dir);
-  const sbw::LaunchReport r = sbw::launch_deployment(d, {a.out_dir, a.host, self_executable(), &g_stop});
+  const sbw::LaunchReport r = sbw::launch_deployment(d, sbw::builtin_components(), sbw::builtin_transports(),
+                                                     {a.out_dir, a.host, self_executable(), &g_stop});
   fmt::print("{}", sbw::summary_text(d, r.run));
   fmt::print("  launch to step 0: {:.3f} s\n", r.launch_to_step0_seconds);
-  fmt::print("  results: {}/recording.csv, {}/{}, {}/{}\n", a.out_dir, a.out_dir, sbw::kSummaryFile, a.out_dir,
-             sbw::kResolvedDeploymentFile);
+  print_result_files(a.out_dir, r.run);
   return r.exit_code;
 }
 
 int cmd_component(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
   install_stop_handlers();
-  return sbw::run_component_process(d, {a.component, a.is_process, a.out_dir, !a.quiet, &g_stop});
+  return sbw::run_component_process(d, sbw::builtin_components(), sbw::builtin_transports(),
+                                    {a.component, a.is_process, a.out_dir, !a.quiet, &g_stop});
 }
 
 // --seed, --duration, --domain-id, --quiet: the same on every subcommand that runs.
@@ -125,8 +133,10 @@ void add_process_options(CLI::App& cmd, RunArgs& a) {
 
 int cmd_run(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
+  install_stop_handlers();
   sbw::RunOptions options;
   options.out_dir = a.out_dir;
+  options.stop = &g_stop;
   if (!a.quiet)
     options.progress = [](int64_t done, int64_t total) {
       spdlog::info("step {}/{} ({:.0f} %)", done, total, 100.0 * static_cast<double>(done) / static_cast<double>(total));
@@ -134,14 +144,8 @@ int cmd_run(const CLI::App& cmd, const RunArgs& a) {
   if (!a.quiet) spdlog::info("running '{}' ({} steps of {} ns) into {}", d.name, d.steps, d.period_ns, a.out_dir);
   const sbw::RunReport r = sbw::run_deployment(d, sbw::builtin_components(), options);
   fmt::print("{}", sbw::summary_text(d, r));
-  fmt::print("  results: {}/recording.csv, {}/{}, {}/{}\n", a.out_dir, a.out_dir, sbw::kSummaryFile, a.out_dir,
-             sbw::kResolvedDeploymentFile);
-  switch (r.outcome.code) {
-    case sbw::RunOutcome::Code::kCompleted: return 0;
-    case sbw::RunOutcome::Code::kDiverged: return kExitDiverged;
-    case sbw::RunOutcome::Code::kFailed: break;
-  }
-  return kExitFailed;
+  print_result_files(a.out_dir, r);
+  return sbw::exit_code_of(r.verdict());
 }
 
 int cmd_validate(const CLI::App& cmd, const RunArgs& a) {

@@ -6,9 +6,11 @@ namespace sbw {
 
 AdrcController::AdrcController(std::string name, const Params& params, const BuildContext&)
     : Component(std::move(name)), params_(params) {
-  declare(reference_, "reference");
-  declare(measurement_, "measurement");
-  declare(out_, "command");
+}
+
+void AdrcController::reset() {
+  first_ = true;
+  z1_ = z2_ = z3_ = 0;
 }
 
 StepStatus AdrcController::step(const StepContext& ctx) {

@@ -7,7 +7,7 @@
 // |-------------|-----|-------------|-----------------|--------|
 // | reference   | in  | reference   | Reference       | same step: y_d, y_d', y_d'' |
 // | measurement | in  | measurement | Measurement     | same step |
-// | command     | out | command     | ActuatorCommand | every step: u_m (other fields 0) |
+// | command     | out | command     | ActuatorCommand | every step: u_m |
 //
 // Model: y'' = f(x, d, faults) + b0 u, b0 = h_bar; the total disturbance f
 // is estimated by the extended state observer (ESO):
@@ -44,14 +44,15 @@ class AdrcController final : public Component {
 
   AdrcController(std::string name, const Params& params, const BuildContext& ctx);
   StepStatus step(const StepContext& ctx) override;
+  void reset() override;
 
  private:
   Params params_;
   bool first_ = true;
   double z1_ = 0, z2_ = 0, z3_ = 0;  // ESO: angle, rate, total disturbance
-  InputPort<msg::Reference> reference_{"reference", Delay::kSameStep};
-  InputPort<msg::Measurement> measurement_{"measurement", Delay::kSameStep};
-  OutputPort<msg::ActuatorCommand> out_{"command"};
+  InputPort<msg::Reference>& reference_ = declare_input<msg::Reference>("reference", Delay::kSameStep);
+  InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
+  OutputPort<msg::ActuatorCommand>& out_ = declare_output<msg::ActuatorCommand>("command");
 };
 
 }  // namespace sbw

@@ -37,12 +37,12 @@ TEST(AdrcController, PaperScenarioClosedLoop) {
       run_deployment(testing::load_repo_deployment("baseline-adrc.yaml"), builtin_components(), RunOptions{dir, {}});
   ASSERT_TRUE(r.outcome.completed()) << r.outcome.message;
   // Measured 2026-12-14 (docs/reproduction/README.md), tolerance 5 %.
-  EXPECT_EQ(r.stats.funnel_violations, 0);
-  EXPECT_NEAR(r.stats.max_funnel_ratio, 0.770, 0.05 * 0.770);
-  EXPECT_NEAR(r.stats.rms_error_after, 6.975e-4, 0.05 * 6.975e-4);
-  EXPECT_NEAR(r.stats.max_abs_error_after, 7.789e-3, 0.05 * 7.789e-3);
-  EXPECT_NEAR(r.stats.peak_abs_u_m, 41.22, 0.05 * 41.22);
-  EXPECT_NEAR(r.stats.chattering, 280.3, 0.05 * 280.3);
+  EXPECT_EQ(r.metrics().funnel_violations, 0);
+  EXPECT_NEAR(r.metrics().max_funnel_ratio, 0.770, 0.05 * 0.770);
+  EXPECT_NEAR(r.metrics().rms_error_after, 6.975e-4, 0.05 * 6.975e-4);
+  EXPECT_NEAR(r.metrics().max_abs_error_after, 7.789e-3, 0.05 * 7.789e-3);
+  EXPECT_NEAR(r.metrics().peak_abs_u_m, 41.22, 0.05 * 41.22);
+  EXPECT_NEAR(r.metrics().chattering, 280.3, 0.05 * 280.3);
   std::filesystem::remove_all(dir);
 }
 

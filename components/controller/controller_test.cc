@@ -25,7 +25,8 @@ struct Fed {
   testing::ComponentHarness h;
   explicit Fed(const PpcBacksteppingController::Params& p)
       : h(std::make_unique<PpcBacksteppingController>("ctl", p, BuildContext{0, 1'000'000, 1, 10, ""})) {}
-  const msg::ActuatorCommand& step(int64_t k, double y, std::array<double, 4> x_hat) {
+  // The diagnostics of step k (z, alpha, omega, varpi_hat, r_hat, funnel flag); u_m() its command.
+  const msg::ControllerDiagnostics& step(int64_t k, double y, std::array<double, 4> x_hat) {
     msg::Measurement m;
     m.y(y);
     msg::StateEstimate e;
@@ -34,8 +35,9 @@ struct Fed {
     h.feed("measurement", k, m);
     h.feed("estimate", k, e);
     EXPECT_TRUE(h.step(k).is_ok());
-    return h.output<msg::ActuatorCommand>("command");
+    return h.output<msg::ControllerDiagnostics>("diagnostics");
   }
+  double u_m() { return h.output<msg::ActuatorCommand>("command").u_m(); }
 };
 
 PpcBacksteppingController::Params published() {
@@ -77,8 +79,8 @@ TEST(Controller, PublishedDesignFirstCommandByHand) {
   const double a3 = -60 * control::sig_pow(-a2, 0.9) - 160 * e1 - 3 * -a2;
   EXPECT_NEAR(c.alpha()[2], a3, 1e-7);
   const double a4 = 70 * control::sig_pow(-a3, 0.9) + 500 * e1 + -a3;  // r_hat(0) = 0
-  EXPECT_NEAR(c.u_m(), -a4, 1e-6 * std::fabs(a4));
-  EXPECT_NEAR(c.u_m(), -5.39e5, 0.01e5) << "documented in docs/deviations.md";
+  EXPECT_NEAR(f.u_m(), -a4, 1e-6 * std::fabs(a4));
+  EXPECT_NEAR(f.u_m(), -5.39e5, 0.01e5) << "documented in docs/deviations.md";
 }
 
 TEST(Controller, WithoutFaultCompensationTheEstimatesStayFixed) {
@@ -97,7 +99,7 @@ TEST(Controller, WithoutFaultCompensationTheEstimatesStayFixed) {
   EXPECT_NE(r_hat, 0.0) << "with compensation, r_hat adapts (eq. 59)";
 }
 
-TEST(Controller, FunnelExitIsFlaggedInTheCommand) {
+TEST(Controller, FunnelExitIsFlaggedInTheDiagnostics) {
   Fed f(PpcBacksteppingController::Params{});
   EXPECT_FALSE(f.step(0, 0.1, {0.1, 0, 0, 0}).funnel_violation());
   EXPECT_TRUE(f.step(1, 0.35, {0.35, 0, 0, 0}).funnel_violation()) << "|chi_1| = 0.35 > mu = 0.3";

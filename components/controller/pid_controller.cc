@@ -6,9 +6,11 @@ namespace sbw {
 
 PidController::PidController(std::string name, const Params& params, const BuildContext&)
     : Component(std::move(name)), params_(params) {
-  declare(reference_, "reference");
-  declare(measurement_, "measurement");
-  declare(out_, "command");
+}
+
+void PidController::reset() {
+  first_ = true;
+  previous_error_ = derivative_ = integral_ = 0;
 }
 
 StepStatus PidController::step(const StepContext& ctx) {

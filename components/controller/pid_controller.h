@@ -7,7 +7,7 @@
 // |-------------|-----|-------------|-----------------|--------|
 // | reference   | in  | reference   | Reference       | same step |
 // | measurement | in  | measurement | Measurement     | same step |
-// | command     | out | command     | ActuatorCommand | every step: u_m (other fields 0) |
+// | command     | out | command     | ActuatorCommand | every step: u_m |
 //
 //   e = y_d - y
 //   D_k = (T_f D_{k-1} + k_d (e_k - e_{k-1})) / (T_f + T)      filtered derivative (backward Euler)
@@ -47,14 +47,15 @@ class PidController final : public Component {
 
   PidController(std::string name, const Params& params, const BuildContext& ctx);
   StepStatus step(const StepContext& ctx) override;
+  void reset() override;
 
  private:
   Params params_;
   bool first_ = true;
   double previous_error_ = 0, derivative_ = 0, integral_ = 0;
-  InputPort<msg::Reference> reference_{"reference", Delay::kSameStep};
-  InputPort<msg::Measurement> measurement_{"measurement", Delay::kSameStep};
-  OutputPort<msg::ActuatorCommand> out_{"command"};
+  InputPort<msg::Reference>& reference_ = declare_input<msg::Reference>("reference", Delay::kSameStep);
+  InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
+  OutputPort<msg::ActuatorCommand>& out_ = declare_output<msg::ActuatorCommand>("command");
 };
 
 }  // namespace sbw

@@ -59,11 +59,11 @@ TEST(PidController, PaperScenarioClosedLoop) {
   const testing::Recording rec = testing::read_recording(dir + "/recording.csv");
   for (const auto& row : rec.rows) ASSERT_LT(std::fabs(row[rec.column("chi_1")]), row[rec.column("mu")]);
   // Measured 2026-12-14 (docs/reproduction/README.md), tolerance 5 %.
-  EXPECT_NEAR(r.stats.max_funnel_ratio, 0.955, 0.05 * 0.955);
-  EXPECT_NEAR(r.stats.rms_error_after, 1.816e-3, 0.05 * 1.816e-3);
-  EXPECT_NEAR(r.stats.max_abs_error_after, 9.548e-3, 0.05 * 9.548e-3);
-  EXPECT_NEAR(r.stats.peak_abs_u_m, 94.0, 1.0);
-  EXPECT_NEAR(r.stats.chattering, 334.4, 0.05 * 334.4);
+  EXPECT_NEAR(r.metrics().max_funnel_ratio, 0.955, 0.05 * 0.955);
+  EXPECT_NEAR(r.metrics().rms_error_after, 1.816e-3, 0.05 * 1.816e-3);
+  EXPECT_NEAR(r.metrics().max_abs_error_after, 9.548e-3, 0.05 * 9.548e-3);
+  EXPECT_NEAR(r.metrics().peak_abs_u_m, 94.0, 1.0);
+  EXPECT_NEAR(r.metrics().chattering, 334.4, 0.05 * 334.4);
   std::filesystem::remove_all(dir);
 }
 

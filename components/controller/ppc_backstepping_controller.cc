@@ -35,13 +35,16 @@ PpcBacksteppingController::PpcBacksteppingController(std::string name, const Par
       n_(params.order()),
       ppc_(params.rho_min, params.rho_max),
       exponent_(2.0 * params.p - 1.0),
-      first_step_gains_{params.c[0], params.k_psi, 2.0 * params.p - 1.0},
-      varpi_hat_(params.varpi_hat_0),
-      r_hat_(params.fault_compensation ? params.r_hat_0 : 0.0) {
-  declare(reference_, "reference");
-  declare(measurement_, "measurement");
-  declare(estimate_, "estimate");
-  declare(out_, "command");
+      first_step_gains_{params.c[0], params.k_psi, 2.0 * params.p - 1.0} {
+  reset();
+}
+
+void PpcBacksteppingController::reset() {
+  first_step_ = true;
+  omega_ = Vec{};
+  w_hat_.fill(0.0);
+  varpi_hat_ = params_.varpi_hat_0;
+  r_hat_ = params_.fault_compensation ? params_.r_hat_0 : 0.0;
 }
 
 StepStatus PpcBacksteppingController::step(const StepContext& ctx) {
@@ -102,19 +105,19 @@ StepStatus PpcBacksteppingController::step(const StepContext& ctx) {
   const double alpha_n = alpha[n - 1];
   const double u_m = published_ ? -varpi_hat_ * alpha_n : -varpi_hat_ * alpha_n / h;
 
-  msg::ActuatorCommand& out = out_.sample();
-  out.u_m(u_m);
-  out.z(z);
-  out.alpha(alpha);
+  command_.sample().u_m(u_m);
+  msg::ControllerDiagnostics& d = diagnostics_.sample();
+  d.z(z);
+  d.alpha(alpha);
   Vec omega_out{};
   for (std::size_t i = 1; i < n; ++i) omega_out[i] = omega_[i];
-  out.omega(omega_out);
-  out.omega_dot(omega_dot);
-  out.psi(psi);
-  out.w_hat(w_hat_);
-  out.varpi_hat(varpi_hat_);
-  out.r_hat(r_hat_);
-  out.funnel_violation(!first.inside);
+  d.omega(omega_out);
+  d.omega_dot(omega_dot);
+  d.psi(psi);
+  d.varpi_hat(varpi_hat_);
+  d.r_hat(r_hat_);
+  d.funnel_violation(!first.inside);
+  weights_.sample().w_hat(w_hat_);
 
   // Advance the controller state to the next step.
   const double T = ctx.period;

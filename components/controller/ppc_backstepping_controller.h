@@ -8,7 +8,9 @@
 // | reference   | in  | reference   | Reference       | same step: y_d, y_d', mu, mu' |
 // | measurement | in  | measurement | Measurement     | same step: y(k) |
 // | estimate    | in  | estimate    | StateEstimate   | same step: x_hat(k) |
-// | command     | out | command     | ActuatorCommand | every step: u_m(k), W_hat(k), diagnostics |
+// | command     | out | command     | ActuatorCommand | every step: u_m(k) |
+// | diagnostics | out | diagnostics | ControllerDiagnostics | every step: z_i, alpha_i, omega_i, omega_i', psi, varpi_hat, r_hat |
+// | weights     | out | weights     | FuzzyWeights    | every step: W_hat(k), for the observer (eq. 20) |
 //
 // Common to both designs (p = 0.95, sig(z) = sign(z)|z|^(2p-1)):
 //   chi_1 = y - y_d;  z_1, psi from the PPC transform (eq. 13-17);  e_1 = y - x_hat_1
@@ -114,6 +116,7 @@ class PpcBacksteppingController final : public Component {
 
   PpcBacksteppingController(std::string name, const Params& params, const BuildContext& ctx);
   StepStatus step(const StepContext& ctx) override;
+  void reset() override;
 
  private:
   using Vec = std::array<double, kMaxOrder>;
@@ -130,13 +133,15 @@ class PpcBacksteppingController final : public Component {
   bool first_step_ = true;
   Vec omega_{};                                   // omega_i in omega_[i-1], i = 2..n
   std::array<double, kMaxOrder * kRules> w_hat_{};  // row i-1: W_hat_i
-  double varpi_hat_;
-  double r_hat_;
+  double varpi_hat_ = 0;
+  double r_hat_ = 0;
 
-  InputPort<msg::Reference> reference_{"reference", Delay::kSameStep};
-  InputPort<msg::Measurement> measurement_{"measurement", Delay::kSameStep};
-  InputPort<msg::StateEstimate> estimate_{"estimate", Delay::kSameStep};
-  OutputPort<msg::ActuatorCommand> out_{"command"};
+  InputPort<msg::Reference>& reference_ = declare_input<msg::Reference>("reference", Delay::kSameStep);
+  InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
+  InputPort<msg::StateEstimate>& estimate_ = declare_input<msg::StateEstimate>("estimate", Delay::kSameStep);
+  OutputPort<msg::ActuatorCommand>& command_ = declare_output<msg::ActuatorCommand>("command");
+  OutputPort<msg::ControllerDiagnostics>& diagnostics_ = declare_output<msg::ControllerDiagnostics>("diagnostics");
+  OutputPort<msg::FuzzyWeights>& weights_ = declare_output<msg::FuzzyWeights>("weights");
 };
 
 }  // namespace sbw

@@ -1,5 +1,8 @@
 #include "dds/dds_transport.h"
 
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+#include <fastcdr/exceptions/NotEnoughMemoryException.h>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -13,48 +16,88 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <cmath>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
-#include "sbw/msg/sbw_topicsPubSubTypes.h"
+// Run control is a topic of this library only.
+SBW_TOPIC(sbw::msg, StepProgress, state)
 
 namespace sbw {
 
 namespace dds = eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::rtps::InstanceHandle_t;
 using eprosima::fastrtps::rtps::IPLocator;
 using eprosima::fastrtps::rtps::Locator_t;
+using eprosima::fastrtps::rtps::SerializedPayload_t;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// The generated type support of each topic type.
-template <class T>
-struct PubSubOf;
-#define SBW_PUBSUB_OF(Type)           \
-  template <>                         \
-  struct PubSubOf<msg::Type> {        \
-    using type = msg::Type##PubSubType; \
-  };
-SBW_PUBSUB_OF(Reference)
-SBW_PUBSUB_OF(PlantState)
-SBW_PUBSUB_OF(Measurement)
-SBW_PUBSUB_OF(StateEstimate)
-SBW_PUBSUB_OF(ActuatorCommand)
-SBW_PUBSUB_OF(Actuation)
-SBW_PUBSUB_OF(StepProgress)
-#undef SBW_PUBSUB_OF
+// DDS type support for any topic type: the CDR code generated for the IDL
+// struct, with the encapsulation header in front, as fastddsgen's own
+// PubSubTypes write it (same type name, same bytes on the wire).
+class ErasedTopicDataType final : public dds::TopicDataType {
+ public:
+  explicit ErasedTopicDataType(const TopicType& type) : type_(type) {
+    setName(type.idl_name().c_str());
+    std::size_t size = type.max_cdr_size();
+    size += eprosima::fastcdr::Cdr::alignment(size, 4);  // possible submessage alignment
+    m_typeSize = static_cast<uint32_t>(size) + 4;          // encapsulation
+    m_isGetKeyDefined = false;                             // no keys: one instance per topic
+  }
+
+  bool serialize(void* data, SerializedPayload_t* payload) override {
+    eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->max_size);
+    eprosima::fastcdr::Cdr ser(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
+    payload->encapsulation = ser.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
+    ser.serialize_encapsulation();
+    try {
+      type_.serialize(data, ser);
+    } catch (eprosima::fastcdr::exception::NotEnoughMemoryException&) {
+      return false;
+    }
+    payload->length = static_cast<uint32_t>(ser.getSerializedDataLength());
+    return true;
+  }
+
+  bool deserialize(SerializedPayload_t* payload, void* data) override {
+    try {
+      eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->length);
+      eprosima::fastcdr::Cdr deser(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
+      deser.read_encapsulation();
+      payload->encapsulation = deser.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
+      type_.deserialize(deser, data);
+    } catch (eprosima::fastcdr::exception::Exception&) {
+      return false;  // a malformed sample: not delivered
+    }
+    return true;
+  }
+
+  std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
+    return [this, data]() -> uint32_t { return static_cast<uint32_t>(type_.cdr_size(data)) + 4u; };
+  }
+  void* createData() override { return type_.create(); }
+  void deleteData(void* data) override { type_.destroy(data); }
+  bool getKey(void*, InstanceHandle_t*, bool) override { return false; }
+
+ private:
+  const TopicType& type_;
+};
 
 Duration_t seconds(double s) {
   const double whole = std::floor(s);
@@ -68,11 +111,32 @@ uint32_t metatraffic_unicast_port(int64_t domain, int participant_id) {
 
 constexpr uint8_t kRunning = 0, kCompleted = 1, kDiverged = 2, kFailed = 3;
 
+// A sample owned by a cache, created and destroyed through its topic type.
+class OwnedSample {
+ public:
+  OwnedSample(const TopicType& type, void* sample) : type_(&type), sample_(sample) {}
+  OwnedSample(OwnedSample&& o) noexcept : type_(o.type_), sample_(o.sample_) { o.sample_ = nullptr; }
+  OwnedSample& operator=(OwnedSample&& o) noexcept {
+    std::swap(type_, o.type_);
+    std::swap(sample_, o.sample_);
+    return *this;
+  }
+  ~OwnedSample() {
+    if (sample_ != nullptr) type_->destroy(sample_);
+  }
+  const void* get() const { return sample_; }
+
+ private:
+  const TopicType* type_;
+  void* sample_;
+};
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
 struct DdsTransport::Impl {
-  DdsProcessPlan plan;
+  DdsSettings settings;
+  ProcessPlan plan;
   dds::DomainParticipant* participant = nullptr;
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
@@ -89,6 +153,7 @@ struct DdsTransport::Impl {
   };
   std::map<std::string, PeerState> peer_states;
   std::string peer_failure;  // first failure a peer reported
+  std::string failed_peer;
 
   // Data endpoints, for the barrier and the drain.
   struct Endpoint {
@@ -99,37 +164,27 @@ struct DdsTransport::Impl {
     std::string producer;
   };
   std::vector<Endpoint> endpoints;
-  std::map<std::string, std::shared_ptr<ChannelBase>> channels;
+  std::map<std::string, std::shared_ptr<Channel>> channels;
 
   int64_t rejected = 0;
   std::string first_rejection;
-  const std::atomic<bool>* stop = nullptr;
-  bool realtime = false;
   int64_t progress_write_failures = 0;
 
-  bool stop_requested() const { return stop != nullptr && stop->load(); }
+  Impl(const DdsSettings& s, const ProcessPlan& p) : settings(s), plan(p) {}
 
-  explicit Impl(const DdsProcessPlan& p) : plan(p) {}
+  bool stop_requested() const { return plan.stop != nullptr && plan.stop->load(); }
 
-  dds::TypeSupport& type_for(dds::TopicDataType* t) {
-    std::string name = t->getName();
-    auto it = types.find(name);
-    if (it != types.end()) {
-      delete t;
-      return it->second;
+  dds::Topic* topic(const std::string& name, const TopicType& type) {
+    auto it = types.find(type.idl_name());
+    if (it == types.end()) {
+      dds::TypeSupport ts(new ErasedTopicDataType(type));
+      if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK)
+        throw std::runtime_error("DDS: cannot register type " + type.idl_name());
+      it = types.emplace(type.idl_name(), ts).first;
     }
-    dds::TypeSupport ts(t);
-    if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK)
-      throw std::runtime_error("DDS: cannot register type " + name);
-    return types.emplace(name, ts).first->second;
-  }
-
-  dds::Topic* topic(const std::string& name, dds::TopicDataType* type) {
-    dds::TypeSupport& ts = type_for(type);
     const std::string dds_name = "sbw_" + name;
-    if (dds::TopicDescription* d = participant->lookup_topicdescription(dds_name))
-      return static_cast<dds::Topic*>(d);
-    dds::Topic* t = participant->create_topic(dds_name, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (dds::TopicDescription* d = participant->lookup_topicdescription(dds_name)) return static_cast<dds::Topic*>(d);
+    dds::Topic* t = participant->create_topic(dds_name, it->second.get_type_name(), dds::TOPIC_QOS_DEFAULT);
     if (t == nullptr) throw std::runtime_error("DDS: cannot create topic " + dds_name);
     return t;
   }
@@ -142,7 +197,7 @@ struct DdsTransport::Impl {
   dds::DataWriterQos writer_qos() const {
     dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
     q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    q.reliability().max_blocking_time = seconds(plan.settings.input_timeout);
+    q.reliability().max_blocking_time = seconds(settings.input_timeout);
     q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
     q.resource_limits().max_samples = history_limit();
     q.resource_limits().max_instances = 1;
@@ -168,11 +223,14 @@ struct DdsTransport::Impl {
 
   bool valid_header(const msg::SampleHeader& h, const std::string& topic) {
     if (h.run_id() == plan.run_id && h.deployment_hash() == plan.deployment_hash) return true;
-    ++rejected;
-    if (first_rejection.empty())
-      first_rejection = fmt::format("topic '{}': sample from '{}' of another run or deployment (hash {:016x}, ours {:016x})",
-                                    topic, h.producer().to_string(), h.deployment_hash(), plan.deployment_hash);
+    reject(fmt::format("topic '{}': sample from '{}' of another run or deployment (hash {:016x}, ours {:016x})", topic,
+                       h.producer().to_string(), h.deployment_hash(), plan.deployment_hash));
     return false;
+  }
+
+  void reject(const std::string& why) {
+    ++rejected;
+    if (first_rejection.empty()) first_rejection = why;
   }
 
   // Takes every progress sample waiting; remembers the first peer failure.
@@ -181,14 +239,36 @@ struct DdsTransport::Impl {
     dds::SampleInfo info;
     while (progress_reader->take_next_sample(&p, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data || !valid_header(p.header(), "progress")) continue;
-      PeerState& s = peer_states[p.header().producer().to_string()];
+      const std::string peer = p.header().producer().to_string();
+      PeerState& s = peer_states[peer];
       if (p.header().step() >= s.step) s.step = p.header().step();
       s.state = p.state();
       s.message = p.message().to_string();
-      if (p.state() >= kDiverged && peer_failure.empty())
-        peer_failure = fmt::format("peer '{}' stopped at step {}: {}", p.header().producer().to_string(),
-                                   p.header().step() + 1, s.message);
+      if (p.state() >= kDiverged && peer_failure.empty()) {
+        peer_failure = fmt::format("peer '{}' stopped at step {}: {}", peer, p.header().step() + 1, s.message);
+        failed_peer = peer;
+      }
     }
+  }
+
+  RunOutcome peer_failed(int64_t step) const {
+    return RunOutcome::failure(FailureKind::kPeerFailed, step, plan.self, peer_failure, failed_peer);
+  }
+
+  // After a peer failed at step s (it completed 0 .. s-1), the run's results
+  // are steps 0 .. s-1: every process completes those it can, and none runs
+  // step s or later. The earliest such s over the failed peers (or none).
+  int64_t first_failed_step() const {
+    int64_t s = std::numeric_limits<int64_t>::max();
+    for (const auto& [name, st] : peer_states)
+      if (st.state >= kDiverged) s = std::min(s, st.step + 1);
+    return s;
+  }
+
+  // A peer that has ended and will never publish `step`.
+  bool never_publishes(const std::string& process, int64_t step) const {
+    auto it = peer_states.find(process);
+    return it != peer_states.end() && it->second.state != kRunning && it->second.step < step;
   }
 
   void publish_progress(int64_t step, uint8_t state, const std::string& message) {
@@ -207,53 +287,74 @@ struct DdsTransport::Impl {
 namespace {
 
 // One topic of one process: local cache, optional writer, optional reader.
-template <class T>
-class DdsChannel final : public Channel<T> {
+class DdsChannel final : public Channel {
  public:
-  DdsChannel(DdsTransport::Impl& impl, std::string topic, dds::DataWriter* writer, dds::DataReader* reader,
-             std::string producer)
-      : impl_(impl), topic_(std::move(topic)), writer_(writer), reader_(reader), producer_(std::move(producer)) {
+  DdsChannel(DdsTransport::Impl& impl, const TopicType& type, std::string topic, dds::DataWriter* writer,
+             dds::DataReader* reader, std::string producer, std::string producer_process)
+      : impl_(impl),
+        type_(type),
+        topic_(std::move(topic)),
+        writer_(writer),
+        reader_(reader),
+        producer_(std::move(producer)),
+        producer_process_(std::move(producer_process)),
+        scratch_(type, type.create()) {
     if (reader_ != nullptr) {
       reader_->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
       waitset_.attach_condition(reader_->get_statuscondition());
     }
   }
+  ~DdsChannel() override {
+    if (reader_ != nullptr) waitset_.detach_condition(reader_->get_statuscondition());
+  }
 
-  bool publish(const T& sample) override {
-    store(sample);
+  const TopicType& type() const override { return type_; }
+
+  bool publish(const void* sample) override {
+    const int64_t step = type_.header(sample).step();
+    void* copy = type_.create();
+    type_.copy(sample, copy);
+    store(step, OwnedSample(type_, copy));
     // Fast DDS 2.9: write(void*) returns bool (true = written), not a ReturnCode_t.
-    if (writer_ == nullptr || writer_->write(const_cast<T*>(&sample))) return true;
-    failure_ = fmt::format("DDS write of step {} failed or timed out after {} s (history full, readers not acknowledging)",
-                           sample.header().step(), impl_.plan.settings.input_timeout);
+    if (writer_ == nullptr || writer_->write(const_cast<void*>(sample))) return true;
+    failure_ = RunOutcome::failure(
+        FailureKind::kPublishFailed, step, impl_.plan.self,
+        fmt::format("DDS write of step {} failed or timed out after {} s (history full, readers not acknowledging)",
+                    step, impl_.settings.input_timeout));
     return false;
   }
 
-  const T* read(int64_t step) override {
-    failure_.clear();
-    if (const T* s = find(step)) return s;
+  const void* read(int64_t step) override {
+    failure_ = {};
+    if (const void* s = find(step)) return s;
     if (reader_ == nullptr) return nullptr;
-    const auto deadline = Clock::now() + std::chrono::duration<double>(impl_.plan.settings.input_timeout);
+    const auto deadline = Clock::now() + std::chrono::duration<double>(impl_.settings.input_timeout);
     for (;;) {
       take_all();
-      if (const T* s = find(step)) return s;
+      if (const void* s = find(step)) return s;
       impl_.poll_progress();
-      if (!impl_.peer_failure.empty()) {
-        failure_ = impl_.peer_failure;
+      // A failed peer does not end this read while the sample can still come:
+      // the steps before the failure are completed everywhere.
+      if (!impl_.peer_failure.empty() &&
+          (impl_.never_publishes(producer_process_, step) || step >= impl_.first_failed_step())) {
+        failure_ = impl_.peer_failed(step);
         return nullptr;
       }
       if (impl_.stop_requested()) {
-        failure_ = "interrupted (stop requested)";
+        failure_ = RunOutcome::failure(FailureKind::kInterrupted, step, impl_.plan.self, "interrupted (stop requested)");
         return nullptr;
       }
       dds::SubscriptionMatchedStatus matched;
       reader_->get_subscription_matched_status(matched);
       if (matched.current_count == 0 && matched.total_count > 0) {
-        failure_ = fmt::format("'{}' is gone (its DDS participant was lost)", producer_);
+        failure_ = RunOutcome::failure(FailureKind::kPeerLost, step, impl_.plan.self,
+                                       fmt::format("'{}' is gone (its DDS participant was lost)", producer_), producer_);
         return nullptr;
       }
       const auto now = Clock::now();
       if (now >= deadline) {
-        failure_ = fmt::format("nothing arrived for {} s", impl_.plan.settings.input_timeout);
+        failure_ = RunOutcome::failure(FailureKind::kInputTimeout, step, impl_.plan.self,
+                                       fmt::format("nothing arrived for {} s", impl_.settings.input_timeout), producer_);
         return nullptr;
       }
       dds::ConditionSeq active;
@@ -262,8 +363,8 @@ class DdsChannel final : public Channel<T> {
     }
   }
 
-  const T* read_newest(int64_t step, Clock::time_point deadline) override {
-    failure_.clear();
+  const void* read_newest(int64_t step, Clock::time_point deadline) override {
+    failure_ = {};
     if (reader_ != nullptr) {
       for (;;) {
         take_all();
@@ -276,61 +377,64 @@ class DdsChannel final : public Channel<T> {
     }
     auto it = cache_.upper_bound(step);  // first entry after `step`
     if (it == cache_.begin()) return nullptr;
-    return &std::prev(it)->second;
+    return std::prev(it)->second.get();
   }
 
-  std::string failure() const override { return failure_; }
+  RunOutcome failure() const override { return failure_; }
 
  private:
-  const T* find(int64_t step) const {
+  const void* find(int64_t step) const {
     auto it = cache_.find(step);
-    return it == cache_.end() ? nullptr : &it->second;
+    return it == cache_.end() ? nullptr : it->second.get();
   }
 
-  void store(const T& sample) {
-    const int64_t step = sample.header().step();
-    cache_[step] = sample;
+  void store(int64_t step, OwnedSample sample) {
+    cache_.insert_or_assign(step, std::move(sample));
     // Readers ask for steps k and k-1 at most `lookahead` behind the newest.
-    const int64_t keep = 2 * impl_.plan.settings.lookahead + 4;
+    const int64_t keep = 2 * impl_.settings.lookahead + 4;
     while (!cache_.empty() && cache_.begin()->first < step - keep) cache_.erase(cache_.begin());
   }
 
   void take_all() {
-    T sample;
     dds::SampleInfo info;
-    while (reader_->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data || !impl_.valid_header(sample.header(), topic_)) continue;
-      const std::string bad = first_non_finite_field(sample);
+    while (reader_->take_next_sample(const_cast<void*>(scratch_.get()), &info) == ReturnCode_t::RETCODE_OK) {
+      const void* sample = scratch_.get();
+      if (!info.valid_data || !impl_.valid_header(type_.header(sample), topic_)) continue;
+      const std::string bad = type_.first_non_finite(sample);
+      const int64_t step = type_.header(sample).step();
       if (!bad.empty()) {
-        ++impl_.rejected;
-        if (impl_.first_rejection.empty())
-          impl_.first_rejection = fmt::format("topic '{}': step {} has a non-finite field '{}'", topic_,
-                                              sample.header().step(), bad);
+        impl_.reject(fmt::format("topic '{}': step {} has a non-finite field '{}'", topic_, step, bad));
         continue;
       }
-      if (cache_.count(sample.header().step()) == 0) store(sample);  // duplicates are dropped
+      if (cache_.count(step) != 0) continue;  // duplicates are dropped
+      store(step, std::move(scratch_));
+      scratch_ = OwnedSample(type_, type_.create());
     }
   }
 
   DdsTransport::Impl& impl_;
+  const TopicType& type_;
   std::string topic_;
   dds::DataWriter* writer_;
   dds::DataReader* reader_;
   std::string producer_;
+  std::string producer_process_;
   dds::WaitSet waitset_;
-  std::map<int64_t, T> cache_;
-  std::string failure_;
+  std::map<int64_t, OwnedSample> cache_;
+  OwnedSample scratch_;
+  RunOutcome failure_;
 };
 
 }  // namespace
 
 // ---------------------------------------------------------------------------
-DdsTransport::DdsTransport(const DdsProcessPlan& plan) : impl_(std::make_unique<Impl>(plan)) {
+DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
+    : impl_(std::make_unique<Impl>(settings, plan)) {
   Impl& m = *impl_;
-  const DdsSettings& s = plan.settings;
+  const DdsSettings& s = settings;
   dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
   pq.name(plan.self);
-  pq.wire_protocol().participant_id = plan.participant_id;
+  pq.wire_protocol().participant_id = plan.index;
   auto& builtin = pq.wire_protocol().builtin;
   builtin.discovery_config.leaseDuration = seconds(s.lease_duration);
   builtin.discovery_config.leaseDuration_announcementperiod = seconds(s.lease_duration / 4);
@@ -338,10 +442,10 @@ DdsTransport::DdsTransport(const DdsProcessPlan& plan) : impl_(std::make_unique<
   // An unset locator makes Fast DDS use unicast metatraffic only (no multicast locators).
   builtin.metatrafficUnicastLocatorList.clear();
   builtin.metatrafficUnicastLocatorList.push_back(Locator_t());
-  for (const DdsPeer& peer : plan.peers) {
+  for (const ProcessPeer& peer : plan.peers) {
     Locator_t loc;
     IPLocator::setIPv4(loc, peer.address);
-    loc.port = metatraffic_unicast_port(s.domain_id, peer.participant_id);
+    loc.port = metatraffic_unicast_port(s.domain_id, peer.index);
     builtin.initialPeersList.push_back(loc);
   }
   pq.transport().use_builtin_transports = false;
@@ -361,7 +465,7 @@ DdsTransport::DdsTransport(const DdsProcessPlan& plan) : impl_(std::make_unique<
 
   // Progress is state, not a stream: the newest sample of each peer is what
   // counts, and a peer that matches late must still get it (transient local).
-  dds::Topic* progress = m.topic("progress", new msg::StepProgressPubSubType());
+  dds::Topic* progress = m.topic("progress", topic_type<msg::StepProgress>());
   dds::DataWriterQos pwq = m.writer_qos();
   pwq.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   pwq.history().depth = 1;
@@ -376,26 +480,23 @@ DdsTransport::DdsTransport(const DdsProcessPlan& plan) : impl_(std::make_unique<
     throw std::runtime_error("DDS: cannot create the progress endpoints");
   m.progress_reader->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
   m.progress_waitset.attach_condition(m.progress_reader->get_statuscondition());
-  for (const DdsPeer& peer : plan.peers) m.peer_states[peer.component] = {};
+  for (const ProcessPeer& peer : plan.peers) m.peer_states[peer.process] = {};
 
-  for (const DdsTopicRoute& r : plan.routes) {
-    dispatch_topic(r.kind, [&](auto sample) {
-      using T = decltype(sample);
-      dds::Topic* t = m.topic(r.topic, new typename PubSubOf<T>::type());
-      Impl::Endpoint e;
-      e.topic = r.topic;
-      e.expected_readers = r.remote_readers;
-      e.producer = r.remote_producer;
-      if (r.local_producer && !r.remote_readers.empty()) e.writer = m.publisher->create_datawriter(t, m.writer_qos());
-      if (!r.local_producer) e.reader = m.subscriber->create_datareader(t, m.reader_qos());
-      if ((r.local_producer && !r.remote_readers.empty() && e.writer == nullptr) ||
-          (!r.local_producer && e.reader == nullptr))
-        throw std::runtime_error("DDS: cannot create the endpoint of topic " + r.topic);
-      m.channels[r.topic] =
-          std::make_shared<DdsChannel<T>>(m, r.topic, e.writer, e.reader, r.local_producer ? plan.self : r.remote_producer);
-      m.endpoints.push_back(e);
-      return 0;
-    });
+  for (const TopicRoute& r : plan.routes) {
+    dds::Topic* t = m.topic(r.topic, *r.type);
+    Impl::Endpoint e;
+    e.topic = r.topic;
+    e.expected_readers = r.remote_readers;
+    e.producer = r.producer;
+    if (r.local_producer && !r.remote_readers.empty()) e.writer = m.publisher->create_datawriter(t, m.writer_qos());
+    if (!r.local_producer) e.reader = m.subscriber->create_datareader(t, m.reader_qos());
+    if ((r.local_producer && !r.remote_readers.empty() && e.writer == nullptr) ||
+        (!r.local_producer && e.reader == nullptr))
+      throw std::runtime_error("DDS: cannot create the endpoint of topic " + r.topic);
+    m.channels[r.topic] = std::make_shared<DdsChannel>(m, *r.type, r.topic, e.writer, e.reader,
+                                                       r.local_producer ? plan.self : r.producer,
+                                                       r.local_producer ? plan.self : r.producer_process);
+    m.endpoints.push_back(e);
   }
 }
 
@@ -409,16 +510,19 @@ DdsTransport::~DdsTransport() {
   }
 }
 
-std::shared_ptr<ChannelBase> DdsTransport::open_channel(const std::string& topic, TopicKind kind) {
+std::shared_ptr<Channel> DdsTransport::open_channel(const std::string& topic, const TopicType& type) {
   auto it = impl_->channels.find(topic);
   if (it == impl_->channels.end())
     throw std::logic_error("DdsTransport: topic '" + topic + "' is not in this process's plan");
+  if (!it->second->type().same_as(type))
+    throw std::logic_error(fmt::format("DdsTransport: topic '{}' is planned as {}, opened as {}", topic,
+                                       it->second->type().name(), type.name()));
   return it->second;
 }
 
-void DdsTransport::wait_for_peers() {
+RunOutcome DdsTransport::connect() {
   Impl& m = *impl_;
-  const auto deadline = Clock::now() + std::chrono::duration<double>(m.plan.settings.match_timeout);
+  const auto deadline = Clock::now() + std::chrono::duration<double>(m.settings.match_timeout);
   auto last_ready = Clock::now() - std::chrono::seconds(1);
   bool announced = false;
   for (;;) {
@@ -444,44 +548,52 @@ void DdsTransport::wait_for_peers() {
       last_ready = Clock::now();
     }
     m.poll_progress();
-    if (!m.peer_failure.empty()) throw std::runtime_error("before step 0: " + m.peer_failure);
-    if (m.stop_requested()) throw std::runtime_error("before step 0: interrupted (stop requested)");
+    // A peer that failed after completing steps leaves those steps to us (the
+    // run loop stops at its failure); one that failed before step 0 ends the run.
+    if (m.first_failed_step() <= 0) {
+      RunOutcome o = m.peer_failed(-1);
+      o.message = "before step 0: " + m.peer_failure;
+      return o;
+    }
+    if (m.stop_requested())
+      return RunOutcome::failure(FailureKind::kInterrupted, -1, m.plan.self, "before step 0: interrupted (stop requested)");
     std::vector<std::string> not_ready;
     for (const auto& [name, st] : m.peer_states)
-      if (st.step < -1) not_ready.push_back(name);
-    if (matched && not_ready.empty()) return;
+      if (st.step < -1 && st.state == kRunning) not_ready.push_back(name);
+    if (matched && not_ready.empty()) return {};
     if (Clock::now() >= deadline) {
       std::string what;
       if (!not_ready.empty()) what += fmt::format("components not ready: {}", fmt::join(not_ready, ", "));
       if (!missing.empty()) what += fmt::format("{}unmatched: {}", what.empty() ? "" : "; ", fmt::join(missing, "; "));
-      throw std::runtime_error(fmt::format("'{}' waited {} s for its peers on DDS domain {}: {}", m.plan.self,
-                                           m.plan.settings.match_timeout, m.plan.settings.domain_id, what));
+      return RunOutcome::failure(FailureKind::kStartup, -1, m.plan.self,
+                                 fmt::format("'{}' waited {} s for its peers on DDS domain {}: {}", m.plan.self,
+                                             m.settings.match_timeout, m.settings.domain_id, what));
     }
     dds::ConditionSeq active;
     m.progress_waitset.wait(active, seconds(0.02));
   }
 }
 
-bool DdsTransport::before_step(int64_t step, std::string& error) {
+bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
   Impl& m = *impl_;
-  if (m.realtime) {  // paced: never wait for peers, keep going when one fails
+  if (m.plan.realtime) {  // paced: never wait for peers, keep going when one fails
     m.poll_progress();
     if (m.stop_requested()) {
-      error = "interrupted (stop requested)";
+      failure = RunOutcome::failure(FailureKind::kInterrupted, step, m.plan.self, "interrupted (stop requested)");
       return false;
     }
     return true;
   }
-  const int64_t need = step - m.plan.settings.lookahead;
-  const auto deadline = Clock::now() + std::chrono::duration<double>(m.plan.settings.input_timeout);
+  const int64_t need = step - m.settings.lookahead;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(m.settings.input_timeout);
   for (;;) {
     m.poll_progress();
-    if (!m.peer_failure.empty()) {
-      error = m.peer_failure;
+    if (step >= m.first_failed_step()) {  // the run's results end before this step
+      failure = m.peer_failed(step);
       return false;
     }
     if (m.stop_requested()) {
-      error = "interrupted (stop requested)";
+      failure = RunOutcome::failure(FailureKind::kInterrupted, step, m.plan.self, "interrupted (stop requested)");
       return false;
     }
     std::string behind;
@@ -492,8 +604,10 @@ bool DdsTransport::before_step(int64_t step, std::string& error) {
       }
     if (behind.empty()) return true;
     if (Clock::now() >= deadline) {
-      error = fmt::format("peer '{}' made no progress past step {} for {} s", behind, m.peer_states[behind].step,
-                          m.plan.settings.input_timeout);
+      failure = RunOutcome::failure(FailureKind::kPeerStalled, step, m.plan.self,
+                                    fmt::format("peer '{}' made no progress past step {} for {} s", behind,
+                                                m.peer_states[behind].step, m.settings.input_timeout),
+                                    behind);
       return false;
     }
     dds::ConditionSeq active;
@@ -502,7 +616,7 @@ bool DdsTransport::before_step(int64_t step, std::string& error) {
 }
 
 void DdsTransport::after_step(int64_t step) {
-  const int64_t every = std::max<int64_t>(1, impl_->plan.settings.lookahead / 4);
+  const int64_t every = std::max<int64_t>(1, impl_->settings.lookahead / 4);
   if (step % every == 0) impl_->publish_progress(step, kRunning, "");
 }
 
@@ -514,13 +628,21 @@ void DdsTransport::finish(const RunOutcome& outcome) {
   m.publish_progress(outcome.steps_completed - 1, state, outcome.message);
   // Drain: every reader must have what we wrote (the recorder needs the last
   // step). One deadline for all writers; a dead reader is unmatched after the lease.
-  const auto deadline = Clock::now() + std::chrono::duration<double>(m.plan.settings.input_timeout);
+  const auto deadline = Clock::now() + std::chrono::duration<double>(m.settings.input_timeout);
   auto remaining = [&] {
     return seconds(std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count()));
   };
   for (const Impl::Endpoint& e : m.endpoints)
     if (e.writer != nullptr) e.writer->wait_for_acknowledgments(remaining());
   m.progress_writer->wait_for_acknowledgments(remaining());
+}
+
+TransportStats DdsTransport::stats() const {
+  TransportStats s;
+  s.rejected_samples = impl_->rejected;
+  s.first_rejection = impl_->first_rejection;
+  s.peer_failure = impl_->peer_failure;
+  return s;
 }
 
 void remove_shared_memory_ports(int64_t domain_id) {
@@ -540,14 +662,14 @@ void remove_shared_memory_ports(int64_t domain_id) {
   }
 }
 
-std::chrono::steady_clock::time_point DdsTransport::agree_start_time(double delay_s) {
+SteadyClock::time_point DdsTransport::agree_start_time(double delay_s) {
   Impl& m = *impl_;
   using System = std::chrono::system_clock;
   auto to_steady = [](int64_t system_ns) {
     const int64_t now_sys = std::chrono::duration_cast<std::chrono::nanoseconds>(System::now().time_since_epoch()).count();
     return Clock::now() + std::chrono::nanoseconds(system_ns - now_sys);
   };
-  if (m.plan.participant_id == 0) {
+  if (m.plan.index == 0) {
     const int64_t start = std::chrono::duration_cast<std::chrono::nanoseconds>(
                               (System::now() + std::chrono::duration<double>(delay_s)).time_since_epoch())
                               .count();
@@ -555,26 +677,36 @@ std::chrono::steady_clock::time_point DdsTransport::agree_start_time(double dela
     return to_steady(start);
   }
   std::string proposer;
-  for (const DdsPeer& p : m.plan.peers)
-    if (p.participant_id == 0) proposer = p.component;
-  const auto deadline = Clock::now() + std::chrono::duration<double>(m.plan.settings.match_timeout);
+  for (const ProcessPeer& p : m.plan.peers)
+    if (p.index == 0) proposer = p.process;
+  const auto deadline = Clock::now() + std::chrono::duration<double>(m.settings.match_timeout);
   for (;;) {
     m.poll_progress();
     const std::string& msg = m.peer_states[proposer].message;
     if (msg.rfind("start ", 0) == 0) return to_steady(std::stoll(msg.substr(6)));
     if (m.stop_requested()) throw std::runtime_error("before step 0: interrupted (stop requested)");
     if (Clock::now() > deadline)
-      throw std::runtime_error(fmt::format("no start time from '{}' within {} s", proposer, m.plan.settings.match_timeout));
+      throw std::runtime_error(fmt::format("no start time from '{}' within {} s", proposer, m.settings.match_timeout));
     dds::ConditionSeq active;
     m.progress_waitset.wait(active, seconds(0.01));
   }
 }
 
-void DdsTransport::set_stop_flag(const std::atomic<bool>* stop) { impl_->stop = stop; }
-void DdsTransport::set_realtime(bool on) { impl_->realtime = on; }
-std::string DdsTransport::peer_failure() const { return impl_->peer_failure; }
-
-int64_t DdsTransport::rejected_samples() const { return impl_->rejected; }
-std::string DdsTransport::first_rejection() const { return impl_->first_rejection; }
+TransportType dds_transport_type() {
+  TransportType t;
+  t.name = "dds";
+  t.summary = "eProsima Fast DDS: one process per component (or process group), on one host or several";
+  t.connects_processes = true;
+  t.create = [](const Deployment& d, const ProcessPlan& plan) -> std::unique_ptr<Transport> {
+    return std::make_unique<DdsTransport>(d.dds, plan);
+  };
+  t.cleanup = [](const Deployment& d, bool whole_run) {
+    // Shared-memory segments of killed processes stay behind otherwise
+    // (`fastdds shm clean` removes only segments no living process holds).
+    if (std::system("fastdds shm clean > /dev/null 2>&1") != 0) spdlog::warn("'fastdds shm clean' failed");
+    if (whole_run) remove_shared_memory_ports(d.dds.domain_id);  // nothing of the run is in use any more
+  };
+  return t;
+}
 
 }  // namespace sbw

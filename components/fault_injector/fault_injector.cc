@@ -25,10 +25,7 @@ void FaultInjectorComponent::Params::validate(const ConfigLocation& where) const
 FaultInjectorComponent::FaultInjectorComponent(std::string name, const Params& params, const BuildContext& ctx)
     : Component(std::move(name)),
       schedule_(params.windows, params.intermittent),
-      period_ns_(ctx.period_ns) {
-  declare(command_, "command");
-  declare(out_, "actuation");
-}
+      period_ns_(ctx.period_ns) {}
 
 StepStatus FaultInjectorComponent::step(const StepContext& ctx) {
   const fault::ActiveFault f = schedule_.at(ctx.step * period_ns_);

@@ -38,14 +38,15 @@ class FaultInjectorComponent final : public Component {
 
   FaultInjectorComponent(std::string name, const Params& params, const BuildContext& ctx);
   StepStatus step(const StepContext& ctx) override;
+  void reset() override {}  // the schedule is a function of the step
 
  private:
   fault::Schedule schedule_;
   int64_t period_ns_;
   // Fail-safe (real time, stale input): u_m = 0, so u = u_k.
-  InputPort<msg::ActuatorCommand> command_{"command", Delay::kSameStep, msg::ActuatorCommand{},
-                                           InputPort<msg::ActuatorCommand>::kFailSafeWhenStale};
-  OutputPort<msg::Actuation> out_{"actuation"};
+  InputPort<msg::ActuatorCommand>& command_ = declare_input<msg::ActuatorCommand>(
+      "command", Delay::kSameStep, msg::ActuatorCommand{}, WhenStale::kFailSafe);
+  OutputPort<msg::Actuation>& out_ = declare_output<msg::Actuation>("actuation");
 };
 
 }  // namespace sbw

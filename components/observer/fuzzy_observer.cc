@@ -17,14 +17,14 @@ void FuzzyObserverComponent::Params::validate(const ConfigLocation& where) const
 
 FuzzyObserverComponent::FuzzyObserverComponent(std::string name, const Params& params, const BuildContext&)
     : Component(std::move(name)), params_(params), n_(static_cast<std::size_t>(params.states)) {
-  for (std::size_t i = 0; i < n_; ++i) {
-    gains_[i] = params.gains[i];
-    if (!params.initial_estimate.empty()) x_hat_[i] = params.initial_estimate[i];
-  }
-  declare(measurement_, "measurement");
-  declare(actuation_, "actuation");
-  declare(command_, "command");
-  declare(out_, "estimate");
+  for (std::size_t i = 0; i < n_; ++i) gains_[i] = params.gains[i];
+  reset();
+}
+
+void FuzzyObserverComponent::reset() {
+  x_hat_ = Vec{};
+  for (std::size_t i = 0; i < n_; ++i)
+    if (!params_.initial_estimate.empty()) x_hat_[i] = params_.initial_estimate[i];
 }
 
 FuzzyObserverComponent::Vec FuzzyObserverComponent::derivative(const Vec& x_hat, std::size_t n, const Vec& gains,
@@ -44,7 +44,7 @@ StepStatus FuzzyObserverComponent::step(const StepContext& ctx) {
   const double y = measurement_.get().y();
   if (ctx.step > 0) {
     const double u = actuation_.get().u();
-    const auto& w = command_.get().w_hat();
+    const auto& w = weights_.get().w_hat();
     const double h = ctx.period / static_cast<double>(params_.substeps);
     auto f = [&](const Vec& x) { return derivative(x, n_, gains_, params_.h_bar, y, u, w); };
     auto axpy = [this](const Vec& x, double a, const Vec& k) {

@@ -8,7 +8,7 @@
 // |-------------|-----|-------------|-----------------|--------|
 // | measurement | in  | measurement | Measurement     | same step: y(k) |
 // | actuation   | in  | actuation   | Actuation       | delayed: applied u(k-1); initial 0 |
-// | command     | in  | command     | ActuatorCommand | delayed: W_hat(k-1); initial 0 |
+// | weights     | in  | weights     | FuzzyWeights    | delayed: W_hat(k-1); initial 0; optional (0 without a producer) |
 // | estimate    | out | estimate    | StateEstimate   | every step: x_hat(k) |
 //
 // Equations (eq. 20), e_1 = y - x_hat_1:
@@ -54,6 +54,7 @@ class FuzzyObserverComponent final : public Component {
 
   FuzzyObserverComponent(std::string name, const Params& params, const BuildContext& ctx);
   StepStatus step(const StepContext& ctx) override;
+  void reset() override;
 
   // dx_hat/dt of eq. (20) for n states (exposed for tests).
   static Vec derivative(const Vec& x_hat, std::size_t n, const Vec& gains, double h_bar, double y, double u,
@@ -64,10 +65,12 @@ class FuzzyObserverComponent final : public Component {
   std::size_t n_;
   Vec gains_{};
   Vec x_hat_{};
-  InputPort<msg::Measurement> measurement_{"measurement", Delay::kSameStep};
-  InputPort<msg::Actuation> actuation_{"actuation", Delay::kDelayed};
-  InputPort<msg::ActuatorCommand> command_{"command", Delay::kDelayed};
-  OutputPort<msg::StateEstimate> out_{"estimate"};
+  InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
+  InputPort<msg::Actuation>& actuation_ = declare_input<msg::Actuation>("actuation", Delay::kDelayed);
+  // Optional: a controller without fuzzy weights (PID, ADRC) leaves them 0.
+  InputPort<msg::FuzzyWeights>& weights_ = declare_input<msg::FuzzyWeights>(
+      "weights", Delay::kDelayed, msg::FuzzyWeights{}, WhenStale::kHold, Wiring::kOptional);
+  OutputPort<msg::StateEstimate>& out_ = declare_output<msg::StateEstimate>("estimate");
 };
 
 }  // namespace sbw

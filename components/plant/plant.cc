@@ -26,9 +26,12 @@ PlantComponent::PlantComponent(std::string name, const Params& params, const Bui
   const double half_substep = static_cast<double>(ctx.period_ns * ctx.every) * 1e-9 / static_cast<double>(params.substeps) / 2.0;
   rot_sin_ = std::sin(params.disturbance_frequency * half_substep);
   rot_cos_ = std::cos(params.disturbance_frequency * half_substep);
-  std::copy(params.initial_state.begin(), params.initial_state.end(), x_.begin());
-  declare(actuation_, "actuation");
-  declare(out_, "plant_state");
+  reset();
+}
+
+void PlantComponent::reset() {
+  std::copy(params_.initial_state.begin(), params_.initial_state.end(), x_.begin());
+  applied_torque_ = 0;
 }
 
 double PlantComponent::disturbance(double t) const {

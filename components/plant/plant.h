@@ -47,6 +47,7 @@ class PlantComponent final : public Component {
 
   PlantComponent(std::string name, const Params& params, const BuildContext& ctx);
   StepStatus step(const StepContext& ctx) override;
+  void reset() override;
 
   const plant::State& state() const { return x_; }
 
@@ -57,11 +58,11 @@ class PlantComponent final : public Component {
   plant::Coefficients coefficients_;
   plant::State x_{};
   double rot_sin_ = 0, rot_cos_ = 1;  // rotation by w h/2 for the disturbance
-  // Fail-safe (real time, stale input): zero motor torque.
-  InputPort<msg::Actuation> actuation_{"actuation", Delay::kDelayed, msg::Actuation{},
-                                       InputPort<msg::Actuation>::kFailSafeWhenStale};
   double applied_torque_ = 0;
-  OutputPort<msg::PlantState> out_{"plant_state"};
+  // Fail-safe (real time, stale input): zero motor torque.
+  InputPort<msg::Actuation>& actuation_ =
+      declare_input<msg::Actuation>("actuation", Delay::kDelayed, msg::Actuation{}, WhenStale::kFailSafe);
+  OutputPort<msg::PlantState>& out_ = declare_output<msg::PlantState>("plant_state");
 };
 
 }  // namespace sbw

@@ -2,80 +2,93 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <stdexcept>
+#include <map>
 
 namespace sbw {
 
 RecorderComponent::RecorderComponent(std::string name, const Params& params, const BuildContext& ctx)
     : Component(std::move(name)), params_(params) {
-  declare(reference_, "reference");
-  declare(plant_state_, "plant_state");
-  declare(measurement_, "measurement");
-  declare(estimate_, "estimate");
-  declare(command_, "command");
-  declare(actuation_, "actuation");
-  const std::string head = header();
-  columns_ = static_cast<std::size_t>(std::count(head.begin(), head.end(), ',')) + 1;
-  if (columns_ > kMaxColumns) throw std::logic_error("recorder: more columns than kMaxColumns");
-  if (!ctx.out_dir.empty()) {
-    path_ = ctx.out_dir + "/" + params.file;
-    writer_ = std::make_unique<CsvWriter>(path_, head, columns_);
+  // While the deployment's topics are being collected, a recorder reads nothing.
+  if (!ctx.topics_known) return;
+  std::vector<PublishedTopic> chosen;
+  if (params.topics.empty()) {
+    chosen = ctx.topics;
+  } else {
+    for (std::size_t i = 0; i < params.topics.size(); ++i) {
+      const std::string& topic = params.topics[i];
+      const PublishedTopic* found = nullptr;
+      for (const PublishedTopic& p : ctx.topics)
+        if (p.topic == topic) found = &p;
+      if (found == nullptr) {
+        std::vector<std::string> names;
+        for (const PublishedTopic& p : ctx.topics) names.push_back(p.topic);
+        ConfigLocation at = ctx.where;
+        at.path += fmt::format(".topics[{}]", i);
+        throw_config_error(at, fmt::format("no component publishes topic '{}' (published: {})", topic,
+                                           fmt::join(names, ", ")));
+      }
+      for (const PublishedTopic& p : chosen)
+        if (p.topic == topic) {
+          ConfigLocation at = ctx.where;
+          at.path += fmt::format(".topics[{}]", i);
+          throw_config_error(at, fmt::format("topic '{}' is listed twice", topic));
+        }
+      chosen.push_back(*found);
+    }
   }
+  // Column names: the field name, or TOPIC.FIELD where two recorded topics share it.
+  std::map<std::string, int> uses;
+  for (const PublishedTopic& p : chosen)
+    for (const std::string& f : p.type->fields()) ++uses[f];
+  columns_.push_back("t");
+  for (const PublishedTopic& p : chosen) {
+    recorded_.push_back(&declare_input(p.topic, *p.type, Delay::kSameStep));
+    for (const std::string& f : p.type->fields()) columns_.push_back(uses[f] > 1 ? p.topic + "." + f : f);
+  }
+  row_.resize(columns_.size());
+  if (!ctx.out_dir.empty()) path_ = ctx.out_dir + "/" + params.file;
+  reset();
 }
 
 RecorderComponent::~RecorderComponent() { finish(); }
 
-std::string RecorderComponent::header() const {
-  std::string h = "t,chi_1";
-  auto add = [&h](const char* name, int index, double) {
-    h += ',';
-    h += field_name(name, index);
-  };
-  visit_fields(reference_.get(), add);
-  visit_fields(plant_state_.get(), add);
-  visit_fields(measurement_.get(), add);
-  visit_fields(estimate_.get(), add);
-  visit_fields(command_.get(), add);
-  visit_fields(actuation_.get(), add);
-  return h;
+void RecorderComponent::reset() {
+  rows_ = 0;
+  finished_ = false;
+  write_error_.clear();
+  if (path_.empty()) return;
+  writer_.reset();  // closes an earlier file first
+  writer_ = std::make_unique<CsvWriter>(path_, fmt::format("{}", fmt::join(columns_, ",")), columns_.size());
 }
 
 StepStatus RecorderComponent::step(const StepContext& ctx) {
-  const msg::Reference& ref = reference_.get();
-  const msg::PlantState& x = plant_state_.get();
-  const double y = measurement_.get().y();
-  const double chi_1 = y - ref.y_d();
-  stats_.add(ctx.time, ctx.period, chi_1, ref.mu(), x.delta_f() - ref.y_d(), command_.get().u_m(), params_.rho_min,
-             params_.rho_max, params_.settle_time);
-  // Real-time mode stamps publication times: end-to-end latency of this step's
-  // sensor sample to its applied torque (both from step k, same host clock).
-  const msg::SampleHeader& sensed = measurement_.get().header();
-  const msg::SampleHeader& applied = actuation_.get().header();
-  if (sensed.publish_time_ns() > 0 && applied.publish_time_ns() > 0 && sensed.step() == ctx.step &&
-      applied.step() == ctx.step)
-    stats_.latency_us.push_back(static_cast<float>(applied.publish_time_ns() - sensed.publish_time_ns()) * 1e-3f);
+  ++rows_;
   if (!writer_) return StepStatus::ok();
-
-  std::size_t i = 0;
-  row_[i++] = ctx.time;
-  row_[i++] = chi_1;
-  auto add = [this, &i](const char*, int, double v) { row_[i++] = v; };
-  visit_fields(ref, add);
-  visit_fields(x, add);
-  visit_fields(measurement_.get(), add);
-  visit_fields(estimate_.get(), add);
-  visit_fields(command_.get(), add);
-  visit_fields(actuation_.get(), add);
+  double* out = row_.data();
+  *out++ = ctx.time;
+  for (const InputPortBase* in : recorded_) {
+    in->type().values(in->current(), out);
+    out += in->type().fields().size();
+  }
   writer_->add_row(row_.data());
   return StepStatus::ok();
 }
 
-void RecorderComponent::finish() {
-  if (finished_) return;
+StepStatus RecorderComponent::finish() {
+  if (finished_) return write_error_.empty() ? StepStatus::ok() : StepStatus::failed(write_error_);
   finished_ = true;
-  stats_.finalize();
-  if (writer_) write_error_ = writer_->close();
+  if (writer_) {
+    const std::string error = writer_->close();
+    if (!error.empty()) write_error_ = "recording " + path_ + ": " + error;
+  }
+  return write_error_.empty() ? StepStatus::ok() : StepStatus::failed(write_error_);
+}
+
+void RecorderComponent::write_results(RunResults& results) const {
+  RecordingResult r;
+  r.path = path_;
+  r.rows = rows_;
+  results.recording = r;
 }
 
 }  // namespace sbw

@@ -11,7 +11,6 @@ void ReferenceComponent::Params::validate(const ConfigLocation& where) const {
 ReferenceComponent::ReferenceComponent(std::string name, const Params& params, const BuildContext&)
     : Component(std::move(name)), params_(params) {
   shape_ = params.shape == "sine" ? Shape::kSine : params.shape == "cosine" ? Shape::kCosine : Shape::kConstant;
-  declare(out_, "reference");
 }
 
 StepStatus ReferenceComponent::step(const StepContext& ctx) {

@@ -47,12 +47,13 @@ class ReferenceComponent final : public Component {
 
   ReferenceComponent(std::string name, const Params& params, const BuildContext& ctx);
   StepStatus step(const StepContext& ctx) override;
+  void reset() override {}  // a function of time only: no state
 
  private:
   enum class Shape { kSine, kCosine, kConstant };
   Params params_;
   Shape shape_;
-  OutputPort<msg::Reference> out_{"reference"};
+  OutputPort<msg::Reference>& out_ = declare_output<msg::Reference>("reference");
 };
 
 }  // namespace sbw

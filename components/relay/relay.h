@@ -26,18 +26,17 @@ class RelayComponent final : public Component {
   };
 
   RelayComponent(std::string name, const Params& params, const BuildContext& ctx)
-      : Component(std::move(name)), in_("in", params.delayed ? Delay::kDelayed : Delay::kSameStep) {
-    declare(in_, "in");
-    declare(out_, "out");
-  }
+      : Component(std::move(name)),
+        in_(declare_input<msg::Measurement>("in", params.delayed ? Delay::kDelayed : Delay::kSameStep)) {}
   StepStatus step(const StepContext&) override {
     out_.sample().y(in_.get().y() + 1.0);
     return StepStatus::ok();
   }
+  void reset() override {}
 
  private:
-  InputPort<msg::Measurement> in_;
-  OutputPort<msg::Measurement> out_{"out"};
+  InputPort<msg::Measurement>& in_;
+  OutputPort<msg::Measurement>& out_ = declare_output<msg::Measurement>("out");
 };
 
 }  // namespace sbw

@@ -3,172 +3,181 @@
 // The executor owns time, wiring and transport; a component never reads a
 // clock, never includes DDS headers and draws randomness only from the seed
 // it is given.
+//
+// Ports are declared in the constructor and returned bound to the component,
+// so a port's name is written once and a port cannot exist undeclared:
+//   InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
+//   OutputPort<msg::Actuation>& out_ = declare_output<msg::Actuation>("actuation");
+// A port reads or writes the topic of its name unless the deployment remaps it.
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "runtime/run_results.h"
+#include "runtime/topics.h"
 #include "runtime/transport.h"
 
 namespace sbw {
-
 
 // Same-step inputs need the producer's sample of step k; delayed inputs take
 // step k-1 (and a declared initial value at k = 0). Same-step edges must form
 // a DAG.
 enum class Delay { kSameStep, kDelayed };
+// Real-time mode: a stale input is held (its newest sample) or replaced by its
+// initial value, the fail-safe (zero torque, say).
+enum class WhenStale { kHold, kFailSafe };
+// An optional input without a producer in the deployment keeps its initial value.
+enum class Wiring { kRequired, kOptional };
 
 class InputPortBase {
  public:
-  InputPortBase(std::string name, TopicKind kind, Delay delay, bool fail_safe)
-      : name_(std::move(name)), kind_(kind), delay_(delay), fail_safe_(fail_safe) {}
   virtual ~InputPortBase() = default;
+  InputPortBase(const InputPortBase&) = delete;
+  InputPortBase& operator=(const InputPortBase&) = delete;
+
   const std::string& name() const { return name_; }
   const std::string& topic() const { return topic_; }
   void set_topic(std::string t) { topic_ = std::move(t); }
-  TopicKind kind() const { return kind_; }
+  const TopicType& type() const { return type_; }
   Delay delay() const { return delay_; }
-  // Real-time mode: a stale input with a fail-safe is replaced by the initial
-  // value; one without keeps its newest sample (hold).
-  bool has_fail_safe() const { return fail_safe_; }
-  virtual void bind(const std::shared_ptr<ChannelBase>& channel) = 0;
+  bool has_fail_safe() const { return stale_ == WhenStale::kFailSafe; }
+  bool optional() const { return wiring_ == Wiring::kOptional; }
+
+  // The current sample (type-erased; InputPort<T>::get() is the typed view).
+  const void* current() const { return current_; }
+
+  // Executor side.
+  void bind(std::shared_ptr<Channel> channel) { channel_ = std::move(channel); }
+  bool bound() const { return channel_ != nullptr; }
+  Channel* channel() const { return channel_.get(); }
   // Makes the sample of producer step `step` current (step < 0: the initial
-  // value). Returns false if the transport has no such sample.
-  virtual bool fetch(int64_t step) = 0;
-  // Real-time: the sample of `step` if it arrives by `deadline`, else the
+  // value). False if the transport has no such sample.
+  bool fetch(int64_t step);
+  // Real time: the sample of `step` if it arrives by `deadline`, else the
   // newest older one (hold); the step actually used (-1: none, initial value).
-  virtual int64_t fetch_newest(int64_t step, std::chrono::steady_clock::time_point deadline) = 0;
-  // Uses the declared initial value (the fail-safe input) for this step.
-  virtual void use_initial() = 0;
-  // Whether a sample ever arrived on this input (real-time mode).
-  virtual bool has_received() const = 0;
+  int64_t fetch_newest(int64_t step, SteadyClock::time_point deadline);
+  void use_initial() { current_ = initial_; }
+  bool has_received() const { return received_; }
   // Monotonic publication time of the current sample (real-time mode), 0 if unknown.
-  virtual int64_t current_publish_time_ns() const = 0;
+  int64_t current_publish_time_ns() const { return type_.header(current_).publish_time_ns(); }
+  // Back to the state before step 0 (the initial value, nothing received).
+  void reset() {
+    current_ = initial_;
+    received_ = false;
+  }
+
+ protected:
+  InputPortBase(std::string name, const TopicType& type, Delay delay, WhenStale stale, Wiring wiring)
+      : name_(name), topic_(std::move(name)), type_(type), delay_(delay), stale_(stale), wiring_(wiring) {}
+  void set_initial(const void* initial) { initial_ = current_ = initial; }
 
  private:
   std::string name_;
   std::string topic_;
-  TopicKind kind_;
+  const TopicType& type_;
   Delay delay_;
-  bool fail_safe_;
+  WhenStale stale_;
+  Wiring wiring_;
+  const void* initial_ = nullptr;
+  const void* current_ = nullptr;
+  bool received_ = false;
+  std::shared_ptr<Channel> channel_;
 };
 
 template <class T>
 class InputPort final : public InputPortBase {
  public:
-  enum FailSafe { kHoldWhenStale, kFailSafeWhenStale };
-  InputPort(std::string name, Delay delay, T initial = T{}, FailSafe stale = kHoldWhenStale)
-      : InputPortBase(std::move(name), TopicTraits<T>::kind, delay, stale == kFailSafeWhenStale),
-        initial_(std::move(initial)) {}
-  const T& get() const { return *current_; }
-  void bind(const std::shared_ptr<ChannelBase>& channel) override {
-    channel_ = std::static_pointer_cast<Channel<T>>(channel);
-  }
-  bool fetch(int64_t step) override {
-    if (step < 0) {
-      current_ = &initial_;
-      return true;
-    }
-    const T* s = channel_->read(step);
-    if (s == nullptr) return false;
-    current_ = s;
-    return true;
-  }
-  int64_t fetch_newest(int64_t step, std::chrono::steady_clock::time_point deadline) override {
-    if (step < 0) {
-      current_ = &initial_;
-      return -1;
-    }
-    const T* s = channel_->read_newest(step, deadline);
-    if (s == nullptr) {
-      current_ = &initial_;
-      return -1;
-    }
-    current_ = s;
-    received_ = true;
-    return s->header().step();
-  }
-  void use_initial() override { current_ = &initial_; }
-  bool has_received() const override { return received_; }
-  int64_t current_publish_time_ns() const override { return current_->header().publish_time_ns(); }
+  const T& get() const { return *static_cast<const T*>(current()); }
 
  private:
+  friend class Component;
+  InputPort(std::string name, Delay delay, T initial, WhenStale stale, Wiring wiring)
+      : InputPortBase(std::move(name), topic_type<T>(), delay, stale, wiring), initial_(std::move(initial)) {
+    set_initial(&initial_);
+  }
   T initial_;
-  const T* current_ = &initial_;
-  bool received_ = false;
-  std::shared_ptr<Channel<T>> channel_;
+};
+
+// An input of a type known only at run time (the recorder's).
+class AnyInputPort final : public InputPortBase {
+ public:
+  ~AnyInputPort() override { type().destroy(initial_); }
+
+ private:
+  friend class Component;
+  AnyInputPort(std::string name, const TopicType& type, Delay delay)
+      : InputPortBase(std::move(name), type, delay, WhenStale::kHold, Wiring::kRequired), initial_(type.create()) {
+    set_initial(initial_);
+  }
+  void* initial_;
 };
 
 class OutputPortBase {
  public:
-  OutputPortBase(std::string name, TopicKind kind) : name_(std::move(name)), kind_(kind) {}
   virtual ~OutputPortBase() = default;
+  OutputPortBase(const OutputPortBase&) = delete;
+  OutputPortBase& operator=(const OutputPortBase&) = delete;
+
   const std::string& name() const { return name_; }
   const std::string& topic() const { return topic_; }
   void set_topic(std::string t) { topic_ = std::move(t); }
-  TopicKind kind() const { return kind_; }
-  virtual void bind(const std::shared_ptr<ChannelBase>& channel, uint64_t run_id, const std::string& producer,
-                    uint64_t deployment_hash) = 0;
+  const TopicType& type() const { return type_; }
+
+  // Executor side.
+  void bind(std::shared_ptr<Channel> channel, uint64_t run_id, const std::string& producer, uint64_t deployment_hash);
+  bool bound() const { return channel_ != nullptr; }
   // Stamps the header with `step` (and the publication time, real-time mode
   // only) and checks the payload: "" if every field is finite, else the name
   // of the first bad field.
-  virtual std::string stamp(int64_t step, int64_t publish_time_ns = 0) = 0;
-  // "" if sent, else why not.
-  virtual std::string publish() = 0;
+  std::string stamp(int64_t step, int64_t publish_time_ns = 0);
+  // Sends the stamped sample; "" if sent, else why not.
+  std::string publish();
   // Real-time overrun policies: replace this step's sample before publishing.
-  virtual void restore_previous() = 0;   // hold the last published output
-  virtual void set_fail_safe() = 0;      // all payload fields zero (e.g. zero torque)
-  virtual void set_keep_previous(bool on) = 0;  // real-time mode keeps the last output for "hold"
+  virtual void restore_previous() = 0;  // hold the last published output
+  virtual void set_fail_safe() = 0;     // all payload fields zero (e.g. zero torque)
+  void set_keep_previous(bool on) { keep_previous_ = on; }
+  // Back to the state before step 0 (a default sample).
+  virtual void reset() = 0;
+
+ protected:
+  OutputPortBase(std::string name, const TopicType& type) : name_(name), topic_(std::move(name)), type_(type) {}
+  virtual void* sample_ptr() = 0;
+  virtual void remember_previous() = 0;
 
  private:
   std::string name_;
   std::string topic_;
-  TopicKind kind_;
+  const TopicType& type_;
+  bool keep_previous_ = false;
+  std::shared_ptr<Channel> channel_;
 };
 
 template <class T>
 class OutputPort final : public OutputPortBase {
  public:
-  explicit OutputPort(std::string name) : OutputPortBase(std::move(name), TopicTraits<T>::kind) {}
   T& sample() { return sample_; }
   const T& sample() const { return sample_; }
-  void bind(const std::shared_ptr<ChannelBase>& channel, uint64_t run_id, const std::string& producer,
-            uint64_t deployment_hash) override {
-    channel_ = std::static_pointer_cast<Channel<T>>(channel);
-    auto& h = sample_.header();
-    h.run_id(run_id);
-    h.producer(producer);
-    h.deployment_hash(deployment_hash);
-  }
-  std::string stamp(int64_t step, int64_t publish_time_ns) override {
-    sample_.header().step(step);
-    sample_.header().publish_time_ns(publish_time_ns);
-    return first_non_finite_field(sample_);
-  }
-  std::string publish() override {
-    if (keep_previous_) previous_ = sample_;
-    if (channel_->publish(sample_)) return {};
-    const std::string why = channel_->failure();
-    return why.empty() ? std::string("publish failed") : why;
-  }
-  void restore_previous() override {
-    const msg::SampleHeader h = sample_.header();
-    sample_ = previous_;
-    sample_.header() = h;
-  }
-  void set_fail_safe() override {
-    const msg::SampleHeader h = sample_.header();
-    sample_ = T{};
-    sample_.header() = h;
-  }
-  void set_keep_previous(bool on) override { keep_previous_ = on; }
+  void restore_previous() override { keep_header([this] { sample_ = previous_; }); }
+  void set_fail_safe() override { keep_header([this] { sample_ = T{}; }); }
+  void reset() override { keep_header([this] { sample_ = previous_ = T{}; }); }
 
  private:
+  friend class Component;
+  explicit OutputPort(std::string name) : OutputPortBase(std::move(name), topic_type<T>()) {}
+  void* sample_ptr() override { return &sample_; }
+  void remember_previous() override { previous_ = sample_; }
+  template <class F>
+  void keep_header(F&& f) {
+    const msg::SampleHeader h = sample_.header();
+    f();
+    sample_.header() = h;
+  }
   T sample_{};
   T previous_{};
-  bool keep_previous_ = false;
-  std::shared_ptr<Channel<T>> channel_;
 };
 
 // What a step may report. Anything but kOk ends a lockstep run cleanly at
@@ -196,28 +205,48 @@ class Component {
   Component& operator=(const Component&) = delete;
 
   const std::string& name() const { return name_; }
-  const std::vector<InputPortBase*>& inputs() const { return inputs_; }
-  const std::vector<OutputPortBase*>& outputs() const { return outputs_; }
+  std::vector<InputPortBase*> inputs() const;
+  std::vector<OutputPortBase*> outputs() const;
 
   virtual StepStatus step(const StepContext& ctx) = 0;
-  // Called once after the last step (also after a failed run): flush files.
-  virtual void finish() {}
+  // Back to the state before step 0, with the same parameters: a built graph
+  // then runs again from k = 0 and gives the same bits as a fresh one.
+  virtual void reset() = 0;
+  // Once after the last step (also after a failed run): flush files. A
+  // failure (a file that could not be written) fails the run.
+  virtual StepStatus finish() { return StepStatus::ok(); }
+  // What this component adds to the run's results (summary.json).
+  virtual void write_results(RunResults& results) const {}
+
+  // Called by the executor once the ports are wired: declaring another port
+  // after that is a programming error.
+  void seal() { sealed_ = true; }
 
  protected:
-  // Ports live as members of the derived class; register them in its constructor.
-  void declare(InputPortBase& port, const std::string& default_topic) {
-    port.set_topic(default_topic);
-    inputs_.push_back(&port);
+  template <class T>
+  InputPort<T>& declare_input(const std::string& name, Delay delay, T initial = T{},
+                              WhenStale stale = WhenStale::kHold, Wiring wiring = Wiring::kRequired) {
+    check_declarable(name);
+    auto* port = new InputPort<T>(name, delay, std::move(initial), stale, wiring);
+    inputs_.emplace_back(port);
+    return *port;
   }
-  void declare(OutputPortBase& port, const std::string& default_topic) {
-    port.set_topic(default_topic);
-    outputs_.push_back(&port);
+  InputPortBase& declare_input(const std::string& name, const TopicType& type, Delay delay);
+  template <class T>
+  OutputPort<T>& declare_output(const std::string& name) {
+    check_declarable(name);
+    auto* port = new OutputPort<T>(name);
+    outputs_.emplace_back(port);
+    return *port;
   }
 
  private:
+  void check_declarable(const std::string& port) const;
+
   std::string name_;
-  std::vector<InputPortBase*> inputs_;
-  std::vector<OutputPortBase*> outputs_;
+  std::vector<std::unique_ptr<InputPortBase>> inputs_;
+  std::vector<std::unique_ptr<OutputPortBase>> outputs_;
+  bool sealed_ = false;
 };
 
 }  // namespace sbw

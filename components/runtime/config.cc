@@ -168,6 +168,16 @@ void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, std:
   }
 }
 
+void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<std::string>& v) {
+  if (!n.IsSequence()) throw_config_error(at, "must be a list of names");
+  v.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    std::string x;
+    read_value(n[i], at.item(i, n[i]), x);
+    v.push_back(x);
+  }
+}
+
 std::string format_double(double v) {
   std::string s = fmt::format("{}", v);
   // Keep it a float in YAML even when integral (e.g. "30" -> "30.0").
@@ -176,6 +186,12 @@ std::string format_double(double v) {
 }
 
 void ParamWriter::write_value(double v) { out_ << format_double(v); }
+
+void ParamWriter::write_value(const std::vector<std::string>& v) {
+  out_ << YAML::Flow << YAML::BeginSeq;
+  for (const std::string& x : v) out_ << x;
+  out_ << YAML::EndSeq;
+}
 
 void ParamWriter::write_value(const std::vector<double>& v) {
   out_ << YAML::Flow << YAML::BeginSeq;

@@ -104,6 +104,7 @@ class ParamReader {
   static void read_value(const YAML::Node& n, const ConfigLocation& at, bool& v);
   static void read_value(const YAML::Node& n, const ConfigLocation& at, std::string& v);
   static void read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<double>& v);
+  static void read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<std::string>& v);
 
   template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
   static void read_value(const YAML::Node& n, const ConfigLocation& at, S& s) {
@@ -147,6 +148,7 @@ class ParamWriter {
   void write_value(bool v) { out_ << v; }
   void write_value(const std::string& v) { out_ << v; }
   void write_value(const std::vector<double>& v);
+  void write_value(const std::vector<std::string>& v);
 
   template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
   void write_value(const S& s) {

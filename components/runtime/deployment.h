@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "runtime/config.h"
-#include "runtime/executor.h"
+#include "runtime/realtime.h"
 #include "runtime/overrides.h"
 #include "runtime/registry.h"
 
@@ -74,8 +74,15 @@ struct Deployment {
   int64_t period_ns = 0;
   int64_t steps = 0;
   std::string resolved_yaml;  // every value, defaults included; loads back to the same deployment
-  uint64_t hash = 0;          // FNV-1a 64 of resolved_yaml
-  uint64_t run_id = 0;        // from hash and seed: the same run has the same id
+  uint64_t hash = 0;          // FNV-1a 64 of resolved_yaml: in every sample header
+  // What is simulated, and nothing of how or where: seed, period, duration,
+  // mode, the components (type, rate, wiring, parameters, real-time policy),
+  // not the name, description, transport, dds settings, hosts or placement.
+  // Campaigns key their runs by its hash; the same scenario has the same one
+  // in one process and over DDS.
+  std::string scenario_yaml;
+  uint64_t scenario_hash = 0;  // FNV-1a 64 of scenario_yaml
+  uint64_t run_id = 0;         // from hash and seed: the same run has the same id
 
   const ComponentSpec* find(const std::string& component) const;
   const HostSpec* find_host(const std::string& host) const;

@@ -14,15 +14,19 @@ namespace {
 class Adder final : public Component {
  public:
   Adder(std::string name, const std::string& in_topic, Delay delay, const std::string& out_topic, double initial = 0)
-      : Component(std::move(name)), in_("in", delay, make(initial)) {
-    if (!in_topic.empty()) declare(in_, in_topic), has_input_ = true;
-    declare(out_, out_topic);
+      : Component(std::move(name)) {
+    if (!in_topic.empty()) {
+      in_ = &declare_input<msg::Measurement>("in", delay, make(initial));
+      in_->set_topic(in_topic);
+    }
+    out_.set_topic(out_topic);
   }
   StepStatus step(const StepContext& ctx) override {
-    out_.sample().y((has_input_ ? in_.get().y() : 100.0 * static_cast<double>(ctx.step)) + 1.0);
+    out_.sample().y((in_ != nullptr ? in_->get().y() : 100.0 * static_cast<double>(ctx.step)) + 1.0);
     seen_.push_back(out_.sample().y());
     return StepStatus::ok();
   }
+  void reset() override { seen_.clear(); }
   static msg::Measurement make(double y) {
     msg::Measurement m;
     m.y(y);
@@ -31,9 +35,8 @@ class Adder final : public Component {
   std::vector<double> seen_;
 
  private:
-  bool has_input_ = false;
-  InputPort<msg::Measurement> in_;
-  OutputPort<msg::Measurement> out_{"out"};
+  InputPort<msg::Measurement>* in_ = nullptr;
+  OutputPort<msg::Measurement>& out_ = declare_output<msg::Measurement>("out");
 };
 
 std::vector<ScheduledComponent> chain(std::vector<std::unique_ptr<Component>> cs, std::vector<int64_t> every = {}) {
@@ -121,12 +124,13 @@ TEST(Executor, DuplicateProducerIsRejected) {
 
 class NaNSource final : public Component {
  public:
-  NaNSource() : Component("nan_source") { declare(out_, "n"); }
+  NaNSource() : Component("nan_source") { out_.set_topic("n"); }
   StepStatus step(const StepContext& ctx) override {
     out_.sample().y(ctx.step == 2 ? std::nan("") : 1.0);
     return StepStatus::ok();
   }
-  OutputPort<msg::Measurement> out_{"out"};
+  void reset() override {}
+  OutputPort<msg::Measurement>& out_ = declare_output<msg::Measurement>("out");
 };
 
 TEST(Executor, NonFiniteOutputStopsTheRunBeforeItIsPublished) {
@@ -150,17 +154,18 @@ class LateRemoteTransport final : public Transport {
  public:
   explicit LateRemoteTransport(int64_t first_step) : late_(std::make_shared<LateChannel>(first_step)) {}
   std::string name() const override { return "late-remote"; }
-  std::shared_ptr<ChannelBase> open_channel(const std::string& topic, TopicKind kind) override {
-    return topic == "measurement" ? late_ : local_.open_channel(topic, kind);
+  std::shared_ptr<Channel> open_channel(const std::string& topic, const TopicType& type) override {
+    return topic == "measurement" ? late_ : local_.open_channel(topic, type);
   }
 
  private:
-  class LateChannel final : public Channel<msg::Measurement> {
+  class LateChannel final : public Channel {
    public:
     explicit LateChannel(int64_t first_step) : first_step_(first_step) {}
-    bool publish(const msg::Measurement&) override { return false; }
-    const msg::Measurement* read(int64_t step) override { return read_newest(step, {}); }
-    const msg::Measurement* read_newest(int64_t step, std::chrono::steady_clock::time_point) override {
+    const TopicType& type() const override { return topic_type<msg::Measurement>(); }
+    bool publish(const void*) override { return false; }
+    const void* read(int64_t step) override { return read_newest(step, {}); }
+    const void* read_newest(int64_t step, std::chrono::steady_clock::time_point) override {
       if (step < first_step_) return nullptr;
       sample_.header().step(step);
       sample_.y(0.5);
@@ -179,21 +184,21 @@ class LateRemoteTransport final : public Transport {
 class TwoInputObserver final : public Component {
  public:
   TwoInputObserver() : Component("observer") {
-    declare(measurement_, "measurement");
-    declare(command_, "controller_out");
-    declare(out_, "observer_out");
+    command_.set_topic("controller_out");
+    out_.set_topic("observer_out");
   }
   StepStatus step(const StepContext&) override {
     out_.sample().y(measurement_.get().y() + command_.get().y() + 1.0);
     ++steps_run_;
     return StepStatus::ok();
   }
+  void reset() override { steps_run_ = 0; }
   int steps_run_ = 0;
 
  private:
-  InputPort<msg::Measurement> measurement_{"measurement", Delay::kSameStep};
-  InputPort<msg::Measurement> command_{"command", Delay::kDelayed};
-  OutputPort<msg::Measurement> out_{"out"};
+  InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
+  InputPort<msg::Measurement>& command_ = declare_input<msg::Measurement>("command", Delay::kDelayed);
+  OutputPort<msg::Measurement>& out_ = declare_output<msg::Measurement>("out");
 };
 
 TEST(ExecutorRealtime, AMissedFirstStepDoesNotDeadlockALoopClosedByADelayedEdge) {

@@ -9,14 +9,14 @@
 
 namespace sbw {
 
-class LocalTransport : public Transport {
+class LocalTransport final : public Transport {
  public:
   std::string name() const override { return "local"; }
-
-  std::shared_ptr<ChannelBase> open_channel(const std::string& topic, TopicKind kind) override;
+  std::shared_ptr<Channel> open_channel(const std::string& topic, const TopicType& type) override;
+  void reset() override;
 
  private:
-  std::map<std::string, std::shared_ptr<ChannelBase>> channels_;
+  std::map<std::string, std::shared_ptr<Channel>> channels_;
 };
 
 }  // namespace sbw

@@ -16,6 +16,8 @@
 
 namespace sbw {
 
+struct Deployment;
+
 class ParamsBase {
  public:
   virtual ~ParamsBase() = default;
@@ -29,6 +31,13 @@ class TypedParams final : public ParamsBase {
   void write(ParamWriter& w) const override { const_cast<P&>(value).visit(w); }
 };
 
+// A topic some component of the deployment publishes.
+struct PublishedTopic {
+  std::string topic;
+  const TopicType* type = nullptr;
+  std::string producer;  // component name
+};
+
 // What a component may know about the run it is built for.
 struct BuildContext {
   uint64_t seed = 0;        // this component's own seed, derived from the deployment seed and its name
@@ -36,6 +45,12 @@ struct BuildContext {
   int64_t every = 1;
   int64_t steps = 0;        // steps in the run
   std::string out_dir;      // where file-writing components write ("" = no files)
+  // Every topic the deployment's components publish, in declaration order
+  // (for components that read "all topics", the recorder). Not known yet
+  // (topics_known false) while the deployment's outputs are being collected.
+  std::vector<PublishedTopic> topics;
+  bool topics_known = false;
+  ConfigLocation where;     // the component's params, for errors found at build time
 };
 
 template <class P, class = void>
@@ -56,6 +71,14 @@ class ComponentRegistry {
   void add(ComponentType type);
   const ComponentType* find(const std::string& type) const;
   std::vector<std::string> names() const;
+
+  // A check across components (parameters two components must agree on),
+  // run on every deployment before its components are built; throws ConfigError.
+  using DeploymentCheck = std::function<void(const Deployment&)>;
+  void add_check(DeploymentCheck check) { checks_.push_back(std::move(check)); }
+  void check(const Deployment& d) const {
+    for (const DeploymentCheck& c : checks_) c(d);
+  }
 
   // C has `struct Params` (with visit, optionally validate(const ConfigLocation&))
   // and a constructor C(name, const Params&, const BuildContext&).
@@ -78,6 +101,7 @@ class ComponentRegistry {
 
  private:
   std::map<std::string, ComponentType> types_;
+  std::vector<DeploymentCheck> checks_;
 };
 
 // The registry with every built-in component type (components/builtin_components.cc).

@@ -28,6 +28,7 @@ TimingSummary summarize(ComponentTiming& t) {
   s.stale_steps = t.stale_steps;
   s.compute_us = percentiles(t.compute_us);
   s.input_age_us = percentiles(t.input_age_us);
+  s.first_stale_input = t.first_stale;
   return s;
 }
 

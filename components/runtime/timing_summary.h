@@ -2,23 +2,22 @@
 // Percentiles of real-time measurements, for summary.json and the printed summary.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
-#include "runtime/executor.h"
+#include "runtime/realtime.h"
+#include "runtime/run_results.h"
 
 namespace sbw {
-
-struct Percentiles {
-  double p50 = 0, p99 = 0, max = 0;
-  int64_t count = 0;
-};
 
 // Nearest-rank percentiles (the vector is sorted in place).
 Percentiles percentiles(std::vector<float>& values);
 
+// One component's real-time figures: the one struct, serialised once (app/result_json.h).
 struct TimingSummary {
   int64_t steps = 0, deadline_misses = 0, overruns = 0, stale_steps = 0;
   Percentiles compute_us, input_age_us;
+  std::string first_stale_input;
 };
 
 TimingSummary summarize(ComponentTiming& timing);

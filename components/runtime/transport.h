@@ -1,37 +1,46 @@
 #pragma once
-// Transports carry samples between components. The executor only sees
-// Channel<T>: publish the sample of a step, read the sample of a step.
-// `local` (in-process) is here; the DDS transport implements the same
-// interface in its own library, so components never change.
+// Transports carry samples between components. The executor sees only
+// Channel (publish the sample of a step, read the sample of a step) and the
+// run lifecycle below. `local` (in-process, runtime/local_transport.h) and
+// `dds` (components/dds/) implement it; docs/extending.md says how to add one.
 
 #include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
 
-#include "runtime/topics.h"
+#include "runtime/run_outcome.h"
+#include "runtime/topic_type.h"
 
 namespace sbw {
 
-class ChannelBase {
- public:
-  virtual ~ChannelBase() = default;
-  // Why the last read() returned nullptr ("" if it simply was not there).
-  virtual std::string failure() const { return {}; }
-};
+using SteadyClock = std::chrono::steady_clock;
 
-template <class T>
-class Channel : public ChannelBase {
+// One topic's samples, type-erased (the ports cast to the topic's type; the
+// executor has checked that producer and consumers agree on it).
+class Channel {
  public:
-  // Publishes the sample stamped `step` (header already filled). False if it
-  // could not be sent (failure() says why).
-  virtual bool publish(const T& sample) = 0;
+  virtual ~Channel() = default;
+  virtual const TopicType& type() const = 0;
+  // Publishes a sample (header already stamped). False if it could not be sent (failure() says why).
+  virtual bool publish(const void* sample) = 0;
   // The sample of exactly `step`, or nullptr if it is not (yet) available.
   // A blocking transport may wait for it; `local` never waits.
-  virtual const T* read(int64_t step) = 0;
+  virtual const void* read(int64_t step) = 0;
   // Real-time read: the sample of `step` if it arrives before `deadline`,
   // else the newest sample of a step <= `step` (held), else nullptr.
-  virtual const T* read_newest(int64_t step, std::chrono::steady_clock::time_point deadline) = 0;
+  virtual const void* read_newest(int64_t step, SteadyClock::time_point deadline) = 0;
+  // Why the last publish or read failed (kind kNone if it simply was not there).
+  virtual RunOutcome failure() const { return {}; }
+  // Forgets every sample: the graph runs again from k = 0.
+  virtual void reset() {}
+};
+
+// Counters a transport reports at the end of a process's run.
+struct TransportStats {
+  int64_t rejected_samples = 0;  // of another run, or with a non-finite field
+  std::string first_rejection;
+  std::string peer_failure;      // real time: the first failure a peer reported (the run went on)
 };
 
 class Transport {
@@ -40,19 +49,25 @@ class Transport {
   virtual std::string name() const = 0;
 
   // One channel per topic; producer and consumers share it.
-  template <class T>
-  std::shared_ptr<Channel<T>> open(const std::string& topic) {
-    return std::static_pointer_cast<Channel<T>>(open_channel(topic, TopicTraits<T>::kind));
+  virtual std::shared_ptr<Channel> open_channel(const std::string& topic, const TopicType& type) = 0;
+
+  // The run lifecycle, in this order. The defaults are those of a transport
+  // inside one process, which has no peers.
+  // Waits (bounded) until every peer is there; a failed outcome names who is missing.
+  virtual RunOutcome connect() { return {}; }
+  // Real time: the release time of step 0, the same instant for every process.
+  virtual SteadyClock::time_point agree_start_time(double delay_s) {
+    return SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(delay_s));
   }
-
-  // Type-erased form of open<T>(): the channel behind `topic` for the type `kind`.
-  virtual std::shared_ptr<ChannelBase> open_channel(const std::string& topic, TopicKind kind) = 0;
-
-  // Run-control hooks around each step of the local components. A distributed
-  // transport uses them to bound lookahead and to notice failed peers;
-  // returning false from before_step stops the run with `error`.
-  virtual bool before_step(int64_t step, std::string& error) { return true; }
+  // Around each step of this process: bound the lookahead, notice failed
+  // peers. A false return stops the run with `failure`.
+  virtual bool before_step(int64_t step, RunOutcome& failure) { return true; }
   virtual void after_step(int64_t step) {}
+  // Announces how this process ended and waits (bounded) until its samples are delivered.
+  virtual void finish(const RunOutcome& outcome) {}
+  // Forgets every sample of every channel: the graph runs again from k = 0.
+  virtual void reset() {}
+  virtual TransportStats stats() const { return {}; }
 };
 
 }  // namespace sbw

@@ -5,10 +5,7 @@
 namespace sbw {
 
 SensorComponent::SensorComponent(std::string name, const Params& params, const BuildContext& ctx)
-    : Component(std::move(name)), params_(params), rng_(ctx.seed) {
-  declare(plant_state_, "plant_state");
-  declare(out_, "measurement");
-}
+    : Component(std::move(name)), params_(params), seed_(ctx.seed), rng_(ctx.seed) {}
 
 StepStatus SensorComponent::step(const StepContext&) {
   double y = plant_state_.get().delta_f();

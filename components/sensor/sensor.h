@@ -33,12 +33,14 @@ class SensorComponent final : public Component {
 
   SensorComponent(std::string name, const Params& params, const BuildContext& ctx);
   StepStatus step(const StepContext& ctx) override;
+  void reset() override { rng_ = Rng(seed_); }
 
  private:
   Params params_;
+  uint64_t seed_;
   Rng rng_;
-  InputPort<msg::PlantState> plant_state_{"plant_state", Delay::kSameStep};
-  OutputPort<msg::Measurement> out_{"measurement"};
+  InputPort<msg::PlantState>& plant_state_ = declare_input<msg::PlantState>("plant_state", Delay::kSameStep);
+  OutputPort<msg::Measurement>& out_ = declare_output<msg::Measurement>("measurement");
 };
 
 }  // namespace sbw

@@ -28,7 +28,7 @@ void BM_PaperScenario(benchmark::State& state) {
   for (auto _ : state) {
     sbw::RunReport r = sbw::run_deployment(d, sbw::builtin_components(), sbw::RunOptions{out, {}});
     if (!r.outcome.completed()) state.SkipWithError("paper scenario did not complete");
-    benchmark::DoNotOptimize(r.stats.max_funnel_ratio);
+    benchmark::DoNotOptimize(r.metrics().max_funnel_ratio);
   }
   state.counters["sim_s_per_wall_s"] =
       benchmark::Counter(d.duration * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -44,7 +44,7 @@ void BM_Table2(benchmark::State& state) {
   for (auto _ : state) {
     sbw::RunReport r = sbw::run_deployment(d, sbw::builtin_components(), sbw::RunOptions{"", {}});
     if (!r.outcome.completed()) state.SkipWithError("the run did not complete");
-    benchmark::DoNotOptimize(r.stats.max_funnel_ratio);
+    benchmark::DoNotOptimize(r.metrics().max_funnel_ratio);
   }
 }
 BENCHMARK(BM_Table2)

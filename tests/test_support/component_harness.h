@@ -1,7 +1,8 @@
 #pragma once
-// Drives one component alone: the test publishes its inputs for a step,
-// steps it exactly as the executor would (same-step inputs at k, delayed at
-// k-1), and reads its outputs.
+// Drives one component alone: the test publishes its inputs for a step and
+// steps it by the executor's own step rule (runtime/step.h: same-step inputs
+// at k, delayed at k-1, `every`, the finiteness check, publish failures),
+// then reads its outputs.
 
 #include <memory>
 #include <stdexcept>
@@ -9,57 +10,63 @@
 
 #include "runtime/component.h"
 #include "runtime/local_transport.h"
+#include "runtime/step.h"
 
 namespace sbw::testing {
 
 class ComponentHarness {
  public:
-  explicit ComponentHarness(std::unique_ptr<Component> component, int64_t period_ns = 1'000'000)
-      : component_(std::move(component)), period_ns_(period_ns) {
-    for (InputPortBase* in : component_->inputs()) in->bind(transport_.open_channel(in->topic(), in->kind()));
-    for (OutputPortBase* out : component_->outputs())
-      out->bind(transport_.open_channel(out->topic(), out->kind()), 1, component_->name(), 1);
+  explicit ComponentHarness(std::unique_ptr<Component> component, int64_t period_ns = 1'000'000, int64_t every = 1)
+      : period_ns_(period_ns) {
+    node_.scheduled = ScheduledComponent{std::move(component), every};
+    Component& c = *node_.scheduled.component;
+    for (InputPortBase* in : c.inputs()) {
+      in->bind(transport_.open_channel(in->topic(), in->type()));
+      node_.inputs.push_back(WiredInput{in, 1, "test"});
+    }
+    for (OutputPortBase* out : c.outputs())
+      out->bind(transport_.open_channel(out->topic(), out->type()), 1, c.name(), 1);
+    c.seal();
   }
 
   // Publishes `sample` as the producer's sample of `step` on the topic of input `port`.
   template <class T>
   void feed(const std::string& port, int64_t step, T sample) {
-    for (InputPortBase* in : component_->inputs()) {
+    for (InputPortBase* in : component().inputs()) {
       if (in->name() != port) continue;
       sample.header().step(step);
-      transport_.open<T>(in->topic())->publish(sample);
+      transport_.open_channel(in->topic(), topic_type<T>())->publish(&sample);
       return;
     }
     throw std::runtime_error("no input port " + port);
   }
 
+  // Steps the component as the executor would; throws if an input was not fed
+  // or an output could not be published (non-finite), returns the step's status.
   StepStatus step(int64_t k) {
-    for (InputPortBase* in : component_->inputs()) {
-      const int64_t want = in->delay() == Delay::kSameStep ? k : k - 1;
-      if (!in->fetch(want)) throw std::runtime_error("harness: input " + in->name() + " not fed for step " + std::to_string(want));
-    }
-    StepContext ctx{k, static_cast<double>(k * period_ns_) * 1e-9, static_cast<double>(period_ns_) * 1e-9};
-    StepStatus s = component_->step(ctx);
-    if (s.is_ok())
-      for (OutputPortBase* out : component_->outputs()) {
-        out->stamp(k);
-        out->publish();
-      }
-    return s;
+    const RunOutcome o = step_once(node_, k, period_ns_, mode_);
+    if (o.completed()) return StepStatus::ok();
+    if (o.kind == FailureKind::kDiverged) return StepStatus::diverged(o.message);
+    if (o.kind == FailureKind::kStepFailed) return StepStatus::failed(o.message);
+    throw std::runtime_error("harness: " + o.message);
   }
 
   template <class T>
   const T& output(const std::string& port) {
-    for (OutputPortBase* out : component_->outputs())
-      if (out->name() == port) return static_cast<OutputPort<T>*>(out)->sample();
+    for (OutputPortBase* out : component().outputs())
+      if (out->name() == port) {
+        if (!out->type().same_as(topic_type<T>())) throw std::runtime_error("output " + port + " has another type");
+        return static_cast<OutputPort<T>*>(out)->sample();
+      }
     throw std::runtime_error("no output port " + port);
   }
 
-  Component& component() { return *component_; }
+  Component& component() { return *node_.scheduled.component; }
 
  private:
   LocalTransport transport_;
-  std::unique_ptr<Component> component_;
+  GraphNode node_;
+  LockstepMode mode_;
   int64_t period_ns_;
 };
 

@@ -1,4 +1,4 @@
-#include "app/consistency.h"
+#include "controller/observer_agreement.h"
 
 #include <fmt/format.h>
 
@@ -16,7 +16,7 @@ const P* params_of(const ComponentSpec& spec) {
 
 }  // namespace
 
-void check_consistency(const Deployment& d) {
+void check_observer_agreement(const Deployment& d) {
   const ComponentSpec* observer = nullptr;
   for (const ComponentSpec& c : d.components)
     if (params_of<FuzzyObserverComponent::Params>(c)) observer = &c;

@@ -1,0 +1,107 @@
+#include "app/component_process.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include "app/exit_codes.h"
+#include "app/process_planner.h"
+#include "app/progress_observer.h"
+#include "app/result_json.h"
+#include "app/run.h"
+#include "runtime/executor.h"
+
+namespace sbw {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void write_json(const std::string& path, const Json& j) {
+  const std::string tmp = path + ".tmp";
+  std::ofstream(tmp) << j.dump(2) << "\n";
+  std::filesystem::rename(tmp, path);  // readers never see half a file
+}
+
+}  // namespace
+
+int run_component_process(const Deployment& d, const ComponentRegistry& components,
+                          const TransportRegistry& transports, const ComponentProcessOptions& options) {
+  const auto started = Clock::now();
+  const TransportType& transport_type = transports.of(d);
+  if (!transport_type.connects_processes)
+    throw ConfigError(fmt::format("{}: transport: '{}' cannot connect processes (use a transport that can: dds)",
+                                  d.file, d.transport));
+  const std::string self = process_of(d, options.name, options.is_process);
+  check_wiring(d, components);  // the whole loop: every port wired, no same-step cycle anywhere
+  ProcessAssignment assignment = plan_process(d, components, self);
+  assignment.plan.realtime = d.mode == "realtime";
+  assignment.plan.stop = options.stop;
+
+  std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
+  // Ours, built exactly as in one process (remaps included, the whole deployment's topics known).
+  std::vector<ScheduledComponent> mine = build_components(d, components, options.out_dir, self);
+
+  RunOutcome outcome;
+  RunResults results;
+  double step0_seconds = -1;
+  double run_seconds = 0;
+  TransportStats stats;
+  std::map<std::string, ComponentTiming> timing;
+  {
+    std::unique_ptr<Transport> transport = transport_type.create(d, assignment.plan);
+    Executor executor(std::move(mine), *transport, RunIdentity{d.run_id, d.hash, d.period_ns}, assignment.remote);
+    ProgressObserver progress([&self](int64_t k, int64_t total) {
+      spdlog::info("[{}] step {}/{} ({:.0f} %)", self, k, total,
+                   100.0 * static_cast<double>(k) / static_cast<double>(total));
+    });
+    if (options.progress) executor.add_observer(&progress);
+    outcome = transport->connect();
+    if (outcome.completed()) {
+      step0_seconds = std::chrono::duration<double>(Clock::now() - started).count();
+      const auto run_start = Clock::now();
+      try {
+        if (d.mode == "realtime") {
+          RealtimeOptions rt;
+          rt.start = transport->agree_start_time(0.3);
+          for (const ComponentSpec* c : d.members(self)) rt.policies[c->name] = c->realtime;
+          outcome = executor.run_realtime(d.steps, rt, timing, options.stop);
+        } else {
+          outcome = executor.run(d.steps, options.stop);
+        }
+      } catch (const std::exception& e) {
+        outcome = RunOutcome::failure(FailureKind::kStartup, -1, self, e.what());
+        executor.run(0);  // finish(): close files
+      }
+      run_seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
+    } else {
+      executor.run(0);  // finish(): close files
+    }
+    if (outcome.component.empty()) outcome.component = self;
+    transport->finish(outcome);
+    stats = transport->stats();
+    results = executor.results();
+  }
+
+  Json j;
+  j["process"] = self;
+  j["components"] = assignment.components;
+  write_outcome(j, outcome);
+  j["steps_completed"] = outcome.steps_completed;
+  j["rejected_samples"] = stats.rejected_samples;
+  j["first_rejection"] = stats.first_rejection;
+  j["seconds_to_step0"] = step0_seconds;
+  j["run_seconds"] = run_seconds;  // from step 0 to the last step, before the drain
+  j["wall_seconds"] = std::chrono::duration<double>(Clock::now() - started).count();
+  j["results"] = results_json(results);
+  // In real time a failed peer does not stop the run; say so in the result.
+  if (outcome.completed() && !stats.peer_failure.empty()) j["peer_failure"] = stats.peer_failure;
+  for (auto& [name, t] : timing) j["timing"][name] = timing_json(summarize(t));
+  write_json(options.out_dir + "/" + kProcessDir + "/" + self + ".json", j);
+  if (!outcome.completed()) spdlog::error("[{}] {}: {}", self, outcome_code_name(outcome.code), outcome.message);
+  return exit_code_of(verdict_of(outcome, RunResults{}));
+}
+
+}  // namespace sbw

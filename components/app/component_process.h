@@ -1,0 +1,32 @@
+#pragma once
+// One process of a distributed run: what `sbw component NAME` and
+// `sbw process NAME` do. It builds its components exactly as a one-process
+// run would (remaps included), connects them to the other processes through
+// the deployment's transport, runs, and writes DIR/processes/PROCESS.json
+// (its outcome, results and timing) for the launcher to merge. The process
+// that runs the recorder writes DIR/recording.csv.
+
+#include <atomic>
+#include <string>
+
+#include "runtime/deployment.h"
+#include "runtime/registry.h"
+#include "runtime/transport_registry.h"
+
+namespace sbw {
+
+struct ComponentProcessOptions {
+  std::string name;         // a component (runs the process that holds it) or, with is_process, a process
+  bool is_process = false;
+  std::string out_dir;
+  bool progress = false;                    // log progress every 10 %
+  const std::atomic<bool>* stop = nullptr;  // set by SIGINT/SIGTERM
+};
+
+// Runs one process of `d`; returns its exit code (app/exit_codes.h).
+int run_component_process(const Deployment& d, const ComponentRegistry& components,
+                          const TransportRegistry& transports, const ComponentProcessOptions& options);
+
+inline constexpr const char* kProcessDir = "processes";
+
+}  // namespace sbw

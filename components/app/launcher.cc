@@ -1,0 +1,83 @@
+#include "app/launcher.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include "app/component_process.h"
+#include "app/exit_codes.h"
+#include "app/result_merge.h"
+#include "app/supervisor.h"
+
+namespace sbw {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void write_json(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  std::ofstream(tmp) << text;
+  std::filesystem::rename(tmp, path);  // readers never see half a file
+}
+
+}  // namespace
+
+LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,
+                               const TransportRegistry& transports, const LaunchOptions& options) {
+  const TransportType& transport = transports.of(d);
+  if (!transport.connects_processes)
+    throw ConfigError(fmt::format("{}: transport: '{}' cannot connect processes; a multi-process launch needs one "
+                                  "that can (dds)",
+                                  d.file, d.transport));
+  if (!options.host.empty() && d.find_host(options.host) == nullptr)
+    throw ConfigError(fmt::format("{}: no host '{}' in hosts", d.file, options.host));
+  const std::vector<std::string> order = check_wiring(d, components);
+  // The process of the last component in execution order (the sink: the
+  // recorder, typically) prints the run's progress; the others are quiet.
+  const std::string reporter = d.find(order.back())->process;
+  std::filesystem::create_directories(options.out_dir);
+  std::filesystem::remove_all(options.out_dir + "/" + kProcessDir);
+  std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
+  const std::string resolved = options.out_dir + "/" + kResolvedDeploymentFile;
+  std::ofstream(resolved) << d.resolved_yaml;
+
+  const auto start = Clock::now();
+  std::vector<ChildSpec> children;
+  std::vector<std::string> result_files;
+  for (const std::string& process : d.processes()) {
+    const std::vector<const ComponentSpec*> members = d.members(process);
+    if (!options.host.empty() && members.front()->host != options.host) continue;
+    ChildSpec child{process, {options.executable, "process", process, "--deployment", resolved, "--out", options.out_dir}};
+    if (process != reporter) child.argv.push_back("--quiet");
+    children.push_back(child);
+    result_files.push_back(options.out_dir + "/" + kProcessDir + "/" + process + ".json");
+  }
+
+  // After the first abnormal end, the others must stop on their own (they
+  // notice the lost peer); past a grace period they are terminated, then killed.
+  // Lockstep peers stop within input_timeout + lease of a failure; in real time
+  // the survivors keep running (fail-safe) until the end of the run.
+  SupervisionPolicy policy;
+  policy.grace_seconds = d.dds.input_timeout + d.dds.lease_duration + 5.0 + (d.mode == "realtime" ? d.duration : 0.0);
+  policy.stop = options.stop;
+  const std::vector<ChildExit> exits = supervise(children, policy);
+  if (transport.cleanup) transport.cleanup(d, options.host.empty());
+
+  MergedRun merged = merge_process_results(d, exits, result_files);
+  LaunchReport report;
+  report.run = merged.report;
+  report.run.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  report.run.real_time_factor = report.run.wall_seconds > 0 ? report.run.simulated_seconds / report.run.wall_seconds : 0;
+  report.launch_to_step0_seconds = merged.launch_to_step0_seconds;
+  Json extra;
+  extra["transport"] = d.transport;
+  extra["launch_to_step0_seconds"] = report.launch_to_step0_seconds;
+  extra["processes"] = merged.processes;
+  write_json(options.out_dir + "/" + kSummaryFile, summary_json(d, report.run, extra));
+  report.exit_code = exit_code_of(report.run.verdict());
+  return report;
+}
+
+}  // namespace sbw

@@ -1,0 +1,35 @@
+#pragma once
+// `sbw launch F --out DIR`: one child process per process of the deployment
+// on this host (components grouped by their `process:` key; default one per
+// component), supervised until all end, their results merged into
+// DIR/summary.json in the format of a one-process run, plus the per-process
+// outcomes. Each child writes DIR/processes/PROCESS.json; the one that runs
+// the recorder writes DIR/recording.csv.
+
+#include <atomic>
+#include <string>
+
+#include "app/run.h"
+#include "runtime/deployment.h"
+#include "runtime/registry.h"
+#include "runtime/transport_registry.h"
+
+namespace sbw {
+
+struct LaunchOptions {
+  std::string out_dir;
+  std::string host;        // only the processes placed on this host ("" = all)
+  std::string executable;  // path of the sbw binary to start children with
+  std::atomic<bool>* stop = nullptr;
+};
+
+struct LaunchReport {
+  RunReport run;
+  int exit_code = 0;
+  double launch_to_step0_seconds = -1;  // slowest process, from launch to starting step 0
+};
+
+LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,
+                               const TransportRegistry& transports, const LaunchOptions& options);
+
+}  // namespace sbw

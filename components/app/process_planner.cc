@@ -1,0 +1,80 @@
+#include "app/process_planner.h"
+
+#include <fmt/format.h>
+
+#include "app/run.h"
+
+namespace sbw {
+
+DeploymentTopics map_topics(const Deployment& d, const ComponentRegistry& registry) {
+  DeploymentTopics m;
+  for (ScheduledComponent& sc : build_components(d, registry, "")) {
+    const Component& c = *sc.component;
+    for (const OutputPortBase* o : c.outputs()) m.producer[o->topic()] = {c.name(), sc.every, &o->type()};
+    for (const InputPortBase* i : c.inputs()) m.readers[i->topic()].insert(c.name());
+  }
+  return m;
+}
+
+std::string process_of(const Deployment& d, const std::string& component_or_process, bool is_process) {
+  if (!is_process) {
+    if (const ComponentSpec* c = d.find(component_or_process)) return c->process;
+    std::vector<std::string> names;
+    for (const ComponentSpec& c : d.components) names.push_back(c.name);
+    throw ConfigError(fmt::format("{}: no component '{}' (components: {})", d.file, component_or_process,
+                                  fmt::join(names, ", ")));
+  }
+  if (d.process_index(component_or_process) < 0)
+    throw ConfigError(fmt::format("{}: no process '{}' (processes: {})", d.file, component_or_process,
+                                  fmt::join(d.processes(), ", ")));
+  return component_or_process;
+}
+
+ProcessAssignment plan_process(const Deployment& d, const ComponentRegistry& registry, const std::string& process) {
+  const DeploymentTopics topics = map_topics(d, registry);
+  std::map<std::string, std::string> process_of_component;
+  for (const ComponentSpec& c : d.components) process_of_component[c.name] = c.process;
+
+  ProcessAssignment a;
+  ProcessPlan& plan = a.plan;
+  plan.self = process;
+  plan.index = d.process_index(process);
+  plan.address = d.find_host(d.members(process).front()->host)->address;
+  plan.run_id = d.run_id;
+  plan.deployment_hash = d.hash;
+  for (const std::string& p : d.processes())
+    if (p != process) plan.peers.push_back({p, d.find_host(d.members(p).front()->host)->address, d.process_index(p)});
+  for (const ComponentSpec* c : d.members(process)) a.components.push_back(c->name);
+
+  auto has_route = [&plan](const std::string& topic) {
+    for (const TopicRoute& r : plan.routes)
+      if (r.topic == topic) return true;
+    return false;
+  };
+  // Topics produced here: who elsewhere reads them.
+  for (const auto& [topic, producer] : topics.producer) {
+    if (process_of_component[producer.component] != process) continue;
+    TopicRoute r{topic, producer.type, true, {}, "", ""};
+    std::set<std::string> reader_processes;
+    if (topics.readers.count(topic))
+      for (const std::string& reader : topics.readers.at(topic))
+        if (process_of_component[reader] != process) reader_processes.insert(process_of_component[reader]);
+    r.remote_readers.assign(reader_processes.begin(), reader_processes.end());
+    plan.routes.push_back(r);
+  }
+  // Topics read here and produced elsewhere (an optional input without any producer is not routed).
+  for (const auto& [topic, readers] : topics.readers) {
+    auto p = topics.producer.find(topic);
+    if (p == topics.producer.end() || process_of_component[p->second.component] == process || has_route(topic))
+      continue;
+    bool read_here = false;
+    for (const std::string& reader : readers) read_here |= process_of_component[reader] == process;
+    if (!read_here) continue;
+    plan.routes.push_back(
+        {topic, p->second.type, false, {}, p->second.component, process_of_component[p->second.component]});
+    a.remote[topic] = {p->second.component, p->second.every};
+  }
+  return a;
+}
+
+}  // namespace sbw

@@ -1,0 +1,44 @@
+#pragma once
+// Planning a distributed run: which process runs which components, who
+// produces and reads each topic, and what one process must send and receive
+// (runtime/process_plan.h). Nothing here talks to a network.
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "runtime/deployment.h"
+#include "runtime/graph.h"
+#include "runtime/process_plan.h"
+#include "runtime/registry.h"
+
+namespace sbw {
+
+// Who produces and who reads each topic, over the whole deployment.
+struct DeploymentTopics {
+  struct Producer {
+    std::string component;
+    int64_t every = 1;
+    const TopicType* type = nullptr;
+  };
+  std::map<std::string, Producer> producer;                 // topic -> producer
+  std::map<std::string, std::set<std::string>> readers;     // topic -> reading components
+};
+
+DeploymentTopics map_topics(const Deployment& d, const ComponentRegistry& registry);
+
+// The process a component runs in (`is_process`: the name is a process).
+// Throws ConfigError naming the known ones.
+std::string process_of(const Deployment& d, const std::string& component_or_process, bool is_process);
+
+struct ProcessAssignment {
+  ProcessPlan plan;
+  std::map<std::string, RemoteProducer> remote;  // topics this process reads from other processes
+  std::vector<std::string> components;           // its components, in deployment order
+};
+
+// The plan of process `process`: its peers and the routes of its topics.
+ProcessAssignment plan_process(const Deployment& d, const ComponentRegistry& registry, const std::string& process);
+
+}  // namespace sbw

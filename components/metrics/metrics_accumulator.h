@@ -1,0 +1,33 @@
+#pragma once
+// Accumulates the figures of merit of a run (runtime/run_results.h,
+// RunMetrics) step by step, from exactly the values the run_metrics
+// component publishes on its Tracking topic and the command.
+
+#include <cstdint>
+#include <vector>
+
+#include "runtime/run_results.h"
+
+namespace sbw {
+
+class MetricsAccumulator {
+ public:
+  explicit MetricsAccumulator(double settle_time = 0) { m_.settle_time = settle_time; }
+
+  // One step at time t: the funnel ratio (>= 1 or not finite: outside), the
+  // tracking error e = delta_f - y_d and the command u_m.
+  void add(double t, double period, double funnel_ratio, double tracking_error, double u_m);
+  // Real time: sensor sample published -> applied torque published, one step [us].
+  void add_latency(float us) { latency_us_.push_back(us); }
+  // The figures so far (RMS and percentiles computed here).
+  RunMetrics result() const;
+
+ private:
+  RunMetrics m_;
+  double sum_sq_ = 0, sum_sq_after_ = 0;
+  double previous_u_m_ = 0;
+  int64_t steps_after_ = 0;
+  std::vector<float> latency_us_;
+};
+
+}  // namespace sbw

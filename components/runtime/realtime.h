@@ -1,0 +1,36 @@
+#pragma once
+// Real-time mode (HIL style): what a component does when it misses its
+// deadline or an input goes stale, and what is measured per component.
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace sbw {
+
+struct RealtimePolicy {
+  // publish: the late result goes out anyway (counted); hold: the last
+  // output is repeated instead; fail_safe: all-zero output; abort: stop.
+  enum class Overrun { kPublish, kHold, kFailSafe, kAbort } overrun = Overrun::kPublish;
+  int64_t stale_limit = 50;  // steps: an input with a fail-safe older than this is replaced by it
+};
+
+struct RealtimeOptions {
+  std::chrono::steady_clock::time_point start;      // release time of step 0
+  std::map<std::string, RealtimePolicy> policies;   // by component name (absent: defaults)
+};
+
+// Per-component real-time measurements.
+struct ComponentTiming {
+  std::vector<float> compute_us;    // duration of step()
+  std::vector<float> input_age_us;  // oldest input at use: now - its publication time
+  int64_t steps = 0;
+  int64_t deadline_misses = 0;      // steps where an input needed for this step was late (held)
+  int64_t overruns = 0;             // steps that finished after their deadline
+  int64_t stale_steps = 0;          // steps that used a fail-safe input
+  std::string first_stale;          // which input went stale first, from whom, at which step
+};
+
+}  // namespace sbw

@@ -1,0 +1,158 @@
+#include "runtime/step.h"
+
+#include <fmt/format.h>
+
+namespace sbw {
+namespace {
+
+int64_t ns_since_epoch(SteadyClock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+
+RunOutcome step_failure(const Component& c, const StepContext& ctx, const StepStatus& status) {
+  return RunOutcome::failure(status.code == StepStatus::Code::kDiverged ? FailureKind::kDiverged
+                                                                        : FailureKind::kStepFailed,
+                             ctx.step, c.name(), fmt::format("step {} (t = {} s): {}", ctx.step, ctx.time, status.message));
+}
+
+// Stamps, checks and publishes the outputs of a step; a completed outcome if all went out.
+RunOutcome publish_outputs(Component& c, const StepContext& ctx, int64_t publish_time_ns) {
+  // Check every output before sending any: a diverged step publishes nothing.
+  for (OutputPortBase* out : c.outputs()) {
+    const std::string bad = out->stamp(ctx.step, publish_time_ns);
+    if (!bad.empty())
+      return RunOutcome::failure(FailureKind::kNonFinite, ctx.step, c.name(),
+                                 fmt::format("step {} (t = {} s): output '{}' field '{}' is not finite", ctx.step,
+                                             ctx.time, out->name(), bad));
+  }
+  for (OutputPortBase* out : c.outputs()) {
+    const std::string why = out->publish();
+    if (!why.empty())
+      return RunOutcome::failure(FailureKind::kPublishFailed, ctx.step, c.name(),
+                                 fmt::format("step {}: output '{}' on topic '{}': {}", ctx.step, out->name(),
+                                             out->topic(), why));
+  }
+  return {};
+}
+
+}  // namespace
+
+StepMode::Fetch LockstepMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcome& failure) {
+  Component& c = node.component();
+  for (const WiredInput& in : node.inputs) {
+    const int64_t want = in.wanted_step(k);
+    if (in.port->fetch(want)) continue;
+    const RunOutcome why = in.port->channel()->failure();
+    const FailureKind kind = why.kind == FailureKind::kNone ? FailureKind::kMissingInput : why.kind;
+    failure = RunOutcome::failure(
+        kind, k, c.name(),
+        fmt::format("step {}: input '{}' of '{}' got no sample of step {} from '{}' on topic '{}'{}{}", k,
+                    in.port->name(), c.name(), want, in.producer, in.port->topic(), why.message.empty() ? "" : ": ",
+                    why.message),
+        why.peer.empty() ? in.producer : why.peer);
+    return Fetch::kFailed;
+  }
+  return Fetch::kReady;
+}
+
+StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcome&) {
+  Component& c = node.component();
+  auto pol = options_.policies.find(c.name());
+  policy_ = pol == options_.policies.end() ? RealtimePolicy{} : pol->second;
+  ComponentTiming& t = timing_[c.name()];
+  deadline_ = release_ + node.scheduled.every * period_;
+  late_ = stale_ = false;
+  bool never_received = false;
+  oldest_publish_ = 0;
+  for (const WiredInput& in : node.inputs) {
+    const int64_t want = in.wanted_step(k);
+    // Delayed inputs are due at release: never wait for them.
+    const SteadyClock::time_point wait_until =
+        in.port->delay() == Delay::kSameStep ? deadline_ : SteadyClock::now();
+    const int64_t got = in.port->fetch_newest(want, wait_until);
+    if (got != want && want >= 0) late_ = true;
+    // A same-step input that has never delivered blocks the step. A delayed one
+    // keeps its declared initial value until its first sample, as at k = 0:
+    // blocking on it would deadlock a loop whose first step was missed
+    // (observer waits for the controller's command, the controller for the estimate).
+    if (got < 0 && want >= 0 && !in.port->has_received() && in.port->delay() == Delay::kSameStep)
+      never_received = true;
+    const int64_t age = got < 0 ? want + 1 : want - got;
+    if (in.port->has_fail_safe() && want >= 0 && age > policy_.stale_limit) {
+      in.port->use_initial();  // fail-safe input
+      stale_ = true;
+      if (t.first_stale.empty())
+        t.first_stale = fmt::format("step {}: input '{}' from '{}' is {} steps old: using its fail-safe value", k,
+                                    in.port->name(), in.producer, age);
+    }
+    const int64_t published = in.port->current_publish_time_ns();
+    if (published > 0 && (oldest_publish_ == 0 || published < oldest_publish_)) oldest_publish_ = published;
+  }
+  if (never_received && !stale_) {
+    // An input has never delivered: running on default samples would be
+    // garbage (mu = 0, ...). Skip the step; it counts as a deadline miss.
+    ++t.steps;
+    ++t.deadline_misses;
+    return Fetch::kSkip;
+  }
+  return Fetch::kReady;
+}
+
+void RealtimeMode::begin_compute(GraphNode& node) {
+  begin_ = SteadyClock::now();
+  if (oldest_publish_ > 0)
+    timing_[node.component().name()].input_age_us.push_back(
+        static_cast<float>(ns_since_epoch(begin_) - oldest_publish_) * 1e-3f);
+}
+
+bool RealtimeMode::end_compute(GraphNode& node, const StepContext& ctx, bool step_ok, RunOutcome& failure) {
+  Component& c = node.component();
+  ComponentTiming& t = timing_[c.name()];
+  const SteadyClock::time_point end = SteadyClock::now();
+  t.compute_us.push_back(std::chrono::duration<float, std::micro>(end - begin_).count());
+  ++t.steps;
+  t.deadline_misses += late_ ? 1 : 0;
+  t.stale_steps += stale_ ? 1 : 0;
+  if (!step_ok || end <= deadline_) return true;
+  ++t.overruns;
+  if (policy_.overrun == RealtimePolicy::Overrun::kAbort) {
+    failure = RunOutcome::failure(FailureKind::kOverrun, ctx.step, c.name(),
+                                  fmt::format("step {}: overran its deadline by {:.1f} us (overrun policy: abort)",
+                                              ctx.step, std::chrono::duration<double, std::micro>(end - deadline_).count()));
+    return false;
+  }
+  for (OutputPortBase* out : c.outputs()) {
+    if (policy_.overrun == RealtimePolicy::Overrun::kHold) out->restore_previous();
+    if (policy_.overrun == RealtimePolicy::Overrun::kFailSafe) out->set_fail_safe();
+  }
+  return true;
+}
+
+int64_t RealtimeMode::publish_time_ns() const { return ns_since_epoch(SteadyClock::now()); }
+
+RunOutcome step_once(GraphNode& node, int64_t k, int64_t period_ns, StepMode& mode) {
+  const int64_t every = node.scheduled.every;
+  if (k % every != 0) return {};
+  Component& c = node.component();
+  RunOutcome failure;
+  switch (mode.fetch_inputs(node, k, failure)) {
+    case StepMode::Fetch::kFailed: return failure;
+    case StepMode::Fetch::kSkip: return {};
+    case StepMode::Fetch::kReady: break;
+  }
+  const StepContext ctx{k, static_cast<double>(k * period_ns) * 1e-9,
+                        static_cast<double>(period_ns) * 1e-9 * static_cast<double>(every)};
+  mode.begin_compute(node);
+  StepStatus status;
+  try {
+    status = c.step(ctx);
+  } catch (const std::exception& e) {
+    return RunOutcome::failure(FailureKind::kException, k, c.name(),
+                               fmt::format("step {} (t = {} s): threw: {}", k, ctx.time, e.what()));
+  }
+  if (!mode.end_compute(node, ctx, status.is_ok(), failure)) return failure;
+  if (!status.is_ok()) return step_failure(c, ctx, status);
+  return publish_outputs(c, ctx, mode.publish_time_ns());
+}
+
+}  // namespace sbw
