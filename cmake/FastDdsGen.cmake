@@ -1,35 +1,42 @@
-# sbw_generate_idl(<target> <idl file>)
+# sbw_generate_idl(<target> <idl file> [OUTPUT_DIR <dir under generated/>]
+#                  [INCLUDE_DIRS <idl include dirs...>] [LINK <targets...>])
 # Runs fastddsgen at build time and builds the generated types into a static
-# library <target>. The plain data types need only Fast CDR; the PubSubTypes
-# (needed by the DDS transport only) go into <target>_pubsub, which links Fast DDS.
+# library <target>. The data types need only Fast CDR; the DDS type support
+# is the transport's own generic one (components/dds), so fastddsgen's
+# PubSubTypes are generated but not compiled. OUTPUT_DIR defaults to sbw/msg
+# (headers included as "sbw/msg/<stem>.h"). An IDL that #includes another
+# gets that one generated too; only its own .cxx is compiled here, and the
+# included types come from LINK (e.g. sbw_msgs).
 find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
 
 function(sbw_generate_idl target idl)
+  cmake_parse_arguments(ARG "" "OUTPUT_DIR" "INCLUDE_DIRS;LINK" ${ARGN})
+  if(NOT ARG_OUTPUT_DIR)
+    set(ARG_OUTPUT_DIR sbw/msg)
+  endif()
   get_filename_component(stem ${idl} NAME_WE)
-  set(out ${CMAKE_BINARY_DIR}/generated/sbw/msg)
+  set(out ${CMAKE_BINARY_DIR}/generated/${ARG_OUTPUT_DIR})
   set(types_src ${out}/${stem}.cxx)
   set(types_hdr ${out}/${stem}.h)
-  set(pubsub_src ${out}/${stem}PubSubTypes.cxx)
-  set(pubsub_hdr ${out}/${stem}PubSubTypes.h)
+  set(include_flags)
+  foreach(dir ${ARG_INCLUDE_DIRS})
+    list(APPEND include_flags -I ${dir})
+  endforeach()
   add_custom_command(
-    OUTPUT ${types_src} ${types_hdr} ${pubsub_src} ${pubsub_hdr}
+    OUTPUT ${types_src} ${types_hdr}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
-    COMMAND ${FASTDDSGEN_EXECUTABLE} -replace -d ${out} ${idl} > ${out}/fastddsgen.log
+    COMMAND ${FASTDDSGEN_EXECUTABLE} -replace ${include_flags} -d ${out} ${idl} > ${out}/fastddsgen-${stem}.log
     DEPENDS ${idl}
     COMMENT "fastddsgen ${stem}.idl"
     VERBATIM)
   add_library(${target} STATIC ${types_src})
-  target_include_directories(${target} PUBLIC ${CMAKE_BINARY_DIR}/generated)
+  target_include_directories(${target} PUBLIC ${CMAKE_BINARY_DIR}/generated ${out})
   # fixed_string<N> lives in a header-only part of Fast DDS; no Fast DDS library is linked.
-  target_link_libraries(${target} PUBLIC fastcdr)
+  target_link_libraries(${target} PUBLIC fastcdr ${ARG_LINK})
   get_target_property(rtps_inc fastrtps INTERFACE_INCLUDE_DIRECTORIES)
   if(rtps_inc)
     target_include_directories(${target} SYSTEM PUBLIC ${rtps_inc})
   endif()
   target_compile_options(${target} PRIVATE -w)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
-  add_library(${target}_pubsub STATIC ${pubsub_src})
-  target_link_libraries(${target}_pubsub PUBLIC ${target} fastrtps)
-  target_compile_options(${target}_pubsub PRIVATE -w)
 endfunction()

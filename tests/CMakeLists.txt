@@ -21,6 +21,11 @@ function(sbw_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL ${serial})
 endfunction()
 
+# A topic type and a component defined in the test tree only (tests/extension/).
+sbw_generate_idl(sbw_ext_msgs ${CMAKE_CURRENT_SOURCE_DIR}/extension/lateral_topics.idl
+                 OUTPUT_DIR sbw_ext/msg INCLUDE_DIRS ${CMAKE_SOURCE_DIR}/idl LINK sbw_msgs)
+target_link_libraries(sbw_test_support PUBLIC sbw_ext_msgs)
+
 # Unit tests live next to their component.
 set(C ${CMAKE_SOURCE_DIR}/components)
 sbw_add_test(unit_tests
@@ -36,7 +41,8 @@ sbw_add_test(unit_tests
   ${C}/controller/adrc_controller_test.cc)
 
 # Whole-system tests.
-sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_test.cc recording_checksum_test.cc overrides_test.cc)
+sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_test.cc recording_checksum_test.cc overrides_test.cc
+  extension_test.cc runtime_contract_test.cc)
 # Multi-process tests over DDS (each test on its own domain id).
 sbw_add_test(distributed_tests distributed_test.cc)
 # Real-time runs measure timing: alone on the machine.
