@@ -153,8 +153,9 @@ int cmd_validate(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = sbw::load_deployment(path, sbw::builtin_components(), overrides_from(cmd, a));
   // Building and wiring the components checks ports, types and same-step cycles too.
   const std::vector<std::string> order = sbw::check_wiring(d, sbw::builtin_components());
-  fmt::print("{}: ok: '{}', {} components, {} steps of {} ns, hash {:016x}\n  execution order: {}\n", path, d.name,
-             order.size(), d.steps, d.period_ns, d.hash, fmt::join(order, " -> "));
+  fmt::print("{}: ok: '{}', {} components, {} steps of {} ns, deployment hash {:016x}, scenario hash {:016x}\n"
+             "  execution order: {}\n",
+             path, d.name, order.size(), d.steps, d.period_ns, d.hash, d.scenario_hash, fmt::join(order, " -> "));
   return 0;
 }
 

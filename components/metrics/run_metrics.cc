@@ -23,12 +23,7 @@ StepStatus RunMetricsComponent::step(const StepContext& ctx) {
   if (sensed.publish_time_ns() > 0 && applied.publish_time_ns() > 0 && sensed.step() == ctx.step &&
       applied.step() == ctx.step)
     metrics_.add_latency(static_cast<float>(applied.publish_time_ns() - sensed.publish_time_ns()) * 1e-3f);
-  msg::Tracking& t = out_.sample();
-  t.chi_1(chi_1);
-  t.tracking_error(e);
-  // A ratio without a bound is infinite: published as the largest double, so the sample stays finite.
-  t.funnel_ratio(std::isfinite(ratio) ? ratio : std::numeric_limits<double>::max());
-  t.outside_funnel(!(ratio < 1.0));
+  out_.sample().chi_1(chi_1);
   return StepStatus::ok();
 }
 

@@ -12,7 +12,7 @@
 // | plant_state | in  | plant_state | PlantState      | same step: delta_f (the true angle) |
 // | command     | in  | command     | ActuatorCommand | same step: u_m |
 // | actuation   | in  | actuation   | Actuation       | same step: its publication time (latency) |
-// | tracking    | out | tracking    | Tracking        | every step |
+// | tracking    | out | tracking    | Tracking        | every step: chi_1 |
 //
 //   chi_1 = y - y_d,  e = delta_f - y_d
 //   funnel ratio = |chi_1| / (rho mu), rho = rho_max if chi_1 >= 0 else rho_min (eq. 12);

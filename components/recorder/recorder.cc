@@ -10,6 +10,7 @@ RecorderComponent::RecorderComponent(std::string name, const Params& params, con
     : Component(std::move(name)), params_(params) {
   // While the deployment's topics are being collected, a recorder reads nothing.
   if (!ctx.topics_known) return;
+  if (!ctx.out_dir.empty()) path_ = ctx.out_dir + "/" + params.file;
   std::vector<PublishedTopic> chosen;
   if (params.topics.empty()) {
     chosen = ctx.topics;
@@ -46,7 +47,6 @@ RecorderComponent::RecorderComponent(std::string name, const Params& params, con
     for (const std::string& f : p.type->fields()) columns_.push_back(uses[f] > 1 ? p.topic + "." + f : f);
   }
   row_.resize(columns_.size());
-  if (!ctx.out_dir.empty()) path_ = ctx.out_dir + "/" + params.file;
   reset();
 }
 
@@ -62,8 +62,8 @@ void RecorderComponent::reset() {
 }
 
 StepStatus RecorderComponent::step(const StepContext& ctx) {
-  ++rows_;
   if (!writer_) return StepStatus::ok();
+  ++rows_;
   double* out = row_.data();
   *out++ = ctx.time;
   for (const InputPortBase* in : recorded_) {

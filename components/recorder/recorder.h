@@ -14,7 +14,8 @@
 // topics share is written TOPIC.FIELD for both. SI units, radians. Numbers are
 // written in the shortest form that reads back as the same double, so the file
 // is exact and byte-identical across runs of the same deployment. Formatting
-// and writing happen on a background thread (CsvWriter).
+// and writing happen on a background thread (CsvWriter). Without an output
+// directory (benchmarks) the recorder is idle: not stepped, nothing read.
 
 #include <memory>
 #include <string>
@@ -46,6 +47,9 @@ class RecorderComponent final : public Component {
   void reset() override;
   StepStatus finish() override;
   void write_results(RunResults& results) const override;
+
+  // Without an output directory there is nothing to record: not stepped at all.
+  bool idle() const override { return path_.empty(); }
 
   // The column names, "t" first.
   const std::vector<std::string>& columns() const { return columns_; }

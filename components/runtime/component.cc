@@ -40,37 +40,16 @@ void OutputPortBase::bind(std::shared_ptr<Channel> channel, uint64_t run_id, con
   h.deployment_hash(deployment_hash);
 }
 
-std::string OutputPortBase::stamp(int64_t step, int64_t publish_time_ns) {
-  void* s = sample_ptr();
-  msg::SampleHeader& h = type_.header(s);
-  h.step(step);
-  h.publish_time_ns(publish_time_ns);
-  return type_.first_non_finite(s);
-}
-
-std::string OutputPortBase::publish() {
-  if (keep_previous_) remember_previous();
-  if (channel_->publish(sample_ptr())) return {};
+std::string OutputPortBase::why_not() const {
   const std::string why = channel_->failure().message;
   return why.empty() ? std::string("publish failed") : why;
-}
-
-std::vector<InputPortBase*> Component::inputs() const {
-  std::vector<InputPortBase*> out;
-  for (const auto& p : inputs_) out.push_back(p.get());
-  return out;
-}
-
-std::vector<OutputPortBase*> Component::outputs() const {
-  std::vector<OutputPortBase*> out;
-  for (const auto& p : outputs_) out.push_back(p.get());
-  return out;
 }
 
 InputPortBase& Component::declare_input(const std::string& name, const TopicType& type, Delay delay) {
   check_declarable(name);
   auto* port = new AnyInputPort(name, type, delay);
   inputs_.emplace_back(port);
+  input_ptrs_.push_back(port);
   return *port;
 }
 

@@ -131,11 +131,13 @@ class OutputPortBase {
   void bind(std::shared_ptr<Channel> channel, uint64_t run_id, const std::string& producer, uint64_t deployment_hash);
   bool bound() const { return channel_ != nullptr; }
   // Stamps the header with `step` (and the publication time, real-time mode
-  // only) and checks the payload: "" if every field is finite, else the name
-  // of the first bad field.
-  std::string stamp(int64_t step, int64_t publish_time_ns = 0);
-  // Sends the stamped sample; "" if sent, else why not.
-  std::string publish();
+  // only) and checks the payload: true if every field is finite.
+  virtual bool stamp(int64_t step, int64_t publish_time_ns = 0) = 0;
+  // The first payload field that is not finite ("" if none).
+  std::string first_non_finite() { return type_.first_non_finite(sample_ptr()); }
+  // Sends the stamped sample; false if it could not be sent (why_not() says why).
+  virtual bool publish() = 0;
+  std::string why_not() const;
   // Real-time overrun policies: replace this step's sample before publishing.
   virtual void restore_previous() = 0;  // hold the last published output
   virtual void set_fail_safe() = 0;     // all payload fields zero (e.g. zero torque)
@@ -146,13 +148,13 @@ class OutputPortBase {
  protected:
   OutputPortBase(std::string name, const TopicType& type) : name_(name), topic_(std::move(name)), type_(type) {}
   virtual void* sample_ptr() = 0;
-  virtual void remember_previous() = 0;
+  Channel& channel() { return *channel_; }
+  bool keep_previous_ = false;
 
  private:
   std::string name_;
   std::string topic_;
   const TopicType& type_;
-  bool keep_previous_ = false;
   std::shared_ptr<Channel> channel_;
 };
 
@@ -164,12 +166,24 @@ class OutputPort final : public OutputPortBase {
   void restore_previous() override { keep_header([this] { sample_ = previous_; }); }
   void set_fail_safe() override { keep_header([this] { sample_ = T{}; }); }
   void reset() override { keep_header([this] { sample_ = previous_ = T{}; }); }
+  // Typed: this runs for every output of every step.
+  bool stamp(int64_t step, int64_t publish_time_ns) override {
+    msg::SampleHeader& h = sample_.header();
+    h.step(step);
+    h.publish_time_ns(publish_time_ns);
+    double probe = 0.0;  // v * 0 is 0 for finite v and NaN for inf or NaN
+    TopicFields<T>::visit(sample_, [&probe](const char*, int, double v) { probe += v * 0.0; });
+    return probe == 0.0;
+  }
+  bool publish() override {
+    if (keep_previous_) previous_ = sample_;
+    return channel().publish(&sample_);
+  }
 
  private:
   friend class Component;
   explicit OutputPort(std::string name) : OutputPortBase(std::move(name), topic_type<T>()) {}
   void* sample_ptr() override { return &sample_; }
-  void remember_previous() override { previous_ = sample_; }
   template <class F>
   void keep_header(F&& f) {
     const msg::SampleHeader h = sample_.header();
@@ -205,8 +219,8 @@ class Component {
   Component& operator=(const Component&) = delete;
 
   const std::string& name() const { return name_; }
-  std::vector<InputPortBase*> inputs() const;
-  std::vector<OutputPortBase*> outputs() const;
+  const std::vector<InputPortBase*>& inputs() const { return input_ptrs_; }
+  const std::vector<OutputPortBase*>& outputs() const { return output_ptrs_; }
 
   virtual StepStatus step(const StepContext& ctx) = 0;
   // Back to the state before step 0, with the same parameters: a built graph
@@ -217,6 +231,10 @@ class Component {
   virtual StepStatus finish() { return StepStatus::ok(); }
   // What this component adds to the run's results (summary.json).
   virtual void write_results(RunResults& results) const {}
+  // A component with nothing to do in this run (a recorder without an output
+  // directory) is not stepped: its inputs are not even fetched. Decided at
+  // construction; only a component without outputs may be idle.
+  virtual bool idle() const { return false; }
 
   // Called by the executor once the ports are wired: declaring another port
   // after that is a programming error.
@@ -229,6 +247,7 @@ class Component {
     check_declarable(name);
     auto* port = new InputPort<T>(name, delay, std::move(initial), stale, wiring);
     inputs_.emplace_back(port);
+    input_ptrs_.push_back(port);
     return *port;
   }
   InputPortBase& declare_input(const std::string& name, const TopicType& type, Delay delay);
@@ -237,6 +256,7 @@ class Component {
     check_declarable(name);
     auto* port = new OutputPort<T>(name);
     outputs_.emplace_back(port);
+    output_ptrs_.push_back(port);
     return *port;
   }
 
@@ -246,6 +266,8 @@ class Component {
   std::string name_;
   std::vector<std::unique_ptr<InputPortBase>> inputs_;
   std::vector<std::unique_ptr<OutputPortBase>> outputs_;
+  std::vector<InputPortBase*> input_ptrs_;  // the same ports, for iteration in the step path
+  std::vector<OutputPortBase*> output_ptrs_;
   bool sealed_ = false;
 };
 

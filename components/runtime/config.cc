@@ -185,18 +185,48 @@ std::string format_double(double v) {
   return s;
 }
 
-void ParamWriter::write_value(double v) { out_ << format_double(v); }
+void ParamWriter::write_value(double v) { *yaml_ << format_double(v); }
 
 void ParamWriter::write_value(const std::vector<std::string>& v) {
-  out_ << YAML::Flow << YAML::BeginSeq;
-  for (const std::string& x : v) out_ << x;
-  out_ << YAML::EndSeq;
+  *yaml_ << YAML::Flow << YAML::BeginSeq;
+  for (const std::string& x : v) *yaml_ << x;
+  *yaml_ << YAML::EndSeq;
 }
 
 void ParamWriter::write_value(const std::vector<double>& v) {
-  out_ << YAML::Flow << YAML::BeginSeq;
-  for (double x : v) out_ << format_double(x);
-  out_ << YAML::EndSeq;
+  *yaml_ << YAML::Flow << YAML::BeginSeq;
+  for (double x : v) *yaml_ << format_double(x);
+  *yaml_ << YAML::EndSeq;
+}
+
+void ParamWriter::line(const std::string& value) {
+  *text_ += prefix_;
+  *text_ += '=';
+  *text_ += value;
+  *text_ += '\n';
+}
+
+void ParamWriter::write_text(double v) { line(format_double(v)); }
+
+void ParamWriter::write_text(const std::string& v) {
+  std::string escaped;  // one line per value, whatever the text
+  for (char c : v) {
+    if (c == '\\' || c == '\n') escaped += '\\';
+    escaped += c == '\n' ? 'n' : c;
+  }
+  line(escaped);
+}
+
+void ParamWriter::write_text(const std::vector<double>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + format_double(v[i]);
+  line(s + "]");
+}
+
+void ParamWriter::write_text(const std::vector<std::string>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + v[i];
+  line(s + "]");
 }
 
 }  // namespace sbw

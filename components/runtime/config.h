@@ -131,39 +131,74 @@ class ParamReader {
   std::set<std::string> used_;
 };
 
-// Emits a struct's fields as a YAML mapping body (keys and values), in visit order.
+// Emits a struct's fields in visit order: as a YAML mapping body (keys and
+// values), or as canonical "path=value" lines (identity hashes: as exact as
+// the YAML, and much cheaper to produce).
 class ParamWriter {
  public:
-  explicit ParamWriter(YAML::Emitter& out) : out_(out) {}
+  explicit ParamWriter(YAML::Emitter& out) : yaml_(&out) {}
+  ParamWriter(std::string& text, std::string prefix) : text_(&text), prefix_(std::move(prefix)) {}
 
   template <class T>
   void operator()(const char* key, const T& value, Check<T> = {}) {
-    out_ << YAML::Key << key << YAML::Value;
-    write_value(value);
+    if (yaml_ != nullptr) {
+      *yaml_ << YAML::Key << key << YAML::Value;
+      write_value(value);
+      return;
+    }
+    const std::size_t saved = prefix_.size();
+    if (!prefix_.empty()) prefix_ += '.';
+    prefix_ += key;
+    write_text(value);
+    prefix_.resize(saved);
   }
 
  private:
   void write_value(double v);
-  void write_value(int64_t v) { out_ << v; }
-  void write_value(bool v) { out_ << v; }
-  void write_value(const std::string& v) { out_ << v; }
+  void write_value(int64_t v) { *yaml_ << v; }
+  void write_value(bool v) { *yaml_ << v; }
+  void write_value(const std::string& v) { *yaml_ << v; }
   void write_value(const std::vector<double>& v);
   void write_value(const std::vector<std::string>& v);
 
   template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
   void write_value(const S& s) {
-    out_ << YAML::BeginMap;
+    *yaml_ << YAML::BeginMap;
     const_cast<S&>(s).visit(*this);
-    out_ << YAML::EndMap;
+    *yaml_ << YAML::EndMap;
   }
   template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
   void write_value(const std::vector<S>& v) {
-    out_ << YAML::BeginSeq;
+    *yaml_ << YAML::BeginSeq;
     for (const S& s : v) write_value(s);
-    out_ << YAML::EndSeq;
+    *yaml_ << YAML::EndSeq;
   }
 
-  YAML::Emitter& out_;
+  void line(const std::string& value);
+  void write_text(double v);
+  void write_text(int64_t v) { line(std::to_string(v)); }
+  void write_text(bool v) { line(v ? "true" : "false"); }
+  void write_text(const std::string& v);
+  void write_text(const std::vector<double>& v);
+  void write_text(const std::vector<std::string>& v);
+  template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
+  void write_text(const S& s) {
+    const_cast<S&>(s).visit(*this);
+  }
+  template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
+  void write_text(const std::vector<S>& v) {
+    const std::size_t saved = prefix_.size();
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      prefix_ += "[" + std::to_string(i) + "]";
+      write_text(v[i]);
+      prefix_.resize(saved);
+    }
+    if (v.empty()) line("[]");
+  }
+
+  YAML::Emitter* yaml_ = nullptr;
+  std::string* text_ = nullptr;
+  std::string prefix_;
 };
 
 // Shortest text that reads back as exactly the same double.

@@ -171,37 +171,23 @@ std::vector<HostSpec> parse_hosts(const YAML::Node& hosts, const ConfigLocation&
   return out;
 }
 
-// What to write: the whole resolved deployment, or only what is simulated
-// (the scenario: no name, description, transport, dds, hosts or placement).
-enum class Emit { kResolved, kScenario };
-
 std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& hosts,
-                          const std::vector<ComponentSpec>& components, Emit what = Emit::kResolved) {
-  const bool all = what == Emit::kResolved;
+                          const std::vector<ComponentSpec>& components) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   ParamWriter w(out);
-  if (all) {
-    const_cast<TopLevel&>(top).visit(w);
-    out << YAML::Key << "hosts" << YAML::Value << YAML::BeginMap;
-    for (const HostSpec& h : hosts)
-      out << YAML::Key << h.name << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "address"
-          << YAML::Value << h.address << YAML::EndMap;
-    out << YAML::EndMap;
-  } else {
-    w("seed", top.seed);
-    w("period", top.period);
-    w("duration", top.duration);
-    w("mode", top.mode);
-  }
+  const_cast<TopLevel&>(top).visit(w);
+  out << YAML::Key << "hosts" << YAML::Value << YAML::BeginMap;
+  for (const HostSpec& h : hosts)
+    out << YAML::Key << h.name << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "address"
+        << YAML::Value << h.address << YAML::EndMap;
+  out << YAML::EndMap;
   out << YAML::Key << "components" << YAML::Value << YAML::BeginMap;
   for (const ComponentSpec& c : components) {
     out << YAML::Key << c.name << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "type" << YAML::Value << c.type;
-    if (all) {
-      out << YAML::Key << "host" << YAML::Value << c.host;
-      out << YAML::Key << "process" << YAML::Value << c.process;
-    }
+    out << YAML::Key << "host" << YAML::Value << c.host;
+    out << YAML::Key << "process" << YAML::Value << c.process;
     out << YAML::Key << "every" << YAML::Value << c.every;
     {
       RealtimeSection rt = RealtimeSection::of(c.realtime);
@@ -223,6 +209,28 @@ std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& host
   }
   out << YAML::EndMap << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+// What is simulated, as canonical "path=value" lines: seed, period, duration,
+// mode and the components without their placement (host, process).
+std::string scenario_text(const TopLevel& top, const std::vector<ComponentSpec>& components) {
+  std::string text;
+  ParamWriter w(text, "");
+  w("seed", top.seed);
+  w("period", top.period);
+  w("duration", top.duration);
+  w("mode", top.mode);
+  for (const ComponentSpec& c : components) {
+    ParamWriter cw(text, "components." + c.name);
+    cw("type", c.type);
+    cw("every", c.every);
+    RealtimeSection rt = RealtimeSection::of(c.realtime);
+    cw("realtime", rt);
+    for (const auto& [port, topic] : c.remap) cw(("remap." + port).c_str(), topic);
+    ParamWriter pw(text, "components." + c.name + ".params");
+    c.params->write(pw);
+  }
+  return text;
 }
 
 }  // namespace
@@ -304,8 +312,8 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
 
   d.resolved_yaml = emit_resolved(top, d.hosts, d.components);
   d.hash = fnv1a64(d.resolved_yaml);
-  d.scenario_yaml = emit_resolved(top, d.hosts, d.components, Emit::kScenario);
-  d.scenario_hash = fnv1a64(d.scenario_yaml);
+  d.scenario_text = scenario_text(top, d.components);
+  d.scenario_hash = fnv1a64(d.scenario_text);
   d.run_id = mix64(d.hash ^ static_cast<uint64_t>(d.seed));
   return d;
 }

@@ -80,8 +80,8 @@ struct Deployment {
   // not the name, description, transport, dds settings, hosts or placement.
   // Campaigns key their runs by its hash; the same scenario has the same one
   // in one process and over DDS.
-  std::string scenario_yaml;
-  uint64_t scenario_hash = 0;  // FNV-1a 64 of scenario_yaml
+  std::string scenario_text;    // canonical "path=value" lines
+  uint64_t scenario_hash = 0;  // FNV-1a 64 of scenario_text
   uint64_t run_id = 0;         // from hash and seed: the same run has the same id
 
   const ComponentSpec* find(const std::string& component) const;

@@ -33,20 +33,17 @@ RunOutcome Executor::run_steps(int64_t steps, Mode& mode, const Release& release
       outcome = RunOutcome::failure(FailureKind::kInterrupted, k, "", fmt::format("step {}: interrupted (stop requested)", k));
       break;
     }
-    RunOutcome refused;
-    if (!transport_.before_step(k, refused)) {
-      outcome = refused;
+    if (!transport_.before_step(k, outcome)) {
       outcome.step = k;
       outcome.steps_completed = k;
-      outcome.message = fmt::format("step {}: {}", k, refused.message);
+      outcome.message = fmt::format("step {}: {}", k, outcome.message);
       break;
     }
     release(k);
-    for (GraphNode& node : nodes_) {
-      outcome = step_once(node, k, identity_.period_ns, mode);
-      if (!outcome.completed()) break;
-    }
-    if (!outcome.completed()) break;
+    bool ok = true;
+    for (GraphNode& node : nodes_)
+      if (!(ok = step_once(node, k, identity_.period_ns, mode, outcome))) break;
+    if (!ok) break;
     outcome.steps_completed = k + 1;
     transport_.after_step(k);
     for (RunObserver* o : observers_) o->step_complete(k);

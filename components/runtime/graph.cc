@@ -125,7 +125,10 @@ std::vector<GraphNode> wire_graph(std::vector<ScheduledComponent> components, Tr
                 identity.deployment_hash);
     for (WiredInput& in : inputs[i]) in.port->bind(transport.open_channel(in.port->topic(), in.port->type()));
     c.seal();
-    nodes.push_back(GraphNode{std::move(components[i]), std::move(inputs[i])});
+    if (c.idle() && !c.outputs().empty())
+      throw std::logic_error(fmt::format("component '{}' is idle but has outputs: its readers would starve", c.name()));
+    const bool idle = c.idle();
+    nodes.push_back(GraphNode{std::move(components[i]), std::move(inputs[i]), idle});
   }
   return nodes;
 }

@@ -42,7 +42,7 @@ struct WiredInput {
   // (delayed), at the producer's last release; < 0: the initial value.
   int64_t wanted_step(int64_t k) const {
     int64_t want = port->delay() == Delay::kSameStep ? k : k - 1;
-    if (want >= 0) want = (want / producer_every) * producer_every;
+    if (producer_every != 1 && want >= 0) want = (want / producer_every) * producer_every;
     return want;
   }
 };
@@ -50,6 +50,7 @@ struct WiredInput {
 struct GraphNode {
   ScheduledComponent scheduled;
   std::vector<WiredInput> inputs;
+  bool idle = false;  // Component::idle(): never stepped
   Component& component() const { return *scheduled.component; }
 };
 

@@ -15,24 +15,36 @@ RunOutcome step_failure(const Component& c, const StepContext& ctx, const StepSt
                              ctx.step, c.name(), fmt::format("step {} (t = {} s): {}", ctx.step, ctx.time, status.message));
 }
 
-// Stamps, checks and publishes the outputs of a step; a completed outcome if all went out.
-RunOutcome publish_outputs(Component& c, const StepContext& ctx, int64_t publish_time_ns) {
+// Stamps, checks and publishes the outputs of a step; true if all went out.
+bool publish_outputs(Component& c, const StepContext& ctx, int64_t publish_time_ns, RunOutcome& failure) {
   // Check every output before sending any: a diverged step publishes nothing.
   for (OutputPortBase* out : c.outputs()) {
-    const std::string bad = out->stamp(ctx.step, publish_time_ns);
-    if (!bad.empty())
-      return RunOutcome::failure(FailureKind::kNonFinite, ctx.step, c.name(),
-                                 fmt::format("step {} (t = {} s): output '{}' field '{}' is not finite", ctx.step,
-                                             ctx.time, out->name(), bad));
+    if (out->stamp(ctx.step, publish_time_ns)) continue;
+    failure = RunOutcome::failure(FailureKind::kNonFinite, ctx.step, c.name(),
+                                  fmt::format("step {} (t = {} s): output '{}' field '{}' is not finite", ctx.step,
+                                              ctx.time, out->name(), out->first_non_finite()));
+    return false;
   }
   for (OutputPortBase* out : c.outputs()) {
-    const std::string why = out->publish();
-    if (!why.empty())
-      return RunOutcome::failure(FailureKind::kPublishFailed, ctx.step, c.name(),
-                                 fmt::format("step {}: output '{}' on topic '{}': {}", ctx.step, out->name(),
-                                             out->topic(), why));
+    if (out->publish()) continue;
+    failure = RunOutcome::failure(FailureKind::kPublishFailed, ctx.step, c.name(),
+                                  fmt::format("step {}: output '{}' on topic '{}': {}", ctx.step, out->name(),
+                                              out->topic(), out->why_not()));
+    return false;
   }
-  return {};
+  return true;
+}
+
+// The component's step; an exception it throws is a failure of the run, not of the program.
+StepStatus call_step(Component& c, const StepContext& ctx, RunOutcome& failure, bool& threw) {
+  try {
+    return c.step(ctx);
+  } catch (const std::exception& e) {
+    threw = true;
+    failure = RunOutcome::failure(FailureKind::kException, ctx.step, c.name(),
+                                  fmt::format("step {} (t = {} s): threw: {}", ctx.step, ctx.time, e.what()));
+    return StepStatus::ok();
+  }
 }
 
 }  // namespace
@@ -41,7 +53,7 @@ StepMode::Fetch LockstepMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
   Component& c = node.component();
   for (const WiredInput& in : node.inputs) {
     const int64_t want = in.wanted_step(k);
-    if (in.port->fetch(want)) continue;
+    if (in.port->fetch(want)) [[likely]] continue;
     const RunOutcome why = in.port->channel()->failure();
     const FailureKind kind = why.kind == FailureKind::kNone ? FailureKind::kMissingInput : why.kind;
     failure = RunOutcome::failure(
@@ -130,29 +142,27 @@ bool RealtimeMode::end_compute(GraphNode& node, const StepContext& ctx, bool ste
 
 int64_t RealtimeMode::publish_time_ns() const { return ns_since_epoch(SteadyClock::now()); }
 
-RunOutcome step_once(GraphNode& node, int64_t k, int64_t period_ns, StepMode& mode) {
+bool step_once(GraphNode& node, int64_t k, int64_t period_ns, StepMode& mode, RunOutcome& failure) {
   const int64_t every = node.scheduled.every;
-  if (k % every != 0) return {};
+  if (node.idle || (every != 1 && k % every != 0)) return true;
   Component& c = node.component();
-  RunOutcome failure;
   switch (mode.fetch_inputs(node, k, failure)) {
-    case StepMode::Fetch::kFailed: return failure;
-    case StepMode::Fetch::kSkip: return {};
+    case StepMode::Fetch::kFailed: return false;
+    case StepMode::Fetch::kSkip: return true;
     case StepMode::Fetch::kReady: break;
   }
   const StepContext ctx{k, static_cast<double>(k * period_ns) * 1e-9,
                         static_cast<double>(period_ns) * 1e-9 * static_cast<double>(every)};
   mode.begin_compute(node);
-  StepStatus status;
-  try {
-    status = c.step(ctx);
-  } catch (const std::exception& e) {
-    return RunOutcome::failure(FailureKind::kException, k, c.name(),
-                               fmt::format("step {} (t = {} s): threw: {}", k, ctx.time, e.what()));
+  bool threw = false;
+  const StepStatus status = call_step(c, ctx, failure, threw);
+  if (threw) return false;
+  if (!mode.end_compute(node, ctx, status.is_ok(), failure)) return false;
+  if (!status.is_ok()) {
+    failure = step_failure(c, ctx, status);
+    return false;
   }
-  if (!mode.end_compute(node, ctx, status.is_ok(), failure)) return failure;
-  if (!status.is_ok()) return step_failure(c, ctx, status);
-  return publish_outputs(c, ctx, mode.publish_time_ns());
+  return publish_outputs(c, ctx, mode.publish_time_ns(), failure);
 }
 
 }  // namespace sbw

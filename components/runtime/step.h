@@ -63,8 +63,8 @@ class RealtimeMode final : public StepMode {
 };
 
 // Runs step `k` of one component if it is due (k is a multiple of its
-// `every`). A completed outcome if it ran (or was not due, or was skipped),
-// else why the run must stop.
-RunOutcome step_once(GraphNode& node, int64_t k, int64_t period_ns, StepMode& mode);
+// `every`). True if it ran (or was not due, or was skipped); false with
+// `failure` filled in if the run must stop.
+bool step_once(GraphNode& node, int64_t k, int64_t period_ns, StepMode& mode, RunOutcome& failure);
 
 }  // namespace sbw

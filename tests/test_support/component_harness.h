@@ -44,8 +44,8 @@ class ComponentHarness {
   // Steps the component as the executor would; throws if an input was not fed
   // or an output could not be published (non-finite), returns the step's status.
   StepStatus step(int64_t k) {
-    const RunOutcome o = step_once(node_, k, period_ns_, mode_);
-    if (o.completed()) return StepStatus::ok();
+    RunOutcome o;
+    if (step_once(node_, k, period_ns_, mode_, o)) return StepStatus::ok();
     if (o.kind == FailureKind::kDiverged) return StepStatus::diverged(o.message);
     if (o.kind == FailureKind::kStepFailed) return StepStatus::failed(o.message);
     throw std::runtime_error("harness: " + o.message);
