@@ -5,6 +5,8 @@ add_library(sbw_runtime STATIC
   runtime/config.cc
   runtime/deployment.cc
   runtime/executor.cc
+  runtime/fault_schedule.cc
+  runtime/fault_set.cc
   runtime/graph.cc
   runtime/local_transport.cc
   runtime/overrides.cc
@@ -33,8 +35,10 @@ add_library(sbw_components STATIC
   controller/observer_agreement.cc
   controller/pid_controller.cc
   controller/adrc_controller.cc
-  fault_injector/fault_schedule.cc
   fault_injector/fault_injector.cc
+  faults/actuator_faults.cc
+  faults/delivery_faults.cc
+  faults/fault_kinds.cc
   metrics/metrics_accumulator.cc
   metrics/run_metrics.cc
   recorder/csv_writer.cc
@@ -43,7 +47,7 @@ find_package(Threads REQUIRED)
 target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen Threads::Threads)
 
 # Running deployments in one process, the registry of built-in component types.
-add_library(sbw_app STATIC app/builtin_components.cc app/result_json.cc app/run.cc)
+add_library(sbw_app STATIC app/builtin_components.cc app/graph_builder.cc app/result_json.cc app/run.cc)
 target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json)
 
 # The Fast DDS transport: the only library that links Fast DDS.

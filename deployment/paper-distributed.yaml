@@ -66,12 +66,16 @@ components:
       k_psi: 0.05
 
   fault_injector:
-    type: fault_injector
-    params:
-      intermittent:
-        t_star: 5.0        # faulty on [k T*, (k+1) T*), k = 1, 3, 5, ...
-        eta: 0.8
-        u_k: 5.0
+    type: fault_injector  # applies the actuator faults below
 
   recorder:
     type: recorder
+
+# The paper's intermittent actuator fault (section 5, eq. 6-7): u = eta u_m + u_k
+# with eta = 0.8, u_k = 5 N m on [5, 10), [15, 20), [25, 30) s.
+faults:
+  paper:
+    kind: actuator.effectiveness
+    target: actuation
+    schedule: {periodic: {period: 10.0, duty: 0.5, phase: 5.0}}
+    params: {eta: 0.8, u_k: 5.0}

@@ -36,8 +36,8 @@ std::string error_of(const std::string& yaml) {
 
 TEST(ConfigErrors, UnknownTopLevelKey) {
   EXPECT_EQ(error_of(deployment_with("sed: 3\n", "      substeps: 4\n")),
-            "deployment/t.yaml:4: sed: unknown key (known keys here: components, dds, description, duration, hosts, mode, "
-            "name, period, seed, transport)");
+            "deployment/t.yaml:4: sed: unknown key (known keys here: components, dds, description, duration, faults, hosts, "
+            "mode, name, period, seed, transport)");
 }
 
 TEST(ConfigErrors, UnknownParameterKeyNamesTheWholePath) {

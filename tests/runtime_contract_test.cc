@@ -61,8 +61,8 @@ TEST(Reset, ARunAfterResetGivesTheBitsOfAFreshProcess) {
     const Deployment d = testing::load_repo_deployment(c.deployment, c.overrides);
     std::filesystem::create_directories(dir + "/again");
     LocalTransport transport;
-    Executor executor(build_components(d, builtin_components(), dir + "/again"), transport,
-                      RunIdentity{d.run_id, d.hash, d.period_ns});
+    RunGraph graph(d, builtin_components(), transport, dir + "/again");
+    Executor& executor = graph.executor();
     const RunOutcome first = executor.run(d.steps);
     const std::string first_csv = testing::read_file(dir + "/again/recording.csv");
     executor.reset();
@@ -100,7 +100,7 @@ TEST(ScenarioHash, IsTheSameInOneProcessAndOverDds) {
   // Anything simulated: another scenario.
   EXPECT_NE(one.scenario_hash, testing::load_repo_deployment("paper.yaml", {set_seed(2)}).scenario_hash);
   EXPECT_NE(one.scenario_hash,
-            testing::load_repo_deployment("paper.yaml", {{"components.fault_injector.params.intermittent.u_k", "6"}})
+            testing::load_repo_deployment("paper.yaml", {{"faults.paper.params.u_k", "6"}})
                 .scenario_hash);
   EXPECT_NE(one.scenario_hash, testing::load_repo_deployment("paper.yaml", {set_duration(10.0)}).scenario_hash);
 }

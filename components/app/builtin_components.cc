@@ -4,6 +4,7 @@
 #include "controller/pid_controller.h"
 #include "controller/ppc_backstepping_controller.h"
 #include "fault_injector/fault_injector.h"
+#include "faults/fault_kinds.h"
 #include "metrics/run_metrics.h"
 #include "observer/fuzzy_observer.h"
 #include "plant/plant.h"
@@ -25,11 +26,13 @@ const ComponentRegistry& builtin_components() {
     r.add<PpcBacksteppingController>("ppc_controller", "prescribed-performance adaptive fuzzy FTC, eq. (25)-(59)");
     r.add<AdrcController>("adrc_controller", "baseline linear ADRC: extended state observer + PD");
     r.add<PidController>("pid_controller", "baseline PID with filtered derivative and anti-windup");
-    r.add<FaultInjectorComponent>("fault_injector", "intermittent actuator fault, eq. (6)-(7)");
-    r.add<RunMetricsComponent>("run_metrics", "tracking error against the funnel, the run's figures of merit");
-    r.add<RecorderComponent>("recorder", "topics to recording.csv (default: every topic)");
+    r.add<FaultInjectorComponent>("fault_injector", "the actuator: applies the actuator faults, eq. (6)-(7)");
+    r.add<RunMetricsComponent>("run_metrics", "tracking error against the funnel, the run's figures of merit",
+                               ComponentRole::kObserver);
+    r.add<RecorderComponent>("recorder", "topics to recording.csv (default: every topic)", ComponentRole::kObserver);
     r.add<RelayComponent>("relay", "out = in + 1: transport tests and the DDS ping-pong benchmark");
     r.add_check(check_observer_agreement);
+    register_fault_kinds(r);
     return r;
   }();
   return registry;

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "app/exit_codes.h"
+#include "app/graph_builder.h"
 #include "app/process_planner.h"
 #include "app/progress_observer.h"
 #include "app/result_json.h"
@@ -41,8 +42,6 @@ int run_component_process(const Deployment& d, const ComponentRegistry& componen
   assignment.plan.stop = options.stop;
 
   std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
-  // Ours, built exactly as in one process (remaps included, the whole deployment's topics known).
-  std::vector<ScheduledComponent> mine = build_components(d, components, options.out_dir, self);
 
   RunOutcome outcome;
   RunResults results;
@@ -52,7 +51,9 @@ int run_component_process(const Deployment& d, const ComponentRegistry& componen
   std::map<std::string, ComponentTiming> timing;
   {
     std::unique_ptr<Transport> transport = transport_type.create(d, assignment.plan);
-    Executor executor(std::move(mine), *transport, RunIdentity{d.run_id, d.hash, d.period_ns}, assignment.remote);
+    // Ours, built exactly as in one process (remaps, the whole deployment's topics, faults).
+    RunGraph graph(d, components, *transport, options.out_dir, self, assignment.remote);
+    Executor& executor = graph.executor();
     ProgressObserver progress([&self](int64_t k, int64_t total) {
       spdlog::info("[{}] step {}/{} ({:.0f} %)", self, k, total,
                    100.0 * static_cast<double>(k) / static_cast<double>(total));
@@ -82,7 +83,7 @@ int run_component_process(const Deployment& d, const ComponentRegistry& componen
     if (outcome.component.empty()) outcome.component = self;
     transport->finish(outcome);
     stats = transport->stats();
-    results = executor.results();
+    results = graph.results();
   }
 
   Json j;

@@ -94,6 +94,8 @@ Json timing_json(const TimingSummary& t) {
           {"deadline_misses", t.deadline_misses},
           {"overruns", t.overruns},
           {"stale_input_steps", t.stale_steps},
+          {"skipped_steps", t.skipped_steps},
+          {"fault_delayed_steps", t.injected_steps},
           {"first_stale_input", t.first_stale_input},
           {"compute_us", percentiles_json(t.compute_us)},
           {"input_age_us", percentiles_json(t.input_age_us)}};
@@ -105,6 +107,8 @@ TimingSummary timing_from(const Json& j) {
   t.deadline_misses = j.at("deadline_misses").get<int64_t>();
   t.overruns = j.at("overruns").get<int64_t>();
   t.stale_steps = j.at("stale_input_steps").get<int64_t>();
+  t.skipped_steps = j.value("skipped_steps", int64_t{0});
+  t.injected_steps = j.value("fault_delayed_steps", int64_t{0});
   t.first_stale_input = j.value("first_stale_input", "");
   t.compute_us = percentiles_from(j.at("compute_us"), t.steps);
   t.input_age_us = percentiles_from(j.at("input_age_us"), t.steps);
@@ -129,13 +133,31 @@ Json results_json(const RunResults& r) {
     j["metrics"] = m;
   }
   if (r.recording) j["recording"] = recording_json(*r.recording);
+  if (!r.faults.empty()) j["faults"] = faults_json(r.faults);
   return j;
+}
+
+Json faults_json(const std::map<std::string, FaultReport>& faults) {
+  Json j = Json::object();
+  for (const auto& [name, f] : faults)
+    j[name] = {{"kind", f.kind}, {"target", f.target}, {"active_steps", f.active_steps},
+               {"delivery_events", f.delivery_events}};
+  return j;
+}
+
+std::map<std::string, FaultReport> faults_from(const Json& j) {
+  std::map<std::string, FaultReport> out;
+  for (const auto& [name, f] : j.items())
+    out[name] = {f.value("kind", ""), f.value("target", ""), f.value("active_steps", int64_t{0}),
+                 f.value("delivery_events", int64_t{0})};
+  return out;
 }
 
 RunResults results_from(const Json& j) {
   RunResults r;
   if (j.contains("metrics")) r.metrics = read_metrics(j.at("metrics"));
   if (j.contains("recording")) r.recording = recording_from(j.at("recording"));
+  if (j.contains("faults")) r.faults = faults_from(j.at("faults"));
   return r;
 }
 

@@ -28,7 +28,11 @@ TimingSummary timing_from(const Json& j);
 Json recording_json(const RecordingResult& r);
 RecordingResult recording_from(const Json& j);
 
-// RunResults: {"metrics": {...}, "recording": {...}}, each present if known.
+// Faults: {name: {kind, target, active_steps, delivery_events}}.
+Json faults_json(const std::map<std::string, FaultReport>& faults);
+std::map<std::string, FaultReport> faults_from(const Json& j);
+
+// RunResults: {"metrics": {...}, "recording": {...}, "faults": {...}}, each present if known.
 Json results_json(const RunResults& r);
 RunResults results_from(const Json& j);
 

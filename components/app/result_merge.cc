@@ -54,6 +54,12 @@ MergedRun merge_process_results(const Deployment& d, const std::vector<ChildExit
       const RunResults r = results_from(p["results"]);
       if (r.metrics) run.results.metrics = r.metrics;
       if (r.recording) run.results.recording = r.recording;
+      for (const auto& [name, f] : r.faults) {  // every process knows the schedule; events add up
+        FaultReport& merged_fault = run.results.faults[name];
+        const int64_t events = merged_fault.delivery_events + f.delivery_events;
+        merged_fault = f;
+        merged_fault.delivery_events = events;
+      }
     }
     if (p.contains("timing"))
       for (const auto& [name, t] : p["timing"].items()) {

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "app/graph_builder.h"
 #include "app/progress_observer.h"
 #include "runtime/local_transport.h"
 
@@ -19,62 +20,11 @@ void write_text_file(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
-std::vector<ScheduledComponent> build_once(const Deployment& d, const ComponentRegistry& registry,
-                                           const std::string& out_dir, const std::vector<PublishedTopic>* topics,
-                                           const std::string& only_process) {
-  std::vector<ScheduledComponent> out;
-  for (const ComponentSpec& spec : d.components) {
-    if (!only_process.empty() && spec.process != only_process) continue;
-    const ComponentType* type = registry.find(spec.type);
-    BuildContext ctx;
-    ctx.seed = component_seed(d, spec.name);
-    ctx.period_ns = d.period_ns;
-    ctx.every = spec.every;
-    ctx.steps = d.steps;
-    ctx.out_dir = out_dir;
-    ctx.topics_known = topics != nullptr;
-    if (topics != nullptr) ctx.topics = *topics;
-    ctx.where = spec.where;
-    ctx.where.path += ".params";
-    std::unique_ptr<Component> c = type->create(spec.name, *spec.params, ctx);
-    for (const auto& [port, topic] : spec.remap) {
-      bool found = false;
-      for (InputPortBase* in : c->inputs())
-        if (in->name() == port) in->set_topic(topic), found = true;
-      for (OutputPortBase* o : c->outputs())
-        if (o->name() == port) o->set_topic(topic), found = true;
-      if (!found) {
-        std::vector<std::string> ports;
-        for (InputPortBase* in : c->inputs()) ports.push_back(in->name());
-        for (OutputPortBase* o : c->outputs()) ports.push_back(o->name());
-        ConfigLocation at = spec.where;
-        at.path += ".remap." + port;
-        throw_config_error(at, fmt::format("component type '{}' has no port '{}' (ports: {})", spec.type, port,
-                                           fmt::join(ports, ", ")));
-      }
-    }
-    out.push_back(ScheduledComponent{std::move(c), spec.every});
-  }
-  return out;
-}
-
 }  // namespace
 
 const RunMetrics& RunReport::metrics() const {
   if (!results.metrics) throw std::logic_error("the run has no metrics (no run_metrics component)");
   return *results.metrics;
-}
-
-std::vector<ScheduledComponent> build_components(const Deployment& d, const ComponentRegistry& registry,
-                                                 const std::string& out_dir, const std::string& only_process) {
-  registry.check(d);
-  // First the outputs of every component, then the components for real,
-  // knowing every topic (a recorder of "all topics" needs the list).
-  std::vector<PublishedTopic> topics;
-  for (const ScheduledComponent& sc : build_once(d, registry, "", nullptr, ""))
-    for (const OutputPortBase* o : sc.component->outputs())
-      topics.push_back(PublishedTopic{o->topic(), &o->type(), sc.component->name()});
-  return build_once(d, registry, out_dir, &topics, only_process);
 }
 
 std::chrono::steady_clock::time_point realtime_start_soon() {
@@ -83,8 +33,7 @@ std::chrono::steady_clock::time_point realtime_start_soon() {
 
 std::vector<std::string> check_wiring(const Deployment& d, const ComponentRegistry& registry) {
   LocalTransport transport;
-  Executor executor(build_components(d, registry, ""), transport, RunIdentity{d.run_id, d.hash, d.period_ns});
-  return executor.order();
+  return RunGraph(d, registry, transport, "").executor().order();
 }
 
 RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry, const RunOptions& options) {
@@ -94,8 +43,8 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
     write_text_file(options.out_dir + "/" + kResolvedDeploymentFile, d.resolved_yaml);
   }
   LocalTransport transport;
-  Executor executor(build_components(d, registry, options.out_dir), transport,
-                    RunIdentity{d.run_id, d.hash, d.period_ns});
+  RunGraph graph(d, registry, transport, options.out_dir);
+  Executor& executor = graph.executor();
   ProgressObserver progress(options.progress);
   if (options.progress) executor.add_observer(&progress);
   RunReport report;
@@ -116,7 +65,7 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   report.simulated_seconds = static_cast<double>(report.outcome.steps_completed * d.period_ns) * 1e-9;
   report.real_time_factor = report.wall_seconds > 0 ? report.simulated_seconds / report.wall_seconds : 0.0;
-  report.results = executor.results();
+  report.results = graph.results();
   if (!options.out_dir.empty()) write_text_file(options.out_dir + "/" + kSummaryFile, summary_json(d, report));
   return report;
 }
@@ -135,6 +84,7 @@ std::string summary_json(const Deployment& d, const RunReport& r, const Json& ex
   j["simulated_seconds"] = r.simulated_seconds;
   if (r.results.recording) j["rows_recorded"] = r.results.recording->rows;
   if (r.results.metrics) write_metrics(j, *r.results.metrics);
+  if (!r.results.faults.empty()) j["faults"] = faults_json(r.results.faults);
   j["mode"] = d.mode;
   if (r.realtime || !r.timing.empty()) {
     Json rt;

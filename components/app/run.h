@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "app/graph_builder.h"
 #include "app/result_json.h"
 #include "runtime/deployment.h"
 #include "runtime/executor.h"
@@ -42,12 +43,6 @@ struct RunReport {
 
 // The release time of step 0 for a one-process real-time run: a little after now.
 std::chrono::steady_clock::time_point realtime_start_soon();
-
-// Builds every component of the deployment (with its remapped topics), or
-// only those of process `only_process`. The components learn every topic the
-// whole deployment publishes (BuildContext::topics).
-std::vector<ScheduledComponent> build_components(const Deployment& d, const ComponentRegistry& registry,
-                                                 const std::string& out_dir, const std::string& only_process = "");
 
 // Builds and wires the components without running: the execution order.
 std::vector<std::string> check_wiring(const Deployment& d, const ComponentRegistry& registry);

@@ -1,23 +1,26 @@
 #pragma once
-// fault_injector: the intermittent actuator fault of eq. (6)-(7),
-//   u(t) = eta(t) u_m(t) + u_k(t),  eta = eta_k on [t_k, t_{k+1}).
+// fault_injector: the actuator between the controller's command and the
+// plant. It applies the actuator faults of the deployment's `faults:` whose
+// target is its output topic (runtime/faults.h, faults/actuator_faults.h):
+//   u = eta u_m + u_k   (eq. 6; eta, u_k from the affine kinds, 1 and 0 without a fault)
+// then the other kinds (stuck, total loss, saturation) in declaration order.
+// The paper's intermittent fault (section 5: eta = 0.8, u_k = 5 N m on
+// [5, 10), [15, 20), [25, 30) s) is
+//   faults: {paper: {kind: actuator.effectiveness, target: actuation,
+//                    schedule: {periodic: {period: 10, duty: 0.5, phase: 5}}, params: {eta: 0.8, u_k: 5}}}
 //
 // Ports
 // | port      | dir | topic     | type            | timing |
 // |-----------|-----|-----------|-----------------|--------|
-// | command   | in  | command   | ActuatorCommand | same step: u_m(k) |
+// | command   | in  | command   | ActuatorCommand | same step: u_m(k); fail-safe u_m = 0 when stale |
 // | actuation | out | actuation | Actuation       | every step: u(k), eta(k), u_k(k) |
-//
-// Fault windows are data: an explicit list of [start, end) windows, and/or
-// the paper's pattern (section 5: eta = 0.8, u_k = 5 on [k T*, (k+1) T*),
-// k = 1, 3, 5, ..., T* = 5 s). Outside any window eta = 1, u_k = 0.
-// Windows must not overlap.
 
+#include <memory>
 #include <vector>
 
-#include "fault_injector/fault_schedule.h"
 #include "runtime/component.h"
 #include "runtime/config.h"
+#include "runtime/fault_set.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -25,24 +28,23 @@ namespace sbw {
 class FaultInjectorComponent final : public Component {
  public:
   struct Params {
-    std::vector<fault::Window> windows;
-    fault::Intermittent intermittent;
-
     template <class V>
-    void visit(V& v) {
-      v("windows", windows);
-      v("intermittent", intermittent);
-    }
-    void validate(const ConfigLocation& where) const;
+    void visit(V&) {}
   };
 
   FaultInjectorComponent(std::string name, const Params& params, const BuildContext& ctx);
   StepStatus step(const StepContext& ctx) override;
-  void reset() override {}  // the schedule is a function of the step
+  void reset() override;
 
  private:
-  fault::Schedule schedule_;
-  int64_t period_ns_;
+  struct Applied {
+    const FaultInstance* fault;
+    std::unique_ptr<ActuatorEffect> effect;
+    double held = 0;  // u of the step before the current window
+  };
+  std::shared_ptr<const FaultSet> faults_;  // owns the instances `applied_` points to
+  std::vector<Applied> applied_;
+  double previous_u_ = 0;
   // Fail-safe (real time, stale input): u_m = 0, so u = u_k.
   InputPort<msg::ActuatorCommand>& command_ = declare_input<msg::ActuatorCommand>(
       "command", Delay::kSameStep, msg::ActuatorCommand{}, WhenStale::kFailSafe);

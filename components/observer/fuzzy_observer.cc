@@ -18,6 +18,10 @@ void FuzzyObserverComponent::Params::validate(const ConfigLocation& where) const
 FuzzyObserverComponent::FuzzyObserverComponent(std::string name, const Params& params, const BuildContext&)
     : Component(std::move(name)), params_(params), n_(static_cast<std::size_t>(params.states)) {
   for (std::size_t i = 0; i < n_; ++i) gains_[i] = params.gains[i];
+  if (params.torque_input == "applied")
+    actuation_ = &declare_input<msg::Actuation>("actuation", Delay::kDelayed);
+  else
+    command_ = &declare_input<msg::ActuatorCommand>("command", Delay::kDelayed);
   reset();
 }
 
@@ -43,7 +47,7 @@ FuzzyObserverComponent::Vec FuzzyObserverComponent::derivative(const Vec& x_hat,
 StepStatus FuzzyObserverComponent::step(const StepContext& ctx) {
   const double y = measurement_.get().y();
   if (ctx.step > 0) {
-    const double u = actuation_.get().u();
+    const double u = actuation_ != nullptr ? actuation_->get().u() : command_->get().u_m();
     const auto& w = weights_.get().w_hat();
     const double h = ctx.period / static_cast<double>(params_.substeps);
     auto f = [&](const Vec& x) { return derivative(x, n_, gains_, params_.h_bar, y, u, w); };

@@ -7,19 +7,24 @@
 // | port        | dir | topic       | type            | timing |
 // |-------------|-----|-------------|-----------------|--------|
 // | measurement | in  | measurement | Measurement     | same step: y(k) |
-// | actuation   | in  | actuation   | Actuation       | delayed: applied u(k-1); initial 0 |
+// | actuation   | in  | actuation   | Actuation       | delayed: applied u(k-1); initial 0 (torque_input: applied) |
+// | command     | in  | command     | ActuatorCommand | delayed: commanded u_m(k-1); initial 0 (torque_input: commanded) |
 // | weights     | in  | weights     | FuzzyWeights    | delayed: W_hat(k-1); initial 0; optional (0 without a producer) |
 // | estimate    | out | estimate    | StateEstimate   | every step: x_hat(k) |
 //
 // Equations (eq. 20), e_1 = y - x_hat_1:
 //   x_hat_i' = x_hat_{i+1} + W_hat_i^T Phi(x_hat) + k_i e_1,   i = 1..n-1
 //   x_hat_n' = h_bar u + W_hat_n^T Phi(x_hat) + k_n e_1
+// u is the applied torque (torque_input: applied, the paper's eq. 20/51: the
+// fault is in effect measured) or the commanded one, u_m (torque_input:
+// commanded: the observer does not know the actuator fault; docs/faults.md).
 // W_hat_i is row i of the controller's weights (the controller owns the
 // adaptive laws; the weights reach the observer over a delayed edge).
 // x_hat(0) is configured; x_hat(k) integrates over [t_{k-1}, t_k] with
 // y(k), u(k-1) and W_hat(k-1) held, by `substeps` RK4 steps.
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "control_math/fuzzy_basis.h"
@@ -40,6 +45,7 @@ class FuzzyObserverComponent final : public Component {
     std::vector<double> initial_estimate;         // x_hat(0); default zeros
     double h_bar = 20.0 / 5.6;                    // known control gain mu/J_eq (Table 1)
     int64_t substeps = 1;
+    std::string torque_input = "applied";         // applied (u, eq. 20) | commanded (u_m)
 
     template <class V>
     void visit(V& v) {
@@ -48,6 +54,7 @@ class FuzzyObserverComponent final : public Component {
       v("initial_estimate", initial_estimate);
       v("h_bar", h_bar, positive());
       v("substeps", substeps, at_least(1));
+      v("torque_input", torque_input, one_of({"applied", "commanded"}));
     }
     void validate(const ConfigLocation& where) const;
   };
@@ -66,7 +73,9 @@ class FuzzyObserverComponent final : public Component {
   Vec gains_{};
   Vec x_hat_{};
   InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
-  InputPort<msg::Actuation>& actuation_ = declare_input<msg::Actuation>("actuation", Delay::kDelayed);
+  // One of the two, by torque_input.
+  InputPort<msg::Actuation>* actuation_ = nullptr;
+  InputPort<msg::ActuatorCommand>* command_ = nullptr;
   // Optional: a controller without fuzzy weights (PID, ADRC) leaves them 0.
   InputPort<msg::FuzzyWeights>& weights_ = declare_input<msg::FuzzyWeights>(
       "weights", Delay::kDelayed, msg::FuzzyWeights{}, WhenStale::kHold, Wiring::kOptional);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace sbw {
 namespace {
@@ -21,8 +22,41 @@ void PlantComponent::Params::validate(const ConfigLocation& where) const {
                                           initial_state.size()));
 }
 
+// Sets one vehicle parameter by its key (a ParamChange names it).
+struct VehicleParamChanger {
+  const ParamChange& change;
+  double level;
+  bool found = false;
+  template <class T>
+  void operator()(const char* key, T& value, Check<T> = {}) {
+    if constexpr (std::is_same_v<T, double>) {
+      if (change.param != key) return;
+      found = true;
+      const double faulty = change.op == ParamChange::Op::kScale ? value * change.value : change.value;
+      value = level >= 1.0 ? faulty : value + level * (faulty - value);
+    }
+  }
+};
+
 PlantComponent::PlantComponent(std::string name, const Params& params, const BuildContext& ctx)
-    : Component(std::move(name)), params_(params), coefficients_(params.vehicle) {
+    : Component(std::move(name)),
+      params_(params),
+      faults_(ctx.faults),
+      vehicle_(params.vehicle),
+      coefficients_(params.vehicle) {
+  if (faults_)
+    for (const FaultInstance* f : faults_->on(FaultCategory::kEnvironment, ctx.name)) {
+      faults_->claim(*f);
+      Environment e{f, f->kind->environment(*f->spec->params)->changes()};
+      for (const ParamChange& c : e.changes) {  // a kind that names a parameter the plant does not have
+        plant::VehicleParams probe;
+        VehicleParamChanger changer{c, 1.0};
+        probe.visit(changer);
+        if (!changer.found)
+          throw_config_error(f->spec->where, fmt::format("the plant has no vehicle parameter '{}'", c.param));
+      }
+      environment_.push_back(std::move(e));
+    }
   const double half_substep = static_cast<double>(ctx.period_ns * ctx.every) * 1e-9 / static_cast<double>(params.substeps) / 2.0;
   rot_sin_ = std::sin(params.disturbance_frequency * half_substep);
   rot_cos_ = std::cos(params.disturbance_frequency * half_substep);
@@ -32,6 +66,21 @@ PlantComponent::PlantComponent(std::string name, const Params& params, const Bui
 void PlantComponent::reset() {
   std::copy(params_.initial_state.begin(), params_.initial_state.end(), x_.begin());
   applied_torque_ = 0;
+  vehicle_ = params_.vehicle;
+  coefficients_ = plant::Coefficients(vehicle_);
+}
+
+plant::VehicleParams PlantComponent::vehicle_at(int64_t k) const {
+  plant::VehicleParams v = params_.vehicle;
+  for (const Environment& e : environment_) {
+    const double level = e.fault->schedule.level(k);
+    if (level == 0) continue;
+    for (const ParamChange& c : e.changes) {
+      VehicleParamChanger changer{c, level};
+      v.visit(changer);
+    }
+  }
+  return v;
 }
 
 double PlantComponent::disturbance(double t) const {
@@ -39,8 +88,14 @@ double PlantComponent::disturbance(double t) const {
 }
 
 StepStatus PlantComponent::step(const StepContext& ctx) {
-  const plant::VehicleParams& p = params_.vehicle;
   if (ctx.step > 0) {
+    if (!environment_.empty()) {  // the parameters over [t_{k-1}, t_k]: those of step k-1
+      const plant::VehicleParams v = vehicle_at(ctx.step - 1);
+      if (!plant::same_parameters(v, vehicle_)) {
+        vehicle_ = v;
+        coefficients_ = plant::Coefficients(vehicle_);
+      }
+    }
     double u = actuation_.get().u();
     if (params_.torque_limit > 0) u = std::clamp(u, -params_.torque_limit, params_.torque_limit);
     applied_torque_ = u;
@@ -74,6 +129,7 @@ StepStatus PlantComponent::step(const StepContext& ctx) {
         return StepStatus::diverged(fmt::format("plant state {} = {} exceeds the divergence limit {}", kStateNames[j],
                                                 x_[j], params_.divergence_limit));
   }
+  const plant::VehicleParams& p = vehicle_;
   msg::PlantState& s = out_.sample();
   s.delta_f(x_[plant::kDelta]);
   s.beta(x_[plant::kBeta]);

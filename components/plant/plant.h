@@ -13,9 +13,16 @@
 // disturbance d(t) = A sin(w t) of eq. (5) (section 5: A = 5, w = 0.5) is
 // evaluated at the RK4 stage times. Optional torque saturation |u| <= limit.
 // A state beyond `divergence_limit` (or not finite) ends the run as diverged.
+// Environment faults (`faults:` with target this plant: cornering stiffness,
+// speed, friction) change the vehicle parameters from the period after the
+// step they become active, held over the period like the torque.
+
+#include <memory>
+#include <vector>
 
 #include "plant/vehicle_model.h"
 #include "runtime/component.h"
+#include "runtime/fault_set.h"
 #include "runtime/config.h"
 #include "runtime/registry.h"
 
@@ -53,8 +60,17 @@ class PlantComponent final : public Component {
 
  private:
   double disturbance(double t) const;
+  // The vehicle parameters with the environment faults active at step k.
+  plant::VehicleParams vehicle_at(int64_t k) const;
 
   Params params_;
+  std::shared_ptr<const FaultSet> faults_;
+  struct Environment {
+    const FaultInstance* fault;
+    std::vector<ParamChange> changes;
+  };
+  std::vector<Environment> environment_;
+  plant::VehicleParams vehicle_;  // in effect over the current period
   plant::Coefficients coefficients_;
   plant::State x_{};
   double rot_sin_ = 0, rot_cos_ = 1;  // rotation by w h/2 for the disturbance

@@ -1,6 +1,7 @@
 #include "plant/vehicle_model.h"
 
 #include <cmath>
+#include <vector>
 
 namespace sbw::plant {
 
@@ -12,6 +13,24 @@ double friction_torque(const VehicleParams& p, double delta_dot) {
   if (delta_dot > 0) return p.f_s;
   if (delta_dot < 0) return -p.f_s;
   return 0.0;
+}
+
+namespace {
+struct CollectParams {
+  std::vector<double>& out;
+  template <class T>
+  void operator()(const char*, const T& v, Check<T> = {}) {
+    out.push_back(v);
+  }
+};
+}  // namespace
+
+bool same_parameters(const VehicleParams& a, const VehicleParams& b) {
+  std::vector<double> va, vb;
+  CollectParams ca{va}, cb{vb};
+  const_cast<VehicleParams&>(a).visit(ca);
+  const_cast<VehicleParams&>(b).visit(cb);
+  return va == vb;
 }
 
 Coefficients::Coefficients(const VehicleParams& p)

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <map>
+#include <set>
 
 namespace sbw {
 
@@ -46,6 +47,31 @@ RecorderComponent::RecorderComponent(std::string name, const Params& params, con
     recorded_.push_back(&declare_input(p.topic, *p.type, Delay::kSameStep));
     for (const std::string& f : p.type->fields()) columns_.push_back(uses[f] > 1 ? p.topic + "." + f : f);
   }
+  faults_ = ctx.faults;
+  if (faults_) {
+    for (InputPortBase* in : recorded_) {
+      const std::vector<const FaultInstance*> on = faults_->deliveries_on(in->topic());
+      if (on.empty()) continue;
+      Delivered d{in, std::make_unique<DeliveryChain>(in->type()), {}};
+      bool whole = false;
+      std::set<std::size_t> fields;
+      for (const FaultInstance* f : on) {
+        d.chain->add(f->name(), faults_->manipulator(*f, in->type()));
+        if (f->category() == FaultCategory::kCommunication) whole = true;
+        else fields.insert(static_cast<std::size_t>(in->type().field_index(f->field)));
+      }
+      for (std::size_t i = 0; i < in->type().fields().size(); ++i)
+        if (whole || fields.count(i)) {
+          d.fields.push_back(i);
+          columns_.push_back(in->topic() + ".delivered." + in->type().fields()[i]);
+        }
+      delivered_.push_back(std::move(d));
+    }
+    for (const FaultInstance& f : faults_->faults()) {
+      columns_.push_back(f.name() + ".active");
+      if (f.schedule.is_ramp()) columns_.push_back(f.name() + ".level");
+    }
+  }
   row_.resize(columns_.size());
   reset();
 }
@@ -53,6 +79,7 @@ RecorderComponent::RecorderComponent(std::string name, const Params& params, con
 RecorderComponent::~RecorderComponent() { finish(); }
 
 void RecorderComponent::reset() {
+  for (Delivered& d : delivered_) d.chain->reset();
   rows_ = 0;
   finished_ = false;
   write_error_.clear();
@@ -70,6 +97,17 @@ StepStatus RecorderComponent::step(const StepContext& ctx) {
     in->type().values(in->current(), out);
     out += in->type().fields().size();
   }
+  for (Delivered& d : delivered_) {
+    const TopicType& type = d.input->type();
+    const void* produced = d.input->current();
+    const void* got = d.chain->deliver(produced, type.header(produced).step());
+    for (std::size_t i : d.fields) *out++ = got != nullptr ? type.value(got, i) : 0.0;
+  }
+  if (faults_)
+    for (const FaultInstance& f : faults_->faults()) {
+      *out++ = f.schedule.active(ctx.step) ? 1.0 : 0.0;
+      if (f.schedule.is_ramp()) *out++ = f.schedule.level(ctx.step);
+    }
   writer_->add_row(row_.data());
   return StepStatus::ok();
 }

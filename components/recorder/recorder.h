@@ -16,6 +16,13 @@
 // is exact and byte-identical across runs of the same deployment. Formatting
 // and writing happen on a background thread (CsvWriter). Without an output
 // directory (benchmarks) the recorder is idle: not stepped, nothing read.
+//
+// With faults (runtime/faults.h), after the topics: for each recorded topic
+// that sensor or communication faults act on, what a consumer got,
+// TOPIC.delivered.FIELD (every field for a communication fault, the faulted
+// ones for sensor faults; all the topic's faults applied, in order, as to a
+// consumer they all act on); then for every fault NAME.active (0 or 1), and
+// NAME.level for a ramp.
 
 #include <memory>
 #include <string>
@@ -23,6 +30,8 @@
 
 #include "recorder/csv_writer.h"
 #include "runtime/component.h"
+#include "runtime/delivery_chain.h"
+#include "runtime/fault_set.h"
 #include "runtime/config.h"
 #include "runtime/registry.h"
 
@@ -55,9 +64,18 @@ class RecorderComponent final : public Component {
   const std::vector<std::string>& columns() const { return columns_; }
 
  private:
+  // What consumers of one recorded topic got, through its faults.
+  struct Delivered {
+    InputPortBase* input;
+    std::unique_ptr<DeliveryChain> chain;
+    std::vector<std::size_t> fields;  // indices into the topic's fields
+  };
+
   Params params_;
   std::string path_;  // "" = no file (no output directory)
   std::vector<InputPortBase*> recorded_;
+  std::shared_ptr<const FaultSet> faults_;
+  std::vector<Delivered> delivered_;
   std::vector<std::string> columns_;
   std::vector<double> row_;
   std::unique_ptr<CsvWriter> writer_;

@@ -61,6 +61,9 @@ class InputPortBase {
   // newest older one (hold); the step actually used (-1: none, initial value).
   int64_t fetch_newest(int64_t step, SteadyClock::time_point deadline);
   void use_initial() { current_ = initial_; }
+  // Makes what a delivery chain (sensor and communication faults) delivered
+  // current; nullptr: nothing delivered yet, the initial value.
+  void deliver(const void* sample) { current_ = sample != nullptr ? sample : initial_; }
   bool has_received() const { return received_; }
   // Monotonic publication time of the current sample (real-time mode), 0 if unknown.
   int64_t current_publish_time_ns() const { return type_.header(current_).publish_time_ns(); }

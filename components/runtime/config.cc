@@ -67,6 +67,11 @@ Check<double> open_between(double lo, double hi) {
     return (x > lo && x < hi) ? "" : fmt::format("must be in ({}, {}), got {}", lo, hi, x);
   };
 }
+Check<double> above_up_to(double lo, double hi) {
+  return [lo, hi](const double& x) {
+    return (x > lo && x <= hi) ? "" : fmt::format("must be in ({}, {}], got {}", lo, hi, x);
+  };
+}
 Check<int64_t> at_least(int64_t lo) {
   return [lo](const int64_t& x) { return x >= lo ? "" : fmt::format("must be >= {}, got {}", lo, x); };
 }
@@ -106,6 +111,7 @@ void ParamReader::finish() const {
     if (used_.count(key)) continue;
     const ConfigLocation at = where_.child(key, it->second, it->first);
     std::vector<std::string> known(used_.begin(), used_.end());
+    if (known.empty()) throw_config_error(at, "unknown key (this section takes no keys)");
     throw_config_error(at, fmt::format("unknown key (known keys here: {})", fmt::join(known, ", ")));
   }
 }

@@ -62,6 +62,7 @@ Check<double> positive();
 Check<double> non_negative();
 Check<double> between(double lo, double hi);           // lo <= x <= hi
 Check<double> open_between(double lo, double hi);      // lo < x < hi
+Check<double> above_up_to(double lo, double hi);       // lo < x <= hi
 Check<int64_t> at_least(int64_t lo);
 Check<std::string> one_of(std::vector<std::string> choices);
 Check<std::vector<double>> all_positive();

@@ -171,8 +171,79 @@ std::vector<HostSpec> parse_hosts(const YAML::Node& hosts, const ConfigLocation&
   return out;
 }
 
+// One `faults:` entry: kind, target, schedule, params, consumers.
+FaultSpec parse_fault(const std::string& name, const YAML::Node& node, const ConfigLocation& at,
+                      const ComponentRegistry& registry) {
+  if (!valid_name(name))
+    throw_config_error(at, fmt::format("fault name must be 1-{} characters of [A-Za-z0-9_-]", kMaxNameLength));
+  if (!node.IsMap()) throw_config_error(at, "must be a mapping with kind, target and schedule");
+  const std::set<std::string> known = {"kind", "target", "schedule", "params", "consumers"};
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    if (!known.count(key))
+      throw_config_error(at.child(key, it->second, it->first),
+                         "unknown key (known keys here: consumers, kind, params, schedule, target)");
+  }
+  FaultSpec f;
+  f.name = name;
+  f.where = at;
+  auto required_scalar = [&](const char* key, ConfigLocation& loc) {
+    const YAML::Node n = node[key];
+    loc = at.child(key, n.IsDefined() ? n : node);
+    if (!n.IsDefined()) throw_config_error(at, fmt::format("missing '{}'", key));
+    if (!n.IsScalar()) throw_config_error(loc, "must be a name");
+    return n.Scalar();
+  };
+  f.kind = required_scalar("kind", f.kind_at);
+  f.target = required_scalar("target", f.target_at);
+  const FaultKindType* kind = registry.find_fault_kind(f.kind);
+  if (kind == nullptr)
+    throw_config_error(f.kind_at, fmt::format("unknown fault kind '{}' (known kinds: {})", f.kind,
+                                              fmt::join(registry.fault_kind_names(), ", ")));
+  const YAML::Node schedule = node["schedule"];
+  if (!schedule.IsDefined()) throw_config_error(at, "missing 'schedule' (once, periodic, random or ramp)");
+  f.schedule_at = at.child("schedule", schedule);
+  f.schedule = ScheduleSpec::parse(schedule, f.schedule_at);
+  const YAML::Node params = node["params"];
+  ParamReader reader(params, at.child("params", params.IsDefined() ? params : node));
+  f.params = kind->parse(reader);
+  const YAML::Node consumers = node["consumers"];
+  f.consumers_at = at.child("consumers", consumers.IsDefined() ? consumers : node);
+  if (consumers.IsDefined() && !consumers.IsNull()) {
+    if (kind->category != FaultCategory::kSensor && kind->category != FaultCategory::kCommunication)
+      throw_config_error(f.consumers_at, "only sensor and communication faults act on consumers");
+    if (!consumers.IsSequence()) throw_config_error(f.consumers_at, "must be a list of component names");
+    for (std::size_t i = 0; i < consumers.size(); ++i) {
+      if (!consumers[i].IsScalar()) throw_config_error(f.consumers_at.item(i, consumers[i]), "must be a component name");
+      f.consumers.push_back(consumers[i].Scalar());
+    }
+  }
+  return f;
+}
+
+void emit_faults(YAML::Emitter& out, const std::vector<FaultSpec>& faults) {
+  if (faults.empty()) return;
+  out << YAML::Key << "faults" << YAML::Value << YAML::BeginMap;
+  for (const FaultSpec& f : faults) {
+    out << YAML::Key << f.name << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "kind" << YAML::Value << f.kind;
+    out << YAML::Key << "target" << YAML::Value << f.target;
+    out << YAML::Key << "schedule" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    ParamWriter sw(out);
+    f.schedule.write(sw);
+    out << YAML::EndMap;
+    out << YAML::Key << "params" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    ParamWriter pw(out);
+    f.params->write(pw);
+    out << YAML::EndMap;
+    if (!f.consumers.empty()) out << YAML::Key << "consumers" << YAML::Value << YAML::Flow << f.consumers;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+}
+
 std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& hosts,
-                          const std::vector<ComponentSpec>& components) {
+                          const std::vector<ComponentSpec>& components, const std::vector<FaultSpec>& faults) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   ParamWriter w(out);
@@ -207,13 +278,16 @@ std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& host
     out << YAML::EndMap;
     out << YAML::EndMap;
   }
-  out << YAML::EndMap << YAML::EndMap;
+  out << YAML::EndMap;
+  emit_faults(out, faults);
+  out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
 
 // What is simulated, as canonical "path=value" lines: seed, period, duration,
 // mode and the components without their placement (host, process).
-std::string scenario_text(const TopLevel& top, const std::vector<ComponentSpec>& components) {
+std::string scenario_text(const TopLevel& top, const std::vector<ComponentSpec>& components,
+                          const std::vector<FaultSpec>& faults) {
   std::string text;
   ParamWriter w(text, "");
   w("seed", top.seed);
@@ -229,6 +303,16 @@ std::string scenario_text(const TopLevel& top, const std::vector<ComponentSpec>&
     for (const auto& [port, topic] : c.remap) cw(("remap." + port).c_str(), topic);
     ParamWriter pw(text, "components." + c.name + ".params");
     c.params->write(pw);
+  }
+  for (const FaultSpec& f : faults) {
+    ParamWriter fw(text, "faults." + f.name);
+    fw("kind", f.kind);
+    fw("target", f.target);
+    fw("consumers", f.consumers);
+    ParamWriter sw(text, "faults." + f.name + ".schedule");
+    f.schedule.write(sw);
+    ParamWriter pw(text, "faults." + f.name + ".params");
+    f.params->write(pw);
   }
   return text;
 }
@@ -261,6 +345,7 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   top.visit(reader);
   reader.mark_used("components");
   reader.mark_used("hosts");
+  reader.mark_used("faults");
   reader.finish();
 
   Deployment d;
@@ -310,9 +395,18 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
     d.components.push_back(std::move(spec));
   }
 
-  d.resolved_yaml = emit_resolved(top, d.hosts, d.components);
+  if (YAML::Node faults = doc["faults"]; faults.IsDefined() && !faults.IsNull()) {
+    const ConfigLocation fat = root.child("faults", faults);
+    if (!faults.IsMap()) throw_config_error(fat, "must be a mapping of fault name to its description");
+    for (auto it = faults.begin(); it != faults.end(); ++it) {
+      const std::string name = it->first.as<std::string>();
+      d.faults.push_back(parse_fault(name, it->second, fat.child(name, it->second, it->first), registry));
+    }
+  }
+
+  d.resolved_yaml = emit_resolved(top, d.hosts, d.components, d.faults);
   d.hash = fnv1a64(d.resolved_yaml);
-  d.scenario_text = scenario_text(top, d.components);
+  d.scenario_text = scenario_text(top, d.components, d.faults);
   d.scenario_hash = fnv1a64(d.scenario_text);
   d.run_id = mix64(d.hash ^ static_cast<uint64_t>(d.seed));
   return d;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "runtime/config.h"
+#include "runtime/faults.h"
 #include "runtime/realtime.h"
 #include "runtime/overrides.h"
 #include "runtime/registry.h"
@@ -69,6 +70,7 @@ struct Deployment {
   DdsSettings dds;
   std::vector<HostSpec> hosts;  // at least one ("localhost", 127.0.0.1 by default)
   std::vector<ComponentSpec> components;
+  std::vector<FaultSpec> faults;  // `faults:`, in declaration order (runtime/faults.h)
 
   // Derived at load.
   int64_t period_ns = 0;

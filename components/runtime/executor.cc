@@ -82,9 +82,39 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
       stop);
 }
 
+bool Executor::attach_delivery_fault(const std::string& component, const std::string& port, const std::string& fault,
+                                     std::unique_ptr<SampleManipulator> manipulator) {
+  for (GraphNode& node : nodes_) {
+    if (node.component().name() != component) continue;
+    for (WiredInput& in : node.inputs) {
+      if (in.port->name() != port) continue;
+      if (!in.faults) in.faults = std::make_shared<DeliveryChain>(in.port->type());
+      in.faults->add(fault, std::move(manipulator));
+      return true;
+    }
+  }
+  return false;
+}
+
+void Executor::attach_timing_fault(const std::string& component, std::shared_ptr<TimingEffect> effect) {
+  for (GraphNode& node : nodes_)
+    if (node.component().name() == component) node.timing_faults.push_back(std::move(effect));
+}
+
+std::map<std::string, int64_t> Executor::fault_events() const {
+  std::map<std::string, int64_t> out;
+  for (const GraphNode& node : nodes_)
+    for (const WiredInput& in : node.inputs)
+      if (in.faults)
+        for (const auto& [name, n] : in.faults->events()) out[name] += n;
+  return out;
+}
+
 void Executor::reset() {
   transport_.reset();
   for (GraphNode& node : nodes_) {
+    for (WiredInput& in : node.inputs)
+      if (in.faults) in.faults->reset();
     Component& c = node.component();
     for (InputPortBase* in : c.inputs()) in->reset();
     for (OutputPortBase* out : c.outputs()) out->reset();

@@ -55,6 +55,15 @@ class Executor {
   // What the components contribute to the run's results.
   RunResults results() const;
 
+  // Faults (runtime/faults.h): a sensor or communication fault on the input
+  // `port` of `component` (false if that input is not wired), a timing fault
+  // on `component`'s steps (real time).
+  bool attach_delivery_fault(const std::string& component, const std::string& port, const std::string& fault,
+                             std::unique_ptr<SampleManipulator> manipulator);
+  void attach_timing_fault(const std::string& component, std::shared_ptr<TimingEffect> effect);
+  // Deliveries each fault changed, dropped or rejected, summed over its consumers.
+  std::map<std::string, int64_t> fault_events() const;
+
  private:
   template <class Mode, class Release>
   RunOutcome run_steps(int64_t steps, Mode& mode, const Release& release, const std::atomic<bool>* stop);

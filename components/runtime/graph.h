@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "runtime/component.h"
+#include "runtime/delivery_chain.h"
+#include "runtime/faults.h"
 #include "runtime/transport.h"
 
 namespace sbw {
@@ -38,6 +40,7 @@ struct WiredInput {
   InputPortBase* port = nullptr;
   int64_t producer_every = 1;
   std::string producer;
+  std::shared_ptr<DeliveryChain> faults;  // sensor and communication faults on this input (or none)
   // The producer step an input reads at step k: k (same step) or k-1
   // (delayed), at the producer's last release; < 0: the initial value.
   int64_t wanted_step(int64_t k) const {
@@ -51,6 +54,7 @@ struct GraphNode {
   ScheduledComponent scheduled;
   std::vector<WiredInput> inputs;
   bool idle = false;  // Component::idle(): never stepped
+  std::vector<std::shared_ptr<TimingEffect>> timing_faults;  // real time only
   Component& component() const { return *scheduled.component; }
 };
 

@@ -30,6 +30,8 @@ struct ComponentTiming {
   int64_t deadline_misses = 0;      // steps where an input needed for this step was late (held)
   int64_t overruns = 0;             // steps that finished after their deadline
   int64_t stale_steps = 0;          // steps that used a fail-safe input
+  int64_t skipped_steps = 0;        // steps a timing fault skipped
+  int64_t injected_steps = 0;       // steps a timing fault added compute time to
   std::string first_stale;          // which input went stale first, from whom, at which step
 };
 

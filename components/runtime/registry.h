@@ -13,10 +13,12 @@
 
 #include "runtime/component.h"
 #include "runtime/config.h"
+#include "runtime/faults.h"
 
 namespace sbw {
 
 struct Deployment;
+class FaultSet;
 
 class ParamsBase {
  public:
@@ -51,6 +53,16 @@ struct BuildContext {
   std::vector<PublishedTopic> topics;
   bool topics_known = false;
   ConfigLocation where;     // the component's params, for errors found at build time
+  // The deployment's faults: a fault injector applies the actuator faults on
+  // its output, the plant the environment faults on it (runtime/fault_set.h).
+  std::shared_ptr<const FaultSet> faults;
+  std::string name;                          // the component's name
+  std::map<std::string, std::string> remap;  // port -> topic, from the deployment
+  // The topic a port will read or write: its name unless remapped.
+  std::string topic_of(const std::string& port) const {
+    auto it = remap.find(port);
+    return it == remap.end() ? port : it->second;
+  }
 };
 
 template <class P, class = void>
@@ -59,11 +71,29 @@ template <class P>
 struct has_validate<P, std::void_t<decltype(std::declval<const P&>().validate(std::declval<const ConfigLocation&>()))>>
     : std::true_type {};
 
+// An observer only records or measures the run (the recorder, run_metrics):
+// sensor and communication faults leave its inputs alone by default.
+enum class ComponentRole { kLoop, kObserver };
+
 struct ComponentType {
   std::string type;
   std::string summary;
+  ComponentRole role = ComponentRole::kLoop;
   std::function<std::shared_ptr<ParamsBase>(ParamReader&)> parse;
   std::function<std::unique_ptr<Component>(const std::string& name, const ParamsBase&, const BuildContext&)> create;
+};
+
+// A fault kind (runtime/faults.h): how to read its parameters and what it does.
+// Exactly one factory is set, the one of its category.
+struct FaultKindType {
+  std::string kind;  // category.kind
+  FaultCategory category = FaultCategory::kActuator;
+  std::string summary;
+  std::function<std::shared_ptr<ParamsBase>(ParamReader&)> parse;
+  std::function<std::unique_ptr<ActuatorEffect>(const ParamsBase&)> actuator;
+  std::function<std::unique_ptr<SampleManipulator>(const ParamsBase&, const DeliveryContext&)> delivery;
+  std::function<std::unique_ptr<TimingEffect>(const ParamsBase&, const FaultSchedule&)> timing;
+  std::function<std::unique_ptr<EnvironmentEffect>(const ParamsBase&)> environment;
 };
 
 class ComponentRegistry {
@@ -71,6 +101,50 @@ class ComponentRegistry {
   void add(ComponentType type);
   const ComponentType* find(const std::string& type) const;
   std::vector<std::string> names() const;
+
+  void add_fault_kind(FaultKindType kind);
+  const FaultKindType* find_fault_kind(const std::string& kind) const;
+  std::vector<std::string> fault_kind_names() const;
+  // K is the effect class of one kind: it derives from the interface of its
+  // category (ActuatorEffect, SampleManipulator, TimingEffect or
+  // EnvironmentEffect), has `struct Params` (visit, optional validate) and is
+  // constructed from (const Params&) - (const Params&, const DeliveryContext&)
+  // for sensor and communication kinds, (const Params&, const FaultSchedule&) for timing.
+  template <class K>
+  void add_fault_kind(const std::string& kind, FaultCategory category, const std::string& summary) {
+    using P = typename K::Params;
+    FaultKindType t;
+    t.kind = kind;
+    t.category = category;
+    t.summary = summary;
+    t.parse = [](ParamReader& reader) -> std::shared_ptr<ParamsBase> {
+      auto params = std::make_shared<TypedParams<P>>();
+      params->value.visit(reader);
+      reader.finish();
+      if constexpr (has_validate<P>::value) params->value.validate(reader.where());
+      return params;
+    };
+    auto params_of = [](const ParamsBase& p) -> const P& { return static_cast<const TypedParams<P>&>(p).value; };
+    if constexpr (std::is_base_of_v<SampleManipulator, K>) {
+      t.delivery = [params_of](const ParamsBase& p, const DeliveryContext& c) -> std::unique_ptr<SampleManipulator> {
+        return std::make_unique<K>(params_of(p), c);
+      };
+    } else if constexpr (std::is_base_of_v<ActuatorEffect, K>) {
+      t.actuator = [params_of](const ParamsBase& p) -> std::unique_ptr<ActuatorEffect> {
+        return std::make_unique<K>(params_of(p));
+      };
+    } else if constexpr (std::is_base_of_v<TimingEffect, K>) {
+      t.timing = [params_of](const ParamsBase& p, const FaultSchedule& s) -> std::unique_ptr<TimingEffect> {
+        return std::make_unique<K>(params_of(p), s);
+      };
+    } else {
+      static_assert(std::is_base_of_v<EnvironmentEffect, K>, "a fault kind derives from its category's effect");
+      t.environment = [params_of](const ParamsBase& p) -> std::unique_ptr<EnvironmentEffect> {
+        return std::make_unique<K>(params_of(p));
+      };
+    }
+    add_fault_kind(std::move(t));
+  }
 
   // A check across components (parameters two components must agree on),
   // run on every deployment before its components are built; throws ConfigError.
@@ -83,10 +157,10 @@ class ComponentRegistry {
   // C has `struct Params` (with visit, optionally validate(const ConfigLocation&))
   // and a constructor C(name, const Params&, const BuildContext&).
   template <class C>
-  void add(const std::string& type, const std::string& summary) {
+  void add(const std::string& type, const std::string& summary, ComponentRole role = ComponentRole::kLoop) {
     using P = typename C::Params;
     add(ComponentType{
-        type, summary,
+        type, summary, role,
         [](ParamReader& reader) -> std::shared_ptr<ParamsBase> {
           auto params = std::make_shared<TypedParams<P>>();
           params->value.visit(reader);
@@ -101,6 +175,7 @@ class ComponentRegistry {
 
  private:
   std::map<std::string, ComponentType> types_;
+  std::map<std::string, FaultKindType> fault_kinds_;
   std::vector<DeploymentCheck> checks_;
 };
 

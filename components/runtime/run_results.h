@@ -6,6 +6,7 @@
 // across the processes of a distributed run, without knowing who wrote it.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -46,9 +47,18 @@ struct RecordingResult {
   int64_t rows = 0;
 };
 
+// One fault of the run: when it was active and how often it acted on a delivery.
+struct FaultReport {
+  std::string kind;
+  std::string target;
+  int64_t active_steps = 0;
+  int64_t delivery_events = 0;  // sensor, communication: deliveries it changed, dropped or rejected (all consumers)
+};
+
 struct RunResults {
   std::optional<RunMetrics> metrics;
   std::optional<RecordingResult> recording;
+  std::map<std::string, FaultReport> faults;  // by fault name
 };
 
 }  // namespace sbw

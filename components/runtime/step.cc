@@ -53,7 +53,10 @@ StepMode::Fetch LockstepMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
   Component& c = node.component();
   for (const WiredInput& in : node.inputs) {
     const int64_t want = in.wanted_step(k);
-    if (in.port->fetch(want)) [[likely]] continue;
+    if (in.port->fetch(want)) [[likely]] {
+      if (in.faults && want >= 0) in.port->deliver(in.faults->deliver(in.port->current(), want));
+      continue;
+    }
     const RunOutcome why = in.port->channel()->failure();
     const FailureKind kind = why.kind == FailureKind::kNone ? FailureKind::kMissingInput : why.kind;
     failure = RunOutcome::failure(
@@ -72,6 +75,15 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
   auto pol = options_.policies.find(c.name());
   policy_ = pol == options_.policies.end() ? RealtimePolicy{} : pol->second;
   ComponentTiming& t = timing_[c.name()];
+  extra_ns_ = 0;
+  for (const auto& f : node.timing_faults) {
+    if (f->skip(k)) {  // a skipped step (timing fault): nothing runs, nothing is published
+      ++t.steps;
+      ++t.skipped_steps;
+      return Fetch::kSkip;
+    }
+    extra_ns_ += f->extra_ns(k);
+  }
   deadline_ = release_ + node.scheduled.every * period_;
   late_ = stale_ = false;
   bool never_received = false;
@@ -82,6 +94,7 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
     const SteadyClock::time_point wait_until =
         in.port->delay() == Delay::kSameStep ? deadline_ : SteadyClock::now();
     const int64_t got = in.port->fetch_newest(want, wait_until);
+    if (in.faults && got >= 0) in.port->deliver(in.faults->deliver(in.port->current(), got));
     if (got != want && want >= 0) late_ = true;
     // A same-step input that has never delivered blocks the step. A delayed one
     // keeps its declared initial value until its first sample, as at k = 0:
@@ -120,6 +133,12 @@ void RealtimeMode::begin_compute(GraphNode& node) {
 bool RealtimeMode::end_compute(GraphNode& node, const StepContext& ctx, bool step_ok, RunOutcome& failure) {
   Component& c = node.component();
   ComponentTiming& t = timing_[c.name()];
+  if (extra_ns_ > 0) {  // injected compute time (timing fault): busy, as a slow step would be
+    const SteadyClock::time_point until = SteadyClock::now() + std::chrono::nanoseconds(extra_ns_);
+    while (SteadyClock::now() < until) {
+    }
+    ++t.injected_steps;
+  }
   const SteadyClock::time_point end = SteadyClock::now();
   t.compute_us.push_back(std::chrono::duration<float, std::micro>(end - begin_).count());
   ++t.steps;

@@ -60,6 +60,7 @@ class RealtimeMode final : public StepMode {
   SteadyClock::time_point deadline_, begin_;
   bool late_ = false, stale_ = false;
   int64_t oldest_publish_ = 0;
+  int64_t extra_ns_ = 0;  // injected by timing faults this step
 };
 
 // Runs step `k` of one component if it is due (k is a multiple of its

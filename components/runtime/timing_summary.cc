@@ -26,6 +26,8 @@ TimingSummary summarize(ComponentTiming& t) {
   s.deadline_misses = t.deadline_misses;
   s.overruns = t.overruns;
   s.stale_steps = t.stale_steps;
+  s.skipped_steps = t.skipped_steps;
+  s.injected_steps = t.injected_steps;
   s.compute_us = percentiles(t.compute_us);
   s.input_age_us = percentiles(t.input_age_us);
   s.first_stale_input = t.first_stale;

@@ -16,6 +16,7 @@ Percentiles percentiles(std::vector<float>& values);
 // One component's real-time figures: the one struct, serialised once (app/result_json.h).
 struct TimingSummary {
   int64_t steps = 0, deadline_misses = 0, overruns = 0, stale_steps = 0;
+  int64_t skipped_steps = 0, injected_steps = 0;  // timing faults
   Percentiles compute_us, input_age_us;
   std::string first_stale_input;
 };

@@ -42,6 +42,16 @@ class TopicType {
   virtual msg::SampleHeader& header(void* sample) const = 0;
   // The payload values in fields() order into out[0 .. fields().size()).
   virtual void values(const void* sample, double* out) const = 0;
+  // One payload value, and setting one (index into fields(); a boolean takes
+  // v != 0, an integer the nearest value). Faults change fields this way.
+  virtual double value(const void* sample, std::size_t field) const = 0;
+  virtual void set_value(void* sample, std::size_t field, double v) const = 0;
+  // The index of a field in fields(), or -1.
+  int field_index(const std::string& field) const {
+    for (std::size_t i = 0; i < fields_.size(); ++i)
+      if (fields_[i] == field) return static_cast<int>(i);
+    return -1;
+  }
   // The first payload field that is not finite, or "" if all are.
   virtual std::string first_non_finite(const void* sample) const = 0;
 
@@ -81,6 +91,29 @@ void visit_field(F& f, const char* name, const std::array<double, N>& a) {
   for (std::size_t i = 0; i < N; ++i) f(name, static_cast<int>(i + 1), a[i]);
 }
 
+// The same for writing: f(name, index, double& v); booleans and integers go
+// through a double.
+template <class F>
+void visit_field_mut(F& f, const char* name, double& v) {
+  f(name, 0, v);
+}
+template <class F>
+void visit_field_mut(F& f, const char* name, bool& v) {
+  double d = v ? 1.0 : 0.0;
+  f(name, 0, d);
+  v = d != 0.0;
+}
+template <class F, class I, std::enable_if_t<std::is_integral_v<I> && !std::is_same_v<I, bool>, int> = 0>
+void visit_field_mut(F& f, const char* name, I& v) {
+  double d = static_cast<double>(v);
+  f(name, 0, d);
+  v = static_cast<I>(std::llround(d));
+}
+template <class F, std::size_t N>
+void visit_field_mut(F& f, const char* name, std::array<double, N>& a) {
+  for (std::size_t i = 0; i < N; ++i) f(name, static_cast<int>(i + 1), a[i]);
+}
+
 inline std::string field_name(const char* name, int index) {
   return index == 0 ? std::string(name) : std::string(name) + "_" + std::to_string(index);
 }
@@ -114,6 +147,20 @@ class TypedTopicType final : public TopicType {
     std::size_t i = 0;
     TopicFields<T>::visit(*static_cast<const T*>(s), [out, &i](const char*, int, double v) { out[i++] = v; });
   }
+  double value(const void* s, std::size_t field) const override {
+    std::size_t i = 0;
+    double out = 0;
+    TopicFields<T>::visit(*static_cast<const T*>(s), [&](const char*, int, double v) {
+      if (i++ == field) out = v;
+    });
+    return out;
+  }
+  void set_value(void* s, std::size_t field, double value) const override {
+    std::size_t i = 0;
+    TopicFields<T>::visit_mut(*static_cast<T*>(s), [&](const char*, int, double& v) {
+      if (i++ == field) v = value;
+    });
+  }
   std::string first_non_finite(const void* s) const override {
     return first_non_finite_field(*static_cast<const T*>(s));
   }
@@ -145,6 +192,7 @@ const TopicType& topic_type() {
                           _21, _22, _23, _24, N, ...)                                                                 \
   N
 #define SBW_DETAIL_F(x) ::sbw::visit_field(f, #x, s.x());
+#define SBW_DETAIL_M(x) ::sbw::visit_field_mut(f, #x, s.x());
 #define SBW_DETAIL_E1(x) SBW_DETAIL_F(x)
 #define SBW_DETAIL_E2(x, ...) SBW_DETAIL_F(x) SBW_DETAIL_E1(__VA_ARGS__)
 #define SBW_DETAIL_E3(x, ...) SBW_DETAIL_F(x) SBW_DETAIL_E2(__VA_ARGS__)
@@ -170,6 +218,31 @@ const TopicType& topic_type() {
 #define SBW_DETAIL_E23(x, ...) SBW_DETAIL_F(x) SBW_DETAIL_E22(__VA_ARGS__)
 #define SBW_DETAIL_E24(x, ...) SBW_DETAIL_F(x) SBW_DETAIL_E23(__VA_ARGS__)
 
+#define SBW_DETAIL_M1(x) SBW_DETAIL_M(x)
+#define SBW_DETAIL_M2(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M1(__VA_ARGS__)
+#define SBW_DETAIL_M3(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M2(__VA_ARGS__)
+#define SBW_DETAIL_M4(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M3(__VA_ARGS__)
+#define SBW_DETAIL_M5(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M4(__VA_ARGS__)
+#define SBW_DETAIL_M6(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M5(__VA_ARGS__)
+#define SBW_DETAIL_M7(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M6(__VA_ARGS__)
+#define SBW_DETAIL_M8(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M7(__VA_ARGS__)
+#define SBW_DETAIL_M9(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M8(__VA_ARGS__)
+#define SBW_DETAIL_M10(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M9(__VA_ARGS__)
+#define SBW_DETAIL_M11(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M10(__VA_ARGS__)
+#define SBW_DETAIL_M12(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M11(__VA_ARGS__)
+#define SBW_DETAIL_M13(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M12(__VA_ARGS__)
+#define SBW_DETAIL_M14(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M13(__VA_ARGS__)
+#define SBW_DETAIL_M15(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M14(__VA_ARGS__)
+#define SBW_DETAIL_M16(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M15(__VA_ARGS__)
+#define SBW_DETAIL_M17(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M16(__VA_ARGS__)
+#define SBW_DETAIL_M18(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M17(__VA_ARGS__)
+#define SBW_DETAIL_M19(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M18(__VA_ARGS__)
+#define SBW_DETAIL_M20(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M19(__VA_ARGS__)
+#define SBW_DETAIL_M21(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M20(__VA_ARGS__)
+#define SBW_DETAIL_M22(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M21(__VA_ARGS__)
+#define SBW_DETAIL_M23(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M22(__VA_ARGS__)
+#define SBW_DETAIL_M24(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M23(__VA_ARGS__)
+
 #define SBW_TOPIC(module, Type, ...)                                                             \
   template <>                                                                                    \
   struct sbw::TopicFields<module::Type> {                                                        \
@@ -178,5 +251,9 @@ const TopicType& topic_type() {
     template <class F>                                                                           \
     static void visit(const module::Type& s, F&& f) {                                            \
       SBW_DETAIL_CAT(SBW_DETAIL_E, SBW_DETAIL_COUNT(__VA_ARGS__))(__VA_ARGS__)                   \
+    }                                                                                            \
+    template <class F>                                                                           \
+    static void visit_mut(module::Type& s, F&& f) {                                              \
+      SBW_DETAIL_CAT(SBW_DETAIL_M, SBW_DETAIL_COUNT(__VA_ARGS__))(__VA_ARGS__)                   \
     }                                                                                            \
   };

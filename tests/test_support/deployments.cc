@@ -99,14 +99,13 @@ FinishedRun run_to_files(const std::string& deployment_file, const std::string& 
 }
 
 SteppedLoop::SteppedLoop(const Deployment& d, int64_t steps_to_run) : steps_(steps_to_run), period_ns_(d.period_ns) {
-  executor_ = std::make_unique<Executor>(build_components(d, builtin_components(), ""), transport_,
-                                         RunIdentity{d.run_id, d.hash, d.period_ns});
-  RunOutcome o = executor_->run(steps_to_run);
+  graph_ = std::make_unique<RunGraph>(d, builtin_components(), transport_, "");
+  RunOutcome o = graph_->executor().run(steps_to_run);
   if (!o.completed()) throw std::runtime_error("SteppedLoop: run stopped: " + o.message);
 }
 
 Component& SteppedLoop::component(const std::string& name) {
-  Component* c = executor_->find(name);
+  Component* c = graph_->executor().find(name);
   if (c == nullptr) throw std::runtime_error("no component " + name);
   return *c;
 }

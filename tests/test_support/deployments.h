@@ -56,7 +56,7 @@ class SteppedLoop {
 
  private:
   LocalTransport transport_;
-  std::unique_ptr<Executor> executor_;
+  std::unique_ptr<RunGraph> graph_;
   int64_t steps_;
   int64_t period_ns_;
 };
