@@ -42,7 +42,7 @@ sbw_add_test(unit_tests
 
 # Whole-system tests.
 sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_test.cc recording_checksum_test.cc overrides_test.cc
-  extension_test.cc runtime_contract_test.cc)
+  extension_test.cc runtime_contract_test.cc faults_test.cc)
 # Multi-process tests over DDS (each test on its own domain id).
 sbw_add_test(distributed_tests distributed_test.cc)
 # Real-time runs measure timing: alone on the machine.

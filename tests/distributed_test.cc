@@ -39,10 +39,11 @@ Launch launch(const std::string& deployment, int domain, const std::vector<std::
   return l;
 }
 
-std::string one_process_recording(const std::string& deployment, double duration) {
+std::string one_process_recording(const std::string& deployment, double duration, Overrides more = {}) {
   const std::string dir = testing::make_temp_dir("one_process");
-  run_deployment(load_deployment(deployment, builtin_components(), {set_duration(duration)}), builtin_components(),
-                 RunOptions{dir, {}});
+  Overrides o = {set_duration(duration)};
+  o.insert(o.end(), more.begin(), more.end());
+  run_deployment(load_deployment(deployment, builtin_components(), o), builtin_components(), RunOptions{dir, {}});
   std::string text = testing::read_file(dir + "/recording.csv");
   std::filesystem::remove_all(dir);
   return text;
@@ -79,6 +80,36 @@ TEST(Distributed, ComponentsGroupedInThreeProcessesGiveTheSameBits) {
   }
   EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") ==
               one_process_recording(testing::repo_deployment_path("paper.yaml"), 10.0));
+  std::filesystem::remove_all(l.dir);
+}
+
+// Sensor and communication faults act where samples are delivered, in the
+// consumer's process: over DDS they give the bits of one process.
+TEST(Distributed, FaultsGiveTheSameBitsOverDdsAsInOneProcess) {
+  const Overrides faults = {
+      {"faults.bias", "{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 1.0, duration: 1.0}}, "
+                      "params: {bias: 0.005}}"},
+      {"faults.noise", "{kind: sensor.noise, target: measurement.y, schedule: {once: {start: 0.5, duration: 2.0}}, "
+                       "params: {std: 0.0005}}"},
+      {"faults.late", "{kind: communication.delay, target: estimate, schedule: {once: {start: 1.5, duration: 1.0}}, "
+                      "params: {steps: 2}}"},
+      {"faults.lossy", "{kind: communication.drop, target: actuation, schedule: {once: {start: 2.0, duration: 1.0}}, "
+                       "params: {probability: 0.2}}"}};
+  Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 27,
+                    [&] {
+                      std::vector<std::string> a = {"--duration", "4"};
+                      for (const std::string& x : testing::set_arguments(faults)) a.push_back(x);
+                      return a;
+                    }());
+  ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;
+  const std::string distributed = testing::read_file(l.dir + "/recording.csv");
+  const std::string local = one_process_recording(testing::repo_deployment_path("paper.yaml"), 4.0, faults);
+  EXPECT_EQ(distributed.size(), local.size());
+  EXPECT_TRUE(distributed == local) << "recordings differ";
+  EXPECT_NE(local.find("measurement.delivered.y"), std::string::npos);
+  // The faults acted, in the consumers' processes: drops of actuation are counted by both its readers.
+  EXPECT_GT(l.summary["faults"]["lossy"]["delivery_events"].get<int64_t>(), 100);
+  EXPECT_EQ(l.summary["faults"]["late"]["delivery_events"].get<int64_t>(), 1000) << "the controller, 1 s";
   std::filesystem::remove_all(l.dir);
 }
 

@@ -61,6 +61,31 @@ TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
   std::filesystem::remove_all(lockstep_dir);
 }
 
+// Timing faults act in real time: the overruns and skipped steps they inject
+// appear in the statistics, counted.
+TEST(Realtime, TimingFaultsProduceTheOverrunsAndSkippedStepsTheyInject) {
+  const Deployment d = testing::load_repo_deployment(
+      "paper.yaml",
+      {{"mode", "realtime"},
+       set_duration(1.0),
+       {"faults.slow", "{kind: timing.overrun, target: controller, schedule: {once: {start: 0.3, duration: 0.1}}, "
+                       "params: {extra: 0.0015}}"},
+       {"faults.gap", "{kind: timing.skip, target: sensor, schedule: {once: {start: 0.6, duration: 0.05}}}"}});
+  const std::string dir = testing::make_temp_dir("rt_timing_faults");
+  const RunReport r = run_deployment(d, builtin_components(), RunOptions{dir, {}, nullptr});
+  ASSERT_TRUE(r.outcome.completed()) << r.outcome.message;
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
+  const auto& controller = summary["realtime"]["controller"];
+  EXPECT_EQ(controller["fault_delayed_steps"], 100) << "0.1 s at 1 kHz";
+  // Each of those steps computes for at least 1.5 ms, past its 1 ms deadline.
+  EXPECT_GE(controller["overruns"].get<int64_t>(), 100);
+  EXPECT_GE(controller["compute_us"]["max"].get<double>(), 1500.0);
+  EXPECT_EQ(summary["realtime"]["sensor"]["skipped_steps"], 50);
+  EXPECT_EQ(summary["realtime"]["plant"]["skipped_steps"], 0);
+  EXPECT_EQ(summary["faults"]["slow"]["active_steps"], 100);
+  std::filesystem::remove_all(dir);
+}
+
 // On the 3-process split (paper-hil.yaml, robust enough at 1 kHz on 2 cores,
 // see docs/distributed.md): the ECU process dies, the rig goes on.
 TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {

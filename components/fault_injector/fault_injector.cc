@@ -20,18 +20,17 @@ void FaultInjectorComponent::reset() {
 StepStatus FaultInjectorComponent::step(const StepContext& ctx) {
   const double u_m = command_.get().u_m();
   ActuatorTerms terms;
-  for (const Applied& a : applied_) {
-    const double level = a.fault->schedule.level(ctx.step);
-    if (level > 0)
-      a.effect->affine(terms, level,
-                       static_cast<double>(ctx.step - a.fault->schedule.onset(ctx.step)) * faults_->period());
+  for (Applied& a : applied_) {
+    a.level = a.fault->schedule.level(ctx.step);
+    if (a.level == 0) continue;
+    a.onset = a.fault->schedule.onset(ctx.step);
+    a.effect->affine(terms, a.level, static_cast<double>(ctx.step - a.onset) * faults_->period());
   }
   double u = terms.eta * u_m + terms.u_k;  // eq. (6)
   for (Applied& a : applied_) {
-    const double level = a.fault->schedule.level(ctx.step);
-    if (level == 0) continue;
-    if (a.fault->schedule.onset(ctx.step) == ctx.step) a.held = previous_u_;
-    u = a.effect->after(u, level, a.held);
+    if (a.level == 0) continue;
+    if (a.onset == ctx.step) a.held = previous_u_;
+    u = a.effect->after(u, a.level, a.held);
   }
   msg::Actuation& out = out_.sample();
   out.u(u);

@@ -41,6 +41,8 @@ class FaultInjectorComponent final : public Component {
     const FaultInstance* fault;
     std::unique_ptr<ActuatorEffect> effect;
     double held = 0;  // u of the step before the current window
+    double level = 0;  // this step's
+    int64_t onset = 0;
   };
   std::shared_ptr<const FaultSet> faults_;  // owns the instances `applied_` points to
   std::vector<Applied> applied_;

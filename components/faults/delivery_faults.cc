@@ -9,19 +9,38 @@
 
 namespace sbw::faults {
 
-FieldFault::FieldFault(const DeliveryContext& c) : c_(c), copy_(c.type->create()) {}
+FieldFault::FieldFault(const DeliveryContext& c, bool sees_healthy)
+    : c_(c),
+      sees_healthy_(sees_healthy),
+      offset_(c.type->double_offset(static_cast<std::size_t>(c.field))),
+      copy_(c.type->create()) {}
 FieldFault::~FieldFault() { c_.type->destroy(copy_); }
 
 const void* FieldFault::deliver(const void* produced, int64_t step) {
   const auto field = static_cast<std::size_t>(c_.field);
   const double level = c_.schedule->level(step);
-  const double v = c_.type->value(produced, field);
+  auto read = [&](const void* s) {
+    return offset_ >= 0 ? *reinterpret_cast<const double*>(static_cast<const char*>(s) + offset_)
+                        : c_.type->value(s, field);
+  };
   if (level == 0.0) {
-    healthy(v);
+    if (sees_healthy_) healthy(read(produced));
     return produced;
   }
+  const double v = read(produced);
+  double out;
+  DeliveryMemo* memo = sees_healthy_ ? nullptr : c_.memo.get();
+  if (memo != nullptr && memo->step == step && memo->in == v) {
+    out = memo->out;
+  } else {
+    out = change(v, step, level);
+    if (memo != nullptr) *memo = {step, v, out};
+  }
   c_.type->copy(produced, copy_);
-  c_.type->set_value(copy_, field, change(v, step, level));
+  if (offset_ >= 0)
+    *reinterpret_cast<double*>(static_cast<char*>(copy_) + offset_) = out;
+  else
+    c_.type->set_value(copy_, field, out);
   count();
   return copy_;
 }
@@ -91,7 +110,8 @@ void SampleHistory::clear() {
 }
 
 const void* CommunicationDelay::deliver(const void* produced, int64_t step) {
-  history_.push(produced, step);
+  // Only samples a window will want are kept: those of the n steps before an active step.
+  if (c_.schedule->active_within(step, step + p_.steps)) history_.push(produced, step);
   if (!c_.schedule->active(step)) return produced;
   count();
   return history_.at_or_oldest(step - p_.steps);

@@ -35,9 +35,13 @@ namespace sbw::faults {
 // A fault that changes one field of the sample (the sensor kinds).
 class FieldFault : public SampleManipulator {
  public:
-  explicit FieldFault(const DeliveryContext& c);
+  // `sees_healthy`: the kind wants the values outside its windows and keeps
+  // state of its own (freeze); the others are pure functions of (value, step)
+  // and share their last result between the consumers of one process.
+  explicit FieldFault(const DeliveryContext& c, bool sees_healthy = false);
   ~FieldFault() override;
   const void* deliver(const void* produced, int64_t step) final;
+  bool may_lose() const override { return false; }
   void reset() override { clear_events(); }
 
  protected:
@@ -50,6 +54,8 @@ class FieldFault : public SampleManipulator {
 
  private:
   DeliveryContext c_;
+  bool sees_healthy_;
+  std::ptrdiff_t offset_;  // of the field in a sample, -1: not a double (through value/set_value)
   void* copy_;
 };
 
@@ -123,7 +129,7 @@ class SensorFreeze final : public FieldFault {
     template <class V>
     void visit(V&) {}
   };
-  SensorFreeze(const Params&, const DeliveryContext& c) : FieldFault(c) {}
+  SensorFreeze(const Params&, const DeliveryContext& c) : FieldFault(c, true) {}
   void reset() override {
     FieldFault::reset();
     have_ = false;
@@ -222,6 +228,7 @@ class CommunicationDelay final : public SampleManipulator {
   CommunicationDelay(const Params& p, const DeliveryContext& c)
       : p_(p), c_(c), history_(*c.type, static_cast<std::size_t>(p.steps) + 1) {}
   const void* deliver(const void* produced, int64_t step) override;
+  bool may_lose() const override { return false; }
   void reset() override {
     clear_events();
     history_.clear();
@@ -241,6 +248,7 @@ class CommunicationDuplicate final : public SampleManipulator {
   };
   CommunicationDuplicate(const Params&, const DeliveryContext& c) : c_(c) {}
   const void* deliver(const void* produced, int64_t step) override;
+  bool may_lose() const override { return false; }
   void reset() override { clear_events(); }
 
  private:
@@ -259,6 +267,7 @@ class CommunicationStale final : public SampleManipulator {
   CommunicationStale(const Params& p, const DeliveryContext& c);
   ~CommunicationStale() override;
   const void* deliver(const void* produced, int64_t step) override;
+  bool may_lose() const override { return false; }
   void reset() override;
 
  private:

@@ -22,21 +22,18 @@ void PlantComponent::Params::validate(const ConfigLocation& where) const {
                                           initial_state.size()));
 }
 
-// Sets one vehicle parameter by its key (a ParamChange names it).
-struct VehicleParamChanger {
-  const ParamChange& change;
-  double level;
-  bool found = false;
+namespace {
+// Finds a vehicle parameter by its key (a ParamChange names it).
+struct FindVehicleParam {
+  const std::string& key;
+  double* found = nullptr;
   template <class T>
-  void operator()(const char* key, T& value, Check<T> = {}) {
-    if constexpr (std::is_same_v<T, double>) {
-      if (change.param != key) return;
-      found = true;
-      const double faulty = change.op == ParamChange::Op::kScale ? value * change.value : change.value;
-      value = level >= 1.0 ? faulty : value + level * (faulty - value);
-    }
+  void operator()(const char* name, T& value, Check<T> = {}) {
+    if constexpr (std::is_same_v<T, double>)
+      if (key == name) found = &value;
   }
 };
+}  // namespace
 
 PlantComponent::PlantComponent(std::string name, const Params& params, const BuildContext& ctx)
     : Component(std::move(name)),
@@ -47,13 +44,13 @@ PlantComponent::PlantComponent(std::string name, const Params& params, const Bui
   if (faults_)
     for (const FaultInstance* f : faults_->on(FaultCategory::kEnvironment, ctx.name)) {
       faults_->claim(*f);
-      Environment e{f, f->kind->environment(*f->spec->params)->changes()};
-      for (const ParamChange& c : e.changes) {  // a kind that names a parameter the plant does not have
-        plant::VehicleParams probe;
-        VehicleParamChanger changer{c, 1.0};
-        probe.visit(changer);
-        if (!changer.found)
+      Environment e{f, {}, 0.0};
+      for (const ParamChange& c : f->kind->environment(*f->spec->params)->changes()) {
+        FindVehicleParam find{c.param};
+        vehicle_.visit(find);
+        if (find.found == nullptr)
           throw_config_error(f->spec->where, fmt::format("the plant has no vehicle parameter '{}'", c.param));
+        e.changes.push_back({find.found, c.op, c.value});
       }
       environment_.push_back(std::move(e));
     }
@@ -68,19 +65,26 @@ void PlantComponent::reset() {
   applied_torque_ = 0;
   vehicle_ = params_.vehicle;
   coefficients_ = plant::Coefficients(vehicle_);
+  for (Environment& e : environment_) e.level = 0;
 }
 
-plant::VehicleParams PlantComponent::vehicle_at(int64_t k) const {
-  plant::VehicleParams v = params_.vehicle;
-  for (const Environment& e : environment_) {
+void PlantComponent::apply_environment(int64_t k) {
+  bool changed = false;
+  for (Environment& e : environment_) {
     const double level = e.fault->schedule.level(k);
-    if (level == 0) continue;
-    for (const ParamChange& c : e.changes) {
-      VehicleParamChanger changer{c, level};
-      v.visit(changer);
+    changed |= level != e.level;
+    e.level = level;
+  }
+  if (!changed) return;
+  vehicle_ = params_.vehicle;  // the Change pointers point into vehicle_
+  for (const Environment& e : environment_) {
+    if (e.level == 0) continue;
+    for (const Change& c : e.changes) {
+      const double faulty = c.op == ParamChange::Op::kScale ? *c.param * c.value : c.value;
+      *c.param = e.level >= 1.0 ? faulty : *c.param + e.level * (faulty - *c.param);
     }
   }
-  return v;
+  coefficients_ = plant::Coefficients(vehicle_);
 }
 
 double PlantComponent::disturbance(double t) const {
@@ -89,13 +93,7 @@ double PlantComponent::disturbance(double t) const {
 
 StepStatus PlantComponent::step(const StepContext& ctx) {
   if (ctx.step > 0) {
-    if (!environment_.empty()) {  // the parameters over [t_{k-1}, t_k]: those of step k-1
-      const plant::VehicleParams v = vehicle_at(ctx.step - 1);
-      if (!plant::same_parameters(v, vehicle_)) {
-        vehicle_ = v;
-        coefficients_ = plant::Coefficients(vehicle_);
-      }
-    }
+    if (!environment_.empty()) apply_environment(ctx.step - 1);  // the parameters over [t_{k-1}, t_k]
     double u = actuation_.get().u();
     if (params_.torque_limit > 0) u = std::clamp(u, -params_.torque_limit, params_.torque_limit);
     applied_torque_ = u;

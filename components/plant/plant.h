@@ -60,14 +60,21 @@ class PlantComponent final : public Component {
 
  private:
   double disturbance(double t) const;
-  // The vehicle parameters with the environment faults active at step k.
-  plant::VehicleParams vehicle_at(int64_t k) const;
+  // Puts the vehicle parameters of step k (environment faults applied) into
+  // vehicle_ and its coefficients; only when a fault's level changed.
+  void apply_environment(int64_t k);
 
   Params params_;
   std::shared_ptr<const FaultSet> faults_;
+  struct Change {
+    double* param;  // the field of vehicle_ it changes
+    ParamChange::Op op;
+    double value;
+  };
   struct Environment {
     const FaultInstance* fault;
-    std::vector<ParamChange> changes;
+    std::vector<Change> changes;
+    double level = 0;  // its level in effect now
   };
   std::vector<Environment> environment_;
   plant::VehicleParams vehicle_;  // in effect over the current period

@@ -15,24 +15,6 @@ double friction_torque(const VehicleParams& p, double delta_dot) {
   return 0.0;
 }
 
-namespace {
-struct CollectParams {
-  std::vector<double>& out;
-  template <class T>
-  void operator()(const char*, const T& v, Check<T> = {}) {
-    out.push_back(v);
-  }
-};
-}  // namespace
-
-bool same_parameters(const VehicleParams& a, const VehicleParams& b) {
-  std::vector<double> va, vb;
-  CollectParams ca{va}, cb{vb};
-  const_cast<VehicleParams&>(a).visit(ca);
-  const_cast<VehicleParams&>(b).visit(cb);
-  return va == vb;
-}
-
 Coefficients::Coefficients(const VehicleParams& p)
     : c_f(p.c_f),
       inv_m_vx(1.0 / (p.m * p.v_x())),

@@ -59,9 +59,6 @@ struct VehicleParams {
   double h_bar() const { return ratio / j_eq(); }  // known control gain of eq. (5)
 };
 
-// Whether two parameter sets are equal in every field.
-bool same_parameters(const VehicleParams& a, const VehicleParams& b);
-
 // Every parameter combination of eq. (4), computed once: the derivative is
 // evaluated 40 times per control step and should not divide.
 struct Coefficients {

@@ -21,25 +21,30 @@ class DeliveryChain {
   DeliveryChain(const DeliveryChain&) = delete;
   DeliveryChain& operator=(const DeliveryChain&) = delete;
 
-  void add(std::string fault, std::unique_ptr<SampleManipulator> m) { links_.emplace_back(std::move(fault), std::move(m)); }
+  void add(std::string fault, std::unique_ptr<SampleManipulator> m) {
+    may_lose_ |= m->may_lose();
+    links_.emplace_back(std::move(fault), std::move(m));
+  }
 
   // The sample the consumer gets for `produced`, the producer's sample of
   // `step`; nullptr: nothing delivered yet (the port's initial value).
   const void* deliver(const void* produced, int64_t step) {
-    if (step == last_step_) return have_last_ ? last_ : nullptr;  // the same sample again (a slower producer, a hold)
+    if (step == last_step_) return current_;  // the same sample again (a slower producer, a hold)
     last_step_ = step;
     const void* s = produced;
     for (auto& [name, m] : links_)
       if ((s = m->deliver(s, step)) == nullptr) break;
-    if (s == nullptr) return have_last_ ? last_ : nullptr;
+    if (s == nullptr) return current_ = (have_last_ ? last_ : nullptr);
+    if (!may_lose_) return current_ = s;  // valid until the next step: nothing to hold
     type_.copy(s, last_);
     have_last_ = true;
-    return last_;
+    return current_ = last_;
   }
 
   void reset() {
     have_last_ = false;
     last_step_ = -1;
+    current_ = nullptr;
     for (auto& [name, m] : links_) m->reset();
   }
 
@@ -55,7 +60,9 @@ class DeliveryChain {
   std::vector<std::pair<std::string, std::unique_ptr<SampleManipulator>>> links_;
   void* last_;
   bool have_last_ = false;
+  bool may_lose_ = false;
   int64_t last_step_ = -1;
+  const void* current_ = nullptr;  // what the last deliver() returned
 };
 
 }  // namespace sbw

@@ -225,3 +225,61 @@ TEST(ExecutorRealtime, AMissedFirstStepDoesNotDeadlockALoopClosedByADelayedEdge)
 
 }  // namespace
 }  // namespace sbw
+
+namespace sbw {
+namespace {
+
+// A manipulator that adds 100 to y of the samples of steps 2 and 3.
+class AddHundred final : public SampleManipulator {
+ public:
+  const void* deliver(const void* produced, int64_t step) override {
+    if (step != 2 && step != 3) return produced;
+    copy_ = *static_cast<const msg::Measurement*>(produced);
+    copy_.y(copy_.y() + 100.0);
+    count();
+    return &copy_;
+  }
+
+ private:
+  msg::Measurement copy_;
+};
+
+// Drops the sample of step 2: the consumer keeps the one of step 1.
+class DropTwo final : public SampleManipulator {
+ public:
+  const void* deliver(const void* produced, int64_t step) override { return step == 2 ? nullptr : produced; }
+};
+
+TEST(Executor, DeliveryFaultsChangeWhatOneConsumerGetsAndNothingElse) {
+  std::vector<std::unique_ptr<Component>> cs;
+  cs.push_back(std::make_unique<Adder>("source", "", Delay::kSameStep, "s"));
+  cs.push_back(std::make_unique<Adder>("faulty", "s", Delay::kSameStep, "f"));
+  cs.push_back(std::make_unique<Adder>("clean", "s", Delay::kSameStep, "c"));
+  LocalTransport t;
+  Executor ex(chain(std::move(cs)), t, {});
+  ASSERT_TRUE(ex.attach_delivery_fault("faulty", "in", "plus100", std::make_unique<AddHundred>()));
+  EXPECT_FALSE(ex.attach_delivery_fault("faulty", "no_such_port", "x", std::make_unique<AddHundred>()));
+  ASSERT_TRUE(ex.run(5).completed());
+  // source: 1, 101, 201, 301, 401; the faulty reader gets +100 on steps 2 and 3 only.
+  EXPECT_EQ(static_cast<Adder*>(ex.find("faulty"))->seen_, (std::vector<double>{2, 102, 302, 402, 402}));
+  EXPECT_EQ(static_cast<Adder*>(ex.find("clean"))->seen_, (std::vector<double>{2, 102, 202, 302, 402}));
+  EXPECT_EQ(ex.fault_events().at("plus100"), 2);
+  // reset() restarts the chain too.
+  ex.reset();
+  ASSERT_TRUE(ex.run(5).completed());
+  EXPECT_EQ(static_cast<Adder*>(ex.find("faulty"))->seen_, (std::vector<double>{2, 102, 302, 402, 402}));
+}
+
+TEST(Executor, ALostSampleLeavesTheConsumerWithTheLastOneItGot) {
+  std::vector<std::unique_ptr<Component>> cs;
+  cs.push_back(std::make_unique<Adder>("source", "", Delay::kSameStep, "s"));
+  cs.push_back(std::make_unique<Adder>("reader", "s", Delay::kSameStep, "r"));
+  LocalTransport t;
+  Executor ex(chain(std::move(cs)), t, {});
+  ASSERT_TRUE(ex.attach_delivery_fault("reader", "in", "drop", std::make_unique<DropTwo>()));
+  ASSERT_TRUE(ex.run(4).completed());
+  EXPECT_EQ(static_cast<Adder*>(ex.find("reader"))->seen_, (std::vector<double>{2, 102, 102, 302}));
+}
+
+}  // namespace
+}  // namespace sbw

@@ -138,6 +138,7 @@ FaultSchedule::FaultSchedule(const ScheduleSpec& spec, int64_t period_ns, int64_
 }
 
 const FaultSchedule::Window* FaultSchedule::window_at(int64_t k) const {
+  if (windows_.size() == 1) return (k >= windows_[0].begin && k < windows_[0].end) ? &windows_[0] : nullptr;
   // Windows are few and sorted: the first that ends after k.
   auto it = std::upper_bound(windows_.begin(), windows_.end(), k,
                              [](int64_t step, const Window& w) { return step < w.end; });
@@ -148,17 +149,32 @@ const FaultSchedule::Window* FaultSchedule::window_at(int64_t k) const {
 bool FaultSchedule::active(int64_t k) const {
   if (k < 0 || k >= steps_) return false;
   if (periodic_) {
-    const int64_t r = ((k - phase_) % period_ + period_) % period_;
+    int64_t r = (k - phase_) % period_;  // one division: the hot path of a periodic fault
+    if (r < 0) r += period_;
     return r < on_;
   }
   return window_at(k) != nullptr;
 }
 
-double FaultSchedule::level(int64_t k) const {
-  if (!active(k)) return 0.0;
-  if (!ramp_) return 1.0;
+bool FaultSchedule::active_within(int64_t from, int64_t to) const {
+  from = std::max<int64_t>(from, 0);
+  to = std::min<int64_t>(to, steps_ - 1);
+  if (from > to) return false;
+  if (periodic_) {
+    const int64_t r = ((from - phase_) % period_ + period_) % period_;
+    return r < on_ || from + (period_ - r) <= to;  // active now, or the next window starts in time
+  }
+  for (const Window& w : windows_)
+    if (w.begin <= to && w.end > from) return true;
+  return false;
+}
+
+double FaultSchedule::compute_level(int64_t k) const {
+  cached_step_ = k;
+  if (!active(k)) return cached_level_ = 0.0;
+  if (!ramp_) return cached_level_ = 1.0;
   const int64_t since = k - windows_.front().begin + 1;
-  return since >= ramp_steps_ ? 1.0 : static_cast<double>(since) / static_cast<double>(ramp_steps_);
+  return cached_level_ = since >= ramp_steps_ ? 1.0 : static_cast<double>(since) / static_cast<double>(ramp_steps_);
 }
 
 int64_t FaultSchedule::onset(int64_t k) const {
@@ -173,8 +189,13 @@ int64_t FaultSchedule::active_steps() const {
     for (const Window& w : windows_) n += w.end - w.begin;
     return n;
   }
-  int64_t n = 0;
-  for (int64_t k = 0; k < steps_; ++k) n += active(k) ? 1 : 0;
+  // Periodic: whole periods over [0, steps), then the rest, counted.
+  const int64_t first = ((0 - phase_) % period_ + period_) % period_;  // position of step 0 in its period
+  int64_t n = 0, k = 0;
+  for (; k < steps_ && (k + first) % period_ != 0; ++k) n += active(k) ? 1 : 0;  // up to a period start
+  const int64_t whole = (steps_ - k) / period_;
+  n += whole * on_;
+  for (k += whole * period_; k < steps_; ++k) n += active(k) ? 1 : 0;
   return n;
 }
 

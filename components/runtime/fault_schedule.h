@@ -84,8 +84,13 @@ class FaultSchedule {
   FaultSchedule(const ScheduleSpec& spec, int64_t period_ns, int64_t steps, uint64_t seed, const ConfigLocation& where);
 
   bool active(int64_t k) const;
+  // Whether it is active at some step of [from, to].
+  bool active_within(int64_t from, int64_t to) const;
   // 0 when inactive; in (0, 1] when active (a ramp rises from its start; 1 otherwise).
-  double level(int64_t k) const;
+  double level(int64_t k) const {
+    // Every consumer of a faulty topic asks for the same step: the last answer is kept.
+    return k == cached_step_ ? cached_level_ : compute_level(k);
+  }
   // The first step of the active window that holds `k` (k itself if inactive).
   int64_t onset(int64_t k) const;
   bool is_ramp() const { return ramp_; }
@@ -97,6 +102,7 @@ class FaultSchedule {
     int64_t begin, end;  // [begin, end) in steps
   };
   const Window* window_at(int64_t k) const;
+  double compute_level(int64_t k) const;
 
   int64_t steps_;
   bool periodic_ = false;
@@ -104,6 +110,9 @@ class FaultSchedule {
   std::vector<Window> windows_;              // once, random, ramp: sorted, disjoint
   bool ramp_ = false;
   int64_t ramp_steps_ = 0;                   // ramp: steps from 0 to full level
+  // The last level() asked for (a process steps its components on one thread).
+  mutable int64_t cached_step_ = -1;
+  mutable double cached_level_ = 0;
 };
 
 }  // namespace sbw

@@ -117,6 +117,9 @@ std::unique_ptr<SampleManipulator> FaultSet::manipulator(const FaultInstance& f,
   c.period = period_s_;
   c.where = f.spec->where;
   c.where.path += ".params";
+  std::shared_ptr<DeliveryMemo>& memo = memos_[f.name()];
+  if (!memo) memo = std::make_shared<DeliveryMemo>();
+  c.memo = memo;
   return f.kind->delivery(*f.spec->params, c);
 }
 

@@ -55,6 +55,7 @@ class FaultSet {
  private:
   std::vector<FaultInstance> faults_;
   double period_s_ = 0;
+  mutable std::map<std::string, std::shared_ptr<DeliveryMemo>> memos_;  // by fault
   mutable std::set<std::string> claimed_;
 };
 

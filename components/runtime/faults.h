@@ -67,6 +67,10 @@ class SampleManipulator {
  public:
   virtual ~SampleManipulator() = default;
   virtual const void* deliver(const void* produced, int64_t step) = 0;
+  // Whether deliver() may return nullptr (lose a sample): the chain then keeps
+  // a copy of every sample delivered, to hold it. A kind that never loses one
+  // says so and saves the copy.
+  virtual bool may_lose() const { return true; }
   // Back to the state before step 0.
   virtual void reset() {}
   // Deliveries this manipulator changed, dropped or rejected so far.
@@ -80,6 +84,14 @@ class SampleManipulator {
   int64_t events_ = 0;
 };
 
+// The last value a stateless field fault computed, shared by the fault's
+// manipulators in one process: a second consumer of the same sample gets the
+// same value without computing it again (a pure cache: same inputs, same output).
+struct DeliveryMemo {
+  int64_t step = -1;
+  double in = 0, out = 0;
+};
+
 // What a sensor or communication fault instance knows.
 struct DeliveryContext {
   const TopicType* type = nullptr;
@@ -88,6 +100,7 @@ struct DeliveryContext {
   uint64_t seed = 0;     // the fault's own stream: identical for every consumer
   double period = 0;     // base period [s]
   ConfigLocation where;  // the entry's params, for errors found when it is attached
+  std::shared_ptr<DeliveryMemo> memo;  // shared by this fault's manipulators in this process
 };
 
 // --- timing ------------------------------------------------------------------------------

@@ -46,6 +46,11 @@ class TopicType {
   // v != 0, an integer the nearest value). Faults change fields this way.
   virtual double value(const void* sample, std::size_t field) const = 0;
   virtual void set_value(void* sample, std::size_t field, double v) const = 0;
+  // copy(from, to) and set_value(to, field, v) in one.
+  virtual void copy_with(const void* from, void* to, std::size_t field, double v) const = 0;
+  // Where a field of type double lies in every sample (bytes from its start),
+  // or -1 for a boolean or integer field: faults read and write it directly.
+  virtual std::ptrdiff_t double_offset(std::size_t field) const = 0;
   // The index of a field in fields(), or -1.
   int field_index(const std::string& field) const {
     for (std::size_t i = 0; i < fields_.size(); ++i)
@@ -160,6 +165,25 @@ class TypedTopicType final : public TopicType {
     TopicFields<T>::visit_mut(*static_cast<T*>(s), [&](const char*, int, double& v) {
       if (i++ == field) v = value;
     });
+  }
+  std::ptrdiff_t double_offset(std::size_t field) const override {
+    T probe{};
+    std::size_t i = 0;
+    std::ptrdiff_t offset = -1;
+    bool is_double = true;
+    // visit_mut hands doubles by reference and the others through a temporary.
+    TopicFields<T>::visit_mut(probe, [&](const char*, int, double& v) {
+      if (i++ != field) return;
+      const char* p = reinterpret_cast<const char*>(&v);
+      const char* base = reinterpret_cast<const char*>(&probe);
+      is_double = p >= base && p < base + sizeof(T);
+      offset = p - base;
+    });
+    return is_double ? offset : -1;
+  }
+  void copy_with(const void* from, void* to, std::size_t field, double v) const override {
+    *static_cast<T*>(to) = *static_cast<const T*>(from);
+    set_value(to, field, v);
   }
   std::string first_non_finite(const void* s) const override {
     return first_non_finite_field(*static_cast<const T*>(s));

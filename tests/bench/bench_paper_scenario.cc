@@ -3,6 +3,8 @@
 //   BM_PaperScenario/files:0  the 30 s paper scenario, no files (simulation only)
 //   BM_PaperScenario/files:1  the same, writing recording.csv, summary.json, resolved deployment
 //   BM_ComponentStep/<name>   the cost of one step of each component, inputs fixed
+//   BM_FaultCost/faults:F     the same scenario, no files, with F = 1: five faults configured
+//                             (scripts/bench_faults.py: interleaved, the ratio)
 //   BM_Table2/dsc:D/horizon:H the paper scenario for H = 30, 50, 100 s of simulated time, no files,
 //                             with the DSC controller (D = 0, paper.yaml) or with exact derivatives
 //                             (D = 1, paper-no-dsc.yaml): the paper's Table 2. scripts/table2.py runs
@@ -35,6 +37,31 @@ void BM_PaperScenario(benchmark::State& state) {
   if (files) std::filesystem::remove_all(out);
 }
 BENCHMARK(BM_PaperScenario)->ArgName("files")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The cost of fault application: the 30 s paper scenario, no files, with and
+// without five faults of four categories configured, each active half of
+// the time (scripts/bench_faults.py runs them interleaved and reports the ratio).
+void BM_FaultCost(benchmark::State& state) {
+  sbw::Overrides o;
+  if (state.range(0) != 0)
+    o = {{"faults.bias", "{kind: sensor.bias, target: measurement.y, schedule: {periodic: {period: 2, duty: 0.5, phase: 0}}, "
+                         "params: {bias: 0.001}}"},
+         {"faults.noise", "{kind: sensor.noise, target: measurement.y, schedule: {periodic: {period: 3, duty: 0.5, phase: 1}}, "
+                          "params: {std: 0.0002}}"},
+         {"faults.late", "{kind: communication.delay, target: estimate, schedule: {periodic: {period: 4, duty: 0.5, phase: 0}}, "
+                         "params: {steps: 1}}"},
+         {"faults.drift", "{kind: actuator.drift, target: actuation, schedule: {periodic: {period: 6, duty: 0.5, phase: 2}}, "
+                          "params: {rate: 0.5}}"},
+         {"faults.road", "{kind: environment.cornering_stiffness, target: plant, "
+                         "schedule: {periodic: {period: 10, duty: 0.5, phase: 3}}, params: {factor: 0.7}}"}};
+  const sbw::Deployment d = sbw::testing::load_repo_deployment("paper.yaml", o);
+  for (auto _ : state) {
+    sbw::RunReport r = sbw::run_deployment(d, sbw::builtin_components(), sbw::RunOptions{"", {}, nullptr});
+    if (!r.outcome.completed()) state.SkipWithError("the run did not complete");
+    benchmark::DoNotOptimize(r.results.metrics);
+  }
+}
+BENCHMARK(BM_FaultCost)->ArgName("faults")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Table 2: execution time of the whole one-process loop, DSC against exact derivatives.
 void BM_Table2(benchmark::State& state) {
