@@ -29,7 +29,8 @@ for d in paper paper-no-ftc paper-no-dsc paper-as-published baseline-pid baselin
   echo "== $d"
   rc=0
   # shellcheck disable=SC2086
-  "$sbw" run "$root/deployment/$d.yaml" --out "$runs/$d" --quiet $duration || rc=$?
+  # From the repository root, so that summary.json names deployment/X.yaml, not this machine's path.
+  (cd "$root" && "$sbw" run "deployment/$d.yaml" --out "$runs/$d" --quiet $duration) || rc=$?
   # The published design diverges by design (exit code 3): documented, not an error here.
   if [[ $rc -ne 0 && ! ( $d == paper-as-published && $rc -eq 3 ) ]]; then exit $rc; fi
   cp "$runs/$d/summary.json" "$out/summary-$d.json"

@@ -13,7 +13,7 @@ packages=(
   nlohmann-json3-dev                                       # summary.json
   libgtest-dev libgmock-dev googletest                     # unit and system tests
   libbenchmark-dev                                         # benchmarks
-  python3 python3-matplotlib python3-numpy                 # plots
+  python3 python3-matplotlib python3-numpy python3-yaml   # plots (the observer gain from deployment.resolved.yaml)
   iproute2 procps                                          # multi-host (namespace) tests, process checks
 )
 
