@@ -39,6 +39,7 @@ add_library(sbw_components STATIC
   faults/actuator_faults.cc
   faults/delivery_faults.cc
   faults/fault_kinds.cc
+  metrics/fault_windows.cc
   metrics/metrics_accumulator.cc
   metrics/run_metrics.cc
   recorder/csv_writer.cc

@@ -55,8 +55,20 @@ void write_metrics(Json& j, const RunMetrics& m) {
   j["time_outside_funnel_s"] = m.time_outside_funnel;
   j["control_energy"] = m.control_energy;
   j["chattering_total_variation_u_m"] = m.chattering;
+  j["iae"] = m.iae;
+  j["observer_error_rms"] = m.observer_error_rms;
+  j["golden_deviation"] = m.golden_deviation;
   j["metric_steps"] = m.steps;
   j["metric_last_time"] = m.last_time;
+  if (!m.windows.empty()) {
+    Json w = Json::array();
+    for (const FaultWindowMetrics& x : m.windows)
+      w.push_back({{"fault", x.fault}, {"index", x.index}, {"start", x.start}, {"end", x.end},
+                   {"rms_error", x.rms_error}, {"max_abs_error", x.max_abs_error}, {"iae", x.iae},
+                   {"max_funnel_ratio", x.max_funnel_ratio}, {"violations", x.violations},
+                   {"recovery_time", x.recovery_time}});
+    j["fault_windows"] = {{"recovery_band", m.recovery_band}, {"windows", w}};
+  }
   if (m.latency_us.count > 0) {
     Json l = percentiles_json(m.latency_us);
     l["count"] = m.latency_us.count;
@@ -80,8 +92,20 @@ RunMetrics read_metrics(const Json& j) {
   m.time_outside_funnel = number(j.at("time_outside_funnel_s"));
   m.control_energy = number(j.at("control_energy"));
   m.chattering = number(j.at("chattering_total_variation_u_m"));
+  m.iae = number(j.value("iae", Json(0.0)));
+  m.observer_error_rms = number(j.value("observer_error_rms", Json(-1.0)));
+  m.golden_deviation = number(j.value("golden_deviation", Json(-1.0)));
   m.steps = j.at("metric_steps").get<int64_t>();
   m.last_time = number(j.at("metric_last_time"));
+  if (j.contains("fault_windows")) {
+    const Json& fw = j.at("fault_windows");
+    m.recovery_band = number(fw.at("recovery_band"));
+    for (const Json& x : fw.at("windows"))
+      m.windows.push_back({x.at("fault").get<std::string>(), x.at("index").get<int64_t>(), number(x.at("start")),
+                           number(x.at("end")), number(x.at("rms_error")), number(x.at("max_abs_error")),
+                           number(x.at("iae")), number(x.at("max_funnel_ratio")), x.at("violations").get<int64_t>(),
+                           number(x.at("recovery_time"))});
+  }
   if (j.contains("end_to_end_latency_us")) {
     const Json& l = j.at("end_to_end_latency_us");
     m.latency_us = percentiles_from(l, l.at("count").get<int64_t>());

@@ -18,6 +18,7 @@ void MetricsAccumulator::add(double t, double period, double ratio, double e, do
   if (m_.steps > 0) m_.chattering += std::fabs(u_m - previous_u_m_);
   previous_u_m_ = u_m;
   sum_sq_ += e * e;
+  m_.iae += std::fabs(e) * period;
   m_.max_abs_error = std::max(m_.max_abs_error, std::fabs(e));
   if (t >= m_.settle_time) {
     sum_sq_after_ += e * e;
@@ -35,6 +36,8 @@ RunMetrics MetricsAccumulator::result() const {
   r.rms_error_after = steps_after_ > 0 ? std::sqrt(sum_sq_after_ / static_cast<double>(steps_after_)) : 0.0;
   std::vector<float> latency = latency_us_;
   r.latency_us = percentiles(latency);
+  if (observer_steps_ > 0) r.observer_error_rms = std::sqrt(observer_sum_sq_ / static_cast<double>(observer_steps_));
+  if (has_golden_) r.golden_deviation = golden_max_;
   return r;
 }
 

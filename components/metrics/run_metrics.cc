@@ -1,12 +1,56 @@
 #include "metrics/run_metrics.h"
 
+#include <fmt/format.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <limits>
 
 namespace sbw {
 
-RunMetricsComponent::RunMetricsComponent(std::string name, const Params& params, const BuildContext&)
-    : Component(std::move(name)), params_(params), metrics_(params.settle_time) {}
+RunMetricsComponent::RunMetricsComponent(std::string name, const Params& params, const BuildContext& ctx)
+    : Component(std::move(name)), params_(params), metrics_(params.settle_time), faults_(ctx.faults) {
+  if (!params.golden.empty() && ctx.topics_known) {
+    std::ifstream in(params.golden, std::ios::binary);
+    if (!in) {
+      ConfigLocation at = ctx.where;
+      at.path += ".golden";
+      throw_config_error(at, fmt::format("cannot read the golden trajectory '{}': {}", params.golden, std::strerror(errno)));
+    }
+    double v;
+    while (in.read(reinterpret_cast<char*>(&v), sizeof v)) golden_.push_back(v);
+  }
+  reset();
+}
+
+void RunMetricsComponent::reset() {
+  metrics_ = MetricsAccumulator(params_.settle_time);
+  windows_ = FaultWindows(faults_.get(), params_.recovery_band);
+  trajectory_.clear();
+}
+
+StepStatus RunMetricsComponent::finish() {
+  if (params_.save_trajectory.empty()) return StepStatus::ok();
+  const std::string tmp = params_.save_trajectory + ".tmp";
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(trajectory_.data()),
+            static_cast<std::streamsize>(trajectory_.size() * sizeof(double)));
+  out.close();
+  if (!out) return StepStatus::failed(fmt::format("cannot write the trajectory '{}'", tmp));
+  if (std::rename(tmp.c_str(), params_.save_trajectory.c_str()) != 0)
+    return StepStatus::failed(fmt::format("cannot rename '{}': {}", tmp, std::strerror(errno)));
+  return StepStatus::ok();
+}
+
+void RunMetricsComponent::write_results(RunResults& results) const {
+  RunMetrics m = metrics_.result();
+  m.recovery_band = params_.recovery_band;
+  m.windows = windows_.result();
+  results.metrics = m;
+}
 
 StepStatus RunMetricsComponent::step(const StepContext& ctx) {
   const msg::Reference& ref = reference_.get();
@@ -16,6 +60,13 @@ StepStatus RunMetricsComponent::step(const StepContext& ctx) {
   // No valid bound (real time: no reference received yet) counts as outside.
   const double ratio = bound > 0 ? std::fabs(chi_1) / bound : std::numeric_limits<double>::infinity();
   metrics_.add(ctx.time, ctx.period, ratio, e, command_.get().u_m());
+  windows_.add(ctx.step, ctx.time, ctx.period, e, ratio);
+  const msg::StateEstimate& est = estimate_.get();
+  if (est.n_states() > 0) metrics_.add_observer_error(est.x_hat()[0] - plant_state_.get().delta_f());
+  const double delta_f = plant_state_.get().delta_f();
+  if (!golden_.empty() && static_cast<std::size_t>(ctx.step) < golden_.size())
+    metrics_.add_golden_deviation(std::fabs(delta_f - golden_[static_cast<std::size_t>(ctx.step)]));
+  if (!params_.save_trajectory.empty()) trajectory_.push_back(delta_f);
   // Real-time mode stamps publication times: end-to-end latency of this step's
   // sensor sample to its applied torque (both from step k, same host clock).
   const msg::SampleHeader& sensed = measurement_.get().header();

@@ -9,6 +9,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace sbw {
 
@@ -16,6 +17,21 @@ namespace sbw {
 struct Percentiles {
   double p50 = 0, p99 = 0, max = 0;
   int64_t count = 0;
+};
+
+// One window of one fault: how the loop did while it was active, and how
+// long the error took to come back after its onset.
+struct FaultWindowMetrics {
+  std::string fault;
+  int64_t index = 0;         // 0, 1, ... within the run
+  double start = 0, end = 0;  // [s], the window [start, end)
+  double rms_error = 0, max_abs_error = 0, iae = 0;  // of e = delta_f - y_d in the window
+  double max_funnel_ratio = 0;
+  int64_t violations = 0;     // steps outside the funnel in the window
+  // From the onset until |e| is back within the recovery band for good (until
+  // the fault's next onset or the end of the run) [s]; 0: never left it;
+  // -1: not back by then.
+  double recovery_time = 0;
 };
 
 // Figures of merit of one run, from exactly the values of the Tracking topic
@@ -30,6 +46,7 @@ struct RunMetrics {
   double rms_error = 0, max_abs_error = 0;
   double rms_error_after = 0, max_abs_error_after = 0;  // for t >= settle_time
   double settle_time = 0;
+  double iae = 0;              // integral of |e| dt [rad s]
   double peak_abs_u_m = 0;
   double control_energy = 0;  // integral of u_m^2 dt [N^2 m^2 s]
   double chattering = 0;      // total variation of u_m, sum |u_m(k) - u_m(k-1)| [N m]
@@ -37,6 +54,10 @@ struct RunMetrics {
   double last_time = 0;
   // Real-time mode: sensor sample published -> applied torque published, per step [us].
   Percentiles latency_us;
+  double observer_error_rms = -1;  // RMS of x_hat_1 - delta_f; -1: no estimate
+  double golden_deviation = -1;    // max |delta_f - delta_f of the golden run|; -1: no golden run given
+  double recovery_band = 0;        // [rad], for FaultWindowMetrics::recovery_time
+  std::vector<FaultWindowMetrics> windows;  // every window of every fault, by fault then time
 
   bool held() const { return funnel_violations == 0; }
 };
