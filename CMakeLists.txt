@@ -10,7 +10,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # No -ffast-math anywhere: bit-identical runs need strict IEEE arithmetic.
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Aggregates initialised in part (RunOptions{dir, {}}) are intended: the rest keep their defaults.
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
 
 option(SBW_BUILD_TESTS "Build the test suite" ON)
 option(SBW_BUILD_BENCHMARKS "Build the benchmarks" ON)

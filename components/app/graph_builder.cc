@@ -10,7 +10,8 @@ namespace {
 std::vector<ScheduledComponent> build_once(const Deployment& d, const ComponentRegistry& registry,
                                            const std::string& out_dir, const std::vector<PublishedTopic>* topics,
                                            const std::string& only_process,
-                                           const std::shared_ptr<const FaultSet>& faults) {
+                                           const std::shared_ptr<const FaultSet>& faults,
+                                           const std::map<std::string, std::string>& files) {
   std::vector<ScheduledComponent> out;
   for (const ComponentSpec& spec : d.components) {
     if (!only_process.empty() && spec.process != only_process) continue;
@@ -28,6 +29,7 @@ std::vector<ScheduledComponent> build_once(const Deployment& d, const ComponentR
     ctx.name = spec.name;
     ctx.remap = spec.remap;
     ctx.faults = faults;
+    ctx.files = files;
     std::unique_ptr<Component> c = type->create(spec.name, *spec.params, ctx);
     for (const auto& [port, topic] : spec.remap) {
       bool found = false;
@@ -59,16 +61,17 @@ bool is_observer(const Deployment& d, const ComponentRegistry& registry, const s
 
 std::vector<ScheduledComponent> build_components(const Deployment& d, const ComponentRegistry& registry,
                                                  const std::string& out_dir, const std::string& only_process,
-                                                 std::shared_ptr<const FaultSet>* faults_out) {
+                                                 std::shared_ptr<const FaultSet>* faults_out,
+                                                 const std::map<std::string, std::string>& files) {
   registry.check(d);
   // First the outputs of every component, then the components for real,
   // knowing every topic (a recorder of "all topics" needs the list) and the faults.
   std::vector<PublishedTopic> topics;
-  for (const ScheduledComponent& sc : build_once(d, registry, "", nullptr, "", nullptr))
+  for (const ScheduledComponent& sc : build_once(d, registry, "", nullptr, "", nullptr, {}))
     for (const OutputPortBase* o : sc.component->outputs())
       topics.push_back(PublishedTopic{o->topic(), &o->type(), sc.component->name()});
   auto faults = std::make_shared<const FaultSet>(d, registry, topics);
-  std::vector<ScheduledComponent> built = build_once(d, registry, out_dir, &topics, only_process, faults);
+  std::vector<ScheduledComponent> built = build_once(d, registry, out_dir, &topics, only_process, faults, files);
   if (only_process.empty()) {
     // Every fault must act somewhere: sensor and communication faults on some consumer's input.
     std::set<std::string> delivered;
@@ -85,8 +88,8 @@ std::vector<ScheduledComponent> build_components(const Deployment& d, const Comp
 
 RunGraph::RunGraph(const Deployment& d, const ComponentRegistry& registry, Transport& transport,
                    const std::string& out_dir, const std::string& only_process,
-                   const std::map<std::string, RemoteProducer>& remote) {
-  std::vector<ScheduledComponent> built = build_components(d, registry, out_dir, only_process, &faults_);
+                   const std::map<std::string, RemoteProducer>& remote, const std::map<std::string, std::string>& files) {
+  std::vector<ScheduledComponent> built = build_components(d, registry, out_dir, only_process, &faults_, files);
   // Which inputs the sensor and communication faults act on, before the components move into the executor.
   struct Delivery {
     std::string component, port;

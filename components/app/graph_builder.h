@@ -21,14 +21,16 @@ namespace sbw {
 // whole deployment it also checks that every fault acts somewhere.
 std::vector<ScheduledComponent> build_components(const Deployment& d, const ComponentRegistry& registry,
                                                  const std::string& out_dir, const std::string& only_process = "",
-                                                 std::shared_ptr<const FaultSet>* faults = nullptr);
+                                                 std::shared_ptr<const FaultSet>* faults = nullptr,
+                                                 const std::map<std::string, std::string>& files = {});
 
 // The components of a deployment (or of one of its processes), wired over
 // `transport`, with their faults attached.
 class RunGraph {
  public:
   RunGraph(const Deployment& d, const ComponentRegistry& registry, Transport& transport, const std::string& out_dir,
-           const std::string& only_process = "", const std::map<std::string, RemoteProducer>& remote = {});
+           const std::string& only_process = "", const std::map<std::string, RemoteProducer>& remote = {},
+           const std::map<std::string, std::string>& files = {});
   Executor& executor() { return *executor_; }
   const Executor& executor() const { return *executor_; }
   // What the components contribute, and how often each fault acted on a delivery.

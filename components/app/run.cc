@@ -43,7 +43,7 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
     write_text_file(options.out_dir + "/" + kResolvedDeploymentFile, d.resolved_yaml);
   }
   LocalTransport transport;
-  RunGraph graph(d, registry, transport, options.out_dir);
+  RunGraph graph(d, registry, transport, options.out_dir, "", {}, options.files);
   Executor& executor = graph.executor();
   ProgressObserver progress(options.progress);
   if (options.progress) executor.add_observer(&progress);

@@ -24,6 +24,7 @@ struct RunOptions {
   // progress(steps_done, steps_total), called about every 10 % of the run.
   std::function<void(int64_t, int64_t)> progress;
   const std::atomic<bool>* stop = nullptr;  // polled between steps (SIGINT/SIGTERM)
+  std::map<std::string, std::string> files;  // BuildContext::files (campaigns: golden trajectories)
 };
 
 struct RunReport {

@@ -8,18 +8,21 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
 
 namespace sbw {
 
 RunMetricsComponent::RunMetricsComponent(std::string name, const Params& params, const BuildContext& ctx)
     : Component(std::move(name)), params_(params), metrics_(params.settle_time), faults_(ctx.faults) {
-  if (!params.golden.empty() && ctx.topics_known) {
-    std::ifstream in(params.golden, std::ios::binary);
-    if (!in) {
-      ConfigLocation at = ctx.where;
-      at.path += ".golden";
-      throw_config_error(at, fmt::format("cannot read the golden trajectory '{}': {}", params.golden, std::strerror(errno)));
-    }
+  auto file = [&ctx](const char* role) {
+    auto it = ctx.files.find(role);
+    return it == ctx.files.end() ? std::string() : it->second;
+  };
+  save_trajectory_ = file("save_trajectory");
+  const std::string golden = file("golden");
+  if (!golden.empty() && ctx.topics_known) {
+    std::ifstream in(golden, std::ios::binary);
+    if (!in) throw std::runtime_error(fmt::format("cannot read the golden trajectory '{}': {}", golden, std::strerror(errno)));
     double v;
     while (in.read(reinterpret_cast<char*>(&v), sizeof v)) golden_.push_back(v);
   }
@@ -33,14 +36,14 @@ void RunMetricsComponent::reset() {
 }
 
 StepStatus RunMetricsComponent::finish() {
-  if (params_.save_trajectory.empty()) return StepStatus::ok();
-  const std::string tmp = params_.save_trajectory + ".tmp";
+  if (save_trajectory_.empty()) return StepStatus::ok();
+  const std::string tmp = save_trajectory_ + ".tmp";
   std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(trajectory_.data()),
             static_cast<std::streamsize>(trajectory_.size() * sizeof(double)));
   out.close();
   if (!out) return StepStatus::failed(fmt::format("cannot write the trajectory '{}'", tmp));
-  if (std::rename(tmp.c_str(), params_.save_trajectory.c_str()) != 0)
+  if (std::rename(tmp.c_str(), save_trajectory_.c_str()) != 0)
     return StepStatus::failed(fmt::format("cannot rename '{}': {}", tmp, std::strerror(errno)));
   return StepStatus::ok();
 }
@@ -66,7 +69,7 @@ StepStatus RunMetricsComponent::step(const StepContext& ctx) {
   const double delta_f = plant_state_.get().delta_f();
   if (!golden_.empty() && static_cast<std::size_t>(ctx.step) < golden_.size())
     metrics_.add_golden_deviation(std::fabs(delta_f - golden_[static_cast<std::size_t>(ctx.step)]));
-  if (!params_.save_trajectory.empty()) trajectory_.push_back(delta_f);
+  if (!save_trajectory_.empty()) trajectory_.push_back(delta_f);
   // Real-time mode stamps publication times: end-to-end latency of this step's
   // sensor sample to its applied torque (both from step k, same host clock).
   const msg::SampleHeader& sensed = measurement_.get().header();

@@ -22,9 +22,11 @@
 //   Per window of every fault of the deployment: the same figures inside the
 //   window, and the recovery time from the onset until |e| <= recovery_band
 //   for good (faults/fault_windows.h).
-//   golden: a file of delta_f per step (little-endian doubles) of the same run
-//   without faults; golden_deviation = max |delta_f - golden|. save_trajectory
-//   writes this run's delta_f so (campaigns: the golden run of each variant).
+//   The run's files (BuildContext::files, not parameters: they are not part of
+//   what is simulated): "golden", a file of delta_f per step (little-endian
+//   doubles) of the same run without faults, gives golden_deviation =
+//   max |delta_f - golden|; "save_trajectory" writes this run's delta_f so
+//   (campaigns: the golden run of each variant).
 
 #include <memory>
 #include <string>
@@ -45,8 +47,6 @@ class RunMetricsComponent final : public Component {
     double rho_min = 1.0;       // funnel shape (eq. 12)
     double rho_max = 1.0;
     double recovery_band = 0.005;  // [rad]
-    std::string golden;            // "" = none
-    std::string save_trajectory;   // "" = none
 
     template <class V>
     void visit(V& v) {
@@ -54,8 +54,6 @@ class RunMetricsComponent final : public Component {
       v("rho_min", rho_min, positive());
       v("rho_max", rho_max, positive());
       v("recovery_band", recovery_band, positive());
-      v("golden", golden);
-      v("save_trajectory", save_trajectory);
     }
   };
 
@@ -71,6 +69,7 @@ class RunMetricsComponent final : public Component {
   std::shared_ptr<const FaultSet> faults_;
   FaultWindows windows_;
   std::vector<double> golden_;      // delta_f per step of the golden run
+  std::string save_trajectory_;     // "" = none
   std::vector<double> trajectory_;  // this run's, if saved
   InputPort<msg::Reference>& reference_ = declare_input<msg::Reference>("reference", Delay::kSameStep);
   InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);

@@ -76,7 +76,7 @@ Override Override::parse(const std::string& assignment) {
   return o;
 }
 
-std::string Override::origin() const { return "--set " + path + "=" + value; }
+std::string Override::origin() const { return label.empty() ? "--set " + path + "=" + value : label; }
 
 Override set_seed(int64_t seed) { return {"seed", std::to_string(seed)}; }
 Override set_duration(double seconds) { return {"duration", format_double(seconds)}; }

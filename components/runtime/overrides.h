@@ -23,8 +23,13 @@
 namespace sbw {
 
 struct Override {
+  Override() = default;
+  Override(std::string p, std::string v, std::string l = {})
+      : path(std::move(p)), value(std::move(v)), label(std::move(l)) {}
+
   std::string path;   // components.plant.params.substeps, hosts.a.address, initial_state[0]
   std::string value;  // YAML text
+  std::string label;  // how errors name it, if not "--set path=value" (a campaign file's line)
 
   // "path=value" as given to --set; throws ConfigError naming it if malformed.
   static Override parse(const std::string& assignment);

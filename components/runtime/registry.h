@@ -47,6 +47,10 @@ struct BuildContext {
   int64_t every = 1;
   int64_t steps = 0;        // steps in the run
   std::string out_dir;      // where file-writing components write ("" = no files)
+  // Files the caller hands to this run, by role (not part of the deployment,
+  // nor of its identity): "golden" (a golden trajectory to compare with),
+  // "save_trajectory" (where to write this run's). run_metrics reads them.
+  std::map<std::string, std::string> files;
   // Every topic the deployment's components publish, in declaration order
   // (for components that read "all topics", the recorder). Not known yet
   // (topics_known false) while the deployment's outputs are being collected.
