@@ -65,6 +65,18 @@ add_library(sbw_distributed STATIC
   app/supervisor.cc)
 target_link_libraries(sbw_distributed PUBLIC sbw_app sbw_dds spdlog::spdlog)
 
+# Fault-injection campaigns: expansion, worker pool, the store. The only library that links SQLite.
+find_package(SQLite3 REQUIRED)
+add_library(sbw_campaign STATIC
+  campaign/campaign_file.cc
+  campaign/campaign_runner.cc
+  campaign/expansion.cc
+  campaign/run_store.cc
+  campaign/single_run.cc
+  campaign/worker_pool.cc)
+target_link_libraries(sbw_campaign PUBLIC sbw_app PRIVATE SQLite::SQLite3 fmt::fmt)
+target_compile_definitions(sbw_campaign PRIVATE SBW_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
+
 add_executable(sbw cli/main.cc)
-target_link_libraries(sbw PRIVATE sbw_distributed CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(sbw PRIVATE sbw_distributed sbw_campaign CLI11::CLI11 spdlog::spdlog)
 set_target_properties(sbw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

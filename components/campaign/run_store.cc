@@ -88,6 +88,7 @@ RunStore::RunStore(const std::string& path) : path_(path) {
     throw std::runtime_error(fmt::format("{}: cannot open the campaign database: {}", path,
                                          db_ ? sqlite3_errmsg(db_) : "out of memory"));
   sqlite3_busy_timeout(db_, 10000);
+  exec("PRAGMA journal_mode=WAL");
 }
 
 RunStore::RunStore(const std::string& path, const CampaignSpec& c) : path_(path) {

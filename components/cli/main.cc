@@ -22,6 +22,8 @@
 #include <climits>
 
 #include "app/component_process.h"
+#include "campaign/campaign_file.h"
+#include "campaign/campaign_runner.h"
 #include "app/exit_codes.h"
 #include "app/launcher.h"
 #include "app/run.h"
@@ -159,6 +161,58 @@ int cmd_validate(const CLI::App& cmd, const RunArgs& a) {
   return 0;
 }
 
+struct CampaignArgs {
+  std::string file;
+  std::string out_dir;
+  int64_t jobs = 0;
+  std::string shard;  // I/N
+  bool quiet = false;
+  bool no_report = false;
+  std::string merge_out;
+  std::vector<std::string> merge_dirs;
+  std::string report_dir;
+};
+
+int cmd_campaign(const CampaignArgs& a) {
+  const sbw::campaign::CampaignSpec c = sbw::campaign::load_campaign(a.file, sbw::builtin_components());
+  sbw::campaign::CampaignOptions o;
+  o.out_dir = a.out_dir;
+  o.jobs = a.jobs;
+  o.progress = !a.quiet;
+  o.executable = self_executable();
+  o.report = !a.no_report;
+  if (!a.shard.empty()) {
+    long long i = -1, n = -1;
+    char tail = 0;
+    if (std::sscanf(a.shard.c_str(), "%lld/%lld%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n)
+      throw sbw::ConfigError(fmt::format("--shard {}: must be I/N with 0 <= I < N, e.g. 0/4", a.shard));
+    o.shard = i;
+    o.shards = n;
+  }
+  install_stop_handlers();
+  o.stop = &g_stop;
+  if (!a.quiet)
+    spdlog::info("campaign '{}' ({} variants, {} axes{}) into {}", c.name, c.variants.size(), c.axes.size(),
+                 a.shard.empty() ? "" : ", shard " + a.shard, a.out_dir);
+  const sbw::campaign::CampaignReport r = sbw::campaign::run_campaign(c, sbw::builtin_components(), o);
+  std::string verdicts;
+  for (const auto& [v, n] : r.verdicts) verdicts += fmt::format("{}{} {}", verdicts.empty() ? "" : ", ", n, v);
+  fmt::print("{}: {} runs: {} run now ({}), {} stored before; {:.1f} s{}\n", c.name, r.total, r.ran,
+             verdicts.empty() ? "-" : verdicts, r.already_stored, r.wall_seconds,
+             r.interrupted ? "; interrupted: the same command resumes" : "");
+  fmt::print("  results: {}/{}{}\n", a.out_dir, sbw::campaign::kDatabaseFile,
+             o.report && !r.interrupted ? ", " + a.out_dir + "/report.html, " + a.out_dir + "/runs.csv" : "");
+  return r.interrupted ? sbw::kExitFailed : 0;
+}
+
+int cmd_campaign_merge(const CampaignArgs& a) {
+  const int64_t added = sbw::campaign::merge_shards(a.merge_out, a.merge_dirs);
+  fmt::print("merged {} shards into {}/{}: {} runs added\n", a.merge_dirs.size(), a.merge_out,
+             sbw::campaign::kDatabaseFile, added);
+  if (!a.no_report) sbw::campaign::render_report(a.merge_out);
+  return 0;
+}
+
 int cmd_components() {
   const auto& reg = sbw::builtin_components();
   for (const std::string& n : reg.names()) fmt::print("{:16} {}\n", n, reg.find(n)->summary);
@@ -205,6 +259,25 @@ int main(int argc, char** argv) {
 
   CLI::App* components = app.add_subcommand("components", "List the component types a deployment can use");
 
+  CampaignArgs campaign_args;
+  CLI::App* campaign = app.add_subcommand(
+      "campaign", "Run a fault-injection campaign (docs/campaigns.md): all its runs, stored in DIR/campaign.sqlite; "
+                  "killed and started again, it resumes");
+  campaign->add_option("file", campaign_args.file, "Campaign YAML file");
+  campaign->add_option("--out,-o", campaign_args.out_dir, "Output directory (database, report)");
+  campaign->add_option("--jobs,-j", campaign_args.jobs, "Worker processes (default: the campaign's, else the cores)")
+      ->check(CLI::NonNegativeNumber);
+  campaign->add_option("--shard", campaign_args.shard, "Run only shard I of N (I/N), into its own database");
+  campaign->add_flag("--quiet,-q", campaign_args.quiet, "No progress output");
+  campaign->add_flag("--no-report", campaign_args.no_report, "Do not render report.html at the end");
+  CLI::App* merge = campaign->add_subcommand("merge", "Join the databases of shards of one campaign");
+  merge->add_option("--out,-o", campaign_args.merge_out, "Output directory")->required();
+  merge->add_option("shards", campaign_args.merge_dirs, "Shard output directories")->required();
+  merge->add_flag("--no-report", campaign_args.no_report, "Do not render report.html");
+
+  CLI::App* report = app.add_subcommand("report", "Render DIR/report.html and DIR/runs.csv of a campaign again");
+  report->add_option("dir", campaign_args.report_dir, "Campaign output directory")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cmd_run(*run, run_args);
@@ -213,6 +286,17 @@ int main(int argc, char** argv) {
     if (*process) return cmd_component(*process, process_args);
     if (*validate) return cmd_validate(*validate, validate_args);
     if (*components) return cmd_components();
+    if (*campaign) {
+      if (*merge) return cmd_campaign_merge(campaign_args);
+      if (campaign_args.file.empty() || campaign_args.out_dir.empty())
+        throw sbw::ConfigError("sbw campaign FILE --out DIR (or: sbw campaign merge --out DIR SHARD_DIR...)");
+      return cmd_campaign(campaign_args);
+    }
+    if (*report) {
+      sbw::campaign::render_report(campaign_args.report_dir);
+      fmt::print("{}/report.html, {}/runs.csv\n", campaign_args.report_dir, campaign_args.report_dir);
+      return 0;
+    }
   } catch (const sbw::ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitConfig;
