@@ -40,6 +40,10 @@ sbw_add_test(unit_tests
   ${C}/controller/pid_controller_test.cc
   ${C}/controller/adrc_controller_test.cc)
 
+# Campaigns (worker processes, SQLite).
+sbw_add_test(campaign_tests campaign_test.cc)
+target_link_libraries(campaign_tests PRIVATE sbw_campaign)
+
 # Whole-system tests.
 sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_test.cc recording_checksum_test.cc overrides_test.cc
   extension_test.cc runtime_contract_test.cc faults_test.cc)

@@ -91,6 +91,10 @@ Axis parse_axis(const std::string& name, const YAML::Node& node, const ConfigLoc
     if (log && !(spec.from > 0 && spec.to > 0)) throw_config_error(fat, "a log range needs from > 0 and to > 0");
     for (int64_t i = 0; i < spec.count; ++i) {
       const double f = spec.count == 1 ? 0.0 : static_cast<double>(i) / static_cast<double>(spec.count - 1);
+      if (i == 0 || i + 1 == spec.count) {  // the ends exactly as written
+        a.values.push_back(i == 0 ? spec.from : spec.to);
+        continue;
+      }
       a.values.push_back(log ? std::exp(std::log(spec.from) + f * (std::log(spec.to) - std::log(spec.from)))
                              : spec.from + f * (spec.to - spec.from));
     }

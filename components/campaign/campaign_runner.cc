@@ -34,7 +34,6 @@ class Progress {
     const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(total_ - done) : 0.0;
     const int percent = total_ > 0 ? static_cast<int>(100 * done / total_) : 100;
     if (final && done == last_done_) return;  // said already
-    last_done_ = done;
     if (terminal_) {
       if (!final && std::chrono::duration<double>(Clock::now() - last_).count() < 0.2) return;
       const int width = 30, filled = total_ > 0 ? static_cast<int>(width * done / total_) : width;
@@ -42,6 +41,7 @@ class Progress {
                    std::string(width - filled, '.').c_str(), static_cast<long long>(done),
                    static_cast<long long>(total_), static_cast<long long>(failed), clock(eta).c_str());
       if (final) std::fprintf(stderr, "\n");
+      last_done_ = done;
     } else {
       const bool step = percent / 10 != last_percent_ / 10 ||
                         std::chrono::duration<double>(Clock::now() - last_).count() > 30;
@@ -49,6 +49,7 @@ class Progress {
       std::fprintf(stderr, "campaign: %lld/%lld runs (%d %%), %lld failed, ETA %s\n", static_cast<long long>(done),
                    static_cast<long long>(total_), percent, static_cast<long long>(failed), clock(eta).c_str());
       last_percent_ = percent;
+      last_done_ = done;
     }
     last_ = Clock::now();
   }
