@@ -68,3 +68,14 @@ set_tests_properties(MultiHost.TwoNetworkNamespacesByteIdentical PROPERTIES SKIP
 add_test(NAME Reproduction.ShortHorizonMakesTheFigures
          COMMAND bash -c "out=$(mktemp -d) && bash ${CMAKE_SOURCE_DIR}/scripts/reproduce.sh --duration 2 --out $out --build ${CMAKE_BINARY_DIR} && for f in tracking_error.png states.png control.png comparison.png comparison.md table2.md table2.json; do test -s $out/$f || { echo missing $f; exit 1; }; done && grep -q '\"outcome\": \"diverged\"' $out/summary-paper-as-published.json && rm -rf $out")
 set_tests_properties(Reproduction.ShortHorizonMakesTheFigures PROPERTIES TIMEOUT 300)
+
+# A campaign as a Slurm job array on a single-node Slurm started for the test (needs root; skipped otherwise):
+# the merged shards equal the campaign run in one process.
+add_test(NAME Campaign.SlurmArrayOfShardsEqualsOneProcess
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_campaign_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR} 6947)
+set_tests_properties(Campaign.SlurmArrayOfShardsEqualsOneProcess PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# A campaign's report.html in headless Chromium: the page's script ran and every figure decoded.
+add_test(NAME Campaign.ReportRendersInHeadlessChromium
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_render_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
+set_tests_properties(Campaign.ReportRendersInHeadlessChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

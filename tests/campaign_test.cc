@@ -270,5 +270,62 @@ TEST(CampaignRunner, KilledPartWayAndStartedAgainItStoresEveryRunExactlyOnceWith
   std::filesystem::remove_all(dir);
 }
 
+// --- shards and merge ------------------------------------------------------------------------
+
+TEST(CampaignRunner, ThreeShardsMergedEqualTheWholeCampaignAndAShardOfAnotherCampaignIsRefused) {
+  const std::string dir = testing::make_temp_dir("campaign_shards");
+  const std::string body =
+      "set: {duration: 6.0, components.plant.params.substeps: 5}\n"
+      "variants: {ftc: {}, no_ftc: {components.controller.params.fault_compensation: false}}\n"
+      "axes: {u_k: {path: faults.paper.params.u_k, values: [0, 10, 30]}, eta: {path: faults.paper.params.eta, "
+      "values: [0.3, 0.9]}}\n";
+  const CampaignSpec c = campaign::load_campaign(write_campaign(dir, body), builtin_components());
+  auto run = [&](const std::string& out, int64_t shard, int64_t shards) {
+    campaign::CampaignOptions o;
+    o.out_dir = out;
+    o.jobs = 2;
+    o.progress = false;
+    o.report = false;
+    o.shard = shard;
+    o.shards = shards;
+    return campaign::run_campaign(c, builtin_components(), o);
+  };
+  int64_t total = 0;
+  std::vector<std::string> shard_dirs;
+  for (int64_t s = 0; s < 3; ++s) {
+    shard_dirs.push_back(dir + "/shard-" + std::to_string(s));
+    total += run(shard_dirs.back(), s, 3).ran;
+  }
+  EXPECT_EQ(total, 14) << "2 goldens + 2 x 6 points, each in one shard";
+  EXPECT_EQ(campaign::merge_shards(dir + "/merged", shard_dirs), 14);
+  EXPECT_EQ(campaign::merge_shards(dir + "/merged", shard_dirs), 0) << "merging again adds nothing";
+  run(dir + "/whole", 0, 1);
+  const auto merged = results_without_timing(dir + "/merged/" + campaign::kDatabaseFile);
+  EXPECT_EQ(merged.size(), 14u);
+  EXPECT_EQ(merged, results_without_timing(dir + "/whole/" + campaign::kDatabaseFile))
+      << "the goldens of other shards are run for their trajectories: the deviations agree";
+  campaign::RunStore store(dir + "/merged/" + campaign::kDatabaseFile);
+  for (const auto& r : store.runs())
+    if (!r.golden) EXPECT_FALSE(r.shard.empty()) << "each run says which shard ran it";
+
+  const std::string other_dir = testing::make_temp_dir("campaign_other");
+  const CampaignSpec other =
+      campaign::load_campaign(write_campaign(other_dir, body + "repeat: 2\n"), builtin_components());
+  campaign::CampaignOptions o;
+  o.out_dir = other_dir + "/out";
+  o.progress = false;
+  o.report = false;
+  o.jobs = 2;
+  campaign::run_campaign(other, builtin_components(), o);
+  try {
+    campaign::merge_shards(dir + "/merged", {other_dir + "/out"});
+    ADD_FAILURE() << "merged a shard of another campaign";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("is a shard of another campaign"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(other_dir);
+}
+
 }  // namespace
 }  // namespace sbw

@@ -73,7 +73,38 @@ std::string scripts_dir() {
   return SBW_SCRIPTS_DIR;
 }
 
+int64_t base_seed_of(const CampaignSpec& c, const ComponentRegistry& registry) {
+  Overrides base_overrides = c.set;
+  base_overrides.insert(base_overrides.end(), c.variants.front().overrides.begin(), c.variants.front().overrides.end());
+  return load_deployment(c.base, registry, base_overrides).seed;
+}
+
 }  // namespace
+
+CampaignPlan check_campaign(const CampaignSpec& c, const ComponentRegistry& registry, int64_t shard, int64_t shards) {
+  const std::vector<RunSpec> runs = expand(c, base_seed_of(c, registry));
+  CampaignPlan plan;
+  plan.total = static_cast<int64_t>(runs.size());
+  plan.in_shard = static_cast<int64_t>(shard_of(runs, shard, shards).size());
+  plan.points = static_cast<int64_t>(axis_points(c).size());
+  RunContext ctx;
+  ctx.campaign = &c;
+  ctx.registry = &registry;
+  for (const RunSpec& r : runs) {
+    plan.golden += r.golden ? 1 : 0;
+    ++plan.per_variant[r.variant];
+    try {
+      load_run_deployment(r, ctx);
+    } catch (const ConfigError& e) {
+      std::string point;
+      for (std::size_t i = 0; i < r.point.size() && i < c.axes.size(); ++i)
+        point += fmt::format("{}{}={}", point.empty() ? "" : ", ", c.axes[i].name, r.point[i]);
+      throw ConfigError(fmt::format("{}: run {} (variant {}{}{}): {}", c.file, r.index, r.variant,
+                                    r.golden ? ", golden" : "", point.empty() ? "" : ", " + point, e.what()));
+    }
+  }
+  return plan;
+}
 
 CampaignReport run_campaign(const CampaignSpec& c, const ComponentRegistry& registry, const CampaignOptions& o) {
   const auto start = Clock::now();
@@ -82,10 +113,7 @@ CampaignReport run_campaign(const CampaignSpec& c, const ComponentRegistry& regi
   if (!std::filesystem::exists(copy)) std::ofstream(copy) << c.text;
   const std::string db = o.out_dir + "/" + kDatabaseFile;
 
-  Overrides base_overrides = c.set;
-  base_overrides.insert(base_overrides.end(), c.variants.front().overrides.begin(), c.variants.front().overrides.end());
-  const int64_t base_seed = load_deployment(c.base, registry, base_overrides).seed;
-  const std::vector<RunSpec> runs = expand(c, base_seed);
+  const std::vector<RunSpec> runs = expand(c, base_seed_of(c, registry));
   const std::vector<RunSpec> mine = shard_of(runs, o.shard, o.shards);
   std::set<int64_t> own;
   for (const RunSpec& r : mine) own.insert(r.index);

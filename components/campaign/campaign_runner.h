@@ -36,6 +36,19 @@ struct CampaignReport {
   double wall_seconds = 0;
 };
 
+// `sbw campaign FILE --dry-run`: the runs of the campaign (or of one shard),
+// every run's deployment loaded and checked, nothing run or written.
+struct CampaignPlan {
+  int64_t total = 0;                           // runs of the whole campaign
+  int64_t in_shard = 0;                        // runs of the asked shard
+  int64_t golden = 0;                          // of which golden runs (whole campaign)
+  int64_t points = 0;                          // points of the axes
+  std::map<std::string, int64_t> per_variant;  // runs of each variant (whole campaign)
+};
+// Throws ConfigError naming the run (variant, point) whose deployment is wrong.
+CampaignPlan check_campaign(const CampaignSpec& c, const ComponentRegistry& registry, int64_t shard = 0,
+                            int64_t shards = 1);
+
 inline constexpr const char* kDatabaseFile = "campaign.sqlite";
 
 CampaignReport run_campaign(const CampaignSpec& c, const ComponentRegistry& registry, const CampaignOptions& options);

@@ -156,6 +156,8 @@ void RunStore::create_tables(const std::vector<std::string>& axes) {
 }
 
 std::string RunStore::campaign_value(const std::string& key) const {
+  Statement table(db_, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'campaign'");
+  if (!table.step()) return {};  // a new database (merge target)
   Statement s(db_, "SELECT value FROM campaign WHERE key = ?");
   s.bind(1, key);
   return s.step() ? s.text(0) : std::string();

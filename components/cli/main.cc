@@ -168,27 +168,41 @@ struct CampaignArgs {
   std::string shard;  // I/N
   bool quiet = false;
   bool no_report = false;
+  bool dry_run = false;
   std::string merge_out;
   std::vector<std::string> merge_dirs;
   std::string report_dir;
 };
 
+void parse_shard(const std::string& shard, sbw::campaign::CampaignOptions& o) {
+  if (shard.empty()) return;
+  long long i = -1, n = -1;
+  char tail = 0;
+  if (std::sscanf(shard.c_str(), "%lld/%lld%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n)
+    throw sbw::ConfigError(fmt::format("--shard {}: must be I/N with 0 <= I < N, e.g. 0/4", shard));
+  o.shard = i;
+  o.shards = n;
+}
+
 int cmd_campaign(const CampaignArgs& a) {
   const sbw::campaign::CampaignSpec c = sbw::campaign::load_campaign(a.file, sbw::builtin_components());
   sbw::campaign::CampaignOptions o;
+  parse_shard(a.shard, o);
+  if (a.dry_run) {
+    const sbw::campaign::CampaignPlan p = sbw::campaign::check_campaign(c, sbw::builtin_components(), o.shard, o.shards);
+    std::string variants;
+    for (const auto& [v, n] : p.per_variant) variants += fmt::format("{}{} {}", variants.empty() ? "" : ", ", v, n);
+    fmt::print("{}: {} runs ({} golden; {} points x {} repeats per variant: {}){}; every deployment is valid\n", c.name,
+               p.total, p.golden, p.points, c.repeat, variants,
+               o.shards > 1 ? fmt::format("; shard {}: {} runs", a.shard, p.in_shard) : "");
+    return 0;
+  }
+  if (a.out_dir.empty()) throw sbw::ConfigError("sbw campaign FILE --out DIR (or --dry-run)");
   o.out_dir = a.out_dir;
   o.jobs = a.jobs;
   o.progress = !a.quiet;
   o.executable = self_executable();
   o.report = !a.no_report;
-  if (!a.shard.empty()) {
-    long long i = -1, n = -1;
-    char tail = 0;
-    if (std::sscanf(a.shard.c_str(), "%lld/%lld%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n)
-      throw sbw::ConfigError(fmt::format("--shard {}: must be I/N with 0 <= I < N, e.g. 0/4", a.shard));
-    o.shard = i;
-    o.shards = n;
-  }
   install_stop_handlers();
   o.stop = &g_stop;
   if (!a.quiet)
@@ -270,6 +284,8 @@ int main(int argc, char** argv) {
   campaign->add_option("--shard", campaign_args.shard, "Run only shard I of N (I/N), into its own database");
   campaign->add_flag("--quiet,-q", campaign_args.quiet, "No progress output");
   campaign->add_flag("--no-report", campaign_args.no_report, "Do not render report.html at the end");
+  campaign->add_flag("--dry-run", campaign_args.dry_run,
+                     "Check the file and every run's deployment, print how many runs there are; run nothing");
   CLI::App* merge = campaign->add_subcommand("merge", "Join the databases of shards of one campaign");
   merge->add_option("--out,-o", campaign_args.merge_out, "Output directory")->required();
   merge->add_option("shards", campaign_args.merge_dirs, "Shard output directories")->required();
@@ -288,7 +304,7 @@ int main(int argc, char** argv) {
     if (*components) return cmd_components();
     if (*campaign) {
       if (*merge) return cmd_campaign_merge(campaign_args);
-      if (campaign_args.file.empty() || campaign_args.out_dir.empty())
+      if (campaign_args.file.empty())
         throw sbw::ConfigError("sbw campaign FILE --out DIR (or: sbw campaign merge --out DIR SHARD_DIR...)");
       return cmd_campaign(campaign_args);
     }
