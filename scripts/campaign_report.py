@@ -1,6 +1,8 @@
 #!/usr/bin/python3
 """The report of a campaign: DIR/report.html (self-contained, figures
-embedded) and DIR/runs.csv, from DIR/campaign.sqlite.
+embedded), DIR/runs.csv and DIR/summary.md (the outcome counts and, per
+variant, how many runs held in each cell of the report's axes, as Markdown
+tables), from DIR/campaign.sqlite.
 
 Usage: scripts/campaign_report.py DIR      (what `sbw report DIR` runs)
 
@@ -166,6 +168,42 @@ def recording_figure(run):
     return figure_html(fig, "recording " + run["scenario_hash"])
 
 
+def summary_markdown(campaign, runs, axes, variants, verdicts):
+    """Outcome counts per variant, and per variant the held runs / runs in
+    each (x, y) cell of the report's axes (over the other axes and repeats)."""
+    out = ["# Campaign `%s`" % campaign.get("name", ""), "", campaign.get("description", ""), "",
+           "%d runs (golden runs included); campaign file hash `%s`." % (len(runs), campaign.get("hash", "")), "",
+           "| variant | " + " | ".join(verdicts) + " | runs | golden run |",
+           "|---" * (len(verdicts) + 3) + "|"]
+    for v in variants:
+        mine = [r for r in runs if r["variant"] == v and not r["golden"]]
+        golden = [r for r in runs if r["variant"] == v and r["golden"]]
+        g = "%s, max ratio %s" % (golden[0]["verdict"], fmt(golden[0]["max_funnel_ratio"])) if golden else "-"
+        out.append("| %s | %s | %d | %s |" % (v, " | ".join(str(sum(1 for r in mine if r["verdict"] == k))
+                                                          for k in verdicts), len(mine), g))
+    col = {a["name"]: a["column"] for a in axes}
+    xname, yname = campaign.get("report_x", ""), campaign.get("report_y", "")
+    if xname in col and yname in col:
+        xs = sorted({r[col[xname]] for r in runs if r[col[xname]] is not None})
+        ys = sorted({r[col[yname]] for r in runs if r[col[yname]] is not None})
+        if len(xs) <= 20 and len(ys) <= 20:
+            for v in variants:
+                mine = [r for r in runs if r["variant"] == v and not r["golden"]]
+                if not mine:
+                    continue
+                out += ["", "## %s: held runs / runs, %s (rows) by %s (columns)" % (v, yname, xname), "",
+                        "| %s \\ %s | " % (yname, xname) + " | ".join(fmt(x) for x in xs) + " |",
+                        "|---" * (len(xs) + 1) + "|"]
+                for y in reversed(ys):
+                    cells = []
+                    for x in xs:
+                        here = [r for r in mine if r[col[xname]] == x and r[col[yname]] == y]
+                        cells.append("%d/%d" % (sum(1 for r in here if r["verdict"] == "held"), len(here))
+                                     if here else "")
+                    out.append("| %s | %s |" % (fmt(y), " | ".join(cells)))
+    return "\n".join(out) + "\n"
+
+
 def fmt(v, digits=4):
     if v is None:
         return "-"
@@ -262,6 +300,9 @@ window.addEventListener('load', function () {
        "counts": counts, "x": html.escape(campaign.get("report_x", "")), "y": html.escape(campaign.get("report_y", "")),
        "maps": maps or "<p>(no two axes to map)</p>", "boundary": boundary or "<p>(no contour)</p>",
        "recovery": rec or "<p>(no fault windows)</p>", "worst": worst, "text": html.escape(campaign.get("text", ""))}
+    with open(os.path.join(dir_, "summary.md.tmp"), "w") as f:
+        f.write(summary_markdown(campaign, runs, axes, variants, verdicts))
+    os.replace(os.path.join(dir_, "summary.md.tmp"), os.path.join(dir_, "summary.md"))
     tmp = os.path.join(dir_, "report.html.tmp")
     with open(tmp, "w") as f:
         f.write(page)

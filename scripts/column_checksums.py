@@ -4,7 +4,8 @@
 The hash is FNV-1a 64 over the column's text fields exactly as written in the
 file, joined by '\n'. tests/data/paper_recording_columns.txt holds the
 checksums of deployment/paper.yaml's recording as it was before the runtime
-refactoring (issue 8); tests/recording_checksum_test.cc recomputes them.
+refactoring (issue 8), re-baselined once for the plant's stage cosines
+(issue 12); tests/recording_checksum_test.cc recomputes them.
 
 Usage: scripts/column_checksums.py RECORDING.csv > checksums.txt
 """

@@ -102,6 +102,28 @@ TEST(PaperScenario, PublishedPsiTermWeightLeavesTheFunnel) {
   std::filesystem::remove_all(dir);
 }
 
+// Campaigns integrate the plant with 5 RK4 substeps per 1 ms step instead of
+// 10 (deployment/campaigns/fault-tolerance.yaml): the closed loop with 5 and
+// with 10 stays within microradians of a 100-substep reference (measured
+// 2026-12-14: 2.6e-6 rad at 5, 1.2e-6 rad at 10) and reaches the same verdict.
+TEST(PaperScenario, FiveSubstepsStayWithinMicroradiansOfTheReference) {
+  FinishedRun reference = run_to_files("paper.yaml", "substeps_100", {{"components.plant.params.substeps", "100"}});
+  const std::vector<double> exact = reference.recording.values("delta_f");
+  for (int substeps : {5, 10}) {
+    FinishedRun r = run_to_files("paper.yaml", "substeps", {{"components.plant.params.substeps", std::to_string(substeps)}});
+    const std::vector<double> delta_f = r.recording.values("delta_f");
+    ASSERT_EQ(delta_f.size(), exact.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < exact.size(); ++i) worst = std::max(worst, std::fabs(delta_f[i] - exact[i]));
+    EXPECT_LT(worst, 1e-5) << substeps << " substeps: max |delta_f - reference| [rad]";
+    EXPECT_GT(worst, 0.0) << "the substeps setting reached the plant";
+    EXPECT_EQ(r.summary["verdict"], reference.summary["verdict"]);
+    EXPECT_NEAR(r.summary["max_funnel_ratio"].get<double>(), reference.summary["max_funnel_ratio"].get<double>(), 1e-3);
+    std::filesystem::remove_all(r.dir);
+  }
+  std::filesystem::remove_all(reference.dir);
+}
+
 TEST(Determinism, TwoRunsOfTheSameDeploymentAreByteIdentical) {
   FinishedRun a = run_to_files("paper.yaml", "det_a", {set_duration(5.0)});
   FinishedRun b = run_to_files("paper.yaml", "det_b", {set_duration(5.0)});

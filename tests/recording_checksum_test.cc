@@ -3,7 +3,10 @@
 // deployment/paper.yaml's recording.csv as it was before the runtime
 // refactoring (issue 8), the FNV-1a 64 hash of the column's text (written by
 // scripts/column_checksums.py). New columns may appear; no old one may change
-// or disappear.
+// or disappear. Re-baselined once, on purpose: the plant's stage cosines from
+// one sin/cos pair per step (plant/cosine_near.h, issue 12) moved 27 of the 66
+// columns by at most 5e-13 of their range; the verdict and every summary
+// figure printed to 4 digits stayed the same.
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -23,7 +23,7 @@ axes:
 report: {x: eta, y: u_k}
 YAML
 "$sbw" campaign "$work/campaign.yaml" --out "$work/out" --jobs 2 --quiet
-test -s "$work/out/runs.csv" || { echo "FAIL: no runs.csv"; exit 1; }
+for f in runs.csv summary.md; do test -s "$work/out/$f" || { echo "FAIL: no $f"; exit 1; }; done
 
 timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
   --disable-background-networking --disable-component-update --disable-sync --user-data-dir="$work/profile" \

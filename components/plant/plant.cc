@@ -6,6 +6,8 @@
 #include <cmath>
 #include <type_traits>
 
+#include "plant/cosine_near.h"
+
 namespace sbw {
 namespace {
 const char* const kStateNames[4] = {"delta_f", "beta", "yaw_rate", "delta_f_dot"};
@@ -112,13 +114,17 @@ StepStatus PlantComponent::step(const StepContext& ctx) {
       return A * sn;
     };
     double d_start = A * sn;
+    const plant::CosineNear cos_delta(x_[plant::kDelta]);  // one sin/cos pair per period for all stages
+    auto f = [&](const plant::State& x, double d) {
+      return plant::derivative(coefficients_, x, cos_delta(x[plant::kDelta]), u, d);
+    };
     for (int64_t i = 0; i < n; ++i) {
       const double d_mid = advance_half_substep();
       const double d_end = advance_half_substep();
-      const plant::State k1 = plant::derivative(coefficients_, x_, u, d_start);
-      const plant::State k2 = plant::derivative(coefficients_, axpy(x_, 0.5 * h, k1), u, d_mid);
-      const plant::State k3 = plant::derivative(coefficients_, axpy(x_, 0.5 * h, k2), u, d_mid);
-      const plant::State k4 = plant::derivative(coefficients_, axpy(x_, h, k3), u, d_end);
+      const plant::State k1 = f(x_, d_start);
+      const plant::State k2 = f(axpy(x_, 0.5 * h, k1), d_mid);
+      const plant::State k3 = f(axpy(x_, 0.5 * h, k2), d_mid);
+      const plant::State k4 = f(axpy(x_, h, k3), d_end);
       d_start = d_end;
       for (int j = 0; j < 4; ++j) x_[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
     }

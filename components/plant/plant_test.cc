@@ -4,8 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "plant/cosine_near.h"
 #include "plant/vehicle_model.h"
 #include "test_support/component_harness.h"
 
@@ -67,6 +69,25 @@ TEST(VehicleModel, CoulombFrictionOpposesSteeringRate) {
   }
   EXPECT_EQ(plant::friction_torque(p, 0.0), 0.0);
   EXPECT_EQ(plant::friction_torque(p, 1e-9), p.f_s);
+}
+
+// The stage cosines of the plant's RK4 (cosine_near.h) against std::cos: within
+// 2 ulp of 1 wherever the Taylor form is used (|e| <= 1/64), exactly std::cos
+// beyond it, and across the sign changes of delta_f and of cos itself.
+TEST(CosineNear, StaysWithinTwoUlpOfStdCosNearTheReferenceAngle) {
+  const double ulp = std::ldexp(1.0, -52);
+  double worst = 0;
+  for (double d0 : {0.0, 1e-7, -0.03, 0.1, -0.5, 1.0, 1.5707963267948966, 3.0, -20.0}) {
+    const plant::CosineNear c(d0);
+    for (int i = -1000; i <= 1000; ++i) {
+      const double d = d0 + plant::CosineNear::kMaxOffset * i / 1000.0;
+      worst = std::max(worst, std::fabs(c(d) - std::cos(d)));
+    }
+    for (double far : {0.02, -0.5, 7.0}) EXPECT_EQ(c(d0 + far), std::cos(d0 + far)) << "beyond the Taylor range";
+    EXPECT_TRUE(std::isnan(c(std::nan("")))) << "NaN stays NaN";
+  }
+  EXPECT_LE(worst, 2 * ulp);
+  EXPECT_GT(worst, 0.0) << "the Taylor form is in use (else this test checks nothing)";
 }
 
 TEST(VehicleModel, MotorTorqueAndDisturbanceEnterWithKnownGain) {

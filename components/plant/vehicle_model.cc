@@ -34,7 +34,11 @@ Coefficients::Coefficients(const VehicleParams& p)
       inv_j_eq(1.0 / p.j_eq()) {}
 
 State derivative(const Coefficients& k, const State& x, double tau_sm, double disturbance) {
-  const double cf = k.c_f * std::cos(x[kDelta]);  // Cf cos(delta_f)
+  return derivative(k, x, std::cos(x[kDelta]), tau_sm, disturbance);
+}
+
+State derivative(const Coefficients& k, const State& x, double cos_delta, double tau_sm, double disturbance) {
+  const double cf = k.c_f * cos_delta;  // Cf cos(delta_f)
   const double d = x[kDelta], beta = x[kBeta], r = x[kYawRate], dd = x[kDeltaDot];
   const double lf_cf = k.l_f * cf;
   const double tau_a = k.k_align * (d - beta - k.l_f_over_vx * r);  // eq. (3)

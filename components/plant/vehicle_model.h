@@ -75,6 +75,8 @@ double friction_torque(const VehicleParams& p, double delta_dot);      // tau_f,
 
 // dx/dt for motor torque tau_sm [N m] and disturbance d [rad/s^2] (eq. 4).
 State derivative(const Coefficients& c, const State& x, double tau_sm, double disturbance);
+// The same with cos(delta_f) given (the plant's integrator computes it with CosineNear).
+State derivative(const Coefficients& c, const State& x, double cos_delta, double tau_sm, double disturbance);
 
 // Steady state of the lateral dynamics (beta, r) for a fixed steering angle:
 // the linear single-track model with front stiffness Cf cos(delta).
