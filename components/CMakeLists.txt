@@ -2,6 +2,7 @@
 # local transport, config, deployment loading.
 add_library(sbw_runtime STATIC
   runtime/component.cc
+  runtime/command.cc
   runtime/config.cc
   runtime/deployment.cc
   runtime/executor.cc
@@ -52,7 +53,7 @@ add_library(sbw_app STATIC app/builtin_components.cc app/graph_builder.cc app/re
 target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json)
 
 # The Fast DDS transport: the only library that links Fast DDS.
-add_library(sbw_dds STATIC dds/dds_transport.cc)
+add_library(sbw_dds STATIC dds/dds_transport.cc dds/dds_security.cc)
 target_link_libraries(sbw_dds PUBLIC sbw_runtime PRIVATE fastrtps fmt::fmt spdlog::spdlog)
 
 # Multi-process runs: planning, component processes, supervision, merging, the launcher.
@@ -62,6 +63,7 @@ add_library(sbw_distributed STATIC
   app/launcher.cc
   app/process_planner.cc
   app/result_merge.cc
+  app/security_init.cc
   app/supervisor.cc)
 target_link_libraries(sbw_distributed PUBLIC sbw_app sbw_dds spdlog::spdlog)
 

@@ -49,6 +49,13 @@ sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_te
   extension_test.cc runtime_contract_test.cc faults_test.cc)
 # Multi-process tests over DDS (each test on its own domain id).
 sbw_add_test(distributed_tests distributed_test.cc)
+# DDS Security: a participant outside the run (tests/tools/dds_intruder.cc) and the tests that use it.
+add_executable(dds_intruder tools/dds_intruder.cc)
+target_link_libraries(dds_intruder PRIVATE sbw_distributed fastrtps)
+sbw_add_test(security_tests security_test.cc)
+target_link_libraries(security_tests PRIVATE sbw_distributed)
+target_compile_definitions(security_tests PRIVATE SBW_INTRUDER_BINARY="$<TARGET_FILE:dds_intruder>")
+add_dependencies(security_tests dds_intruder)
 # Real-time runs measure timing: alone on the machine.
 sbw_add_test(realtime_tests SERIAL realtime_test.cc)
 

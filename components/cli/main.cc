@@ -5,6 +5,7 @@
 //   sbw component NAME --deployment F --out DIR [--domain-id N] [--set ...] [--quiet]
 //   sbw process NAME --deployment F --out DIR [--domain-id N] [--set ...] [--quiet]
 //   sbw validate DEPLOYMENT [--set ...]
+//   sbw security init DEPLOYMENT [--set ...] [--force] [--days N]
 //   sbw components
 //
 // Exit codes (app/exit_codes.h): 0 completed inside the funnel, 1 unexpected
@@ -27,6 +28,7 @@
 #include "app/exit_codes.h"
 #include "app/launcher.h"
 #include "app/run.h"
+#include "app/security_init.h"
 #include "runtime/deployment.h"
 #include "runtime/registry.h"
 
@@ -161,6 +163,18 @@ int cmd_validate(const CLI::App& cmd, const RunArgs& a) {
   return 0;
 }
 
+int cmd_security_init(const CLI::App& cmd, const RunArgs& a, const sbw::SecurityInitOptions& options) {
+  const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
+  const sbw::SecurityInitResult r = sbw::init_security(d, sbw::builtin_components(), options);
+  fmt::print("{}: DDS Security files of '{}' in {}\n  CA: ca.cert.pem (key ca.key.pem); governance-encrypt.p7s, "
+             "-sign.p7s, -none.p7s (the deployment uses: {})\n  identities and permissions of {} processes: {}\n",
+             a.deployment, d.name, r.directory, d.dds.security.protection, r.processes.size(),
+             fmt::join(r.processes, ", "));
+  if (!d.dds.security.enabled)
+    fmt::print("  note: dds.security.enabled is false in this deployment: its runs do not use these files\n");
+  return 0;
+}
+
 struct CampaignArgs {
   std::string file;
   std::string out_dir;
@@ -273,6 +287,19 @@ int main(int argc, char** argv) {
 
   CLI::App* components = app.add_subcommand("components", "List the component types a deployment can use");
 
+  RunArgs security_args;
+  sbw::SecurityInitOptions security_options;
+  CLI::App* security = app.add_subcommand("security", "DDS Security files of a deployment (docs/security.md)");
+  security->require_subcommand(1);
+  CLI::App* security_init = security->add_subcommand(
+      "init", "Make a development CA, one identity per process and the signed governance and permissions "
+              "documents (from the deployment's wiring) in dds.security.directory");
+  security_init->add_option("deployment", security_args.deployment, "Deployment YAML file")->required();
+  add_set_option(*security_init, security_args);
+  security_init->add_flag("--force", security_options.force, "Replace existing files (a new CA)");
+  security_init->add_option("--days", security_options.valid_days, "Validity of certificates and permissions")
+      ->check(CLI::Range(1, 36500));
+
   CampaignArgs campaign_args;
   CLI::App* campaign = app.add_subcommand(
       "campaign", "Run a fault-injection campaign (docs/campaigns.md): all its runs, stored in DIR/campaign.sqlite; "
@@ -302,6 +329,7 @@ int main(int argc, char** argv) {
     if (*process) return cmd_component(*process, process_args);
     if (*validate) return cmd_validate(*validate, validate_args);
     if (*components) return cmd_components();
+    if (*security_init) return cmd_security_init(*security_init, security_args, security_options);
     if (*campaign) {
       if (*merge) return cmd_campaign_merge(campaign_args);
       if (campaign_args.file.empty())

@@ -33,6 +33,9 @@
 #include <map>
 #include <stdexcept>
 
+#include "dds/dds_security.h"
+#include "dds/erased_topic_type.h"
+
 // Run control is a topic of this library only.
 SBW_TOPIC(sbw::msg, StepProgress, state)
 
@@ -47,57 +50,6 @@ using eprosima::fastrtps::rtps::SerializedPayload_t;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-// DDS type support for any topic type: the CDR code generated for the IDL
-// struct, with the encapsulation header in front, as fastddsgen's own
-// PubSubTypes write it (same type name, same bytes on the wire).
-class ErasedTopicDataType final : public dds::TopicDataType {
- public:
-  explicit ErasedTopicDataType(const TopicType& type) : type_(type) {
-    setName(type.idl_name().c_str());
-    std::size_t size = type.max_cdr_size();
-    size += eprosima::fastcdr::Cdr::alignment(size, 4);  // possible submessage alignment
-    m_typeSize = static_cast<uint32_t>(size) + 4;          // encapsulation
-    m_isGetKeyDefined = false;                             // no keys: one instance per topic
-  }
-
-  bool serialize(void* data, SerializedPayload_t* payload) override {
-    eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->max_size);
-    eprosima::fastcdr::Cdr ser(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
-    payload->encapsulation = ser.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
-    ser.serialize_encapsulation();
-    try {
-      type_.serialize(data, ser);
-    } catch (eprosima::fastcdr::exception::NotEnoughMemoryException&) {
-      return false;
-    }
-    payload->length = static_cast<uint32_t>(ser.getSerializedDataLength());
-    return true;
-  }
-
-  bool deserialize(SerializedPayload_t* payload, void* data) override {
-    try {
-      eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->length);
-      eprosima::fastcdr::Cdr deser(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
-      deser.read_encapsulation();
-      payload->encapsulation = deser.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
-      type_.deserialize(deser, data);
-    } catch (eprosima::fastcdr::exception::Exception&) {
-      return false;  // a malformed sample: not delivered
-    }
-    return true;
-  }
-
-  std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
-    return [this, data]() -> uint32_t { return static_cast<uint32_t>(type_.cdr_size(data)) + 4u; };
-  }
-  void* createData() override { return type_.create(); }
-  void deleteData(void* data) override { type_.destroy(data); }
-  bool getKey(void*, InstanceHandle_t*, bool) override { return false; }
-
- private:
-  const TopicType& type_;
-};
 
 Duration_t seconds(double s) {
   const double whole = std::floor(s);
@@ -455,8 +407,13 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
   udp->interfaceWhiteList.push_back(plan.address);
   pq.transport().user_transports.push_back(udp);
 
+  if (s.security.enabled) apply_security(s.security, plan.self, pq);
+
   m.participant = dds::DomainParticipantFactory::get_instance()->create_participant(
       static_cast<dds::DomainId_t>(s.domain_id), pq);
+  if (m.participant == nullptr && s.security.enabled)
+    throw std::runtime_error(fmt::format("DDS security refused the participant of '{}': {}", plan.self,
+                                         diagnose_security_failure(s.security, plan.self)));
   if (m.participant == nullptr)
     throw std::runtime_error(fmt::format("DDS: cannot create the participant of '{}' on domain {} (address {})",
                                          plan.self, s.domain_id, plan.address));
@@ -477,7 +434,9 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
   m.progress_writer = m.publisher->create_datawriter(progress, pwq);
   m.progress_reader = m.subscriber->create_datareader(progress, prq);
   if (m.progress_writer == nullptr || m.progress_reader == nullptr)
-    throw std::runtime_error("DDS: cannot create the progress endpoints");
+    throw std::runtime_error(s.security.enabled ? permissions_hint(s.security, plan.self, "sbw_progress",
+                                                                   m.progress_writer == nullptr)
+                                                : "DDS: cannot create the progress endpoints");
   m.progress_reader->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
   m.progress_waitset.attach_condition(m.progress_reader->get_statuscondition());
   for (const ProcessPeer& peer : plan.peers) m.peer_states[peer.process] = {};
@@ -492,7 +451,9 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
     if (!r.local_producer) e.reader = m.subscriber->create_datareader(t, m.reader_qos());
     if ((r.local_producer && !r.remote_readers.empty() && e.writer == nullptr) ||
         (!r.local_producer && e.reader == nullptr))
-      throw std::runtime_error("DDS: cannot create the endpoint of topic " + r.topic);
+      throw std::runtime_error(s.security.enabled
+                                   ? permissions_hint(s.security, plan.self, "sbw_" + r.topic, r.local_producer)
+                                   : "DDS: cannot create the endpoint of topic " + r.topic);
     m.channels[r.topic] = std::make_shared<DdsChannel>(m, *r.type, r.topic, e.writer, e.reader,
                                                        r.local_producer ? plan.self : r.producer,
                                                        r.local_producer ? plan.self : r.producer_process);
@@ -710,3 +671,4 @@ TransportType dds_transport_type() {
 }
 
 }  // namespace sbw
+

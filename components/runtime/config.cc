@@ -82,6 +82,9 @@ Check<std::string> one_of(std::vector<std::string> choices) {
     return fmt::format("must be one of [{}], got '{}'", fmt::join(choices, ", "), x);
   };
 }
+Check<std::string> non_empty() {
+  return [](const std::string& x) { return x.empty() ? std::string("must not be empty") : std::string(); };
+}
 Check<std::vector<double>> all_positive() {
   return [](const std::vector<double>& v) {
     for (std::size_t i = 0; i < v.size(); ++i)

@@ -65,6 +65,7 @@ Check<double> open_between(double lo, double hi);      // lo < x < hi
 Check<double> above_up_to(double lo, double hi);       // lo < x <= hi
 Check<int64_t> at_least(int64_t lo);
 Check<std::string> one_of(std::vector<std::string> choices);
+Check<std::string> non_empty();
 Check<std::vector<double>> all_positive();
 
 template <class T, class = void>

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -242,6 +243,17 @@ void emit_faults(YAML::Emitter& out, const std::vector<FaultSpec>& faults) {
   out << YAML::EndMap;
 }
 
+// A path written in a deployment file is relative to the file's directory
+// (a file label that is not a path, such as a campaign's, leaves it relative
+// to the working directory).
+std::string relative_to_file(const std::string& file_label, const std::string& path) {
+  namespace fs = std::filesystem;
+  if (path.empty() || fs::path(path).is_absolute()) return path;
+  std::error_code ec;
+  const fs::path base = fs::path(file_label).parent_path();
+  return fs::absolute(base / path, ec).lexically_normal().string();
+}
+
 std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& hosts,
                           const std::vector<ComponentSpec>& components, const std::vector<FaultSpec>& faults) {
   YAML::Emitter out;
@@ -357,7 +369,11 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   d.duration = top.duration;
   d.mode = top.mode;
   d.transport = top.transport;
+  // Made absolute here, so the resolved deployment (which the processes of a
+  // launch load from the output directory) names the same files.
+  top.dds.security.directory = relative_to_file(file_label, top.dds.security.directory);
   d.dds = top.dds;
+  d.dds.security.resolved_directory = top.dds.security.directory;
   d.hosts = parse_hosts(doc["hosts"], root);
 
   // Time is integer nanoseconds; the duration must be a whole number of periods.

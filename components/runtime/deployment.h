@@ -18,6 +18,25 @@
 
 namespace sbw {
 
+// DDS Security (docs/security.md): authentication (PKI-DH), access control
+// from the deployment's wiring, AES-GCM-GMAC protection. The files are made by
+// `sbw security init DEPLOYMENT` into `directory`.
+struct DdsSecurity {
+  bool enabled = false;
+  std::string directory = "security";  // relative to the deployment file's directory
+  std::string protection = "encrypt";  // encrypt (AES-GCM) | sign (GMAC: authenticated, readable) | none (access control only)
+
+  // Derived at load, not part of the file: `directory` made absolute.
+  std::string resolved_directory;
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled);
+    v("directory", directory, non_empty());
+    v("protection", protection, one_of({"encrypt", "sign", "none"}));
+  }
+};
+
 // How a distributed (transport: dds) run talks. Plain data: only the DDS
 // transport library interprets it.
 struct DdsSettings {
@@ -27,6 +46,7 @@ struct DdsSettings {
   double input_timeout = 5.0;     // s: a sample missing this long ends the run, naming its producer
   double lease_duration = 2.0;    // s: DDS participant lease (a crashed peer is noticed after this)
   int64_t lookahead = 16;         // steps a process may run ahead of the slowest peer
+  DdsSecurity security;
 
   template <class V>
   void visit(V& v) {
@@ -36,6 +56,7 @@ struct DdsSettings {
     v("input_timeout", input_timeout, positive());
     v("lease_duration", lease_duration, positive());
     v("lookahead", lookahead, at_least(1));
+    v("security", security);
   }
   static Check<int64_t> in_domain_range();
 };

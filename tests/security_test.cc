@@ -1,0 +1,194 @@
+// DDS Security (docs/security.md): a secured run gives the bits of the
+// one-process run; a participant without credentials on the run's domain
+// neither reads a topic nor steers the wheels (the same participant does
+// both against an unsecured run: the control that shows it is able to); a
+// valid identity cannot publish what its permissions do not grant; missing
+// or foreign credentials are named. Each test has its own DDS domain id.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "app/security_init.h"
+#include "test_support/deployments.h"
+#include "test_support/processes.h"
+
+namespace sbw {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Exit {
+  int code = -1;
+  std::string log;
+};
+
+Exit run(const std::vector<std::string>& argv, const std::string& log, double timeout_s = 240) {
+  Exit e;
+  const int status = testing::wait_process(testing::start_process(argv, log), timeout_s);
+  e.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  e.log = testing::read_file(log);
+  return e;
+}
+
+// `sbw security init` of paper-secure.yaml into a fresh directory.
+std::string init_into(const std::string& tag) {
+  const std::string dir = testing::make_temp_dir(tag);
+  const Exit e = run({SBW_BINARY, "security", "init", testing::repo_deployment_path("paper-secure.yaml"), "--set",
+                      "dds.security.directory=" + dir + "/sec"},
+                     dir + "/init.log", 60);
+  EXPECT_EQ(e.code, 0) << e.log;
+  return dir + "/sec";
+}
+
+std::vector<std::string> launch_argv(const std::string& deployment, const std::string& out, int domain,
+                                     const std::string& security_dir, double duration) {
+  std::vector<std::string> a = {SBW_BINARY, "launch", testing::repo_deployment_path(deployment), "--out", out,
+                                "--domain-id", std::to_string(domain), "--duration", std::to_string(duration),
+                                "--quiet"};
+  if (!security_dir.empty()) a.insert(a.end(), {"--set", "dds.security.directory=" + security_dir});
+  return a;
+}
+
+std::string one_process_recording(double duration) {
+  const std::string dir = testing::make_temp_dir("secure_one_process");
+  const Exit e = run({SBW_BINARY, "run", testing::repo_deployment_path("paper.yaml"), "--out", dir, "--duration",
+                      std::to_string(duration), "--quiet"},
+                     dir + "/run.log");
+  EXPECT_EQ(e.code, 0) << e.log;
+  return testing::read_file(dir + "/recording.csv");
+}
+
+// "received TOPIC N" and "injected N matched M" lines of the intruder.
+std::map<std::string, long long> intruder_counts(const std::string& log) {
+  std::map<std::string, long long> out;
+  std::istringstream in(log);
+  std::string word;
+  while (in >> word) {
+    if (word == "received") {
+      std::string topic;
+      long long n = 0;
+      in >> topic >> n;
+      out[topic] = n;
+    } else if (word == "injected") {
+      std::string m;
+      in >> out["injected"] >> m >> out["matched"];
+    }
+  }
+  return out;
+}
+
+struct AttackResult {
+  Exit launch;
+  Exit intruder;
+  std::map<std::string, long long> counts;
+  std::string recording;
+};
+
+AttackResult attack(const std::string& deployment, int domain, const std::string& security_dir, double duration,
+                    double intruder_seconds) {
+  AttackResult r;
+  const std::string out = testing::make_temp_dir("attack_d" + std::to_string(domain));
+  const pid_t intruder = testing::start_process(
+      {SBW_INTRUDER_BINARY, testing::repo_deployment_path(deployment), "--domain", std::to_string(domain),
+       "--seconds", std::to_string(intruder_seconds), "--publish-actuation", "300"},
+      out + "/intruder.log");
+  r.launch = run(launch_argv(deployment, out + "/run", domain, security_dir, duration), out + "/launch.log");
+  const int status = testing::wait_process(intruder, intruder_seconds + 60);
+  r.intruder.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.intruder.log = testing::read_file(out + "/intruder.log");
+  r.counts = intruder_counts(r.intruder.log);
+  if (fs::exists(out + "/run/recording.csv")) r.recording = testing::read_file(out + "/run/recording.csv");
+  return r;
+}
+
+TEST(Security, SecuredRunIsByteIdenticalAndAnIntruderWithoutCredentialsNeitherReadsNorSteers) {
+  const std::string sec = init_into("secure_run");
+  const double duration = 3.0;
+  AttackResult r = attack("paper-secure.yaml", 33, sec, duration, 25.0);
+  ASSERT_EQ(r.launch.code, 0) << r.launch.log;
+  ASSERT_EQ(r.intruder.code, 0) << r.intruder.log;
+  ASSERT_TRUE(r.counts.count("actuation")) << r.intruder.log;
+  for (const auto& [topic, n] : r.counts)
+    if (topic != "injected") EXPECT_EQ(n, 0) << topic << " was read by the intruder\n" << r.intruder.log;
+  EXPECT_GT(r.counts["injected"], 1000) << "the intruder kept publishing forged actuation samples";
+  EXPECT_EQ(r.counts["matched"], 0) << "no reader of the run matched the intruder's writer";
+  EXPECT_TRUE(r.recording == one_process_recording(duration)) << "the secured recording differs from one process";
+}
+
+// The control: the same intruder against the unsecured deployment reads the
+// samples and its forged torque reaches the plant.
+TEST(Security, TheSameIntruderReadsAndSteersAnUnsecuredRun) {
+  const double duration = 3.0;
+  AttackResult r = attack("paper-distributed.yaml", 34, "", duration, 10.0);
+  ASSERT_EQ(r.intruder.code, 0) << r.intruder.log;
+  EXPECT_GT(r.counts["actuation"], 0) << r.intruder.log;
+  EXPECT_GT(r.counts["matched"], 0) << r.intruder.log;
+  EXPECT_FALSE(r.launch.code == 0 && r.recording == one_process_recording(duration))
+      << "the forged samples changed nothing: this intruder could not show what security prevents";
+}
+
+TEST(Security, AValidIdentityCannotPublishWhatItsPermissionsDoNotGrant) {
+  const std::string sec = init_into("secure_permissions");
+  auto try_publish = [&](const std::string& as, const std::string& topic) {
+    const std::string log = sec + "/try_" + as + "_" + topic + ".log";
+    return run({SBW_INTRUDER_BINARY, testing::repo_deployment_path("paper-secure.yaml"), "--domain", "35",
+                "--seconds", "0", "--as", as, "--try-publish", topic, "--security-dir", sec},
+               log, 60);
+  };
+  const Exit sensor = try_publish("sensor", "actuation");
+  EXPECT_EQ(sensor.code, 3) << "the sensor's identity may not publish actuation\n" << sensor.log;
+  const Exit injector = try_publish("fault_injector", "actuation");
+  EXPECT_EQ(injector.code, 0) << "the fault injector's identity may\n" << injector.log;
+  const Exit plant = try_publish("plant", "measurement");
+  EXPECT_EQ(plant.code, 3) << plant.log;
+}
+
+TEST(Security, MissingOrForeignCredentialsAreNamed) {
+  const std::string sec = init_into("secure_missing");
+  fs::remove(sec + "/plant.cert.pem");
+  const std::string out = testing::make_temp_dir("secure_missing_run");
+  std::vector<std::string> argv = launch_argv("paper-secure.yaml", out + "/run", 36, sec, 1.0);
+  argv.insert(argv.end(), {"--set", "dds.match_timeout=3"});  // the others stop waiting for the refused one sooner
+  Exit e = run(argv, out + "/launch.log", 120);
+  EXPECT_NE(e.code, 0);
+  EXPECT_NE(e.log.find("process 'plant': the identity certificate " + sec + "/plant.cert.pem is missing"),
+            std::string::npos)
+      << e.log;
+
+  // A certificate of another CA in its place.
+  const std::string other = init_into("secure_other_ca");
+  fs::copy_file(other + "/plant.cert.pem", sec + "/plant.cert.pem");
+  fs::copy_file(other + "/plant.key.pem", sec + "/plant.key.pem", fs::copy_options::overwrite_existing);
+  argv = launch_argv("paper-secure.yaml", out + "/run2", 36, sec, 1.0);
+  argv.insert(argv.end(), {"--set", "dds.match_timeout=3"});
+  e = run(argv, out + "/launch2.log", 120);
+  EXPECT_NE(e.code, 0);
+  EXPECT_NE(e.log.find("DDS security refused the participant of 'plant': the identity certificate " + sec +
+                       "/plant.cert.pem does not verify against the CA"),
+            std::string::npos)
+      << e.log;
+}
+
+TEST(SecurityInit, PermissionsFollowTheWiringAndAnExistingCaIsKept) {
+  const std::string sec = init_into("secure_wiring");
+  const std::string plant = testing::read_file(sec + "/plant.permissions.xml");
+  const std::string publish = plant.substr(plant.find("<publish>"), plant.find("</publish>") - plant.find("<publish>"));
+  const std::string subscribe =
+      plant.substr(plant.find("<subscribe>"), plant.find("</subscribe>") - plant.find("<subscribe>"));
+  EXPECT_EQ(publish, "<publish><topics><topic>sbw_plant_state</topic><topic>sbw_progress</topic></topics>");
+  EXPECT_EQ(subscribe, "<subscribe><topics><topic>sbw_actuation</topic><topic>sbw_progress</topic></topics>");
+  EXPECT_NE(plant.find("<subject_name>CN=plant,O=sbw</subject_name>"), std::string::npos);
+  // A second init does not replace the CA silently.
+  const Exit again = run({SBW_BINARY, "security", "init", testing::repo_deployment_path("paper-secure.yaml"), "--set",
+                          "dds.security.directory=" + sec},
+                         sec + "/../init2.log", 60);
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.log.find("already holds a CA"), std::string::npos) << again.log;
+}
+
+}  // namespace
+}  // namespace sbw
