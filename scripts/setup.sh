@@ -18,6 +18,7 @@ packages=(
   libsqlite3-dev sqlite3                                   # the campaign run store (campaign.sqlite)
   slurm-wlm munge                                          # campaign shards as Slurm job arrays (and their test)
   chromium                                                 # headless render check of campaign report.html
+  openssl                                                  # sbw security init: CA, identities, signed documents
 )
 
 missing=()

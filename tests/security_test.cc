@@ -131,6 +131,21 @@ TEST(Security, TheSameIntruderReadsAndSteersAnUnsecuredRun) {
       << "the forged samples changed nothing: this intruder could not show what security prevents";
 }
 
+// sign (GMAC) and none (access control only) run too, with the same bits.
+TEST(Security, EveryProtectionLevelGivesTheBitsOfOneProcess) {
+  const std::string sec = init_into("secure_levels");
+  const double duration = 1.0;
+  const std::string expected = one_process_recording(duration);
+  for (const std::string level : {"sign", "none"}) {
+    const std::string out = testing::make_temp_dir("secure_level_" + level);
+    std::vector<std::string> argv = launch_argv("paper-secure.yaml", out + "/run", 38, sec, duration);
+    argv.insert(argv.end(), {"--set", "dds.security.protection=" + level});
+    const Exit e = run(argv, out + "/launch.log", 120);
+    ASSERT_EQ(e.code, 0) << level << "\n" << e.log;
+    EXPECT_TRUE(testing::read_file(out + "/run/recording.csv") == expected) << level;
+  }
+}
+
 TEST(Security, AValidIdentityCannotPublishWhatItsPermissionsDoNotGrant) {
   const std::string sec = init_into("secure_permissions");
   auto try_publish = [&](const std::string& as, const std::string& topic) {
@@ -182,6 +197,9 @@ TEST(SecurityInit, PermissionsFollowTheWiringAndAnExistingCaIsKept) {
   EXPECT_EQ(publish, "<publish><topics><topic>sbw_plant_state</topic><topic>sbw_progress</topic></topics>");
   EXPECT_EQ(subscribe, "<subscribe><topics><topic>sbw_actuation</topic><topic>sbw_progress</topic></topics>");
   EXPECT_NE(plant.find("<subject_name>CN=plant,O=sbw</subject_name>"), std::string::npos);
+  // Security is transport, not scenario: the identity of what is simulated is paper.yaml's.
+  EXPECT_EQ(load_deployment(testing::repo_deployment_path("paper-secure.yaml"), builtin_components()).scenario_hash,
+            load_deployment(testing::repo_deployment_path("paper.yaml"), builtin_components()).scenario_hash);
   // A second init does not replace the CA silently.
   const Exit again = run({SBW_BINARY, "security", "init", testing::repo_deployment_path("paper-secure.yaml"), "--set",
                           "dds.security.directory=" + sec},

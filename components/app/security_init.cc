@@ -48,14 +48,17 @@ std::string iso_time(std::chrono::system_clock::time_point t) {
 // on --domain-id.
 constexpr const char* kDomains = "<domains><id_range><min>0</min><max>232</max></id_range></domains>";
 
-// encrypt / sign: payloads, submessages (metadata: heartbeats, acknacks),
-// discovery and liveliness protected with AES-GCM (encrypt) or GMAC (sign);
+// encrypt: payloads, submessages (metadata: data, heartbeats, acknacks),
+// discovery and liveliness encrypted with AES-GCM; sign: the same with GMAC,
+// except that the payload is protected through its submessage only (Fast DDS
+// 2.9 never matches endpoints with data_protection_kind SIGN: measured);
 // none: authentication and access control only. Whole-message (rtps)
 // protection stays off in every level: on top of the others it only hides
 // the RTPS headers, and it cost another ~30 % of the step time here
 // (docs/security.md).
 std::string governance_xml(const std::string& protection) {
   const std::string kind = protection == "encrypt" ? "ENCRYPT" : protection == "sign" ? "SIGN" : "NONE";
+  const std::string data_kind = protection == "encrypt" ? "ENCRYPT" : "NONE";
   return fmt::format(R"(<?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
@@ -75,14 +78,14 @@ std::string governance_xml(const std::string& protection) {
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>{kind}</metadata_protection_kind>
-          <data_protection_kind>{kind}</data_protection_kind>
+          <data_protection_kind>{data_kind}</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>
   </domain_access_rules>
 </dds>
 )",
-                     fmt::arg("domains", kDomains), fmt::arg("kind", kind));
+                     fmt::arg("domains", kDomains), fmt::arg("kind", kind), fmt::arg("data_kind", data_kind));
 }
 
 std::string topic_list(const std::vector<std::string>& topics) {

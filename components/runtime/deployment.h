@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "runtime/config.h"
@@ -56,7 +57,13 @@ struct DdsSettings {
     v("input_timeout", input_timeout, positive());
     v("lease_duration", lease_duration, positive());
     v("lookahead", lookahead, at_least(1));
-    v("security", security);
+    // Written out only when on: the resolved deployment (and its hash) of an
+    // unsecured run stays what it was before security existed.
+    if constexpr (std::is_same_v<V, ParamWriter>) {
+      if (security.enabled) v("security", security);
+    } else {
+      v("security", security);
+    }
   }
   static Check<int64_t> in_domain_range();
 };
