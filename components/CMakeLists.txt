@@ -2,6 +2,7 @@
 # local transport, config, deployment loading.
 add_library(sbw_runtime STATIC
   runtime/component.cc
+  runtime/atomic_file.cc
   runtime/command.cc
   runtime/config.cc
   runtime/deployment.cc
@@ -49,7 +50,8 @@ find_package(Threads REQUIRED)
 target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen Threads::Threads)
 
 # Running deployments in one process, the registry of built-in component types.
-add_library(sbw_app STATIC app/builtin_components.cc app/graph_builder.cc app/result_json.cc app/run.cc)
+add_library(sbw_app STATIC app/builtin_components.cc app/graph_builder.cc app/output_directory.cc app/result_json.cc
+  app/run.cc)
 target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json)
 
 # The Fast DDS transport: the only library that links Fast DDS.

@@ -86,3 +86,8 @@ set_tests_properties(Campaign.SlurmArrayOfShardsEqualsOneProcess PROPERTIES SKIP
 add_test(NAME Campaign.ReportRendersInHeadlessChromium
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_render_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
 set_tests_properties(Campaign.ReportRendersInHeadlessChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# Results survive a full disk (a 3 MB tmpfs: needs root; skipped otherwise) and SIGTERM/SIGKILL.
+add_test(NAME Files.FullDiskAndStopSignalsLeaveCompleteFiles
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/file_safety_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
+set_tests_properties(Files.FullDiskAndStopSignalsLeaveCompleteFiles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

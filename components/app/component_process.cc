@@ -13,6 +13,7 @@
 #include "app/progress_observer.h"
 #include "app/result_json.h"
 #include "app/run.h"
+#include "runtime/atomic_file.h"
 #include "runtime/executor.h"
 
 namespace sbw {
@@ -20,11 +21,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void write_json(const std::string& path, const Json& j) {
-  const std::string tmp = path + ".tmp";
-  std::ofstream(tmp) << j.dump(2) << "\n";
-  std::filesystem::rename(tmp, path);  // readers never see half a file
-}
+void write_json(const std::string& path, const Json& j) { write_file_atomically(path, j.dump(2) + "\n"); }
 
 }  // namespace
 

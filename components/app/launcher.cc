@@ -8,19 +8,17 @@
 
 #include "app/component_process.h"
 #include "app/exit_codes.h"
+#include "app/output_directory.h"
 #include "app/result_merge.h"
 #include "app/supervisor.h"
+#include "runtime/atomic_file.h"
 
 namespace sbw {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void write_json(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  std::ofstream(tmp) << text;
-  std::filesystem::rename(tmp, path);  // readers never see half a file
-}
+void write_json(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
 }  // namespace
 
@@ -37,11 +35,11 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   // The process of the last component in execution order (the sink: the
   // recorder, typically) prints the run's progress; the others are quiet.
   const std::string reporter = d.find(order.back())->process;
-  std::filesystem::create_directories(options.out_dir);
+  OutputDirectory out(options.out_dir, "sbw launch " + d.file);
   std::filesystem::remove_all(options.out_dir + "/" + kProcessDir);
   std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
   const std::string resolved = options.out_dir + "/" + kResolvedDeploymentFile;
-  std::ofstream(resolved) << d.resolved_yaml;
+  write_file_atomically(resolved, d.resolved_yaml);
 
   const auto start = Clock::now();
   std::vector<ChildSpec> children;
@@ -76,6 +74,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   extra["launch_to_step0_seconds"] = report.launch_to_step0_seconds;
   extra["processes"] = merged.processes;
   write_json(options.out_dir + "/" + kSummaryFile, summary_json(d, report.run, extra));
+  out.complete();
   report.exit_code = exit_code_of(report.run.verdict());
   return report;
 }

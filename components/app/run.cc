@@ -5,20 +5,19 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 
 #include "app/graph_builder.h"
+#include "app/output_directory.h"
 #include "app/progress_observer.h"
+#include "runtime/atomic_file.h"
 #include "runtime/local_transport.h"
 
 namespace sbw {
 namespace {
 
-void write_text_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path);
-}
+void write_text_file(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
 }  // namespace
 
@@ -37,8 +36,9 @@ std::vector<std::string> check_wiring(const Deployment& d, const ComponentRegist
 }
 
 RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry, const RunOptions& options) {
+  std::optional<OutputDirectory> out;
   if (!options.out_dir.empty()) {
-    std::filesystem::create_directories(options.out_dir);
+    out.emplace(options.out_dir, "sbw run " + d.file);
     // Written first, so a failed run can still be repeated exactly.
     write_text_file(options.out_dir + "/" + kResolvedDeploymentFile, d.resolved_yaml);
   }
@@ -66,7 +66,10 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
   report.simulated_seconds = static_cast<double>(report.outcome.steps_completed * d.period_ns) * 1e-9;
   report.real_time_factor = report.wall_seconds > 0 ? report.simulated_seconds / report.wall_seconds : 0.0;
   report.results = graph.results();
-  if (!options.out_dir.empty()) write_text_file(options.out_dir + "/" + kSummaryFile, summary_json(d, report));
+  if (out) {
+    write_text_file(options.out_dir + "/" + kSummaryFile, summary_json(d, report));
+    out->complete();
+  }
   return report;
 }
 

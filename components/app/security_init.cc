@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "app/process_planner.h"
+#include "runtime/atomic_file.h"
 #include "runtime/command.h"
 #include "runtime/security_files.h"
 
@@ -28,12 +29,7 @@ void openssl(const std::vector<std::string>& args) {
                                          r.exit_code, r.output));
 }
 
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error("security init: cannot write " + path);
-}
+void write_file(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
 std::string iso_time(std::chrono::system_clock::time_point t) {
   const std::time_t tt = std::chrono::system_clock::to_time_t(t);

@@ -29,6 +29,7 @@
 #include "app/launcher.h"
 #include "app/run.h"
 #include "app/security_init.h"
+#include "runtime/atomic_file.h"
 #include "runtime/deployment.h"
 #include "runtime/registry.h"
 
@@ -344,6 +345,9 @@ int main(int argc, char** argv) {
   } catch (const sbw::ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitConfig;
+  } catch (const sbw::FileWriteError& e) {  // a full disk, a read-only directory: the run failed
+    fmt::print(stderr, "error: {}\n", e.what());
+    return sbw::kExitFailed;
   } catch (const std::exception& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kExitError;

@@ -10,6 +10,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "runtime/atomic_file.h"
+
 namespace sbw {
 
 RunMetricsComponent::RunMetricsComponent(std::string name, const Params& params, const BuildContext& ctx)
@@ -37,14 +39,12 @@ void RunMetricsComponent::reset() {
 
 StepStatus RunMetricsComponent::finish() {
   if (save_trajectory_.empty()) return StepStatus::ok();
-  const std::string tmp = save_trajectory_ + ".tmp";
-  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(trajectory_.data()),
-            static_cast<std::streamsize>(trajectory_.size() * sizeof(double)));
-  out.close();
-  if (!out) return StepStatus::failed(fmt::format("cannot write the trajectory '{}'", tmp));
-  if (std::rename(tmp.c_str(), save_trajectory_.c_str()) != 0)
-    return StepStatus::failed(fmt::format("cannot rename '{}': {}", tmp, std::strerror(errno)));
+  try {
+    write_file_atomically(save_trajectory_, std::string(reinterpret_cast<const char*>(trajectory_.data()),
+                                                        trajectory_.size() * sizeof(double)));
+  } catch (const FileWriteError& e) {
+    return StepStatus::failed(e.what());
+  }
   return StepStatus::ok();
 }
 

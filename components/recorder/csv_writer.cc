@@ -1,5 +1,8 @@
 #include "recorder/csv_writer.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <charconv>
 #include <cerrno>
 #include <cmath>
@@ -9,20 +12,60 @@
 namespace sbw {
 namespace {
 constexpr std::size_t kRowsPerChunk = 1024;
-}
 
-CsvWriter::CsvWriter(const std::string& path, const std::string& header, std::size_t columns) : columns_(columns) {
-  file_ = std::fopen(path.c_str(), "wb");
-  if (file_ == nullptr) throw std::runtime_error("cannot create '" + path + "': " + std::strerror(errno));
-  std::fputs(header.c_str(), file_);
-  std::fputc('\n', file_);
+std::string fmt_rows(int64_t rows) { return " (the file keeps its first " + std::to_string(rows) + " complete rows)"; }
+}  // namespace
+
+CsvWriter::CsvWriter(const std::string& path, const std::string& header, std::size_t columns)
+    : path_(path), columns_(columns) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot create '" + path + "': " + std::strerror(errno));
+  write_whole(header + "\n", 0);
+  if (failed()) {
+    ::close(fd_);
+    throw std::runtime_error(error_);
+  }
   chunk_.reserve(kRowsPerChunk * columns_);
   thread_ = std::thread([this] { worker(); });
 }
 
 CsvWriter::~CsvWriter() { close(); }
 
+void CsvWriter::write_whole(const std::string& text, int64_t rows) {
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = n == 0 ? ENOSPC : errno;
+      // Back to the end of the last complete row: a reader never sees half a row.
+      const bool truncated = ::ftruncate(fd_, good_bytes_) == 0 && ::lseek(fd_, good_bytes_, SEEK_SET) >= 0;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (error_.empty())
+        error_ = std::string("cannot write ") + path_ + ": " + std::strerror(e) +
+                 (truncated ? fmt_rows(rows_written_) : std::string(" (and truncating it failed)"));
+      failed_.store(true);
+      return;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  good_bytes_ += static_cast<int64_t>(text.size());
+  std::lock_guard<std::mutex> lock(mutex_);
+  rows_written_ += rows;
+}
+
+std::string CsvWriter::error() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return error_;
+}
+
+int64_t CsvWriter::rows_written() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return rows_written_;
+}
+
 void CsvWriter::add_row(const double* values) {
+  if (failed()) return;
   chunk_.insert(chunk_.end(), values, values + columns_);
   if (chunk_.size() >= kRowsPerChunk * columns_) hand_over_chunk();
 }
@@ -67,10 +110,7 @@ void CsvWriter::worker() {
       }
       text += '\n';
     }
-    if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (error_.empty()) error_ = std::string("write failed: ") + std::strerror(errno);
-    }
+    if (!failed()) write_whole(text, static_cast<int64_t>(chunk.size() / columns_));
   }
 }
 
@@ -84,8 +124,10 @@ std::string CsvWriter::close() {
   }
   wake_.notify_one();
   thread_.join();
-  if (std::fclose(file_) != 0 && error_.empty()) error_ = std::string("close failed: ") + std::strerror(errno);
-  file_ = nullptr;
+  // No fsync: a kill or a full disk must not cut a row, which the writes
+  // ensure; durability across a power loss is not asked of a recording.
+  if (::close(fd_) != 0 && error_.empty()) error_ = std::string("cannot close ") + path_ + ": " + std::strerror(errno);
+  fd_ = -1;
   return error_;
 }
 

@@ -3,9 +3,15 @@
 // (the dominant cost of a recorded run) overlaps the simulation instead of
 // adding to it. Rows are written in the order they were added: the file is
 // the same bytes as a synchronous writer would produce.
+//
+// Nothing half-written stays: each chunk of whole rows goes out in write()
+// calls; at the first error (a full disk) the writer stops, truncates the
+// file to the end of the last complete row and reports the error with the
+// file and the errno text. Rows added after that are dropped.
 
+#include <atomic>
 #include <condition_variable>
-#include <cstdio>
+#include <cstdint>
 #include <deque>
 #include <mutex>
 #include <string>
@@ -26,6 +32,11 @@ class CsvWriter {
   void add_row(const double* values);
   // Writes every row added so far, closes the file. Idempotent. Returns "" or the I/O error.
   std::string close();
+  // True once a write failed (cheap: the recorder asks every step).
+  bool failed() const { return failed_.load(std::memory_order_relaxed); }
+  std::string error();
+  // Complete data rows in the file so far (the header not counted).
+  int64_t rows_written();
 
   // Appends the shortest text that reads back as exactly `v`.
   static void append_number(std::string& out, double v);
@@ -34,7 +45,14 @@ class CsvWriter {
   void hand_over_chunk();
   void worker();
 
-  std::FILE* file_ = nullptr;
+  // Writes all of `text` (whole rows) or records the error and truncates to `good_bytes_`.
+  void write_whole(const std::string& text, int64_t rows);
+
+  std::string path_;
+  int fd_ = -1;
+  int64_t good_bytes_ = 0;    // end of the last complete row on disk
+  int64_t rows_written_ = 0;
+  std::atomic<bool> failed_{false};
   std::size_t columns_;
   std::vector<double> chunk_;  // rows being filled by the loop thread
 

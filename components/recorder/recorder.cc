@@ -90,6 +90,9 @@ void RecorderComponent::reset() {
 
 StepStatus RecorderComponent::step(const StepContext& ctx) {
   if (!writer_) return StepStatus::ok();
+  // The first write error (a full disk) ends the run here, the file cut back
+  // to its last complete row, rather than a recording with a gap.
+  if (writer_->failed()) return StepStatus::failed("recording: " + writer_->error());
   ++rows_;
   double* out = row_.data();
   *out++ = ctx.time;
@@ -117,7 +120,8 @@ StepStatus RecorderComponent::finish() {
   finished_ = true;
   if (writer_) {
     const std::string error = writer_->close();
-    if (!error.empty()) write_error_ = "recording " + path_ + ": " + error;
+    if (!error.empty()) write_error_ = "recording: " + error;
+    rows_ = writer_->rows_written();
   }
   return write_error_.empty() ? StepStatus::ok() : StepStatus::failed(write_error_);
 }

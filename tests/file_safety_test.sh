@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# Results survive a full disk and a stop signal (issue 10, files):
+#   1. the disk fills up during the recording: exit 4, the message names
+#      recording.csv and the errno text, the CSV ends at a complete row with
+#      every row whole, summary.json is complete, no temporary file is left;
+#   2. the disk is full before anything is written: exit 4 naming the file,
+#      nothing half-written;
+#   3. SIGTERM during a run: a complete summary, the CSV at a row boundary, no
+#      RUNNING marker;
+#   4. a second run into the same directory removes the first one's summary at
+#      start: killed (SIGKILL) part-way, it leaves RUNNING and no stale summary.
+# Needs root for the small tmpfs; exits 77 (skipped) otherwise.
+# Usage: file_safety_test.sh SBW SOURCE_DIR
+set -u
+SBW=$1
+SRC=$2
+[ "$(id -u)" = 0 ] || { echo "skip: needs root for mount -t tmpfs"; exit 77; }
+work=$(mktemp -d /tmp/sbw_files_XXXXXX)
+mnt=$work/small
+mkdir -p "$mnt"
+mount -t tmpfs -o size=3m tmpfs "$mnt" || { echo "skip: cannot mount a tmpfs"; exit 77; }
+cleanup() { umount "$mnt" 2>/dev/null; rm -rf "$work"; }
+trap cleanup EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+# CSV: ends with a newline, every row has the header's number of fields.
+check_csv() {
+  local f=$1
+  [ -s "$f" ] || fail "$f is empty or missing"
+  [ "$(tail -c 1 "$f" | od -An -c | tr -d ' ')" = '\n' ] || fail "$f does not end at a row boundary"
+  awk -F, 'NR == 1 { n = NF; next } NF != n { print "row " NR " has " NF " fields, header " n; bad = 1; exit }
+           END { exit bad }' "$f" || fail "$f has a partial row"
+}
+check_json() {  # complete JSON, or absent
+  [ ! -e "$1" ] || python3 -c "import json,sys; json.load(open(sys.argv[1]))" "$1" || fail "$1 is not complete JSON"
+}
+no_temporaries() {
+  local left
+  left=$(find "$1" -name '*.tmp*' | head -1)
+  [ -z "$left" ] || fail "temporary file left: $left"
+}
+
+echo "1. disk full during the recording (3 MB for a 20 MB recording)"
+"$SBW" run "$SRC/deployment/paper.yaml" --out "$mnt/run" --quiet > "$work/1.log" 2>&1
+rc=$?
+cat "$work/1.log"
+[ $rc = 4 ] || fail "exit $rc, expected 4"
+grep -q "$mnt/run/recording.csv: No space left on device" "$work/1.log" || fail "the message does not name the file and errno"
+check_csv "$mnt/run/recording.csv"
+[ -s "$mnt/run/summary.json" ] || fail "no summary after the recording was cut back"
+check_json "$mnt/run/summary.json"
+grep -q '"outcome": "failed"' "$mnt/run/summary.json" || fail "summary does not say failed"
+[ ! -e "$mnt/run/RUNNING" ] || fail "RUNNING left beside a summary"
+no_temporaries "$mnt"
+rows=$(($(wc -l < "$mnt/run/recording.csv") - 1))
+grep -q "\"rows_recorded\": $rows" "$mnt/run/summary.json" || fail "summary's rows_recorded is not the $rows rows in the file"
+echo "   ok: $rows complete rows kept"
+rm -rf "$mnt/run"
+
+echo "2. disk full before the first file"
+dd if=/dev/zero of="$mnt/filler" bs=1k count=3072 2>/dev/null  # fills the tmpfs (dd stops at ENOSPC)
+"$SBW" run "$SRC/deployment/paper.yaml" --out "$mnt/run2" --quiet > "$work/2.log" 2>&1
+rc=$?
+cat "$work/2.log"
+[ $rc = 4 ] || fail "exit $rc, expected 4"
+grep -q "No space left on device" "$work/2.log" || fail "no errno text"
+grep -q "$mnt/run2/" "$work/2.log" || fail "the message does not name the file"
+check_json "$mnt/run2/summary.json"
+no_temporaries "$mnt"
+rm -f "$mnt/filler"
+echo "   ok"
+
+echo "3. SIGTERM during a run"
+"$SBW" run "$SRC/deployment/paper.yaml" --out "$work/run3" --duration 600 --set mode=realtime --quiet > "$work/3.log" 2>&1 &
+pid=$!
+sleep 1.5
+kill -TERM $pid
+wait $pid
+rc=$?
+[ $rc = 4 ] || { cat "$work/3.log"; fail "exit $rc after SIGTERM, expected 4 (interrupted)"; }
+check_csv "$work/run3/recording.csv"
+check_json "$work/run3/summary.json"
+grep -q '"kind": "interrupted"' "$work/run3/summary.json" || fail "summary does not say interrupted"
+[ ! -e "$work/run3/RUNNING" ] || fail "RUNNING left after a complete summary"
+echo "   ok"
+
+echo "4. a new run removes the old summary at start; SIGKILL leaves RUNNING"
+"$SBW" run "$SRC/deployment/paper.yaml" --out "$work/run3" --duration 600 --set mode=realtime --quiet > "$work/4.log" 2>&1 &
+pid=$!
+sleep 1.5
+kill -KILL $pid
+wait $pid 2>/dev/null
+[ ! -e "$work/run3/summary.json" ] || fail "the first run's summary sits beside the second run's recording"
+[ -e "$work/run3/RUNNING" ] || fail "no RUNNING marker after a killed run"
+grep -q "sbw run" "$work/run3/RUNNING" || fail "RUNNING does not say what runs"
+echo "   ok"
+echo "file safety: all passed"
