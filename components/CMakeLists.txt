@@ -62,6 +62,7 @@ target_link_libraries(sbw_dds PUBLIC sbw_runtime PRIVATE fastrtps fmt::fmt spdlo
 add_library(sbw_distributed STATIC
   app/builtin_transports.cc
   app/component_process.cc
+  app/domain_lock.cc
   app/launcher.cc
   app/process_planner.cc
   app/result_merge.cc

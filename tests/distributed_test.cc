@@ -226,5 +226,56 @@ TEST(Distributed, SigtermToTheLauncherStopsEveryProcess) {
   std::filesystem::remove_all(dir);
 }
 
+
+// Waits until the launch writing into `dir` has recorded more than `bytes`.
+void wait_for_recording(const std::string& dir, std::uintmax_t bytes) {
+  const auto until = Clock::now() + std::chrono::seconds(60);
+  while (Clock::now() < until && !(std::filesystem::exists(dir + "/recording.csv") &&
+                                   std::filesystem::file_size(dir + "/recording.csv") > bytes))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+}
+
+TEST(Distributed, AKilledLauncherLeavesNoProcessBehind) {
+  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
+  const std::string dir = testing::make_temp_dir("kill9_launcher");
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "29", "--quiet"}, dir + "/launch.log");
+  wait_for_recording(dir, 100'000);
+  ASSERT_FALSE(testing::find_processes({"--deployment", "--out", dir}).empty()) << "the run is not running";
+  ASSERT_EQ(kill(launcher, SIGKILL), 0);
+  testing::wait_process(launcher, 10);
+  // Its children get SIGTERM from the kernel (PR_SET_PDEATHSIG) and stop at the next step.
+  const auto until = Clock::now() + std::chrono::seconds(15);
+  while (Clock::now() < until && !testing::find_processes({"--deployment", "--out", dir}).empty())
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir}).empty())
+      << "processes of the killed launch still run 15 s later";
+  EXPECT_TRUE(std::filesystem::exists(dir + "/RUNNING")) << "a killed launch leaves its marker";
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Distributed, ASecondLaunchOnTheSameDomainIsRefusedAndTheFirstIsUndisturbed) {
+  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
+  const std::string dir = testing::make_temp_dir("domain_in_use");
+  const pid_t first = testing::start_process(
+      {SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "30", "--quiet"}, dir + "/launch.log");
+  wait_for_recording(dir, 100'000);
+  Launch second = launch(file, 30, {"--duration", "1"});
+  EXPECT_TRUE(WIFEXITED(second.status) && WEXITSTATUS(second.status) == 2) << second.log;
+  EXPECT_NE(second.log.find("DDS domain 30 is in use on this host by sbw launch pid " + std::to_string(first) +
+                            " into " + dir),
+            std::string::npos)
+      << second.log;
+  EXPECT_FALSE(std::filesystem::exists(second.dir + "/recording.csv")) << "the refused launch ran something";
+  ASSERT_EQ(kill(first, SIGTERM), 0);
+  const int status = testing::wait_process(first, 30);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 4);  // interrupted, by us
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
+  EXPECT_NE(summary["message"].get<std::string>().find("interrupted"), std::string::npos) << summary.dump(2);
+  for (const auto& p : summary["processes"]) EXPECT_EQ(p["rejected_samples"], 0) << p.dump();
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(second.dir);
+}
+
 }  // namespace
 }  // namespace sbw

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "app/component_process.h"
+#include "app/domain_lock.h"
 #include "app/exit_codes.h"
 #include "app/output_directory.h"
 #include "app/result_merge.h"
@@ -35,6 +36,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   // The process of the last component in execution order (the sink: the
   // recorder, typically) prints the run's progress; the others are quiet.
   const std::string reporter = d.find(order.back())->process;
+  const DomainLock domain(d.dds.domain_id, options.host, options.out_dir);
   OutputDirectory out(options.out_dir, "sbw launch " + d.file);
   std::filesystem::remove_all(options.out_dir + "/" + kProcessDir);
   std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
