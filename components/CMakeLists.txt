@@ -5,6 +5,7 @@ add_library(sbw_runtime STATIC
   runtime/atomic_file.cc
   runtime/command.cc
   runtime/config.cc
+  runtime/config_file.cc
   runtime/deployment.cc
   runtime/executor.cc
   runtime/fault_schedule.cc

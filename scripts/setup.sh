@@ -15,6 +15,7 @@ packages=(
   libbenchmark-dev                                         # benchmarks
   python3 python3-matplotlib python3-numpy python3-yaml   # plots (the observer gain from deployment.resolved.yaml)
   iproute2 procps                                          # multi-host (namespace) tests, process checks
+  time                                                     # /usr/bin/time: memory of the hostile-input test
   libsqlite3-dev sqlite3                                   # the campaign run store (campaign.sqlite)
   slurm-wlm munge                                          # campaign shards as Slurm job arrays (and their test)
   chromium                                                 # headless render check of campaign report.html

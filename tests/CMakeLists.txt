@@ -91,3 +91,8 @@ set_tests_properties(Campaign.ReportRendersInHeadlessChromium PROPERTIES SKIP_RE
 add_test(NAME Files.FullDiskAndStopSignalsLeaveCompleteFiles
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/file_safety_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
 set_tests_properties(Files.FullDiskAndStopSignalsLeaveCompleteFiles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# Hostile input is bounded: 50+ bad files and command lines, each refused within 2 s and 200 MB, naming the key or option.
+add_test(NAME Input.HostileFilesAndCommandLinesAreRefusedQuicklyAndClearly
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input_test.py $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
+set_tests_properties(Input.HostileFilesAndCommandLinesAreRefusedQuicklyAndClearly PROPERTIES TIMEOUT 300)

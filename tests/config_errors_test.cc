@@ -54,7 +54,7 @@ TEST(ConfigErrors, WrongType) {
 
 TEST(ConfigErrors, OutOfRange) {
   EXPECT_EQ(error_of(deployment_with("", "      substeps: 0\n")),
-            "deployment/t.yaml:8: components.plant.params.substeps: must be >= 1, got 0");
+            "deployment/t.yaml:8: components.plant.params.substeps: must be in [1, 10000], got 0");
   EXPECT_EQ(error_of(deployment_with("", "      vehicle:\n        m: -3\n")),
             "deployment/t.yaml:9: components.plant.params.vehicle.m: must be > 0, got -3");
   const std::string bad_period = "name: t\nperiod: -0.001\nduration: 1\ncomponents: {}\n";
@@ -120,7 +120,7 @@ TEST(ConfigErrors, CommandLineExitsWithCodeTwo) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 2);
   EXPECT_EQ(testing::read_file(dir + "/err.txt"),
-            "error: " + file + ":8: components.plant.params.substeps: must be >= 1, got -2\n");
+            "error: " + file + ":8: components.plant.params.substeps: must be in [1, 10000], got -2\n");
   const std::string run_cmd = std::string(SBW_BINARY) + " run " + file + " --out " + dir + "/out 2>/dev/null";
   const int run_status = std::system(run_cmd.c_str());
   EXPECT_EQ(WEXITSTATUS(run_status), 2);

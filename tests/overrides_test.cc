@@ -56,7 +56,7 @@ TEST(Overrides, WrongTypeNamesTheOverrideAndThePath) {
 
 TEST(Overrides, OutOfRangeNamesTheOverrideThePathAndTheRule) {
   EXPECT_EQ(error_of({{"components.plant.params.substeps", "-2"}}),
-            "--set components.plant.params.substeps=-2: components.plant.params.substeps: must be >= 1, got -2");
+            "--set components.plant.params.substeps=-2: components.plant.params.substeps: must be in [1, 10000], got -2");
   EXPECT_EQ(error_of({{"components.plant.params.initial_state[0]", "nan"}}),
             "--set components.plant.params.initial_state[0]=nan: components.plant.params.initial_state[0]: must be a "
             "finite number, got 'nan'");
@@ -136,7 +136,7 @@ TEST(Overrides, CommandLineReportsABadOverrideWithExitCodeTwo) {
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 2) << command;
     EXPECT_EQ(testing::read_file(dir + "/err.txt"),
-              "error: --set components.plant.params.substeps=-2: components.plant.params.substeps: must be >= 1, got "
+              "error: --set components.plant.params.substeps=-2: components.plant.params.substeps: must be in [1, 10000], got "
               "-2\n")
         << command;
   }

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "runtime/config_file.h"
 #include "runtime/deployment.h"
 #include "runtime/hashing.h"
 
@@ -172,24 +173,13 @@ struct ReportSection {
 }  // namespace
 
 CampaignSpec load_campaign(const std::string& path, const ComponentRegistry& registry) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open campaign file: {}", path, std::strerror(errno)));
-  std::stringstream text;
-  text << in.rdbuf();
   CampaignSpec c;
   c.file = path;
-  c.text = text.str();
+  c.text = read_config_file(path, "campaign file");
   c.hash = fnv1a64(c.text);
   ConfigLocation root;
   root.file = path;
-  YAML::Node doc;
-  try {
-    doc = YAML::Load(c.text);
-  } catch (const YAML::Exception& e) {
-    ConfigLocation at = root;
-    at.line = e.mark.line + 1;
-    throw_config_error(at, "YAML syntax error: " + e.msg);
-  }
+  YAML::Node doc = load_config_yaml(c.text, root);
   if (!doc.IsMap()) throw_config_error(root, "a campaign file must be a YAML mapping");
   TopLevel top;
   ParamReader reader(doc, root);

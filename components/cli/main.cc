@@ -21,6 +21,7 @@
 
 #include <atomic>
 #include <climits>
+#include <filesystem>
 
 #include "app/component_process.h"
 #include "campaign/campaign_file.h"
@@ -55,9 +56,9 @@ struct RunArgs {
   std::string out_dir;
   std::string component;
   std::string host;
-  int64_t seed = 0;
-  double duration = 0;
-  int64_t domain_id = 0;
+  // As typed: the deployment's own checks judge them (ranges, finiteness),
+  // and errors name the option.
+  std::string seed, duration, domain_id;
   std::vector<std::string> sets;  // --set path=value, in order
   bool quiet = false;
   bool is_process = false;
@@ -71,9 +72,9 @@ sbw::Overrides overrides_from(const CLI::App& cmd, const RunArgs& a) {
     const CLI::Option* opt = cmd.get_option_no_throw(name);
     return opt != nullptr && opt->count() > 0;
   };
-  if (given("--seed")) o.push_back(sbw::set_seed(a.seed));
-  if (given("--duration")) o.push_back(sbw::set_duration(a.duration));
-  if (given("--domain-id")) o.push_back(sbw::set_domain_id(a.domain_id));
+  if (given("--seed")) o.emplace_back("seed", a.seed, "--seed " + a.seed);
+  if (given("--duration")) o.emplace_back("duration", a.duration, "--duration " + a.duration);
+  if (given("--domain-id")) o.emplace_back("dds.domain_id", a.domain_id, "--domain-id " + a.domain_id);
   for (const std::string& s : a.sets) o.push_back(sbw::Override::parse(s));
   return o;
 }
@@ -120,19 +121,33 @@ int cmd_component(const CLI::App& cmd, const RunArgs& a) {
                                     {a.component, a.is_process, a.out_dir, !a.quiet, &g_stop});
 }
 
+// --out: a directory that can be made or already is one.
+CLI::Validator usable_output_directory() {
+  return CLI::Validator(
+      [](std::string& dir) -> std::string {
+        if (dir.empty()) return "must name a directory, got an empty string";
+        std::error_code ec;
+        if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+          return "'" + dir + "' exists and is not a directory";
+        return "";
+      },
+      "DIR");
+}
+
 // --seed, --duration, --domain-id, --quiet: the same on every subcommand that runs.
 void add_run_overrides(CLI::App& cmd, RunArgs& a) {
-  cmd.add_option("--seed", a.seed, "Override the deployment's seed")->check(CLI::NonNegativeNumber);
-  cmd.add_option("--duration", a.duration, "Override the simulated duration [s]")->check(CLI::PositiveNumber);
-  cmd.add_option("--domain-id", a.domain_id, "Override dds.domain_id (kept in the resolved deployment)")
-      ->check(CLI::Range(0, 232));
+  cmd.add_option("--seed", a.seed, "Override the deployment's seed (an integer in [0, 2^63-1])");
+  cmd.add_option("--duration", a.duration, "Override the simulated duration [s] (> 0, at most 10^8 steps)");
+  cmd.add_option("--domain-id", a.domain_id, "Override dds.domain_id, 0-232 (kept in the resolved deployment)");
   cmd.add_flag("--quiet,-q", a.quiet, "No progress output");
   add_set_option(cmd, a);
 }
 
 void add_process_options(CLI::App& cmd, RunArgs& a) {
   cmd.add_option("--deployment,-d", a.deployment, "Deployment YAML file (transport: dds)")->required();
-  cmd.add_option("--out,-o", a.out_dir, "Output directory (shared by all processes of the run)")->required();
+  cmd.add_option("--out,-o", a.out_dir, "Output directory (shared by all processes of the run)")
+      ->required()
+      ->check(usable_output_directory());
   add_run_overrides(cmd, a);
 }
 
@@ -257,14 +272,16 @@ int main(int argc, char** argv) {
   RunArgs run_args;
   CLI::App* run = app.add_subcommand("run", "Run a deployment in one process and write its results");
   run->add_option("deployment", run_args.deployment, "Deployment YAML file")->required();
-  run->add_option("--out,-o", run_args.out_dir, "Output directory (created if missing)")->required();
+  run->add_option("--out,-o", run_args.out_dir, "Output directory (created if missing)")->required()->check(usable_output_directory());
   add_run_overrides(*run, run_args);
 
   RunArgs launch_args;
   CLI::App* launch =
       app.add_subcommand("launch", "Run a deployment as one process per component (or process group) over DDS");
   launch->add_option("deployment", launch_args.deployment, "Deployment YAML file (transport: dds)")->required();
-  launch->add_option("--out,-o", launch_args.out_dir, "Output directory (created if missing)")->required();
+  launch->add_option("--out,-o", launch_args.out_dir, "Output directory (created if missing)")
+      ->required()
+      ->check(usable_output_directory());
   launch->add_option("--host", launch_args.host, "Start only the components placed on this host of the deployment");
   add_run_overrides(*launch, launch_args);
 
@@ -306,7 +323,8 @@ int main(int argc, char** argv) {
       "campaign", "Run a fault-injection campaign (docs/campaigns.md): all its runs, stored in DIR/campaign.sqlite; "
                   "killed and started again, it resumes");
   campaign->add_option("file", campaign_args.file, "Campaign YAML file");
-  campaign->add_option("--out,-o", campaign_args.out_dir, "Output directory (database, report)");
+  campaign->add_option("--out,-o", campaign_args.out_dir, "Output directory (database, report)")
+      ->check(usable_output_directory());
   campaign->add_option("--jobs,-j", campaign_args.jobs, "Worker processes (default: the campaign's, else the cores)")
       ->check(CLI::NonNegativeNumber);
   campaign->add_option("--shard", campaign_args.shard, "Run only shard I of N (I/N), into its own database");
@@ -322,7 +340,13 @@ int main(int argc, char** argv) {
   CLI::App* report = app.add_subcommand("report", "Render DIR/report.html and DIR/runs.csv of a campaign again");
   report->add_option("dir", campaign_args.report_dir, "Campaign output directory")->required();
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help is a ParseError with exit code 0; every real one is a
+    // configuration error: exit 2 (CLI11's own codes are 100 and up).
+    return app.exit(e) == 0 ? 0 : kExitConfig;
+  }
   try {
     if (*run) return cmd_run(*run, run_args);
     if (*launch) return cmd_launch(*launch, launch_args);

@@ -37,7 +37,7 @@ class AdrcController final : public Component {
       v("b0", b0, positive());
       v("controller_bandwidth", controller_bandwidth, positive());
       v("observer_bandwidth", observer_bandwidth, positive());
-      v("eso_substeps", eso_substeps, at_least(1));
+      v("eso_substeps", eso_substeps, int_between(1, 10000));
       v("torque_limit", torque_limit, non_negative());
     }
   };

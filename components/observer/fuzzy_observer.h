@@ -53,7 +53,7 @@ class FuzzyObserverComponent final : public Component {
       v("gains", gains);
       v("initial_estimate", initial_estimate);
       v("h_bar", h_bar, positive());
-      v("substeps", substeps, at_least(1));
+      v("substeps", substeps, int_between(1, 10000));
       v("torque_input", torque_input, one_of({"applied", "commanded"}));
     }
     void validate(const ConfigLocation& where) const;

@@ -43,7 +43,7 @@ class PlantComponent final : public Component {
     void visit(V& v) {
       v("vehicle", vehicle);
       v("initial_state", initial_state);
-      v("substeps", substeps, at_least(1));
+      v("substeps", substeps, int_between(1, 10000));
       v("disturbance_amplitude", disturbance_amplitude);
       v("disturbance_frequency", disturbance_frequency, non_negative());
       v("torque_limit", torque_limit, non_negative());

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 
 namespace sbw {
 
@@ -74,6 +75,11 @@ Check<double> above_up_to(double lo, double hi) {
 }
 Check<int64_t> at_least(int64_t lo) {
   return [lo](const int64_t& x) { return x >= lo ? "" : fmt::format("must be >= {}, got {}", lo, x); };
+}
+Check<int64_t> int_between(int64_t lo, int64_t hi) {
+  return [lo, hi](const int64_t& x) {
+    return (x >= lo && x <= hi) ? "" : fmt::format("must be in [{}, {}], got {}", lo, hi, x);
+  };
 }
 Check<std::string> one_of(std::vector<std::string> choices) {
   return [choices](const std::string& x) {
@@ -149,6 +155,9 @@ void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, int6
     long long x = std::stoll(text, &used);
     if (used != text.size()) throw std::invalid_argument("trailing");
     v = x;
+  } catch (const std::out_of_range&) {
+    throw_config_error(at, fmt::format("must be an integer in [{}, {}], got '{}'", std::numeric_limits<int64_t>::min(),
+                                       std::numeric_limits<int64_t>::max(), text));
   } catch (const std::logic_error&) {
     throw_config_error(at, "must be an integer, got '" + text + "'");
   }

@@ -64,6 +64,7 @@ Check<double> between(double lo, double hi);           // lo <= x <= hi
 Check<double> open_between(double lo, double hi);      // lo < x < hi
 Check<double> above_up_to(double lo, double hi);       // lo < x <= hi
 Check<int64_t> at_least(int64_t lo);
+Check<int64_t> int_between(int64_t lo, int64_t hi);  // lo <= x <= hi
 Check<std::string> one_of(std::vector<std::string> choices);
 Check<std::string> non_empty();
 Check<std::vector<double>> all_positive();

@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "runtime/config_file.h"
 #include "runtime/hashing.h"
 
 namespace sbw {
@@ -341,14 +342,7 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
                             const ComponentRegistry& registry, const Overrides& overrides) {
   ConfigLocation root;
   root.file = file_label;
-  YAML::Node doc;
-  try {
-    doc = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    ConfigLocation at = root;
-    at.line = e.mark.line + 1;
-    throw_config_error(at, "YAML syntax error: " + e.msg);
-  }
+  YAML::Node doc = load_config_yaml(yaml_text, root);
   if (!doc.IsMap()) throw_config_error(root, "a deployment file must be a YAML mapping");
   root.overrides = apply_overrides(doc, overrides);
 
@@ -384,6 +378,13 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
                        fmt::format("must be a whole number of nanoseconds, got {} s", top.period));
   const double steps = top.duration / top.period;
   d.steps = std::llround(steps);
+  // A bound that keeps a typo (1e12) from running for years: 10^8 steps is
+  // 27.8 h at 1 kHz.
+  constexpr double kMaxSteps = 1e8;
+  if (!(steps <= kMaxSteps))
+    throw_config_error(root.child("duration", doc["duration"]),
+                       fmt::format("{} s at a period of {} s is {:.3g} steps, more than the {:.0e} a run may have",
+                                   top.duration, top.period, steps, kMaxSteps));
   if (d.steps < 1 || std::fabs(steps - static_cast<double>(d.steps)) > 1e-6)
     throw_config_error(root.child("duration", doc["duration"]),
                        fmt::format("must be a whole number of periods ({} s), got {} s", top.period, top.duration));
@@ -430,11 +431,7 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
 
 Deployment load_deployment(const std::string& path, const ComponentRegistry& registry,
                            const Overrides& overrides) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open deployment file: {}", path, std::strerror(errno)));
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_deployment(text.str(), path, registry, overrides);
+  return parse_deployment(read_config_file(path, "deployment file"), path, registry, overrides);
 }
 
 const HostSpec* Deployment::find_host(const std::string& host) const {

@@ -4,7 +4,7 @@
 // An override replaces (or adds) one node of the deployment's YAML tree
 // before the tree is parsed, so a bad value gets the same checks and the same
 // located error as a bad file - located at the override instead of a line:
-//   --set components.plant.params.substeps=-2: components.plant.params.substeps: must be >= 1, got -2
+//   --set components.plant.params.substeps=-2: components.plant.params.substeps: must be in [1, 10000], got -2
 // The path is a dotted key path; `name[i]` (or a numeric key `name.i`)
 // indexes a list. Missing mappings on the way are created, so a parameter
 // that the file leaves at its default can be set. The value is YAML text:
