@@ -15,6 +15,18 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initi
 
 option(SBW_BUILD_TESTS "Build the test suite" ON)
 option(SBW_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# scripts/sanitize.sh and scripts/fuzz.sh: everything built with sanitizers
+# ("address,undefined" or "thread"); SBW_FUZZ adds the libFuzzer target of the
+# deployment loader (clang only).
+set(SBW_SANITIZE "" CACHE STRING "Sanitizers to build with (address,undefined | thread)")
+option(SBW_FUZZ "Build the libFuzzer target tests/fuzz/fuzz_deployment (clang)" OFF)
+if(SBW_SANITIZE)
+  add_compile_options(-fsanitize=${SBW_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${SBW_SANITIZE})
+endif()
+if(SBW_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
@@ -31,6 +43,12 @@ include(cmake/FastDdsGen.cmake)
 sbw_generate_idl(sbw_msgs ${CMAKE_SOURCE_DIR}/idl/sbw_topics.idl)
 
 add_subdirectory(components)
+
+if(SBW_FUZZ)
+  add_executable(fuzz_deployment tests/fuzz/fuzz_deployment.cc)
+  target_link_libraries(fuzz_deployment PRIVATE sbw_app)
+  target_link_options(fuzz_deployment PRIVATE -fsanitize=fuzzer)
+endif()
 
 if(SBW_BUILD_TESTS)
   enable_testing()

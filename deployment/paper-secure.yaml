@@ -18,7 +18,7 @@ dds:
   shared_memory: true
   match_timeout: 15.0
   input_timeout: 5.0
-  lease_duration: 2.0
+  lease_duration: 0     # 0: the input timeout (a stall shorter than it completes)
   lookahead: 16
   security:
     enabled: true

@@ -277,5 +277,28 @@ TEST(Distributed, ASecondLaunchOnTheSameDomainIsRefusedAndTheFirstIsUndisturbed)
   std::filesystem::remove_all(second.dir);
 }
 
+
+// A peer that stalls (SIGSTOP, a swapped-out VM) for less than the input
+// timeout is late, not lost: the run waits for it and gives the same bits.
+TEST(Distributed, AStallShorterThanTheInputTimeoutCompletesWithTheSameBits) {
+  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
+  const std::string dir = testing::make_temp_dir("stall");
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "32", "--duration", "8", "--quiet"},
+      dir + "/launch.log");
+  wait_for_recording(dir, 100'000);
+  const std::vector<pid_t> sensor = testing::find_processes({"process", "sensor", "--out", dir});
+  ASSERT_EQ(sensor.size(), 1u);
+  ASSERT_EQ(kill(sensor[0], SIGSTOP), 0);
+  std::this_thread::sleep_for(std::chrono::seconds(3));  // input_timeout is 5 s, the lease too (0: input_timeout)
+  ASSERT_EQ(kill(sensor[0], SIGCONT), 0);
+  const int status = testing::wait_process(launcher, 120);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << testing::read_file(dir + "/launch.log");
+  EXPECT_TRUE(testing::read_file(dir + "/recording.csv") ==
+              one_process_recording(testing::repo_deployment_path("paper.yaml"), 8.0))
+      << "recordings differ";
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace sbw

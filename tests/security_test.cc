@@ -112,8 +112,9 @@ TEST(Security, SecuredRunIsByteIdenticalAndAnIntruderWithoutCredentialsNeitherRe
   ASSERT_EQ(r.launch.code, 0) << r.launch.log;
   ASSERT_EQ(r.intruder.code, 0) << r.intruder.log;
   ASSERT_TRUE(r.counts.count("actuation")) << r.intruder.log;
-  for (const auto& [topic, n] : r.counts)
-    if (topic != "injected") EXPECT_EQ(n, 0) << topic << " was read by the intruder\n" << r.intruder.log;
+  for (const auto& [topic, n] : r.counts) {
+    if (topic != "injected" && topic != "matched") EXPECT_EQ(n, 0) << topic << " was read by the intruder\n" << r.intruder.log;
+  }
   EXPECT_GT(r.counts["injected"], 1000) << "the intruder kept publishing forged actuation samples";
   EXPECT_EQ(r.counts["matched"], 0) << "no reader of the run matched the intruder's writer";
   EXPECT_TRUE(r.recording == one_process_recording(duration)) << "the secured recording differs from one process";
@@ -144,6 +145,45 @@ TEST(Security, EveryProtectionLevelGivesTheBitsOfOneProcess) {
     ASSERT_EQ(e.code, 0) << level << "\n" << e.log;
     EXPECT_TRUE(testing::read_file(out + "/run/recording.csv") == expected) << level;
   }
+}
+
+// Without security, a launch still rejects samples forged from the
+// deployment alone (hash and seed): every launch mixes a random nonce into
+// its run id. The control: the same launch with the nonce forced to 0 takes
+// the forged torque.
+TEST(Security, EveryLaunchHasItsOwnRunIdSoSamplesForgedFromTheDeploymentAreRejected) {
+  const double duration = 3.0;
+  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
+  auto blind_attack = [&](const std::vector<std::string>& extra, const std::string& tag) {
+    const std::string out = testing::make_temp_dir("blind_" + tag);
+    const pid_t intruder =
+        testing::start_process({SBW_INTRUDER_BINARY, file, "--domain", "39", "--seconds", "12", "--duration",
+                                std::to_string(duration), "--publish-actuation", "300", "--blind"},
+                               out + "/intruder.log");
+    std::vector<std::string> argv = launch_argv("paper-distributed.yaml", out + "/run", 39, "", duration);
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    AttackResult r;
+    r.launch = run(argv, out + "/launch.log");
+    testing::wait_process(intruder, 60);
+    r.intruder.log = testing::read_file(out + "/intruder.log");
+    r.counts = intruder_counts(r.intruder.log);
+    if (fs::exists(out + "/run/recording.csv")) r.recording = testing::read_file(out + "/run/recording.csv");
+    long long rejected = 0;
+    if (fs::exists(out + "/run/summary.json")) {
+      const nlohmann::json summary = nlohmann::json::parse(testing::read_file(out + "/run/summary.json"));
+      for (const auto& p : summary["processes"]) rejected += p.value("rejected_samples", 0LL);
+    }
+    return std::make_pair(r, rejected);
+  };
+  const std::string expected = one_process_recording(duration);
+  auto [with_nonce, rejected] = blind_attack({}, "nonce");
+  ASSERT_EQ(with_nonce.launch.code, 0) << with_nonce.launch.log;
+  EXPECT_GT(with_nonce.counts["matched"], 0) << "the forged writer reached the run\n" << with_nonce.intruder.log;
+  EXPECT_GT(rejected, 0) << "the forged samples were delivered and rejected by their run id";
+  EXPECT_TRUE(with_nonce.recording == expected);
+  auto [without_nonce, ignored] = blind_attack({"--host", "localhost", "--run-nonce", "0"}, "no_nonce");
+  EXPECT_FALSE(without_nonce.launch.code == 0 && without_nonce.recording == expected)
+      << "with the run id of hash and seed alone, the forged samples should have been taken";
 }
 
 TEST(Security, AValidIdentityCannotPublishWhatItsPermissionsDoNotGrant) {

@@ -14,6 +14,7 @@
 #include "app/result_json.h"
 #include "app/run.h"
 #include "runtime/atomic_file.h"
+#include "runtime/hashing.h"
 #include "runtime/executor.h"
 
 namespace sbw {
@@ -25,9 +26,13 @@ void write_json(const std::string& path, const Json& j) { write_file_atomically(
 
 }  // namespace
 
-int run_component_process(const Deployment& d, const ComponentRegistry& components,
+int run_component_process(const Deployment& deployment, const ComponentRegistry& components,
                           const TransportRegistry& transports, const ComponentProcessOptions& options) {
   const auto started = Clock::now();
+  // This execution's identity: the launch's nonce mixed into the run id that
+  // every sample header carries and every receiver checks.
+  Deployment d = deployment;
+  if (options.run_nonce != 0) d.run_id = mix64(deployment.run_id ^ options.run_nonce);
   const TransportType& transport_type = transports.of(d);
   if (!transport_type.connects_processes)
     throw ConfigError(fmt::format("{}: transport: '{}' cannot connect processes (use a transport that can: dds)",

@@ -21,6 +21,12 @@ struct ComponentProcessOptions {
   std::string out_dir;
   bool progress = false;                    // log progress every 10 %
   const std::atomic<bool>* stop = nullptr;  // set by SIGINT/SIGTERM
+  // Mixed into the run id of every sample header: the launcher draws one per
+  // launch, so samples of another execution of the same deployment and seed
+  // (a stale process, a second launch) are rejected. 0: the run id is the
+  // deployment's (hash and seed), as processes started by hand on several
+  // hosts need unless they are all given the same --run-nonce.
+  uint64_t run_nonce = 0;
 };
 
 // Runs one process of `d`; returns its exit code (app/exit_codes.h).

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "app/component_process.h"
 #include "app/domain_lock.h"
@@ -43,13 +44,20 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   const std::string resolved = options.out_dir + "/" + kResolvedDeploymentFile;
   write_file_atomically(resolved, d.resolved_yaml);
 
+  uint64_t nonce = options.run_nonce;
+  if (nonce == 0 && options.host.empty()) {
+    std::random_device entropy;
+    nonce = (static_cast<uint64_t>(entropy()) << 32 | entropy()) | 1;  // never 0
+  }
   const auto start = Clock::now();
   std::vector<ChildSpec> children;
   std::vector<std::string> result_files;
   for (const std::string& process : d.processes()) {
     const std::vector<const ComponentSpec*> members = d.members(process);
     if (!options.host.empty() && members.front()->host != options.host) continue;
-    ChildSpec child{process, {options.executable, "process", process, "--deployment", resolved, "--out", options.out_dir}};
+    ChildSpec child{process,
+                    {options.executable, "process", process, "--deployment", resolved, "--out", options.out_dir,
+                     "--run-nonce", std::to_string(nonce)}};
     if (process != reporter) child.argv.push_back("--quiet");
     children.push_back(child);
     result_files.push_back(options.out_dir + "/" + kProcessDir + "/" + process + ".json");
@@ -60,7 +68,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   // Lockstep peers stop within input_timeout + lease of a failure; in real time
   // the survivors keep running (fail-safe) until the end of the run.
   SupervisionPolicy policy;
-  policy.grace_seconds = d.dds.input_timeout + d.dds.lease_duration + 5.0 + (d.mode == "realtime" ? d.duration : 0.0);
+  policy.grace_seconds = d.dds.input_timeout + d.dds.effective_lease() + 5.0 + (d.mode == "realtime" ? d.duration : 0.0);
   policy.stop = options.stop;
   const std::vector<ChildExit> exits = supervise(children, policy);
   if (transport.cleanup) transport.cleanup(d, options.host.empty());

@@ -21,6 +21,10 @@ struct LaunchOptions {
   std::string host;        // only the processes placed on this host ("" = all)
   std::string executable;  // path of the sbw binary to start children with
   std::atomic<bool>* stop = nullptr;
+  // The run-id nonce of the children (component_process.h). 0: a random one
+  // for a launch of every process; with `host`, 0 stays 0 (the hosts of one
+  // run must agree: give every host's launch the same --run-nonce).
+  uint64_t run_nonce = 0;
 };
 
 struct LaunchReport {

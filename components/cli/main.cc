@@ -62,6 +62,7 @@ struct RunArgs {
   std::vector<std::string> sets;  // --set path=value, in order
   bool quiet = false;
   bool is_process = false;
+  uint64_t run_nonce = 0;  // launch/process/component: mixed into the run id (0: none / random per launch)
 };
 
 // --seed, --duration and --domain-id are shorthands for --set; the --set
@@ -107,7 +108,7 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
     spdlog::info("launching '{}' ({} components, DDS domain {}) into {}", d.name, d.components.size(),
                  d.dds.domain_id, a.out_dir);
   const sbw::LaunchReport r = sbw::launch_deployment(d, sbw::builtin_components(), sbw::builtin_transports(),
-                                                     {a.out_dir, a.host, self_executable(), &g_stop});
+                                                     {a.out_dir, a.host, self_executable(), &g_stop, a.run_nonce});
   fmt::print("{}", sbw::summary_text(d, r.run));
   fmt::print("  launch to step 0: {:.3f} s\n", r.launch_to_step0_seconds);
   print_result_files(a.out_dir, r.run);
@@ -118,7 +119,7 @@ int cmd_component(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
   install_stop_handlers();
   return sbw::run_component_process(d, sbw::builtin_components(), sbw::builtin_transports(),
-                                    {a.component, a.is_process, a.out_dir, !a.quiet, &g_stop});
+                                    {a.component, a.is_process, a.out_dir, !a.quiet, &g_stop, a.run_nonce});
 }
 
 // --out: a directory that can be made or already is one.
@@ -145,6 +146,9 @@ void add_run_overrides(CLI::App& cmd, RunArgs& a) {
 
 void add_process_options(CLI::App& cmd, RunArgs& a) {
   cmd.add_option("--deployment,-d", a.deployment, "Deployment YAML file (transport: dds)")->required();
+  cmd.add_option("--run-nonce", a.run_nonce,
+                 "Mixed into the run id of every sample (the launcher passes its own); processes of one run on "
+                 "several hosts need the same");
   cmd.add_option("--out,-o", a.out_dir, "Output directory (shared by all processes of the run)")
       ->required()
       ->check(usable_output_directory());
@@ -283,6 +287,9 @@ int main(int argc, char** argv) {
       ->required()
       ->check(usable_output_directory());
   launch->add_option("--host", launch_args.host, "Start only the components placed on this host of the deployment");
+  launch->add_option("--run-nonce", launch_args.run_nonce,
+                     "Run-id nonce of the children (default: random; with --host: 0, or give every host's launch the "
+                     "same)");
   add_run_overrides(*launch, launch_args);
 
   RunArgs component_args;

@@ -388,8 +388,8 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
   pq.name(plan.self);
   pq.wire_protocol().participant_id = plan.index;
   auto& builtin = pq.wire_protocol().builtin;
-  builtin.discovery_config.leaseDuration = seconds(s.lease_duration);
-  builtin.discovery_config.leaseDuration_announcementperiod = seconds(s.lease_duration / 4);
+  builtin.discovery_config.leaseDuration = seconds(s.effective_lease());
+  builtin.discovery_config.leaseDuration_announcementperiod = seconds(s.effective_lease() / 4);
   builtin.avoid_builtin_multicast = true;
   // An unset locator makes Fast DDS use unicast metatraffic only (no multicast locators).
   builtin.metatrafficUnicastLocatorList.clear();

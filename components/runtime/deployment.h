@@ -45,7 +45,10 @@ struct DdsSettings {
   bool shared_memory = true;      // SHM between processes of one host (UDP is always on)
   double match_timeout = 15.0;    // s: bounded wait for every peer before step 0
   double input_timeout = 5.0;     // s: a sample missing this long ends the run, naming its producer
-  double lease_duration = 2.0;    // s: DDS participant lease (a crashed peer is noticed after this)
+  // s: DDS participant lease (a crashed peer is noticed after this); 0: the
+  // input timeout. Shorter than the input timeout, a stalled (not dead) peer
+  // would be declared lost before its late sample could arrive.
+  double lease_duration = 0.0;
   int64_t lookahead = 16;         // steps a process may run ahead of the slowest peer
   DdsSecurity security;
 
@@ -55,7 +58,7 @@ struct DdsSettings {
     v("shared_memory", shared_memory);
     v("match_timeout", match_timeout, positive());
     v("input_timeout", input_timeout, positive());
-    v("lease_duration", lease_duration, positive());
+    v("lease_duration", lease_duration, non_negative());
     v("lookahead", lookahead, at_least(1));
     // Written out only when on: the resolved deployment (and its hash) of an
     // unsecured run stays what it was before security existed.
@@ -66,6 +69,7 @@ struct DdsSettings {
     }
   }
   static Check<int64_t> in_domain_range();
+  double effective_lease() const { return lease_duration > 0 ? lease_duration : input_timeout; }
 };
 
 // A machine of a multi-host run; components are placed on hosts by name.

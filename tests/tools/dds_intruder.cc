@@ -6,8 +6,13 @@
 // copied from a sample) and u = U N m for the coming steps.
 //
 //   dds_intruder DEPLOYMENT --domain N --seconds S [--as PROCESS] [--publish-actuation U]
-//                [--try-publish TOPIC] [--security-dir DIR]
+//                [--try-publish TOPIC] [--security-dir DIR] [--duration S] [--blind]
 //
+// --blind       : never copy the header from samples: forge it from the
+//                 deployment alone (run id from hash and seed, --duration as
+//                 the run was launched with), cycling through every step of
+//                 the run, 5 steps per millisecond (faster floods the run:
+//                 a denial of service, not what this participant tests).
 // --as PROCESS  : use that process's identity and permissions (security on);
 //                 without it the participant has no credentials at all.
 // --try-publish : only try to create a writer of TOPIC; exit 0 if created, 3 if refused.
@@ -48,22 +53,32 @@ int main(int argc, char** argv) {
                        "[--publish-actuation U] [--try-publish TOPIC]\n");
     return 2;
   }
-  std::string deployment = argv[1], as, try_publish, security_dir;
+  std::string deployment = argv[1], as, try_publish, security_dir, duration;
+  bool blind = false;
   int64_t domain = 0;
   double seconds = 5, inject_u = 0;
   bool inject = false;
-  for (int i = 2; i + 1 < argc; i += 2) {
-    const std::string k = argv[i], v = argv[i + 1];
+  for (int i = 2; i < argc; i += 2) {
+    const std::string k = argv[i];
+    if (k == "--blind") {
+      blind = true;
+      --i;
+      continue;
+    }
+    if (i + 1 >= argc) return fmt::print(stderr, "{} needs a value\n", k), 2;
+    const std::string v = argv[i + 1];
     if (k == "--domain") domain = std::stoll(v);
     else if (k == "--seconds") seconds = std::stod(v);
     else if (k == "--as") as = v;
     else if (k == "--publish-actuation") inject = true, inject_u = std::stod(v);
     else if (k == "--try-publish") try_publish = v;
     else if (k == "--security-dir") security_dir = v;
+    else if (k == "--duration") duration = v;
     else return fmt::print(stderr, "unknown option {}\n", k), 2;
   }
   sbw::Overrides overrides = {sbw::set_domain_id(domain)};
   if (!security_dir.empty()) overrides.push_back(sbw::Override("dds.security.directory", security_dir));
+  if (!duration.empty()) overrides.push_back(sbw::Override("duration", duration));
   const sbw::Deployment d = sbw::load_deployment(deployment, sbw::builtin_components(), overrides);
   const sbw::DeploymentTopics topics = sbw::map_topics(d, sbw::builtin_components());
 
@@ -138,7 +153,7 @@ int main(int argc, char** argv) {
   forged.header().producer("fault_injector");
   forged.u(inject_u);
   forged.eta(1.0);
-  int64_t newest_seen = -1, injected = 0, iteration = 0;
+  int64_t newest_seen = -1, injected = 0, iteration = 0, blind_next = 0;
   const eprosima::fastrtps::rtps::GuidPrefix_t self = p->guid().guidPrefix;
   // Readers of the run matched by the forged writer, ever: the total minus
   // this participant's own actuation reader, which matches its writer too
@@ -165,9 +180,11 @@ int main(int argc, char** argv) {
         if (name == "actuation") {
           // Copy the header as an attacker would: run id and deployment hash from the sample.
           const sbw::msg::SampleHeader& h = topics.producer.at(name).type->header(sample);
-          newest_seen = std::max(newest_seen, h.step());
-          forged.header().run_id(h.run_id());
-          forged.header().deployment_hash(h.deployment_hash());
+          if (!blind) {
+            newest_seen = std::max(newest_seen, h.step());
+            forged.header().run_id(h.run_id());
+            forged.header().deployment_hash(h.deployment_hash());
+          }
         }
       }
       topics.producer.at(name).type->destroy(sample);
@@ -175,9 +192,16 @@ int main(int argc, char** argv) {
     if (writer != nullptr) {
       // The coming steps: right after the newest one seen (what an attacker
       // who reads the samples does), or - blind - the first steps of the run.
-      for (int64_t k = newest_seen + 1; k <= newest_seen + 20; ++k) {
-        forged.header().step(k);
-        if (writer->write(&forged)) ++injected;
+      if (blind) {
+        for (int i = 0; i < 5; ++i, ++blind_next) {
+          forged.header().step(blind_next % d.steps);
+          if (writer->write(&forged)) ++injected;
+        }
+      } else {
+        for (int64_t k = newest_seen + 1; k <= newest_seen + 20; ++k) {
+          forged.header().step(k);
+          if (writer->write(&forged)) ++injected;
+        }
       }
     }
     if (++iteration % 20 == 0) count_matched();

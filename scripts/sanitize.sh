@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Builds everything with AddressSanitizer + UndefinedBehaviorSanitizer (gcc)
+# into build-asan/ and runs the unit, system and campaign tests there; any
+# sanitizer report fails the run. Only one check is turned off, and only for
+# the DDS tests if they are run (`--dds`): Fast DDS 2.9 itself frees the
+# statistics endpoints it allocates with a mismatched delete
+# (new-delete-type-mismatch, StatisticsReaderImpl/StatisticsWriterImpl ->
+# ~RTPSReader/~RTPSWriter, measured on every participant teardown; not our
+# code, see ../shared/design/DDS_NOTES.md).
+# Usage: scripts/sanitize.sh [--dds]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSBW_SANITIZE=address,undefined \
+  -DSBW_BUILD_BENCHMARKS=OFF > /dev/null
+cmake --build build-asan -j2
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1
+# Timing, memory-bound and external-tool tests do not belong under a sanitizer
+# (it is 2-5x slower and reserves terabytes of address space).
+exclude='^(Realtime|MultiHost|Campaign\.Slurm|Campaign\.Report|Reproduction|Files|Input|Distributed|Security\.)'
+if [ "${1:-}" = "--dds" ]; then
+  # The DDS tests too, with ASan's new-delete-type-mismatch check off (it
+  # cannot be suppressed by frame; the one report it gives is Fast DDS's).
+  export ASAN_OPTIONS="$ASAN_OPTIONS:new_delete_type_mismatch=0"
+  exclude='^(Realtime|MultiHost|Campaign\.Slurm|Campaign\.Report|Reproduction|Files|Input)'
+fi
+cd build-asan
+ctest -j2 --output-on-failure -E "$exclude"
+echo "sanitize: no report"
