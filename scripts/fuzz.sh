@@ -7,7 +7,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
-command -v clang++ >/dev/null || { echo "fuzz: clang++ not installed (scripts/setup.sh installs clang)"; exit 1; }
+# clang and its sanitizer/fuzzer runtime: only this script needs them.
+if [ "$(dpkg-query -W -f='${Status}\n' clang libclang-rt-14-dev 2>/dev/null | grep -c 'install ok installed')" != 2 ]; then
+  SUDO=""; [ "$(id -u)" = 0 ] || SUDO=sudo
+  $SUDO apt-get update -qq && $SUDO apt-get install -y -qq --no-install-recommends clang libclang-rt-14-dev
+fi
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DSBW_SANITIZE=address,undefined -DSBW_FUZZ=ON -DSBW_BUILD_TESTS=OFF -DSBW_BUILD_BENCHMARKS=OFF > /dev/null
 cmake --build build-fuzz -j2 --target fuzz_deployment
