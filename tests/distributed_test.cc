@@ -235,12 +235,23 @@ void wait_for_recording(const std::string& dir, std::uintmax_t bytes) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 
-TEST(Distributed, AKilledLauncherLeavesNoProcessBehind) {
-  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
-  const std::string dir = testing::make_temp_dir("kill9_launcher");
-  const pid_t launcher = testing::start_process(
-      {SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "29", "--quiet"}, dir + "/launch.log");
+// A launch of paper-distributed.yaml on `domain`, started and well under way.
+struct RunningLaunch {
+  pid_t pid;
+  std::string dir;
+};
+RunningLaunch start_launch(const std::string& tag, int domain, const std::vector<std::string>& extra = {}) {
+  const std::string dir = testing::make_temp_dir(tag);
+  std::vector<std::string> argv = {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"),
+                                   "--out", dir, "--domain-id", std::to_string(domain), "--quiet"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  const pid_t pid = testing::start_process(argv, dir + "/launch.log");
   wait_for_recording(dir, 100'000);
+  return {pid, dir};
+}
+
+TEST(Distributed, AKilledLauncherLeavesNoProcessBehind) {
+  const auto [launcher, dir] = start_launch("kill9_launcher", 29);
   ASSERT_FALSE(testing::find_processes({"--deployment", "--out", dir}).empty()) << "the run is not running";
   ASSERT_EQ(kill(launcher, SIGKILL), 0);
   testing::wait_process(launcher, 10);
@@ -255,12 +266,8 @@ TEST(Distributed, AKilledLauncherLeavesNoProcessBehind) {
 }
 
 TEST(Distributed, ASecondLaunchOnTheSameDomainIsRefusedAndTheFirstIsUndisturbed) {
-  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
-  const std::string dir = testing::make_temp_dir("domain_in_use");
-  const pid_t first = testing::start_process(
-      {SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "30", "--quiet"}, dir + "/launch.log");
-  wait_for_recording(dir, 100'000);
-  Launch second = launch(file, 30, {"--duration", "1"});
+  const auto [first, dir] = start_launch("domain_in_use", 30);
+  Launch second = launch(testing::repo_deployment_path("paper-distributed.yaml"), 30, {"--duration", "1"});
   EXPECT_TRUE(WIFEXITED(second.status) && WEXITSTATUS(second.status) == 2) << second.log;
   EXPECT_NE(second.log.find("DDS domain 30 is in use on this host by sbw launch pid " + std::to_string(first) +
                             " into " + dir),
@@ -281,12 +288,7 @@ TEST(Distributed, ASecondLaunchOnTheSameDomainIsRefusedAndTheFirstIsUndisturbed)
 // A peer that stalls (SIGSTOP, a swapped-out VM) for less than the input
 // timeout is late, not lost: the run waits for it and gives the same bits.
 TEST(Distributed, AStallShorterThanTheInputTimeoutCompletesWithTheSameBits) {
-  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
-  const std::string dir = testing::make_temp_dir("stall");
-  const pid_t launcher = testing::start_process(
-      {SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "32", "--duration", "8", "--quiet"},
-      dir + "/launch.log");
-  wait_for_recording(dir, 100'000);
+  const auto [launcher, dir] = start_launch("stall", 32, {"--duration", "8"});
   const std::vector<pid_t> sensor = testing::find_processes({"process", "sensor", "--out", dir});
   ASSERT_EQ(sensor.size(), 1u);
   ASSERT_EQ(kill(sensor[0], SIGSTOP), 0);

@@ -70,13 +70,19 @@ no_temporaries "$mnt"
 rm -f "$mnt/filler"
 echo "   ok"
 
+# A paced (real-time) run into DIR, sent SIGNAL after 1.5 s; sets rc to its exit status.
+run_and_signal() {
+  local dir=$1 signal=$2 log=$3
+  "$SBW" run "$SRC/deployment/paper.yaml" --out "$dir" --duration 600 --set mode=realtime --quiet > "$log" 2>&1 &
+  local pid=$!
+  sleep 1.5
+  kill "-$signal" $pid
+  wait $pid 2>/dev/null
+  rc=$?
+}
+
 echo "3. SIGTERM during a run"
-"$SBW" run "$SRC/deployment/paper.yaml" --out "$work/run3" --duration 600 --set mode=realtime --quiet > "$work/3.log" 2>&1 &
-pid=$!
-sleep 1.5
-kill -TERM $pid
-wait $pid
-rc=$?
+run_and_signal "$work/run3" TERM "$work/3.log"
 [ $rc = 4 ] || { cat "$work/3.log"; fail "exit $rc after SIGTERM, expected 4 (interrupted)"; }
 check_csv "$work/run3/recording.csv"
 check_json "$work/run3/summary.json"
@@ -85,11 +91,7 @@ grep -q '"kind": "interrupted"' "$work/run3/summary.json" || fail "summary does 
 echo "   ok"
 
 echo "4. a new run removes the old summary at start; SIGKILL leaves RUNNING"
-"$SBW" run "$SRC/deployment/paper.yaml" --out "$work/run3" --duration 600 --set mode=realtime --quiet > "$work/4.log" 2>&1 &
-pid=$!
-sleep 1.5
-kill -KILL $pid
-wait $pid 2>/dev/null
+run_and_signal "$work/run3" KILL "$work/4.log"
 [ ! -e "$work/run3/summary.json" ] || fail "the first run's summary sits beside the second run's recording"
 [ -e "$work/run3/RUNNING" ] || fail "no RUNNING marker after a killed run"
 grep -q "sbw run" "$work/run3/RUNNING" || fail "RUNNING does not say what runs"
