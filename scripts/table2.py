@@ -161,6 +161,9 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "table2.md"), "w") as f:
         f.write(text)
+    # Paths of this machine stay out of the committed file: relative to the repository.
+    if "executable" in ctx:
+        ctx["executable"] = os.path.relpath(os.path.abspath(ctx["executable"]), root)
     with open(os.path.join(args.out, "table2.json"), "w") as f:
         json.dump({"machine": machine, "repetitions": args.repetitions, "min_time_s": args.min_time,
                    "rows": rows, "controller_step": steps, "benchmark_context": ctx}, f, indent=2)
