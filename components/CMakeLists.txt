@@ -46,6 +46,7 @@ add_library(sbw_components STATIC
   metrics/metrics_accumulator.cc
   metrics/run_metrics.cc
   recorder/csv_writer.cc
+  recorder/row_boundary_guard.cc
   recorder/recorder.cc)
 find_package(Threads REQUIRED)
 target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen Threads::Threads)

@@ -38,7 +38,8 @@ sbw_add_test(unit_tests
   ${C}/controller/first_virtual_control_test.cc
   ${C}/sensor/sensor_test.cc
   ${C}/controller/pid_controller_test.cc
-  ${C}/controller/adrc_controller_test.cc)
+  ${C}/controller/adrc_controller_test.cc
+  ${C}/recorder/row_boundary_guard_test.cc)
 
 # Campaigns (worker processes, SQLite).
 sbw_add_test(campaign_tests campaign_test.cc)

@@ -8,7 +8,13 @@
 #   3. SIGTERM during a run: a complete summary, the CSV at a row boundary, no
 #      RUNNING marker;
 #   4. a second run into the same directory removes the first one's summary at
-#      start: killed (SIGKILL) part-way, it leaves RUNNING and no stale summary.
+#      start: killed (SIGKILL) part-way, it leaves RUNNING and no stale summary;
+#   5. SIGKILL of a lockstep run at three moments: the recording ends at a row
+#      boundary every time (the RowBoundaryGuard cuts a half-written row);
+#   6-8. the same for `launch` over DDS (domain 44): a full disk (exit 4 naming
+#      the recorder and the file, every process file complete), SIGTERM (a
+#      complete "interrupted" summary), SIGKILL of the launcher (no process
+#      left, no stale summary, the CSV at a row boundary, JSON complete or absent).
 # Needs root for the small tmpfs; exits 77 (skipped) otherwise.
 # Usage: file_safety_test.sh SBW SOURCE_DIR
 set -u
@@ -95,5 +101,75 @@ run_and_signal "$work/run3" KILL "$work/4.log"
 [ ! -e "$work/run3/summary.json" ] || fail "the first run's summary sits beside the second run's recording"
 [ -e "$work/run3/RUNNING" ] || fail "no RUNNING marker after a killed run"
 grep -q "sbw run" "$work/run3/RUNNING" || fail "RUNNING does not say what runs"
+echo "   ok"
+echo "5. SIGKILL of a lockstep run mid-recording, three times"
+for delay in 0.3 0.5 0.7; do
+  "$SBW" run "$SRC/deployment/paper.yaml" --out "$work/run5" --duration 3000 --quiet > "$work/5.log" 2>&1 &
+  pid=$!
+  sleep $delay
+  kill -KILL $pid
+  wait $pid 2>/dev/null
+  # The guard process cuts the file once the writer is gone: allow it a moment.
+  for _ in $(seq 50); do
+    [ "$(tail -c 1 "$work/run5/recording.csv" | od -An -c | tr -d ' ')" = '\n' ] && break
+    sleep 0.1
+  done
+  check_csv "$work/run5/recording.csv"
+  echo "   ok after ${delay} s: $(($(wc -l < "$work/run5/recording.csv") - 1)) complete rows"
+  rm -rf "$work/run5"
+done
+
+LAUNCH=("$SBW" launch "$SRC/deployment/paper-distributed.yaml" --domain-id 44 --quiet)
+no_process_left() {  # none of the launch's processes still runs (bounded wait)
+  for _ in $(seq 50); do
+    pgrep -f -- "--out $1" > /dev/null || pgrep -f -- "$1/" > /dev/null || return 0
+    sleep 0.1
+  done
+  pgrep -af -- "$1" ; fail "processes of $1 still run 5 s after the launcher died"
+}
+check_all_json() { for f in "$1"/*.json "$1"/processes/*.json; do [ -e "$f" ] && check_json "$f"; done; true; }
+
+echo "6. launch: disk full during the recording"
+"${LAUNCH[@]}" --out "$mnt/launch" > "$work/6.log" 2>&1
+rc=$?
+tail -3 "$work/6.log"
+[ $rc = 4 ] || fail "launch exit $rc, expected 4"
+grep -q "stopped by 'recorder'.*$mnt/launch/recording.csv: No space left on device" "$work/6.log" ||
+  fail "the launcher does not name the recorder, the file and the errno"
+check_csv "$mnt/launch/recording.csv"
+check_all_json "$mnt/launch"
+[ -s "$mnt/launch/summary.json" ] || fail "no summary after a full disk"
+[ "$(ls "$mnt/launch/processes" | wc -l)" = 7 ] || fail "not every process left its result file"
+[ ! -e "$mnt/launch/RUNNING" ] || fail "RUNNING left beside a summary"
+no_temporaries "$mnt"
+echo "   ok"
+rm -rf "$mnt/launch"
+
+echo "7. launch: SIGTERM during a real-time run"
+"${LAUNCH[@]}" --out "$work/launch" --duration 600 --set mode=realtime > "$work/7.log" 2>&1 &
+pid=$!
+sleep 2.5
+kill -TERM $pid
+wait $pid
+rc=$?
+[ $rc = 4 ] || { tail "$work/7.log"; fail "launch exit $rc after SIGTERM, expected 4"; }
+check_csv "$work/launch/recording.csv"
+check_all_json "$work/launch"
+grep -q '"kind": "interrupted"' "$work/launch/summary.json" || fail "launch summary does not say interrupted"
+[ ! -e "$work/launch/RUNNING" ] || fail "RUNNING left after a complete summary"
+echo "   ok"
+
+echo "8. launch: SIGKILL of the launcher, into the directory of run 7"
+"${LAUNCH[@]}" --out "$work/launch" --duration 600 --set mode=realtime > "$work/8.log" 2>&1 &
+pid=$!
+sleep 2.5
+kill -KILL $pid
+wait $pid 2>/dev/null
+no_process_left "$work/launch"
+check_csv "$work/launch/recording.csv"
+check_all_json "$work/launch"
+[ ! -e "$work/launch/summary.json" ] || fail "run 7's summary sits beside run 8's recording"
+[ -e "$work/launch/RUNNING" ] || fail "no RUNNING marker after a killed launch"
+no_temporaries "$work/launch"
 echo "   ok"
 echo "file safety: all passed"

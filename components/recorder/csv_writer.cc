@@ -1,5 +1,7 @@
 #include "recorder/csv_writer.h"
 
+#include "recorder/row_boundary_guard.h"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -18,12 +20,18 @@ std::string fmt_rows(int64_t rows) { return " (the file keeps its first " + std:
 
 CsvWriter::CsvWriter(const std::string& path, const std::string& header, std::size_t columns)
     : path_(path), columns_(columns) {
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot create '" + path + "': " + std::strerror(errno));
   write_whole(header + "\n", 0);
   if (failed()) {
     ::close(fd_);
     throw std::runtime_error(error_);
+  }
+  try {
+    guard_ = std::make_unique<RowBoundaryGuard>(fd_);
+  } catch (...) {
+    ::close(fd_);
+    throw;
   }
   chunk_.reserve(kRowsPerChunk * columns_);
   thread_ = std::thread([this] { worker(); });
@@ -124,6 +132,7 @@ std::string CsvWriter::close() {
   }
   wake_.notify_one();
   thread_.join();
+  guard_->release();  // every write is done: the file ends at a row
   // No fsync: a kill or a full disk must not cut a row, which the writes
   // ensure; durability across a power loss is not asked of a recording.
   if (::close(fd_) != 0 && error_.empty()) error_ = std::string("cannot close ") + path_ + ": " + std::strerror(errno);

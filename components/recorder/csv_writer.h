@@ -7,18 +7,22 @@
 // Nothing half-written stays: each chunk of whole rows goes out in write()
 // calls; at the first error (a full disk) the writer stops, truncates the
 // file to the end of the last complete row and reports the error with the
-// file and the errno text. Rows added after that are dropped.
+// file and the errno text. Rows added after that are dropped. A kill -9
+// mid-write is covered by a RowBoundaryGuard process (row_boundary_guard.h).
 
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
 namespace sbw {
+
+class RowBoundaryGuard;
 
 class CsvWriter {
  public:
@@ -62,6 +66,7 @@ class CsvWriter {
   bool closing_ = false;
   std::string error_;
   std::thread thread_;
+  std::unique_ptr<RowBoundaryGuard> guard_;  // cuts a half row if this process is killed
   bool closed_ = false;
 };
 
