@@ -302,5 +302,24 @@ TEST(Distributed, AStallShorterThanTheInputTimeoutCompletesWithTheSameBits) {
   std::filesystem::remove_all(dir);
 }
 
+// A stall longer than the input timeout fails the run - and the one named is
+// the stalled process, not the first of its peers to time out: they all
+// report it at once; it finds its peers gone only when it runs again, later.
+TEST(Distributed, AStallLongerThanTheInputTimeoutIsBlamedOnTheStalledProcess) {
+  const auto [launcher, dir] = start_launch("long_stall", 45, {"--duration", "20", "--set", "dds.input_timeout=1.5"});
+  const std::vector<pid_t> sensor = testing::find_processes({"process", "sensor", "--out", dir});
+  ASSERT_EQ(sensor.size(), 1u);
+  ASSERT_EQ(kill(sensor[0], SIGSTOP), 0);
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  ASSERT_EQ(kill(sensor[0], SIGCONT), 0);
+  const int status = testing::wait_process(launcher, 120);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 4) << testing::read_file(dir + "/launch.log");
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
+  EXPECT_EQ(summary["stopped_by"], "sensor") << summary["message"];
+  EXPECT_NE(summary["message"].get<std::string>().find("stalled or was unreachable"), std::string::npos)
+      << summary["message"];
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace sbw

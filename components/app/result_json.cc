@@ -23,6 +23,7 @@ void write_outcome(Json& j, const RunOutcome& o) {
   if (!o.completed()) {
     Json f = {{"kind", failure_kind_name(o.kind)}, {"step", o.step}};
     if (!o.peer.empty()) f["peer"] = o.peer;
+    if (o.detected_unix_ns > 0) f["detected_unix_ns"] = o.detected_unix_ns;
     j["failure"] = f;
   }
 }
@@ -38,6 +39,7 @@ RunOutcome read_outcome(const Json& j) {
     o.kind = failure_kind_of(f.value("kind", "none"));
     o.step = f.value("step", int64_t{-1});
     o.peer = f.value("peer", "");
+    o.detected_unix_ns = f.value("detected_unix_ns", int64_t{0});
   }
   return o;
 }

@@ -24,6 +24,47 @@ bool read_result(const std::string& path, Json& out) {
   return !out.is_discarded() && out.is_object();
 }
 
+// Index of the process that hosts `component`, or -1.
+int process_of(const Deployment& d, const std::vector<ChildExit>& exits, const std::string& component) {
+  for (std::size_t i = 0; i < exits.size(); ++i)
+    for (const ComponentSpec* c : d.members(exits[i].name))
+      if (c->name == component) return static_cast<int>(i);
+  return -1;
+}
+
+// Whether `a` was noticed before `b`: by the clock when both carry a time
+// (processes' step counters do not order their reports), else by step.
+bool noticed_before(const RunOutcome& a, const RunOutcome& b) {
+  if (a.detected_unix_ns > 0 && b.detected_unix_ns > 0) return a.detected_unix_ns < b.detected_unix_ns;
+  return std::max<int64_t>(0, a.step) < std::max<int64_t>(0, b.step);
+}
+
+// When every failure only reports a peer, the cause is the peer that went
+// quiet first: follow who-blames-whom from the first report while the blamed
+// peer itself noticed its failure earlier (it was stopped by a peer of its
+// own); the first peer that noticed later than the report blaming it - a
+// stalled or unreachable process, which found out after everyone else - is named.
+RunOutcome blamed_peer(const RunOutcome& first, const Deployment& d, const std::vector<ChildExit>& exits,
+                       const std::vector<RunOutcome>& outcomes) {
+  const RunOutcome* at = &first;
+  for (std::size_t hops = 0; hops < outcomes.size() && is_consequence(at->kind) && !at->peer.empty(); ++hops) {
+    const int i = process_of(d, exits, at->peer);
+    if (i < 0 || outcomes[i].completed()) break;  // not ours, or it ran to the end: keep the report
+    const RunOutcome& peer = outcomes[i];
+    if (noticed_before(*at, peer)) {
+      RunOutcome named = *at;
+      named.component = at->peer;
+      named.peer.clear();
+      named.message = "'" + at->peer + "' sent nothing for step " + std::to_string(at->step) +
+                      " (it stalled or was unreachable, and reported a failure only after its peers: " +
+                      peer.message + "); first seen by '" + at->component + "': " + at->message;
+      return named;
+    }
+    at = &peer;
+  }
+  return first;
+}
+
 }  // namespace
 
 MergedRun merge_process_results(const Deployment& d, const std::vector<ChildExit>& exits,
@@ -72,9 +113,13 @@ MergedRun merge_process_results(const Deployment& d, const std::vector<ChildExit
     if (!outcomes[i].completed()) {
       all_completed = false;
       const int rank = cause_rank(outcomes[i], died);
-      // Among equals, the one that stopped first (a failure before step 0 counts as step 0).
-      if (rank < root_rank || (rank == root_rank && std::max<int64_t>(0, outcomes[i].step) <
-                                                       std::max<int64_t>(0, root->step))) {
+      // Among failures by themselves, the one at the first step (a failure
+      // before step 0 counts as step 0); among reports of a peer, the one
+      // noticed first.
+      const bool earlier = root == nullptr ? true
+                           : rank == 2   ? noticed_before(outcomes[i], *root)
+                                     : std::max<int64_t>(0, outcomes[i].step) < std::max<int64_t>(0, root->step);
+      if (rank < root_rank || (rank == root_rank && earlier)) {
         root = &outcomes[i];
         root_rank = rank;
       }
@@ -85,7 +130,7 @@ MergedRun merge_process_results(const Deployment& d, const std::vector<ChildExit
   if (all_completed) {
     run.outcome = RunOutcome{};
   } else {
-    run.outcome = *root;
+    run.outcome = root_rank == 2 ? blamed_peer(*root, d, exits, outcomes) : *root;
   }
   run.outcome.steps_completed = steps;
   for (const ComponentSpec& c : d.components) run.order.push_back(c.name);

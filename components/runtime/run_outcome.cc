@@ -1,6 +1,7 @@
 #include "runtime/run_outcome.h"
 
 #include <array>
+#include <chrono>
 #include <utility>
 
 namespace sbw {
@@ -52,6 +53,9 @@ RunOutcome RunOutcome::failure(FailureKind kind, int64_t step, std::string compo
   o.kind = kind;
   o.peer = std::move(peer);
   o.message = std::move(message);
+  o.detected_unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                           std::chrono::system_clock::now().time_since_epoch())
+                           .count();
   return o;
 }
 

@@ -43,6 +43,10 @@ struct RunOutcome {
   FailureKind kind = FailureKind::kNone;
   std::string peer;             // consequences: the peer blamed
   std::string message;          // for people
+  // When the failure was detected (CLOCK_REALTIME, ns; 0: unknown): orders the
+  // reports of different processes, whose step counters say nothing about
+  // which of them noticed first (a stalled process notices last).
+  int64_t detected_unix_ns = 0;
 
   bool completed() const { return code == Code::kCompleted; }
   static RunOutcome failure(FailureKind kind, int64_t step, std::string component, std::string message,
