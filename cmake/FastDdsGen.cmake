@@ -6,7 +6,8 @@
 # PubSubTypes are generated but not compiled. OUTPUT_DIR defaults to sbw/msg
 # (headers included as "sbw/msg/<stem>.h"). An IDL that #includes another
 # gets that one generated too; only its own .cxx is compiled here, and the
-# included types come from LINK (e.g. sbw_msgs).
+# included types come from LINK (e.g. sbw_msgs). The IDL text is compiled in
+# too, for self-describing recordings (components/runtime/idl_sources.h).
 find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
 
 function(sbw_generate_idl target idl)
@@ -29,7 +30,17 @@ function(sbw_generate_idl target idl)
     DEPENDS ${idl}
     COMMENT "fastddsgen ${stem}.idl"
     VERBATIM)
-  add_library(${target} STATIC ${types_src})
+  # The types' code and the IDL text in one object (cmake/EmbedIdl.cmake).
+  set(with_idl ${out}/${stem}_with_idl.cc)
+  add_custom_command(
+    OUTPUT ${with_idl}
+    COMMAND ${CMAKE_COMMAND} -DIDL=${idl} -DTYPES_SOURCE=${types_src} -DOUTPUT=${with_idl}
+            -P ${CMAKE_SOURCE_DIR}/cmake/EmbedIdl.cmake
+    DEPENDS ${idl} ${types_src} ${CMAKE_SOURCE_DIR}/cmake/EmbedIdl.cmake
+    COMMENT "embed ${stem}.idl"
+    VERBATIM)
+  add_library(${target} STATIC ${with_idl})
+  target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/components)
   target_include_directories(${target} PUBLIC ${CMAKE_BINARY_DIR}/generated ${out})
   # fixed_string<N> lives in a header-only part of Fast DDS; no Fast DDS library is linked.
   target_link_libraries(${target} PUBLIC fastcdr ${ARG_LINK})

@@ -47,9 +47,15 @@ add_library(sbw_components STATIC
   metrics/run_metrics.cc
   recorder/csv_writer.cc
   recorder/row_boundary_guard.cc
+  recorder/mcap_writer.cc
   recorder/recorder.cc)
 find_package(Threads REQUIRED)
-target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen Threads::Threads)
+find_package(ZLIB REQUIRED)  # CRC-32 of MCAP chunks and summary
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # MCAP chunk compression
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen Threads::Threads
+                      PRIVATE ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4)
 
 # Running deployments in one process, the registry of built-in component types.
 add_library(sbw_app STATIC app/builtin_components.cc app/graph_builder.cc app/output_directory.cc app/result_json.cc

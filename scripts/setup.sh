@@ -20,22 +20,42 @@ packages=(
   slurm-wlm munge                                          # campaign shards as Slurm job arrays (and their test)
   chromium                                                 # headless render check of campaign report.html
   openssl                                                  # sbw security init: CA, identities, signed documents
+  libzstd-dev liblz4-dev zlib1g-dev                        # MCAP recordings: chunk compression, CRC-32
 )
+
+# Node.js runs the MCAP test's readers (npm @mcap/core, @foxglove/omgidl-*),
+# which the project did not write. A machine that already has node and npm
+# (e.g. from NodeSource) keeps them: Debian's npm would conflict with those.
+install_node_modules() {
+  if ! command -v node > /dev/null || ! command -v npm > /dev/null; then
+    echo "setup: installing nodejs npm"
+    ${SUDO} apt-get install -y -qq --no-install-recommends nodejs npm ||
+      echo "setup: warning: nodejs/npm not installed; the MCAP test will fail"
+  fi
+  local dir
+  dir="$(dirname "$0")/../tests/mcap"
+  if [[ ! -d "$dir/node_modules" || "$dir/package-lock.json" -nt "$dir/node_modules" ]]; then
+    echo "setup: npm ci in tests/mcap"
+    # Not fatal: only the MCAP test needs them, and it says so if they are missing.
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error && touch node_modules) ||
+      echo "setup: warning: npm ci failed in tests/mcap (no npm registry?); the MCAP test will fail"
+  fi
+}
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 
-if ((${#missing[@]} == 0)); then
-  echo "setup: all ${#packages[@]} packages already installed"
-  exit 0
-fi
-
 SUDO=""
 if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
-echo "setup: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+if ((${#missing[@]} == 0)); then
+  echo "setup: all ${#packages[@]} packages already installed"
+else
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+install_node_modules
 echo "setup: done"

@@ -8,6 +8,7 @@
 
 #include <functional>
 
+#include "runtime/cdr_encoding.h"
 #include "runtime/topic_type.h"
 
 namespace sbw {
@@ -19,23 +20,17 @@ class ErasedTopicDataType final : public eprosima::fastdds::dds::TopicDataType {
  public:
   explicit ErasedTopicDataType(const TopicType& type) : type_(type) {
     setName(type.idl_name().c_str());
-    std::size_t size = type.max_cdr_size();
-    size += eprosima::fastcdr::Cdr::alignment(size, 4);  // possible submessage alignment
-    m_typeSize = static_cast<uint32_t>(size) + 4;          // encapsulation
-    m_isGetKeyDefined = false;                             // no keys: one instance per topic
+    m_typeSize = static_cast<uint32_t>(max_encoded_cdr_size(type));
+    m_isGetKeyDefined = false;                            // no keys: one instance per topic
   }
 
   bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
-    eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->max_size);
-    eprosima::fastcdr::Cdr ser(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
-    payload->encapsulation = ser.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
-    ser.serialize_encapsulation();
-    try {
-      type_.serialize(data, ser);
-    } catch (eprosima::fastcdr::exception::NotEnoughMemoryException&) {
-      return false;
-    }
-    payload->length = static_cast<uint32_t>(ser.getSerializedDataLength());
+    bool little_endian = true;
+    const std::size_t n =
+        encode_cdr(type_, data, reinterpret_cast<char*>(payload->data), payload->max_size, &little_endian);
+    if (n == 0) return false;
+    payload->encapsulation = little_endian ? CDR_LE : CDR_BE;
+    payload->length = static_cast<uint32_t>(n);
     return true;
   }
 

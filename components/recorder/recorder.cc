@@ -5,13 +5,32 @@
 #include <map>
 #include <set>
 
+#include "runtime/cdr_encoding.h"
+#include "runtime/idl_sources.h"
+
 namespace sbw {
 
+void RecorderComponent::Params::validate(const ConfigLocation& where) const {
+  if (format != "csv" && format != "mcap") {
+    ConfigLocation at = where;
+    at.path += ".format";
+    throw_config_error(at, fmt::format("unknown format '{}' (csv, mcap)", format));
+  }
+  try {
+    McapWriter::compression_of(compression);
+  } catch (const std::invalid_argument& e) {
+    ConfigLocation at = where;
+    at.path += ".compression";
+    throw_config_error(at, e.what());
+  }
+}
+
 RecorderComponent::RecorderComponent(std::string name, const Params& params, const BuildContext& ctx)
-    : Component(std::move(name)), params_(params) {
+    : Component(std::move(name)), params_(params), period_ns_(ctx.period_ns) {
   // While the deployment's topics are being collected, a recorder reads nothing.
   if (!ctx.topics_known) return;
-  if (!ctx.out_dir.empty()) path_ = ctx.out_dir + "/" + params.file;
+  if (!ctx.out_dir.empty())
+    path_ = ctx.out_dir + "/" + (params.file.empty() ? "recording." + params.format : params.file);
   std::vector<PublishedTopic> chosen;
   if (params.topics.empty()) {
     chosen = ctx.topics;
@@ -85,10 +104,87 @@ void RecorderComponent::reset() {
   write_error_.clear();
   if (path_.empty()) return;
   writer_.reset();  // closes an earlier file first
+  mcap_.reset();
+  if (params_.format == "mcap") {
+    open_mcap();
+    return;
+  }
   writer_ = std::make_unique<CsvWriter>(path_, fmt::format("{}", fmt::join(columns_, ",")), columns_.size());
 }
 
+void RecorderComponent::open_mcap() {
+  mcap_ = std::make_unique<McapWriter>(path_, McapWriter::compression_of(params_.compression), params_.index);
+  std::map<std::string, uint16_t> schemas;  // IDL type name -> schema id
+  auto schema_of = [&](const TopicType& type) {
+    auto it = schemas.find(type.idl_name());
+    if (it != schemas.end()) return it->second;
+    const std::string idl = idl_schema_for(type.idl_name());
+    if (idl.empty()) throw std::runtime_error("recording: no IDL text is registered for " + type.idl_name());
+    return schemas[type.idl_name()] = mcap_->add_schema(type.idl_name(), "omgidl", idl);
+  };
+  topic_channels_.clear();
+  delivered_channels_.clear();
+  std::size_t largest = 0;
+  for (const InputPortBase* in : recorded_) {
+    topic_channels_.push_back(mcap_->add_channel(schema_of(in->type()), in->topic(), "cdr"));
+    largest = std::max(largest, max_encoded_cdr_size(in->type()));
+  }
+  for (const Delivered& d : delivered_)
+    delivered_channels_.push_back(mcap_->add_channel(schema_of(d.input->type()), d.input->topic() + ".delivered", "cdr"));
+  faults_channel_ = 0;
+  if (faults_ && !faults_->faults().empty()) {
+    std::string properties;
+    for (const FaultInstance& f : faults_->faults()) {
+      properties += fmt::format("{}\"{}.active\":{{\"type\":\"number\"}}", properties.empty() ? "" : ",", f.name());
+      if (f.schedule.is_ramp()) properties += fmt::format(",\"{}.level\":{{\"type\":\"number\"}}", f.name());
+    }
+    const uint16_t schema =
+        mcap_->add_schema("sbw.faults", "jsonschema", "{\"type\":\"object\",\"properties\":{" + properties + "}}");
+    faults_channel_ = mcap_->add_channel(schema, "faults", "json");
+  }
+  cdr_.resize(largest);
+}
+
+// One message per recorded topic, per delivered topic (unless dropped) and for the faults.
+void RecorderComponent::step_mcap(const StepContext& ctx, const std::vector<const void*>& delivered) {
+  const uint64_t time = static_cast<uint64_t>(ctx.step * period_ns_);
+  const uint32_t sequence = static_cast<uint32_t>(ctx.step);
+  auto add = [&](uint16_t channel, const TopicType& type, const void* sample) {
+    const std::size_t n = encode_cdr(type, sample, cdr_.data(), cdr_.size());
+    mcap_->add_message(channel, sequence, time, time, cdr_.data(), n);
+  };
+  for (std::size_t i = 0; i < recorded_.size(); ++i) add(topic_channels_[i], recorded_[i]->type(), recorded_[i]->current());
+  for (std::size_t i = 0; i < delivered_.size(); ++i)
+    if (delivered[i] != nullptr) add(delivered_channels_[i], delivered_[i].input->type(), delivered[i]);
+  if (faults_channel_ != 0) {
+    json_ = "{";
+    for (const FaultInstance& f : faults_->faults()) {
+      if (json_.size() > 1) json_ += ',';
+      json_ += fmt::format("\"{}.active\":{}", f.name(), f.schedule.active(ctx.step) ? 1 : 0);
+      if (f.schedule.is_ramp()) {
+        json_ += fmt::format(",\"{}.level\":", f.name());
+        CsvWriter::append_number(json_, f.schedule.level(ctx.step));
+      }
+    }
+    json_ += '}';
+    mcap_->add_message(faults_channel_, sequence, time, time, json_.data(), json_.size());
+  }
+  mcap_->boundary();
+}
+
 StepStatus RecorderComponent::step(const StepContext& ctx) {
+  if (mcap_) {
+    if (mcap_->failed()) return StepStatus::failed("recording: " + mcap_->error());
+    ++rows_;
+    std::vector<const void*>& got = delivered_samples_;
+    got.resize(delivered_.size());
+    for (std::size_t i = 0; i < delivered_.size(); ++i) {
+      const void* produced = delivered_[i].input->current();
+      got[i] = delivered_[i].chain->deliver(produced, delivered_[i].input->type().header(produced).step());
+    }
+    step_mcap(ctx, got);
+    return StepStatus::ok();
+  }
   if (!writer_) return StepStatus::ok();
   // The first write error (a full disk) ends the run here, the file cut back
   // to its last complete row, rather than a recording with a gap.
@@ -123,12 +219,22 @@ StepStatus RecorderComponent::finish() {
     if (!error.empty()) write_error_ = "recording: " + error;
     rows_ = writer_->rows_written();
   }
+  if (mcap_) {
+    const std::string error = mcap_->close();
+    if (!error.empty()) {
+      write_error_ = "recording: " + error;
+      // Only complete chunks stay, and a chunk holds whole steps.
+      const int64_t last = mcap_->last_time_written();
+      rows_ = std::min<int64_t>(rows_, last < 0 ? 0 : last / period_ns_ + 1);
+    }
+  }
   return write_error_.empty() ? StepStatus::ok() : StepStatus::failed(write_error_);
 }
 
 void RecorderComponent::write_results(RunResults& results) const {
   RecordingResult r;
   r.path = path_;
+  r.format = params_.format;
   r.rows = rows_;
   results.recording = r;
 }

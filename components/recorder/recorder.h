@@ -1,6 +1,6 @@
 #pragma once
-// recorder: topics of the run, one CSV row per step. Off the critical path:
-// nothing reads its output.
+// recorder: topics of the run, one CSV row per step, or one MCAP message per
+// topic and step. Off the critical path: nothing reads its output.
 //
 // Ports: one same-step input per recorded topic, named after the topic.
 // | port    | dir | topic   | type                 | timing |
@@ -17,6 +17,14 @@
 // and writing happen on a background thread (CsvWriter). Without an output
 // directory (benchmarks) the recorder is idle: not stepped, nothing read.
 //
+// format: mcap (recorder/mcap_writer.h) writes each recorded topic as an MCAP
+// channel of that name, schema encoding omgidl (the IDL that defines the type,
+// runtime/idl_sources.h), message encoding cdr: the sample's bytes as they
+// travel on DDS (runtime/cdr_encoding.h), log and publish time = t_k in ns,
+// sequence = k. What consumers got through faults is channel TOPIC.delivered
+// (no message for a step whose sample was dropped) and the faults' state is
+// channel "faults" (JSON: {"NAME.active": 0|1, "NAME.level": x}).
+//
 // With faults (runtime/faults.h), after the topics: for each recorded topic
 // that sensor or communication faults act on, what a consumer got,
 // TOPIC.delivered.FIELD (every field for a communication fault, the faulted
@@ -29,6 +37,7 @@
 #include <vector>
 
 #include "recorder/csv_writer.h"
+#include "recorder/mcap_writer.h"
 #include "runtime/component.h"
 #include "runtime/delivery_chain.h"
 #include "runtime/fault_set.h"
@@ -40,14 +49,21 @@ namespace sbw {
 class RecorderComponent final : public Component {
  public:
   struct Params {
-    std::vector<std::string> topics;     // empty: all
-    std::string file = "recording.csv";  // relative to the run's output directory
+    std::vector<std::string> topics;  // empty: all
+    std::string file;                 // relative to the run's output directory; "": recording.<format>
+    std::string format = "csv";       // csv | mcap
+    std::string compression = "zstd";  // mcap chunks: zstd | lz4 | none
+    bool index = true;                 // mcap: message and chunk indexes (seeking by time)
 
     template <class V>
     void visit(V& v) {
       v("topics", topics);
       v("file", file);
+      v("format", format);
+      v("compression", compression);
+      v("index", index);
     }
+    void validate(const ConfigLocation& where) const;
   };
 
   RecorderComponent(std::string name, const Params& params, const BuildContext& ctx);
@@ -79,6 +95,16 @@ class RecorderComponent final : public Component {
   std::vector<std::string> columns_;
   std::vector<double> row_;
   std::unique_ptr<CsvWriter> writer_;
+  // format: mcap
+  void open_mcap();
+  void step_mcap(const StepContext& ctx, const std::vector<const void*>& delivered);
+  std::unique_ptr<McapWriter> mcap_;
+  std::vector<uint16_t> topic_channels_, delivered_channels_;
+  uint16_t faults_channel_ = 0;
+  std::vector<char> cdr_;  // one encoded sample
+  std::vector<const void*> delivered_samples_;
+  std::string json_;
+  int64_t period_ns_ = 0;
   int64_t rows_ = 0;
   bool finished_ = false;
   std::string write_error_;

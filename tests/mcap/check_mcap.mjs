@@ -1,0 +1,169 @@
+// Reads an sbw MCAP recording with readers the project did not write -
+// @mcap/core (indexed and streaming), @foxglove/omgidl-parser and
+// @foxglove/omgidl-serialization (decoding CDR with the IDL schema in the
+// file) - and compares every value with the CSV recording of the same run.
+// Exits 1 on any difference, a column the MCAP file lacks, or a structural
+// fault (CRC, index, statistics); prints what it checked.
+//
+// Usage: node check_mcap.mjs RECORDING.mcap RECORDING.csv
+import { readFileSync } from "node:fs";
+import { McapIndexedReader, McapStreamReader } from "@mcap/core";
+import { parseIDL } from "@foxglove/omgidl-parser";
+import { MessageReader } from "@foxglove/omgidl-serialization";
+import { decompress as zstdDecompress } from "fzstd";
+import lz4 from "lz4js";
+
+const [mcapPath, csvPath] = process.argv.slice(2);
+if (!mcapPath || !csvPath) {
+  console.error("usage: node check_mcap.mjs RECORDING.mcap RECORDING.csv");
+  process.exit(2);
+}
+const fail = (message) => {
+  console.error(`FAIL: ${message}`);
+  process.exit(1);
+};
+
+const decompressHandlers = {
+  zstd: (data, size) => {
+    const out = zstdDecompress(data);
+    if (BigInt(out.length) !== size) fail(`zstd chunk: ${out.length} bytes, chunk says ${size}`);
+    return out;
+  },
+  lz4: (data) => new Uint8Array(lz4.decompress(data)),
+};
+
+const bytes = new Uint8Array(readFileSync(mcapPath));
+
+// 1. The whole file, record by record (validates every chunk CRC and the footer).
+const stream = new McapStreamReader({ decompressHandlers, validateCrcs: true });
+stream.append(bytes);
+const streamed = [];
+let sawFooter = false;
+for (let record; (record = stream.nextRecord()); ) {
+  if (record.type === "Message") streamed.push(record);
+  if (record.type === "Footer") sawFooter = true;
+}
+if (!sawFooter || !stream.done()) fail("the stream reader did not reach the footer");
+
+// 2. Through the summary (and the indexes, if the file has them): the same messages.
+const readable = {
+  size: async () => BigInt(bytes.length),
+  read: async (offset, length) => bytes.subarray(Number(offset), Number(offset + length)),
+};
+const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
+if (!reader.statistics) fail("no statistics record");
+if (reader.statistics.messageCount !== BigInt(streamed.length))
+  fail(`statistics count ${reader.statistics.messageCount} messages, the file holds ${streamed.length}`);
+const indexed = reader.chunkIndexes.length > 0;
+if (indexed) {
+  let i = 0;
+  for await (const m of reader.readMessages()) {
+    const s = streamed[i++];
+    if (!s || s.channelId !== m.channelId || s.sequence !== m.sequence || s.logTime !== m.logTime ||
+        Buffer.compare(Buffer.from(s.data), Buffer.from(m.data)) !== 0)
+      fail(`the indexed reader's message ${i - 1} differs from the stream's`);
+  }
+  if (i !== streamed.length) fail(`indexed reader read ${i} messages, the stream ${streamed.length}`);
+}
+
+// Decoders from the schemas in the file.
+const decoders = new Map();  // channel id -> (bytes) => object
+for (const [id, channel] of reader.channelsById) {
+  const schema = reader.schemasById.get(channel.schemaId);
+  if (channel.messageEncoding === "cdr") {
+    if (schema.encoding !== "omgidl") fail(`channel ${channel.topic}: schema encoding ${schema.encoding}`);
+    const definitions = parseIDL(new TextDecoder().decode(schema.data));
+    const message = new MessageReader(schema.name, definitions);
+    decoders.set(id, (data) => message.readMessage(data));
+  } else if (channel.messageEncoding === "json") {
+    decoders.set(id, (data) => JSON.parse(new TextDecoder().decode(data)));
+  } else {
+    fail(`channel ${channel.topic}: unexpected message encoding ${channel.messageEncoding}`);
+  }
+}
+
+// Payload fields of a decoded sample, flattened as the CSV names them
+// (arrays as NAME_1..NAME_n, booleans as 0/1), the header left out.
+function flatten(sample) {
+  const out = [];
+  for (const [name, value] of Object.entries(sample)) {
+    if (name === "header") continue;
+    if (ArrayBuffer.isView(value) || Array.isArray(value))
+      Array.from(value).forEach((v, i) => out.push([`${name}_${i + 1}`, Number(v)]));
+    else out.push([name, typeof value === "boolean" ? (value ? 1 : 0) : Number(value)]);
+  }
+  return out;
+}
+
+// The CSV: header and rows as the numbers they read back as.
+const lines = readFileSync(csvPath, "utf8").split("\n").filter((l) => l.length > 0);
+const columns = lines[0].split(",");
+const columnIndex = new Map(columns.map((c, i) => [c, i]));
+const rows = lines.slice(1).map((l) => l.split(",").map(Number));
+
+// Field names shared by two recorded topics are TOPIC.FIELD in the CSV.
+const topicChannels = [...reader.channelsById.values()].filter(
+  (c) => c.messageEncoding === "cdr" && !c.topic.endsWith(".delivered"));
+const uses = new Map();
+const firstMessage = new Map();
+for (const m of streamed) if (m.logTime === 0n && !firstMessage.has(m.channelId)) firstMessage.set(m.channelId, m);
+for (const c of topicChannels) {
+  const m = firstMessage.get(c.id);
+  if (!m) fail(`channel ${c.topic} has no message at t = 0`);
+  for (const [f] of flatten(decoders.get(c.id)(m.data))) uses.set(f, (uses.get(f) ?? 0) + 1);
+}
+
+function columnOf(channel, field) {
+  if (channel.topic.endsWith(".delivered")) return `${channel.topic}.${field}`;
+  if (channel.messageEncoding === "json") return field;
+  return uses.get(field) > 1 ? `${channel.topic}.${field}` : field;
+}
+
+let compared = 0;
+const covered = new Set(["t"]);
+const seenDelivered = new Map();  // column -> Set of steps with a message
+const onlyInMcap = new Set();
+for (const m of streamed) {
+  const channel = reader.channelsById.get(m.channelId);
+  const step = m.sequence;
+  const row = rows[step];
+  if (!row) fail(`${channel.topic}: message of step ${step}, the CSV has ${rows.length} rows`);
+  if (m.logTime !== m.publishTime) fail(`${channel.topic} step ${step}: log time != publish time`);
+  const sample = decoders.get(m.channelId)(m.data);
+  if (channel.messageEncoding === "cdr") {
+    if (BigInt(sample.header.step) !== BigInt(step)) fail(`${channel.topic}: header step ${sample.header.step} in message ${step}`);
+    if (!sample.header.producer) fail(`${channel.topic} step ${step}: no producer`);
+  }
+  const fields = channel.messageEncoding === "json" ? Object.entries(sample) : flatten(sample);
+  for (const [field, value] of fields) {
+    const name = columnOf(channel, field);
+    const i = columnIndex.get(name);
+    if (i === undefined) {
+      // The CSV keeps only the faulted fields of a delivered topic, and only
+      // the payload fields runtime/topics.h names (a message carries all).
+      if (!channel.topic.endsWith(".delivered")) onlyInMcap.add(`${channel.topic}.${field}`);
+      continue;
+    }
+    if (!Object.is(row[i], value))
+      fail(`${name} at step ${step}: MCAP ${value}, CSV ${lines[step + 1].split(",")[i]}`);
+    covered.add(name);
+    compared++;
+    if (channel.topic.endsWith(".delivered")) {
+      if (!seenDelivered.has(name)) seenDelivered.set(name, new Set());
+      seenDelivered.get(name).add(step);
+    }
+  }
+}
+// A delivered column without a message at a step: the sample was dropped, and the CSV says 0 there.
+for (const [name, steps] of seenDelivered) {
+  const i = columnIndex.get(name);
+  rows.forEach((row, step) => {
+    if (!steps.has(step) && row[i] !== 0) fail(`${name} at step ${step}: no MCAP message, CSV ${row[i]}`);
+  });
+}
+const missing = columns.filter((c) => !covered.has(c) && !c.includes(".delivered."));
+if (missing.length > 0) fail(`CSV columns not in the MCAP file: ${missing.join(", ")}`);
+const counts = [...reader.channelsById.values()].map((c) => c.topic).join(", ");
+console.log(`mcap ok: ${streamed.length} messages on ${reader.channelsById.size} channels (${counts}), ` +
+  `${reader.statistics.chunkCount} chunks, ${indexed ? "indexed (same messages through the index)" : "no index"}, ` +
+  `${compared} values equal to the CSV's ${rows.length} rows; fields not in the CSV: ${[...onlyInMcap].join(", ") || "none"}`);
