@@ -7,9 +7,29 @@
 # (new-delete-type-mismatch, StatisticsReaderImpl/StatisticsWriterImpl ->
 # ~RTPSReader/~RTPSWriter, measured on every participant teardown; not our
 # code, see ../shared/design/DDS_NOTES.md).
-# Usage: scripts/sanitize.sh [--dds]
+#
+# --thread: ThreadSanitizer instead (gcc, build-tsan/), over the DDS
+# transport tests (Distributed.*, Security.*) and the unit tests (the
+# recorder's writer threads, the guard process). Fast DDS is not built with
+# TSan, so reports inside it are suppressed by scripts/tsan.supp - only
+# those, each with the reason; a race whose racing access is in our code
+# still fails the run (a process with a report exits 66 and its test fails).
+# Usage: scripts/sanitize.sh [--dds | --thread]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--thread" ]; then
+  cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSBW_SANITIZE=thread \
+    -DSBW_BUILD_BENCHMARKS=OFF > /dev/null
+  cmake --build build-tsan -j2
+  export TSAN_OPTIONS="halt_on_error=0 second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp"
+  cd build-tsan
+  # -j1 for the multi-process tests: under TSan each process is 5-15x slower,
+  # two 7-process launches at once would meet their own timeouts.
+  ./tests/unit_tests --gtest_brief=1
+  ctest -j1 --output-on-failure --timeout 900 -R '^(Distributed|Security)\.'
+  echo "sanitize --thread: no report outside scripts/tsan.supp"
+  exit 0
+fi
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSBW_SANITIZE=address,undefined \
   -DSBW_BUILD_BENCHMARKS=OFF > /dev/null
 cmake --build build-asan -j2

@@ -17,7 +17,7 @@ OutputDirectory::OutputDirectory(const std::string& dir, const std::string& what
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw FileWriteError(fmt::format("cannot create the output directory {}: {}", dir, ec.message()));
-  for (const char* stale : {kSummaryFile, "recording.csv"}) fs::remove(fs::path(dir) / stale, ec);
+  for (const char* stale : {kSummaryFile, "recording.csv", "recording.mcap"}) fs::remove(fs::path(dir) / stale, ec);
   const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   write_file_atomically((fs::path(dir) / kRunningMarker).string(),
                         fmt::format("{} (pid {}) started at {:%Y-%m-%d %H:%M:%S} UTC\n", what, getpid(),

@@ -48,14 +48,14 @@ const char* compression_name(McapWriter::Compression c) {
   return "";
 }
 
-std::string compress(McapWriter::Compression c, const std::string& in) {
-  std::string out;
+// Compresses `in` into `out` (its capacity reused from chunk to chunk).
+void compress_into(McapWriter::Compression c, const std::string& in, std::string& out) {
   if (c == McapWriter::Compression::kZstd) {
     out.resize(ZSTD_compressBound(in.size()));
     const std::size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), kZstdLevel);
     if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
     out.resize(n);
-  } else if (c == McapWriter::Compression::kLz4) {
+  } else {
     LZ4F_preferences_t prefs;
     std::memset(&prefs, 0, sizeof prefs);
     prefs.frameInfo.contentSize = in.size();
@@ -63,10 +63,7 @@ std::string compress(McapWriter::Compression c, const std::string& in) {
     const std::size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), &prefs);
     if (LZ4F_isError(n)) throw std::runtime_error(std::string("lz4: ") + LZ4F_getErrorName(n));
     out.resize(n);
-  } else {
-    out = in;
   }
-  return out;
 }
 
 }  // namespace
@@ -125,7 +122,7 @@ uint16_t McapWriter::add_channel(uint16_t schema_id, const std::string& topic, c
   }
   put_string(c, map);
   put_record(channels_, kChannel, c);
-  channel_messages_[id] = 0;
+  channel_messages_.resize(id + 1, 0);
   return id;
 }
 
@@ -142,18 +139,25 @@ void McapWriter::write_declarations() {
 void McapWriter::add_message(uint16_t channel, uint32_t sequence, uint64_t log_time, uint64_t publish_time,
                              const void* data, std::size_t size) {
   if (!declared_) write_declarations();
-  if (chunk_.messages == 0) chunk_.start_time = log_time;
+  if (chunk_.messages == 0) {
+    chunk_.start_time = log_time;
+    chunk_.index.resize(channel_messages_.size());
+  }
   chunk_.start_time = std::min(chunk_.start_time, log_time);
   chunk_.end_time = std::max(chunk_.end_time, log_time);
   chunk_.index[channel].emplace_back(log_time, chunk_.records.size());
-  std::string& r = chunk_.records;
-  put_u8(r, kMessage);
-  put_u64(r, 2 + 4 + 8 + 8 + size);
-  put_u16(r, channel);
-  put_u32(r, sequence);
-  put_u64(r, log_time);
-  put_u64(r, publish_time);
-  r.append(static_cast<const char*>(data), size);
+  // The record header in one piece: <0x05><uint64 length><channel><sequence><log_time><publish_time>.
+  constexpr std::size_t kHead = 1 + 8 + 2 + 4 + 8 + 8;
+  char head[kHead];
+  const uint64_t length = 2 + 4 + 8 + 8 + size;
+  head[0] = static_cast<char>(kMessage);
+  std::memcpy(head + 1, &length, 8);
+  std::memcpy(head + 9, &channel, 2);
+  std::memcpy(head + 11, &sequence, 4);
+  std::memcpy(head + 15, &log_time, 8);
+  std::memcpy(head + 23, &publish_time, 8);
+  chunk_.records.append(head, kHead);
+  chunk_.records.append(static_cast<const char*>(data), size);
   ++chunk_.messages;
   ++channel_messages_[channel];
   if (message_count_ == 0) first_time_ = log_time;
@@ -174,7 +178,17 @@ void McapWriter::hand_over_chunk() {
   }
   wake_.notify_one();
   chunk_ = PendingChunk{};
-  chunk_.records.reserve(chunk_bytes_ + 4096);
+  {
+    // A buffer the worker has written out, if one is back: its pages are
+    // already mapped (a fresh MiB costs 256 page faults on the loop thread).
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!spare_records_.empty()) {
+      chunk_.records = std::move(spare_records_.back());
+      spare_records_.pop_back();
+    }
+  }
+  chunk_.records.clear();
+  chunk_.records.reserve(chunk_bytes_ + 64 * 1024);
 }
 
 bool McapWriter::write_out(const std::string& bytes) {
@@ -209,29 +223,37 @@ void McapWriter::write_chunk(PendingChunk& chunk) {
     if (write_out(chunk.records)) good_bytes_ = file_bytes_;
     return;
   }
-  std::string compressed;
+  // The compressed records, or the records themselves: no copy of a chunk
+  // is made on its way out (each would touch a fresh MiB of memory).
+  const std::string* payload = &chunk.records;
   try {
-    compressed = compress(compression_, chunk.records);
+    if (compression_ != Compression::kNone) {
+      compress_into(compression_, chunk.records, compressed_);
+      payload = &compressed_;
+    }
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (error_.empty()) error_ = "cannot write " + path_ + ": " + e.what();
     failed_ = true;
     return;
   }
-  std::string c;
-  put_u64(c, chunk.start_time);
-  put_u64(c, chunk.end_time);
-  put_u64(c, chunk.records.size());
-  put_u32(c, crc32_of(chunk.records));
-  put_string(c, compression_name(compression_));
-  put_u64(c, compressed.size());
-  c += compressed;
-  std::string out;
-  put_record(out, kChunk, c);
-  ChunkIndexEntry entry{chunk.start_time, chunk.end_time, file_bytes_, out.size(), {}, 0, compressed.size(),
+  const std::string compression = compression_name(compression_);
+  std::string head;
+  put_u8(head, kChunk);
+  put_u64(head, 8 + 8 + 8 + 4 + 4 + compression.size() + 8 + payload->size());
+  put_u64(head, chunk.start_time);
+  put_u64(head, chunk.end_time);
+  put_u64(head, chunk.records.size());
+  put_u32(head, crc32_of(chunk.records));
+  put_string(head, compression);
+  put_u64(head, payload->size());
+  const uint64_t chunk_length = head.size() + payload->size();
+  ChunkIndexEntry entry{chunk.start_time, chunk.end_time, file_bytes_, chunk_length, {}, 0, payload->size(),
                         chunk.records.size()};
-  for (const auto& [channel, entries] : chunk.index) {
-    if (!indexed_) break;
+  std::string out;  // the message indexes
+  for (uint16_t channel = 0; indexed_ && channel < chunk.index.size(); ++channel) {
+    const auto& entries = chunk.index[channel];
+    if (entries.empty()) continue;
     std::string m;
     put_u16(m, channel);
     put_u32(m, static_cast<uint32_t>(entries.size() * 16));
@@ -239,11 +261,12 @@ void McapWriter::write_chunk(PendingChunk& chunk) {
       put_u64(m, time);
       put_u64(m, offset);
     }
-    entry.index_offsets[channel] = file_bytes_ + out.size();
+    entry.index_offsets[channel] = file_bytes_ + chunk_length + out.size();
     const std::size_t before = out.size();
     put_record(out, kMessageIndex, m);
     entry.index_length += out.size() - before;
   }
+  if (!write_out(head) || !write_out(*payload)) return;
   if (!write_out(out)) return;
   good_bytes_ = file_bytes_;
   ++chunk_count_;
@@ -265,6 +288,8 @@ void McapWriter::worker() {
       if (failed_) continue;
     }
     write_chunk(chunk);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (spare_records_.size() < 2) spare_records_.push_back(std::move(chunk.records));
   }
 }
 
@@ -319,9 +344,9 @@ std::string McapWriter::summary_and_footer() {
   put_u64(stats, message_count_ > 0 ? first_time_ : 0);
   put_u64(stats, message_count_ > 0 ? last_time_ : 0);
   std::string counts;
-  for (const auto& [channel, n] : channel_messages_) {
+  for (uint16_t channel = 1; channel < channel_messages_.size(); ++channel) {
     put_u16(counts, channel);
-    put_u64(counts, n);
+    put_u64(counts, channel_messages_[channel]);
   }
   put_string(stats, counts);
   std::string stats_record;

@@ -69,7 +69,7 @@ class McapWriter {
     std::string records;  // uncompressed
     uint64_t start_time = 0, end_time = 0;
     uint64_t messages = 0;
-    std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> index;  // channel -> (log_time, offset)
+    std::vector<std::vector<std::pair<uint64_t, uint64_t>>> index;  // [channel id] -> (log_time, offset)
   };
   struct ChunkIndexEntry {
     uint64_t start_time, end_time, offset, length;
@@ -99,12 +99,14 @@ class McapWriter {
   bool declared_ = false;
 
   PendingChunk chunk_;  // being filled by the loop thread
-  std::map<uint16_t, uint64_t> channel_messages_;
+  std::vector<uint64_t> channel_messages_;  // [channel id]
   uint64_t message_count_ = 0, first_time_ = 0, last_time_ = 0;
 
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<PendingChunk> queue_;
+  std::vector<std::string> spare_records_;  // written-out chunk buffers, for reuse
+  std::string compressed_;                  // worker thread only
   bool closing_ = false;
   bool failed_ = false;
   std::string error_;
