@@ -1,5 +1,7 @@
 #include "recorder/mcap_writer.h"
 
+#include "recorder/row_boundary_guard.h"
+
 #include <fcntl.h>
 #include <lz4frame.h>
 #include <unistd.h>
@@ -77,7 +79,7 @@ McapWriter::Compression McapWriter::compression_of(const std::string& name) {
 
 McapWriter::McapWriter(const std::string& path, Compression compression, bool indexed, std::size_t chunk_bytes)
     : path_(path), compression_(compression), indexed_(indexed), chunk_bytes_(chunk_bytes) {
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot create '" + path + "': " + std::strerror(errno));
   std::string start(kMagic, sizeof kMagic);
   std::string header;
@@ -89,6 +91,13 @@ McapWriter::McapWriter(const std::string& path, Compression compression, bool in
     throw std::runtime_error(error_);
   }
   good_bytes_ = file_bytes_;
+  try {
+    guard_ = std::make_unique<RowBoundaryGuard>(fd_);
+  } catch (...) {
+    ::close(fd_);
+    throw;
+  }
+  guard_->commit(good_bytes_);
   thread_ = std::thread([this] { worker(); });
 }
 
@@ -221,6 +230,7 @@ void McapWriter::fail(int error_number) {
 void McapWriter::write_chunk(PendingChunk& chunk) {
   if (chunk.messages == UINT64_MAX) {  // the declarations
     if (write_out(chunk.records)) good_bytes_ = file_bytes_;
+    guard_->commit(good_bytes_);
     return;
   }
   // The compressed records, or the records themselves: no copy of a chunk
@@ -269,6 +279,7 @@ void McapWriter::write_chunk(PendingChunk& chunk) {
   if (!write_out(head) || !write_out(*payload)) return;
   if (!write_out(out)) return;
   good_bytes_ = file_bytes_;
+  guard_->commit(good_bytes_);
   ++chunk_count_;
   if (indexed_) chunk_index_.push_back(entry);
   std::lock_guard<std::mutex> lock(mutex_);
@@ -381,7 +392,7 @@ std::string McapWriter::close() {
   }
   wake_.notify_one();
   thread_.join();
-  if (!failed_) write_out(summary_and_footer());
+  if (!failed_ && write_out(summary_and_footer())) guard_->release();  // complete: leave it as it is
   if (::close(fd_) != 0 && error_.empty()) error_ = std::string("cannot close ") + path_ + ": " + std::strerror(errno);
   fd_ = -1;
   return error_;

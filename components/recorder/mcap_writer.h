@@ -10,7 +10,8 @@
 // write error (a full disk) the writer stops, cuts the file back to the end
 // of the last complete chunk and its indexes, and reports the error with the
 // file and the errno text; a file cut like this has no summary, and a stream
-// reader reads every message up to there.
+// reader reads every message up to there. A SIGKILL leaves the same: a
+// RowBoundaryGuard process cuts the file back to the last complete chunk.
 //
 // All schemas and channels are declared before the first message.
 
@@ -25,6 +26,8 @@
 #include <vector>
 
 namespace sbw {
+
+class RowBoundaryGuard;
 
 class McapWriter {
  public:
@@ -114,6 +117,7 @@ class McapWriter {
   int64_t last_time_written_ = -1;
   std::vector<ChunkIndexEntry> chunk_index_;  // worker thread only
   uint32_t chunk_count_ = 0;                  // worker thread only
+  std::unique_ptr<RowBoundaryGuard> guard_;  // told each complete chunk's end
   std::thread thread_;
   bool closed_ = false;
 };

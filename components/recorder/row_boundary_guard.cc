@@ -15,6 +15,7 @@
 namespace sbw {
 namespace {
 constexpr char kComplete = 'k';
+constexpr char kCommitted = 'c';  // followed by the committed length (8 bytes)
 
 // The guard's whole life: wait for the writer, then leave the file whole.
 [[noreturn]] void guard_main(int fd, int pipe_read) {
@@ -27,11 +28,30 @@ constexpr char kComplete = 'k';
   const long max_fd = sysconf(_SC_OPEN_MAX);
   for (int other = 3; other < (max_fd > 0 && max_fd < 65536 ? max_fd : 65536); ++other)
     if (other != fd && other != pipe_read) ::close(other);
-  char word = 0;
-  ssize_t n;
-  while ((n = ::read(pipe_read, &word, 1)) < 0 && errno == EINTR) {
+  // Messages (a sequenced-packet socket keeps them whole): 'k' the file is
+  // complete; 'c' + length: the file is whole up to there. End of file or an
+  // error: the writer is gone.
+  bool committed_known = false;
+  uint64_t committed = 0;
+  for (;;) {
+    char message[9];
+    const ssize_t n = ::read(pipe_read, message, sizeof message);
+    if (n < 0 && errno == EINTR) continue;
+    if (n >= 1 && message[0] == kComplete) _exit(0);
+    if (n == 9 && message[0] == kCommitted) {
+      std::memcpy(&committed, message + 1, 8);
+      committed_known = true;
+      continue;
+    }
+    break;
   }
-  if (!(n == 1 && word == kComplete)) truncate_to_last_newline(fd);
+  if (committed_known) {
+    struct stat st;
+    if (::fstat(fd, &st) == 0 && static_cast<uint64_t>(st.st_size) > committed)
+      ::ftruncate(fd, static_cast<off_t>(committed));
+  } else {
+    truncate_to_last_newline(fd);
+  }
   _exit(0);
 }
 }  // namespace
@@ -56,7 +76,7 @@ RowBoundaryGuard::RowBoundaryGuard(int fd) {
   // A socket pair rather than a pipe: send() with MSG_NOSIGNAL cannot raise
   // SIGPIPE in the writer if the guard was killed first.
   int fds[2];
-  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0)
+  if (::socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, fds) != 0)
     throw std::runtime_error(std::string("cannot start the recording's guard (socketpair): ") + std::strerror(errno));
   const pid_t pid = ::fork();
   if (pid < 0) {
@@ -72,6 +92,15 @@ RowBoundaryGuard::RowBoundaryGuard(int fd) {
 }
 
 RowBoundaryGuard::~RowBoundaryGuard() { release(); }
+
+void RowBoundaryGuard::commit(uint64_t length) {
+  if (guard_pid_ < 0) return;
+  char message[9];
+  message[0] = kCommitted;
+  std::memcpy(message + 1, &length, 8);
+  while (::send(pipe_write_, message, sizeof message, MSG_NOSIGNAL) < 0 && errno == EINTR) {
+  }
+}
 
 void RowBoundaryGuard::release() {
   if (guard_pid_ < 0) return;

@@ -1,6 +1,8 @@
 #pragma once
-// Keeps a file that grows by whole lines ending at a line boundary even when
-// the writing process is killed with SIGKILL (issue 10, files).
+// Keeps a file that grows by whole records (CSV rows, MCAP chunks) ending at
+// a record boundary even when the writing process is killed with SIGKILL
+// (issue 10, files): the last newline, or the last length the writer
+// committed (commit()) if it ever did.
 //
 // A SIGKILL can stop a large write() part-way (the kernel checks for a fatal
 // signal between pages), leaving half a row that no handler can remove. So
@@ -14,6 +16,8 @@
 
 #include <sys/types.h>
 
+#include <cstdint>
+
 namespace sbw {
 
 class RowBoundaryGuard {
@@ -25,6 +29,9 @@ class RowBoundaryGuard {
   RowBoundaryGuard(const RowBoundaryGuard&) = delete;
   RowBoundaryGuard& operator=(const RowBoundaryGuard&) = delete;
 
+  // The file is whole up to `length` bytes: after a kill the guard cuts it
+  // back to the last length committed (instead of to its last newline).
+  void commit(uint64_t length);
   // The file is complete: the guard exits without touching it. Idempotent.
   void release();
 

@@ -31,8 +31,9 @@ std::string temp_path(const char* name) {
 }
 
 // In a child process: open `path`, guard it, write `text`, then die by
-// SIGKILL (kill = true) or release the guard and exit.
-void write_in_child(const std::string& path, const std::string& text, bool kill) {
+// SIGKILL (kill = true) or release the guard and exit. commit >= 0: tell the
+// guard the file is whole up to that length first.
+void write_in_child(const std::string& path, const std::string& text, bool kill, int64_t commit = -1) {
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -40,6 +41,7 @@ void write_in_child(const std::string& path, const std::string& text, bool kill)
     if (fd < 0) _exit(2);
     RowBoundaryGuard guard(fd);
     if (::write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size())) _exit(3);
+    if (commit >= 0) guard.commit(static_cast<uint64_t>(commit));
     if (kill) ::raise(SIGKILL);
     guard.release();
     _exit(0);
@@ -67,6 +69,14 @@ TEST(RowBoundaryGuard, KilledWriterLeavesTheLastCompleteRow) {
   const std::string path = temp_path("guard_kill");
   write_in_child(path, "a,b\n1,2\n3,4\n5,", true);
   EXPECT_EQ(settled(path, "a,b\n1,2\n3,4\n"), "a,b\n1,2\n3,4\n");
+  ::unlink(path.c_str());
+}
+
+TEST(RowBoundaryGuard, KilledWriterLeavesTheLastCommittedLength) {
+  const std::string path = temp_path("guard_commit");
+  // Binary records (an MCAP chunk) need not end in a newline: the committed length counts.
+  write_in_child(path, std::string("HEAD\nER") + "CHUNK-IN-PROGRESS\n", true, 7);
+  EXPECT_EQ(settled(path, "HEAD\nER"), "HEAD\nER");
   ::unlink(path.c_str());
 }
 

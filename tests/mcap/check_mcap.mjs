@@ -6,6 +6,8 @@
 // fault (CRC, index, statistics); prints what it checked.
 //
 // Usage: node check_mcap.mjs RECORDING.mcap RECORDING.csv
+//        node check_mcap.mjs --cut RECORDING.mcap   (a killed run's file: every
+//        record whole up to the end, chunk CRCs valid, no footer)
 import { readFileSync } from "node:fs";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
@@ -13,9 +15,10 @@ import { MessageReader } from "@foxglove/omgidl-serialization";
 import { decompress as zstdDecompress } from "fzstd";
 import lz4 from "lz4js";
 
-const [mcapPath, csvPath] = process.argv.slice(2);
-if (!mcapPath || !csvPath) {
-  console.error("usage: node check_mcap.mjs RECORDING.mcap RECORDING.csv");
+const cutMode = process.argv[2] === "--cut";
+const [mcapPath, csvPath] = process.argv.slice(cutMode ? 3 : 2);
+if (!mcapPath || (!csvPath && !cutMode)) {
+  console.error("usage: node check_mcap.mjs RECORDING.mcap RECORDING.csv | --cut RECORDING.mcap");
   process.exit(2);
 }
 const fail = (message) => {
@@ -42,6 +45,13 @@ let sawFooter = false;
 for (let record; (record = stream.nextRecord()); ) {
   if (record.type === "Message") streamed.push(record);
   if (record.type === "Footer") sawFooter = true;
+}
+if (cutMode) {
+  if (sawFooter) fail("a cut file with a footer");
+  if (stream.bytesRemaining() !== 0) fail(`${stream.bytesRemaining()} bytes of a partial record at the end`);
+  if (streamed.length === 0) fail("no message before the cut");
+  console.log(`mcap cut ok: ${streamed.length} messages in whole chunks, nothing partial at the end`);
+  process.exit(0);
 }
 if (!sawFooter || !stream.done()) fail("the stream reader did not reach the footer");
 

@@ -39,4 +39,13 @@ if node "$here/check_mcap.mjs" "$work/zstd/recording.mcap" "$work/changed.csv" >
   fail "the checker accepted a CSV with a changed value"
 fi
 grep -q "FAIL: .* at step 2998" "$work/control.log" || { cat "$work/control.log"; fail "the control failed for another reason"; }
+# SIGKILL mid-recording (lockstep, long): the guard process cuts the file
+# back to its last complete chunk; every record in it is whole.
+"$SBW" run "$SRC/deployment/paper.yaml" --out "$work/killed" --duration 3000 --quiet "${set_mcap[@]}" > /dev/null 2>&1 &
+pid=$!
+sleep 0.6
+kill -KILL $pid
+wait $pid 2>/dev/null
+sleep 0.3  # the guard acts once the writer is gone
+node "$here/check_mcap.mjs" --cut "$work/killed/recording.mcap" || fail "the killed run's MCAP file is not cut at a chunk"
 echo "mcap: all passed"
