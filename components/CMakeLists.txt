@@ -48,6 +48,7 @@ add_library(sbw_components STATIC
   recorder/csv_writer.cc
   recorder/row_boundary_guard.cc
   recorder/mcap_writer.cc
+  recorder/mcap_reader.cc
   recorder/recorder.cc)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # CRC-32 of MCAP chunks and summary
@@ -66,13 +67,15 @@ target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json
 add_library(sbw_dds STATIC dds/dds_transport.cc dds/dds_security.cc)
 target_link_libraries(sbw_dds PUBLIC sbw_runtime PRIVATE fastrtps fmt::fmt spdlog::spdlog)
 
-# Multi-process runs: planning, component processes, supervision, merging, the launcher.
+# Multi-process runs: planning, component processes, supervision, merging, the launcher;
+# and the replay of one component (planned as a process of its own).
 add_library(sbw_distributed STATIC
   app/builtin_transports.cc
   app/component_process.cc
   app/domain_lock.cc
   app/launcher.cc
   app/process_planner.cc
+  app/replay.cc
   app/result_merge.cc
   app/security_init.cc
   app/supervisor.cc)

@@ -28,6 +28,7 @@
 #include "campaign/campaign_runner.h"
 #include "app/exit_codes.h"
 #include "app/launcher.h"
+#include "app/replay.h"
 #include "app/run.h"
 #include "app/security_init.h"
 #include "runtime/atomic_file.h"
@@ -344,6 +345,16 @@ int main(int argc, char** argv) {
   merge->add_option("shards", campaign_args.merge_dirs, "Shard output directories")->required();
   merge->add_flag("--no-report", campaign_args.no_report, "Do not render report.html");
 
+  CLI::App* replay = app.add_subcommand(
+      "replay", "Run one component of a recorded run (MCAP) again against its recorded inputs; compare its outputs");
+  std::string replay_dir, replay_component_name, replay_out;
+  std::vector<std::string> replay_sets;
+  replay->add_option("run_dir", replay_dir, "Output directory of a run recorded as MCAP")->required()->check(CLI::ExistingDirectory);
+  replay->add_option("--component,-c", replay_component_name, "The component to replay")->required();
+  replay->add_option("--set", replay_sets, "Override one value of the run's deployment (e.g. a gain): --set dotted.path=value");
+  replay->add_option("--out,-o", replay_out, "Where replay.csv goes (default RUN_DIR/replay-COMPONENT)")
+      ->check(usable_output_directory());
+
   CLI::App* report = app.add_subcommand("report", "Render DIR/report.html and DIR/runs.csv of a campaign again");
   report->add_option("dir", campaign_args.report_dir, "Campaign output directory")->required();
 
@@ -367,6 +378,16 @@ int main(int argc, char** argv) {
       if (campaign_args.file.empty())
         throw sbw::ConfigError("sbw campaign FILE --out DIR (or: sbw campaign merge --out DIR SHARD_DIR...)");
       return cmd_campaign(campaign_args);
+    }
+    if (*replay) {
+      sbw::ReplayOptions o;
+      o.run_dir = replay_dir;
+      o.component = replay_component_name;
+      o.out_dir = replay_out;
+      for (const std::string& set : replay_sets) o.overrides.push_back(sbw::Override::parse(set));
+      const sbw::ReplayResult r = sbw::replay_component(o, sbw::builtin_components());
+      fmt::print("{}", r.text);
+      return r.identical() ? 0 : 1;
     }
     if (*report) {
       sbw::campaign::render_report(campaign_args.report_dir);

@@ -9,7 +9,9 @@
 #include <fastcdr/FastBuffer.h>
 #include <fastcdr/exceptions/NotEnoughMemoryException.h>
 
+#include <algorithm>
 #include <cstddef>
+#include <cstring>
 
 #include "runtime/topic_type.h"
 
@@ -23,9 +25,13 @@ inline std::size_t max_encoded_cdr_size(const TopicType& type) {
 }
 
 // Writes the encoded sample into buffer[0, capacity); returns its length, or
-// 0 if it does not fit. `little_endian` reports the byte order used.
+// 0 if it does not fit. `little_endian` reports the byte order used. The
+// buffer is zeroed first: Fast CDR skips alignment padding without writing
+// it, and a sample must always give the same bytes (a recording is compared
+// byte for byte, sbw replay checks outputs that way).
 inline std::size_t encode_cdr(const TopicType& type, const void* sample, char* buffer, std::size_t capacity,
                               bool* little_endian = nullptr) {
+  std::memset(buffer, 0, std::min(capacity, max_encoded_cdr_size(type)));
   eprosima::fastcdr::FastBuffer fast(buffer, capacity);
   eprosima::fastcdr::Cdr ser(fast, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
   if (little_endian != nullptr) *little_endian = ser.endianness() == eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS;
