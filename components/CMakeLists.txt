@@ -49,6 +49,8 @@ add_library(sbw_components STATIC
   recorder/row_boundary_guard.cc
   recorder/mcap_writer.cc
   recorder/mcap_reader.cc
+  recorder/recorded_channels.cc
+  recorder/live_server.cc
   recorder/recorder.cc)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # CRC-32 of MCAP chunks and summary
@@ -56,7 +58,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # MCAP chunk compression
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen Threads::Threads
-                      PRIVATE ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4)
+                      PRIVATE ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4 nlohmann_json::nlohmann_json spdlog::spdlog)
 
 # Running deployments in one process, the registry of built-in component types.
 add_library(sbw_app STATIC app/builtin_components.cc app/graph_builder.cc app/output_directory.cc app/result_json.cc

@@ -21,6 +21,7 @@ packages=(
   chromium                                                 # headless render check of campaign report.html
   openssl                                                  # sbw security init: CA, identities, signed documents
   libzstd-dev liblz4-dev zlib1g-dev                        # MCAP recordings: chunk compression, CRC-32
+  libwebsocketpp-dev libasio-dev                           # --live: the Foxglove WebSocket server
 )
 
 # Node.js runs the MCAP test's readers (npm @mcap/core, @foxglove/omgidl-*),

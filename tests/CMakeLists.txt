@@ -92,6 +92,9 @@ set_tests_properties(Campaign.ReportRendersInHeadlessChromium PROPERTIES SKIP_RE
 add_test(NAME Mcap.ReadBackByMcapCoreEqualsTheCsv
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap/mcap_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
 set_tests_properties(Mcap.ReadBackByMcapCoreEqualsTheCsv PROPERTIES TIMEOUT 300)
+add_test(NAME Live.FoxgloveClientGetsEveryTopicDuringRunAndLaunch
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mcap/live_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
+set_tests_properties(Live.FoxgloveClientGetsEveryTopicDuringRunAndLaunch PROPERTIES TIMEOUT 300)
 add_test(NAME Replay.EveryComponentReplaysBitIdenticallyAndAChangedGainShowsItsDifference
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
 set_tests_properties(Replay.EveryComponentReplaysBitIdenticallyAndAChangedGainShowsItsDifference PROPERTIES TIMEOUT 300)

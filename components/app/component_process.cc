@@ -54,7 +54,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   {
     std::unique_ptr<Transport> transport = transport_type.create(d, assignment.plan);
     // Ours, built exactly as in one process (remaps, the whole deployment's topics, faults).
-    RunGraph graph(d, components, *transport, options.out_dir, self, assignment.remote);
+    RunGraph graph(d, components, *transport, options.out_dir, self, assignment.remote, options.files);
     Executor& executor = graph.executor();
     ProgressObserver progress([&self](int64_t k, int64_t total) {
       spdlog::info("[{}] step {}/{} ({:.0f} %)", self, k, total,

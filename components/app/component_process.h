@@ -7,6 +7,7 @@
 // that runs the recorder writes DIR/recording.csv.
 
 #include <atomic>
+#include <map>
 #include <string>
 
 #include "runtime/deployment.h"
@@ -27,6 +28,8 @@ struct ComponentProcessOptions {
   // deployment's (hash and seed), as processes started by hand on several
   // hosts need unless they are all given the same --run-nonce.
   uint64_t run_nonce = 0;
+  // BuildContext::files of its components (e.g. "live": the recorder's live view).
+  std::map<std::string, std::string> files;
 };
 
 // Runs one process of `d`; returns its exit code (app/exit_codes.h).

@@ -50,6 +50,11 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
     nonce = (static_cast<uint64_t>(entropy()) << 32 | entropy()) | 1;  // never 0
   }
   const auto start = Clock::now();
+  std::string live_process;  // the first process with a recorder
+  for (const ComponentSpec& c : d.components)
+    if (c.type == "recorder" && live_process.empty()) live_process = c.process;
+  if (!options.live.empty() && live_process.empty())
+    throw ConfigError(fmt::format("--live: '{}' has no recorder component to serve the live view", d.name));
   std::vector<ChildSpec> children;
   std::vector<std::string> result_files;
   for (const std::string& process : d.processes()) {
@@ -59,6 +64,10 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
                     {options.executable, "process", process, "--deployment", resolved, "--out", options.out_dir,
                      "--run-nonce", std::to_string(nonce)}};
     if (process != reporter) child.argv.push_back("--quiet");
+    if (!options.live.empty() && process == live_process) {
+      child.argv.push_back("--live");
+      child.argv.push_back(options.live);
+    }
     children.push_back(child);
     result_files.push_back(options.out_dir + "/" + kProcessDir + "/" + process + ".json");
   }

@@ -25,6 +25,8 @@ struct LaunchOptions {
   // for a launch of every process; with `host`, 0 stays 0 (the hosts of one
   // run must agree: give every host's launch the same --run-nonce).
   uint64_t run_nonce = 0;
+  // "[ADDRESS:]PORT": the process of the first recorder serves the live view.
+  std::string live;
 };
 
 struct LaunchReport {

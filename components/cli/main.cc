@@ -29,6 +29,7 @@
 #include "app/exit_codes.h"
 #include "app/launcher.h"
 #include "app/replay.h"
+#include "recorder/live_server.h"
 #include "app/run.h"
 #include "app/security_init.h"
 #include "runtime/atomic_file.h"
@@ -64,7 +65,28 @@ struct RunArgs {
   bool quiet = false;
   bool is_process = false;
   uint64_t run_nonce = 0;  // launch/process/component: mixed into the run id (0: none / random per launch)
+  std::string live;        // --live [ADDRESS:]PORT: the recorder serves a Foxglove live view
 };
+
+// --live on run, launch, component and process (not part of the deployment:
+// watching a run does not change it, nor its hashes).
+void add_live_option(CLI::App& cmd, RunArgs& a) {
+  cmd.add_option("--live", a.live,
+                 "Serve a live view for Foxglove (WebSocket, ws://ADDRESS:PORT) from the recorder; "
+                 "[ADDRESS:]PORT, address 127.0.0.1 unless given")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            try {
+              std::string address;
+              uint16_t port = 0;
+              sbw::parse_live_endpoint(text, address, port);
+              return std::string();
+            } catch (const std::exception& e) {
+              return std::string(e.what());
+            }
+          },
+          "[ADDRESS:]PORT"));
+}
 
 // --seed, --duration and --domain-id are shorthands for --set; the --set
 // assignments follow them, in the order given (a later one wins).
@@ -109,7 +131,7 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
     spdlog::info("launching '{}' ({} components, DDS domain {}) into {}", d.name, d.components.size(),
                  d.dds.domain_id, a.out_dir);
   const sbw::LaunchReport r = sbw::launch_deployment(d, sbw::builtin_components(), sbw::builtin_transports(),
-                                                     {a.out_dir, a.host, self_executable(), &g_stop, a.run_nonce});
+                                                     {a.out_dir, a.host, self_executable(), &g_stop, a.run_nonce, a.live});
   fmt::print("{}", sbw::summary_text(d, r.run));
   fmt::print("  launch to step 0: {:.3f} s\n", r.launch_to_step0_seconds);
   print_result_files(a.out_dir, r.run);
@@ -120,7 +142,9 @@ int cmd_component(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
   install_stop_handlers();
   return sbw::run_component_process(d, sbw::builtin_components(), sbw::builtin_transports(),
-                                    {a.component, a.is_process, a.out_dir, !a.quiet, &g_stop, a.run_nonce});
+                                    {a.component, a.is_process, a.out_dir, !a.quiet, &g_stop, a.run_nonce,
+                                     a.live.empty() ? std::map<std::string, std::string>{}
+                                                    : std::map<std::string, std::string>{{"live", a.live}}});
 }
 
 // --out: a directory that can be made or already is one.
@@ -154,6 +178,7 @@ void add_process_options(CLI::App& cmd, RunArgs& a) {
       ->required()
       ->check(usable_output_directory());
   add_run_overrides(cmd, a);
+  add_live_option(cmd, a);
 }
 
 int cmd_run(const CLI::App& cmd, const RunArgs& a) {
@@ -162,6 +187,7 @@ int cmd_run(const CLI::App& cmd, const RunArgs& a) {
   sbw::RunOptions options;
   options.out_dir = a.out_dir;
   options.stop = &g_stop;
+  if (!a.live.empty()) options.files["live"] = a.live;
   if (!a.quiet)
     options.progress = [](int64_t done, int64_t total) {
       spdlog::info("step {}/{} ({:.0f} %)", done, total, 100.0 * static_cast<double>(done) / static_cast<double>(total));
@@ -279,6 +305,7 @@ int main(int argc, char** argv) {
   run->add_option("deployment", run_args.deployment, "Deployment YAML file")->required();
   run->add_option("--out,-o", run_args.out_dir, "Output directory (created if missing)")->required()->check(usable_output_directory());
   add_run_overrides(*run, run_args);
+  add_live_option(*run, run_args);
 
   RunArgs launch_args;
   CLI::App* launch =
@@ -292,6 +319,7 @@ int main(int argc, char** argv) {
                      "Run-id nonce of the children (default: random; with --host: 0, or give every host's launch the "
                      "same)");
   add_run_overrides(*launch, launch_args);
+  add_live_option(*launch, launch_args);
 
   RunArgs component_args;
   CLI::App* component = app.add_subcommand(

@@ -1,6 +1,7 @@
 #include "recorder/recorder.h"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <map>
 #include <set>
@@ -93,6 +94,7 @@ RecorderComponent::RecorderComponent(std::string name, const Params& params, con
   }
   row_.resize(columns_.size());
   reset();
+  if (auto it = ctx.files.find("live"); it != ctx.files.end()) open_live(it->second);
 }
 
 RecorderComponent::~RecorderComponent() { finish(); }
@@ -112,77 +114,88 @@ void RecorderComponent::reset() {
   writer_ = std::make_unique<CsvWriter>(path_, fmt::format("{}", fmt::join(columns_, ",")), columns_.size());
 }
 
-void RecorderComponent::open_mcap() {
-  mcap_ = std::make_unique<McapWriter>(path_, McapWriter::compression_of(params_.compression), params_.index);
-  std::map<std::string, uint16_t> schemas;  // IDL type name -> schema id
-  auto schema_of = [&](const TopicType& type) {
-    auto it = schemas.find(type.idl_name());
-    if (it != schemas.end()) return it->second;
-    const std::string idl = idl_schema_for(type.idl_name());
-    if (idl.empty()) throw std::runtime_error("recording: no IDL text is registered for " + type.idl_name());
-    return schemas[type.idl_name()] = mcap_->add_schema(type.idl_name(), "omgidl", idl);
-  };
-  topic_channels_.clear();
-  delivered_channels_.clear();
-  std::size_t largest = 0;
-  for (const InputPortBase* in : recorded_) {
-    topic_channels_.push_back(mcap_->add_channel(schema_of(in->type()), in->topic(), "cdr"));
-    largest = std::max(largest, max_encoded_cdr_size(in->type()));
-  }
-  for (const Delivered& d : delivered_)
-    delivered_channels_.push_back(mcap_->add_channel(schema_of(d.input->type()), d.input->topic() + ".delivered", "cdr"));
-  faults_channel_ = 0;
-  if (faults_ && !faults_->faults().empty()) {
-    std::string properties;
-    for (const FaultInstance& f : faults_->faults()) {
-      properties += fmt::format("{}\"{}.active\":{{\"type\":\"number\"}}", properties.empty() ? "" : ",", f.name());
-      if (f.schedule.is_ramp()) properties += fmt::format(",\"{}.level\":{{\"type\":\"number\"}}", f.name());
-    }
-    const uint16_t schema =
-        mcap_->add_schema("sbw.faults", "jsonschema", "{\"type\":\"object\",\"properties\":{" + properties + "}}");
-    faults_channel_ = mcap_->add_channel(schema, "faults", "json");
-  }
-  cdr_.resize(largest);
+std::vector<RecordedChannel> RecorderComponent::channels() const {
+  std::vector<std::pair<std::string, const TopicType*>> topics, delivered;
+  for (const InputPortBase* in : recorded_) topics.emplace_back(in->topic(), &in->type());
+  for (const Delivered& d : delivered_) delivered.emplace_back(d.input->topic(), &d.input->type());
+  return recorded_channels(topics, delivered, faults_.get());
 }
 
-// One message per recorded topic, per delivered topic (unless dropped) and for the faults.
-void RecorderComponent::step_mcap(const StepContext& ctx, const std::vector<const void*>& delivered) {
+void RecorderComponent::open_mcap() {
+  mcap_ = std::make_unique<McapWriter>(path_, McapWriter::compression_of(params_.compression), params_.index);
+  std::map<std::string, uint16_t> schemas;  // schema name -> id
+  mcap_channels_.clear();
+  for (const RecordedChannel& c : channels()) {
+    auto it = schemas.find(c.schema_name);
+    const uint16_t schema = it != schemas.end()
+                                ? it->second
+                                : schemas[c.schema_name] = mcap_->add_schema(c.schema_name, c.schema_encoding, c.schema);
+    mcap_channels_.push_back(mcap_->add_channel(schema, c.topic, c.message_encoding));
+  }
+}
+
+void RecorderComponent::open_live(const std::string& endpoint) {
+  std::string address;
+  uint16_t port = 0;
+  parse_live_endpoint(endpoint, address, port);
+  std::vector<LiveChannel> live;
+  const std::vector<RecordedChannel> list = channels();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const RecordedChannel& c = list[i];
+    live.push_back({static_cast<uint32_t>(i + 1), c.topic, c.message_encoding, c.schema_name, c.schema,
+                    c.schema_encoding});
+  }
+  live_ = std::make_unique<LiveServer>(address, port, "sbw " + name(), std::move(live));
+  spdlog::info("[{}] live view (Foxglove WebSocket) on ws://{}:{}", name(), address, live_->port());
+}
+
+// The step's messages: every recorded topic, the delivered ones (unless
+// dropped), the faults; into the MCAP file and to the live view's clients.
+void RecorderComponent::emit_messages(const StepContext& ctx, const std::vector<const void*>& delivered) {
+  const bool to_live = live_ && live_->has_subscribers() && live_due();
+  if (!mcap_ && !to_live) return;
   const uint64_t time = static_cast<uint64_t>(ctx.step * period_ns_);
   const uint32_t sequence = static_cast<uint32_t>(ctx.step);
-  auto add = [&](uint16_t channel, const TopicType& type, const void* sample) {
-    const std::size_t n = encode_cdr(type, sample, cdr_.data(), cdr_.size());
-    mcap_->add_message(channel, sequence, time, time, cdr_.data(), n);
+  auto send = [&](std::size_t channel, const char* data, std::size_t size) {
+    if (mcap_) mcap_->add_message(mcap_channels_[channel], sequence, time, time, data, size);
+    if (to_live) live_->publish(static_cast<uint32_t>(channel + 1), time, data, size);
   };
-  for (std::size_t i = 0; i < recorded_.size(); ++i) add(topic_channels_[i], recorded_[i]->type(), recorded_[i]->current());
-  for (std::size_t i = 0; i < delivered_.size(); ++i)
-    if (delivered[i] != nullptr) add(delivered_channels_[i], delivered_[i].input->type(), delivered[i]);
-  if (faults_channel_ != 0) {
-    json_ = "{";
-    for (const FaultInstance& f : faults_->faults()) {
-      if (json_.size() > 1) json_ += ',';
-      json_ += fmt::format("\"{}.active\":{}", f.name(), f.schedule.active(ctx.step) ? 1 : 0);
-      if (f.schedule.is_ramp()) {
-        json_ += fmt::format(",\"{}.level\":", f.name());
-        CsvWriter::append_number(json_, f.schedule.level(ctx.step));
-      }
-    }
-    json_ += '}';
-    mcap_->add_message(faults_channel_, sequence, time, time, json_.data(), json_.size());
+  auto encoded = [&](std::size_t channel, const TopicType& type, const void* sample) {
+    if (cdr_.size() < max_encoded_cdr_size(type)) cdr_.resize(max_encoded_cdr_size(type));
+    send(channel, cdr_.data(), encode_cdr(type, sample, cdr_.data(), cdr_.size()));
+  };
+  std::size_t channel = 0;
+  for (const InputPortBase* in : recorded_) encoded(channel++, in->type(), in->current());
+  for (std::size_t i = 0; i < delivered_.size(); ++i, ++channel)
+    if (delivered[i] != nullptr) encoded(channel, delivered_[i].input->type(), delivered[i]);
+  if (faults_ && !faults_->faults().empty()) {
+    faults_message(*faults_, ctx.step, json_);
+    send(channel, json_.data(), json_.size());
   }
-  mcap_->boundary();
+  if (mcap_) mcap_->boundary();
+}
+
+// The live view gets a step at most every live_interval of wall time: a
+// lockstep run goes far faster than anyone watches, and a real-time loop
+// must not pay a message per topic per millisecond for it.
+bool RecorderComponent::live_due() {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_live_ < live_interval_) return false;
+  last_live_ = now;
+  return true;
 }
 
 StepStatus RecorderComponent::step(const StepContext& ctx) {
-  if (mcap_) {
-    if (mcap_->failed()) return StepStatus::failed("recording: " + mcap_->error());
-    ++rows_;
+  if (mcap_ || (live_ && !writer_)) {
+    if (mcap_ && mcap_->failed()) return StepStatus::failed("recording: " + mcap_->error());
+    if (mcap_) ++rows_;
     std::vector<const void*>& got = delivered_samples_;
     got.resize(delivered_.size());
     for (std::size_t i = 0; i < delivered_.size(); ++i) {
       const void* produced = delivered_[i].input->current();
       got[i] = delivered_[i].chain->deliver(produced, delivered_[i].input->type().header(produced).step());
     }
-    step_mcap(ctx, got);
+    emit_messages(ctx, got);
     return StepStatus::ok();
   }
   if (!writer_) return StepStatus::ok();
@@ -196,10 +209,13 @@ StepStatus RecorderComponent::step(const StepContext& ctx) {
     in->type().values(in->current(), out);
     out += in->type().fields().size();
   }
-  for (Delivered& d : delivered_) {
+  delivered_samples_.resize(delivered_.size());
+  for (std::size_t k = 0; k < delivered_.size(); ++k) {
+    Delivered& d = delivered_[k];
     const TopicType& type = d.input->type();
     const void* produced = d.input->current();
     const void* got = d.chain->deliver(produced, type.header(produced).step());
+    delivered_samples_[k] = got;
     for (std::size_t i : d.fields) *out++ = got != nullptr ? type.value(got, i) : 0.0;
   }
   if (faults_)
@@ -208,6 +224,7 @@ StepStatus RecorderComponent::step(const StepContext& ctx) {
       if (f.schedule.is_ramp()) *out++ = f.schedule.level(ctx.step);
     }
   writer_->add_row(row_.data());
+  if (live_) emit_messages(ctx, delivered_samples_);
   return StepStatus::ok();
 }
 

@@ -25,6 +25,10 @@
 // (no message for a step whose sample was dropped) and the faults' state is
 // channel "faults" (JSON: {"NAME.active": 0|1, "NAME.level": x}).
 //
+// Live view: with BuildContext::files["live"] = "[ADDRESS:]PORT" (sbw run/launch
+// --live) the same channels are served to Foxglove over its WebSocket protocol
+// (recorder/live_server.h), at most one step every 20 ms of wall time.
+//
 // With faults (runtime/faults.h), after the topics: for each recorded topic
 // that sensor or communication faults act on, what a consumer got,
 // TOPIC.delivered.FIELD (every field for a communication fault, the faulted
@@ -32,12 +36,15 @@
 // consumer they all act on); then for every fault NAME.active (0 or 1), and
 // NAME.level for a ramp.
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "recorder/csv_writer.h"
+#include "recorder/live_server.h"
 #include "recorder/mcap_writer.h"
+#include "recorder/recorded_channels.h"
 #include "runtime/component.h"
 #include "runtime/delivery_chain.h"
 #include "runtime/fault_set.h"
@@ -95,12 +102,17 @@ class RecorderComponent final : public Component {
   std::vector<std::string> columns_;
   std::vector<double> row_;
   std::unique_ptr<CsvWriter> writer_;
-  // format: mcap
+  // Messages: format mcap, and the live view.
+  std::vector<RecordedChannel> channels() const;
   void open_mcap();
-  void step_mcap(const StepContext& ctx, const std::vector<const void*>& delivered);
+  void open_live(const std::string& endpoint);
+  void emit_messages(const StepContext& ctx, const std::vector<const void*>& delivered);
+  bool live_due();
   std::unique_ptr<McapWriter> mcap_;
-  std::vector<uint16_t> topic_channels_, delivered_channels_;
-  uint16_t faults_channel_ = 0;
+  std::vector<uint16_t> mcap_channels_;  // by recorded_channels() index
+  std::unique_ptr<LiveServer> live_;
+  std::chrono::steady_clock::duration live_interval_ = std::chrono::milliseconds(20);
+  std::chrono::steady_clock::time_point last_live_{};
   std::vector<char> cdr_;  // one encoded sample
   std::vector<const void*> delivered_samples_;
   std::string json_;

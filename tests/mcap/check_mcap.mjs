@@ -14,6 +14,7 @@ import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
 import { decompress as zstdDecompress } from "fzstd";
 import lz4 from "lz4js";
+import { columnOf, flatten, readCsv } from "./sbw_columns.mjs";
 
 const cutMode = process.argv[2] === "--cut";
 const [mcapPath, csvPath] = process.argv.slice(cutMode ? 3 : 2);
@@ -92,24 +93,8 @@ for (const [id, channel] of reader.channelsById) {
   }
 }
 
-// Payload fields of a decoded sample, flattened as the CSV names them
-// (arrays as NAME_1..NAME_n, booleans as 0/1), the header left out.
-function flatten(sample) {
-  const out = [];
-  for (const [name, value] of Object.entries(sample)) {
-    if (name === "header") continue;
-    if (ArrayBuffer.isView(value) || Array.isArray(value))
-      Array.from(value).forEach((v, i) => out.push([`${name}_${i + 1}`, Number(v)]));
-    else out.push([name, typeof value === "boolean" ? (value ? 1 : 0) : Number(value)]);
-  }
-  return out;
-}
-
 // The CSV: header and rows as the numbers they read back as.
-const lines = readFileSync(csvPath, "utf8").split("\n").filter((l) => l.length > 0);
-const columns = lines[0].split(",");
-const columnIndex = new Map(columns.map((c, i) => [c, i]));
-const rows = lines.slice(1).map((l) => l.split(",").map(Number));
+const { lines, columns, index: columnIndex, rows } = readCsv(csvPath);
 
 // Field names shared by two recorded topics are TOPIC.FIELD in the CSV.
 const topicChannels = [...reader.channelsById.values()].filter(
@@ -123,11 +108,6 @@ for (const c of topicChannels) {
   for (const [f] of flatten(decoders.get(c.id)(m.data))) uses.set(f, (uses.get(f) ?? 0) + 1);
 }
 
-function columnOf(channel, field) {
-  if (channel.topic.endsWith(".delivered")) return `${channel.topic}.${field}`;
-  if (channel.messageEncoding === "json") return field;
-  return uses.get(field) > 1 ? `${channel.topic}.${field}` : field;
-}
 
 let compared = 0;
 const covered = new Set(["t"]);
@@ -146,7 +126,7 @@ for (const m of streamed) {
   }
   const fields = channel.messageEncoding === "json" ? Object.entries(sample) : flatten(sample);
   for (const [field, value] of fields) {
-    const name = columnOf(channel, field);
+    const name = columnOf(channel.topic, field, channel.messageEncoding === "json", uses);
     const i = columnIndex.get(name);
     if (i === undefined) {
       // The CSV keeps only the faulted fields of a delivered topic, and only
