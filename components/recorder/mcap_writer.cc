@@ -188,15 +188,14 @@ void McapWriter::hand_over_chunk() {
   wake_.notify_one();
   chunk_ = PendingChunk{};
   {
-    // A buffer the worker has written out, if one is back: its pages are
-    // already mapped (a fresh MiB costs 256 page faults on the loop thread).
+    // A chunk the worker has written out, if one is back: its buffers keep
+    // their memory (a fresh MiB costs 256 page faults on the loop thread).
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!spare_records_.empty()) {
-      chunk_.records = std::move(spare_records_.back());
-      spare_records_.pop_back();
+    if (!spare_chunks_.empty()) {
+      chunk_ = std::move(spare_chunks_.back());
+      spare_chunks_.pop_back();
     }
   }
-  chunk_.records.clear();
   chunk_.records.reserve(chunk_bytes_ + 64 * 1024);
 }
 
@@ -299,8 +298,12 @@ void McapWriter::worker() {
       if (failed_) continue;
     }
     write_chunk(chunk);
+    chunk.records.clear();
+    for (auto& entries : chunk.index) entries.clear();
+    chunk.start_time = chunk.end_time = 0;
+    chunk.messages = 0;
     std::lock_guard<std::mutex> lock(mutex_);
-    if (spare_records_.size() < 2) spare_records_.push_back(std::move(chunk.records));
+    if (spare_chunks_.size() < 2) spare_chunks_.push_back(std::move(chunk));
   }
 }
 

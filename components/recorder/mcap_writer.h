@@ -108,7 +108,7 @@ class McapWriter {
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<PendingChunk> queue_;
-  std::vector<std::string> spare_records_;  // written-out chunk buffers, for reuse
+  std::vector<PendingChunk> spare_chunks_;  // written out, emptied, their memory kept for reuse
   std::string compressed_;                  // worker thread only
   bool closing_ = false;
   bool failed_ = false;

@@ -161,8 +161,8 @@ void RecorderComponent::emit_messages(const StepContext& ctx, const std::vector<
     if (to_live) live_->publish(static_cast<uint32_t>(channel + 1), time, data, size);
   };
   auto encoded = [&](std::size_t channel, const TopicType& type, const void* sample) {
-    if (cdr_.size() < max_encoded_cdr_size(type)) cdr_.resize(max_encoded_cdr_size(type));
-    send(channel, cdr_.data(), encode_cdr(type, sample, cdr_.data(), cdr_.size()));
+    const auto [data, size] = encoder_.encode(type, sample);
+    send(channel, data, size);
   };
   std::size_t channel = 0;
   for (const InputPortBase* in : recorded_) encoded(channel++, in->type(), in->current());

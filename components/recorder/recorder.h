@@ -45,6 +45,7 @@
 #include "recorder/live_server.h"
 #include "recorder/mcap_writer.h"
 #include "recorder/recorded_channels.h"
+#include "runtime/cdr_encoding.h"
 #include "runtime/component.h"
 #include "runtime/delivery_chain.h"
 #include "runtime/fault_set.h"
@@ -113,7 +114,7 @@ class RecorderComponent final : public Component {
   std::unique_ptr<LiveServer> live_;
   std::chrono::steady_clock::duration live_interval_ = std::chrono::milliseconds(20);
   std::chrono::steady_clock::time_point last_live_{};
-  std::vector<char> cdr_;  // one encoded sample
+  CdrEncoder encoder_;
   std::vector<const void*> delivered_samples_;
   std::string json_;
   int64_t period_ns_ = 0;

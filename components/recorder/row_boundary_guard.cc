@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -25,9 +26,13 @@ constexpr char kCommitted = 'c';  // followed by the committed length (8 bytes)
   signal(SIGTERM, SIG_IGN);
   signal(SIGHUP, SIG_IGN);
   signal(SIGPIPE, SIG_IGN);
-  const long max_fd = sysconf(_SC_OPEN_MAX);
-  for (int other = 3; other < (max_fd > 0 && max_fd < 65536 ? max_fd : 65536); ++other)
-    if (other != fd && other != pipe_read) ::close(other);
+  // Every other descriptor closed, in three ranges around the two kept
+  // (close_range: one system call, not one per possible descriptor).
+  const unsigned low = static_cast<unsigned>(std::min(fd, pipe_read));
+  const unsigned high = static_cast<unsigned>(std::max(fd, pipe_read));
+  if (low > 3) ::close_range(3, low - 1, 0);
+  if (high > low + 1) ::close_range(low + 1, high - 1, 0);
+  ::close_range(high + 1, ~0U, 0);
   // Messages (a sequenced-packet socket keeps them whole): 'k' the file is
   // complete; 'c' + length: the file is whole up to there. End of file or an
   // error: the writer is gone.

@@ -12,6 +12,9 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstring>
+#include <memory>
+#include <string>
+#include <utility>
 
 #include "runtime/topic_type.h"
 
@@ -43,5 +46,42 @@ inline std::size_t encode_cdr(const TopicType& type, const void* sample, char* b
   }
   return ser.getSerializedDataLength();
 }
+
+// The same bytes as encode_cdr, for a stream of samples (a recorder): one
+// buffer and one serializer reused, and only the bytes the previous sample
+// used zeroed again - a recorder encodes ten samples a step.
+class CdrEncoder {
+ public:
+  CdrEncoder() : buffer_(4096, '\0'), fast_(buffer_.data() + 4, buffer_.size() - 4), cdr_(make()) {}
+  // The encoded sample, valid until the next call.
+  std::pair<const char*, std::size_t> encode(const TopicType& type, const void* sample) {
+    if (max_encoded_cdr_size(type) > buffer_.size()) {
+      buffer_.assign(max_encoded_cdr_size(type), '\0');
+      fast_ = eprosima::fastcdr::FastBuffer(buffer_.data() + 4, buffer_.size() - 4);
+      cdr_ = make();
+      used_ = 0;
+    }
+    std::memset(buffer_.data(), 0, used_);
+    // The encapsulation written here (plain CDR, this host's byte order) and
+    // the struct after it by a serializer without one, aligned from the same
+    // origin: the bytes of encode_cdr, without Fast CDR's per-call setup.
+    buffer_[0] = 0;
+    buffer_[1] = eprosima::fastcdr::Cdr::DEFAULT_ENDIAN == eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS ? 1 : 0;
+    cdr_->reset();
+    type.serialize(sample, *cdr_);
+    used_ = 4 + cdr_->getSerializedDataLength();
+    return {buffer_.data(), used_};
+  }
+
+ private:
+  std::unique_ptr<eprosima::fastcdr::Cdr> make() {
+    return std::make_unique<eprosima::fastcdr::Cdr>(fast_, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                                                    eprosima::fastcdr::Cdr::CORBA_CDR);
+  }
+  std::string buffer_;
+  eprosima::fastcdr::FastBuffer fast_;
+  std::unique_ptr<eprosima::fastcdr::Cdr> cdr_;
+  std::size_t used_ = 0;
+};
 
 }  // namespace sbw
