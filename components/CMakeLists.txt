@@ -76,6 +76,7 @@ add_library(sbw_distributed STATIC
   app/component_process.cc
   app/domain_lock.cc
   app/launcher.cc
+  app/participant_ports.cc
   app/process_planner.cc
   app/replay.cc
   app/result_merge.cc

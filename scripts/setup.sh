@@ -22,6 +22,7 @@ packages=(
   openssl                                                  # sbw security init: CA, identities, signed documents
   libzstd-dev liblz4-dev zlib1g-dev                        # MCAP recordings: chunk compression, CRC-32
   libwebsocketpp-dev libasio-dev                           # --live: the Foxglove WebSocket server
+  cyclonedds-dev cyclonedds-tools                          # the interop test: a Cyclone DDS reader of a launch
 )
 
 # Node.js runs the MCAP test's readers (npm @mcap/core, @foxglove/omgidl-*),

@@ -1,5 +1,7 @@
 #include "app/launcher.h"
 
+#include "app/participant_ports.h"
+
 #include <fmt/format.h>
 
 #include <chrono>
@@ -38,6 +40,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   // recorder, typically) prints the run's progress; the others are quiet.
   const std::string reporter = d.find(order.back())->process;
   const DomainLock domain(d.dds.domain_id, options.host, options.out_dir);
+  check_participant_ports_free(d, options.host);
   OutputDirectory out(options.out_dir, "sbw launch " + d.file);
   std::filesystem::remove_all(options.out_dir + "/" + kProcessDir);
   std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);

@@ -34,6 +34,13 @@ ProcessAssignment plan_process(const Deployment& d, const ComponentRegistry& reg
   const DeploymentTopics topics = map_topics(d, registry);
   std::map<std::string, std::string> process_of_component;
   for (const ComponentSpec& c : d.components) process_of_component[c.name] = c.process;
+  for (const std::string& topic : d.dds.wait_for_readers)
+    if (!topics.producer.count(topic)) {
+      std::vector<std::string> names;
+      for (const auto& [t, _] : topics.producer) names.push_back(t);
+      throw ConfigError(fmt::format("{}: dds.wait_for_readers: no component publishes topic '{}' (published: {})",
+                                    d.file, topic, fmt::join(names, ", ")));
+    }
 
   ProcessAssignment a;
   ProcessPlan& plan = a.plan;

@@ -56,6 +56,9 @@ Duration_t seconds(double s) {
   return Duration_t(static_cast<int32_t>(whole), static_cast<uint32_t>((s - whole) * 1e9));
 }
 
+// How long the barrier holds after readers outside the run matched (connect()).
+constexpr std::chrono::milliseconds kOutsideSettle{500};
+
 // RTPS well-known ports (spec 9.6.1.1): metatraffic unicast of a participant.
 uint32_t metatraffic_unicast_port(int64_t domain, int participant_id) {
   return static_cast<uint32_t>(7400 + 250 * domain + 10 + 2 * participant_id);
@@ -113,6 +116,7 @@ struct DdsTransport::Impl {
     dds::DataWriter* writer = nullptr;
     dds::DataReader* reader = nullptr;
     std::vector<std::string> expected_readers;
+    int outside_readers = 0;  // dds.wait_for_readers: readers outside the run to wait for
     std::string producer;
   };
   std::vector<Endpoint> endpoints;
@@ -400,6 +404,13 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
     loc.port = metatraffic_unicast_port(s.domain_id, peer.index);
     builtin.initialPeersList.push_back(loc);
   }
+  for (const std::string& extra : s.extra_peers) {  // "IPv4:PORT", checked by the deployment
+    const std::size_t colon = extra.rfind(':');
+    Locator_t loc;
+    IPLocator::setIPv4(loc, extra.substr(0, colon));
+    loc.port = static_cast<uint32_t>(std::stoul(extra.substr(colon + 1)));
+    builtin.initialPeersList.push_back(loc);
+  }
   pq.transport().use_builtin_transports = false;
   if (s.shared_memory)
     pq.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
@@ -446,10 +457,15 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
     Impl::Endpoint e;
     e.topic = r.topic;
     e.expected_readers = r.remote_readers;
+    e.outside_readers = r.local_producer ? static_cast<int>(std::count(s.wait_for_readers.begin(),
+                                                                       s.wait_for_readers.end(), r.topic))
+                                         : 0;
     e.producer = r.producer;
-    if (r.local_producer && !r.remote_readers.empty()) e.writer = m.publisher->create_datawriter(t, m.writer_qos());
+    // A writer for every topic read in another process, or by a tool outside the run.
+    const bool publish = r.local_producer && (!r.remote_readers.empty() || e.outside_readers > 0);
+    if (publish) e.writer = m.publisher->create_datawriter(t, m.writer_qos());
     if (!r.local_producer) e.reader = m.subscriber->create_datareader(t, m.reader_qos());
-    if ((r.local_producer && !r.remote_readers.empty() && e.writer == nullptr) ||
+    if ((publish && e.writer == nullptr) ||
         (!r.local_producer && e.reader == nullptr))
       throw std::runtime_error(s.security.enabled
                                    ? permissions_hint(s.security, plan.self, "sbw_" + r.topic, r.local_producer)
@@ -486,15 +502,23 @@ RunOutcome DdsTransport::connect() {
   const auto deadline = Clock::now() + std::chrono::duration<double>(m.settings.match_timeout);
   auto last_ready = Clock::now() - std::chrono::seconds(1);
   bool announced = false;
+  bool has_outside_readers = false;
+  for (const Impl::Endpoint& e : m.endpoints) has_outside_readers |= e.outside_readers > 0;
+  Clock::time_point outside_matched_at{};
   for (;;) {
     std::vector<std::string> missing;
     for (const Impl::Endpoint& e : m.endpoints) {
       if (e.writer != nullptr) {
         dds::PublicationMatchedStatus st;
         e.writer->get_publication_matched_status(st);
-        if (st.current_count < static_cast<int32_t>(e.expected_readers.size()))
-          missing.push_back(fmt::format("topic '{}': {} of {} readers ({})", e.topic, st.current_count,
-                                        e.expected_readers.size(), fmt::join(e.expected_readers, ", ")));
+        const int32_t expected = static_cast<int32_t>(e.expected_readers.size()) + e.outside_readers;
+        if (st.current_count < expected)
+          missing.push_back(fmt::format("topic '{}': {} of {} readers ({}{})", e.topic, st.current_count, expected,
+                                        fmt::join(e.expected_readers, ", "),
+                                        e.outside_readers > 0
+                                            ? fmt::format("{}{} outside the run: dds.wait_for_readers",
+                                                          e.expected_readers.empty() ? "" : ", ", e.outside_readers)
+                                            : ""));
       }
       if (e.reader != nullptr) {
         dds::SubscriptionMatchedStatus st;
@@ -502,7 +526,17 @@ RunOutcome DdsTransport::connect() {
         if (st.current_count < 1) missing.push_back(fmt::format("topic '{}': no writer ({})", e.topic, e.producer));
       }
     }
-    const bool matched = missing.empty();
+    // A reader outside the run can match our writer before it has discovered
+    // the writer itself, and then drops what arrives meanwhile (measured: a
+    // Cyclone reader lost the first 50-90 steps). So once every reader is
+    // matched, the barrier holds a settle time before this process is ready.
+    bool matched = missing.empty();
+    if (matched && has_outside_readers) {
+      if (outside_matched_at == Clock::time_point{}) outside_matched_at = Clock::now();
+      matched = Clock::now() - outside_matched_at >= kOutsideSettle;
+    } else if (!matched) {
+      outside_matched_at = {};
+    }
     if (matched && (!announced || Clock::now() - last_ready > std::chrono::milliseconds(200))) {
       m.publish_progress(-1, kRunning, "ready");  // repeated: a peer may match our writer late
       announced = true;

@@ -466,6 +466,19 @@ std::vector<const ComponentSpec*> Deployment::members(const std::string& process
   return out;
 }
 
+Check<std::vector<std::string>> DdsSettings::ipv4_ports() {
+  return [](const std::vector<std::string>& peers) {
+    for (const std::string& p : peers) {
+      int a[4], port;
+      char tail;
+      if (std::sscanf(p.c_str(), "%d.%d.%d.%d:%d%c", &a[0], &a[1], &a[2], &a[3], &port, &tail) != 5 ||
+          std::any_of(a, a + 4, [](int x) { return x < 0 || x > 255; }) || port < 1 || port > 65535)
+        return fmt::format("must be IPv4:PORT entries (e.g. 127.0.0.1:7650), got '{}'", p);
+    }
+    return std::string();
+  };
+}
+
 Check<int64_t> DdsSettings::in_domain_range() {
   return [](const int64_t& id) {
     return (id >= 0 && id <= 232) ? std::string() : fmt::format("must be in [0, 232], got {}", id);

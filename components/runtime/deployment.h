@@ -51,6 +51,13 @@ struct DdsSettings {
   double lease_duration = 0.0;
   int64_t lookahead = 16;         // steps a process may run ahead of the slowest peer
   DdsSecurity security;
+  // Participants outside the run (a Cyclone DDS tool, a recorder, Foxglove's
+  // bridge; docs/interop.md): "IPv4:PORT" of their metatraffic unicast
+  // locator, announced to like a peer of the run.
+  std::vector<std::string> extra_peers;
+  // Topics whose producer waits, before step 0, for one reader outside the
+  // run more than the run's own (so that tool gets every step from 0).
+  std::vector<std::string> wait_for_readers;
 
   template <class V>
   void visit(V& v) {
@@ -61,14 +68,20 @@ struct DdsSettings {
     v("lease_duration", lease_duration, non_negative());
     v("lookahead", lookahead, at_least(1));
     // Written out only when on: the resolved deployment (and its hash) of an
-    // unsecured run stays what it was before security existed.
+    // unsecured run, or one without outside participants, stays what it was
+    // before these settings existed.
     if constexpr (std::is_same_v<V, ParamWriter>) {
       if (security.enabled) v("security", security);
+      if (!extra_peers.empty()) v("extra_peers", extra_peers);
+      if (!wait_for_readers.empty()) v("wait_for_readers", wait_for_readers);
     } else {
       v("security", security);
+      v("extra_peers", extra_peers, ipv4_ports());
+      v("wait_for_readers", wait_for_readers);
     }
   }
   static Check<int64_t> in_domain_range();
+  static Check<std::vector<std::string>> ipv4_ports();
   double effective_lease() const { return lease_duration > 0 ? lease_duration : input_timeout; }
 };
 

@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# Other DDS vendors on the domain (issue 11): a Cyclone DDS participant
+# (tests/tools/cyclone_listener.c, C, built with idlc from idl/sbw_topics.idl
+# alone) next to a 7-process `sbw launch`, configured as docs/interop.md says.
+#   1. dds.wait_for_readers: the run waits for it at the barrier; started 2 s
+#      after the launch, it still gets every step from 0 of measurement and
+#      plant_state, each value equal to recording.csv (bit for bit);
+#   2. late join, no wait: it gets a suffix of the run (first step > 0), the
+#      values equal to the recording;
+#   3. a Cyclone participant holding participant index 0's port: the launch
+#      is refused before it starts (exit 2), naming the port and the remedy;
+#   4. dds.extra_peers: a Cyclone participant that knows nothing of the run
+#      (no peers configured, participant index 20) is announced to and reads
+#      every step.
+# Domains 47 and 48.
+# Usage: interop_test.sh SBW LISTENER SOURCE_DIR
+set -u
+SBW=$1
+LISTENER=$2
+SRC=$3
+work=$(mktemp -d /tmp/sbw_interop_XXXXXX)
+pids=()
+trap 'kill "${pids[@]}" 2>/dev/null; rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+cyclone_config() {  # DOMAIN PARTICIPANT_INDEX [no-peers]
+  local peers='<Peers><Peer address="127.0.0.1"/></Peers>'
+  [ "${3:-}" = no-peers ] && peers=""
+  echo "<CycloneDDS><Domain id=\"$1\"><General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>$2</ParticipantIndex>$peers<SPDPInterval>0.2s</SPDPInterval></Discovery></Domain></CycloneDDS>"
+}
+# Every line the listener printed equals the recording; prints the first step and the count.
+compare() {  # GOT CSV
+  python3 - "$1" "$2" <<'PY'
+import csv, sys
+got, rec = sys.argv[1], sys.argv[2]
+with open(rec) as f:
+    rows = list(csv.reader(f))
+col = {name: i for i, name in enumerate(rows[0])}
+fields = {"measurement": ["y"],
+          "plant_state": ["delta_f", "beta", "yaw_rate", "delta_f_dot", "tau_motor", "tau_align", "tau_friction",
+                          "disturbance"]}
+first, count = {}, {}
+for line in open(got):
+    topic, step, *values = line.split()
+    step = int(step)
+    row = rows[step + 1]
+    for name, text in zip(fields[topic], values):
+        if float(text) != float(row[col[name]]):
+            sys.exit(f"FAIL: {topic}.{name} at step {step}: Cyclone {text}, recording {row[col[name]]}")
+    first.setdefault(topic, step)
+    count[topic] = count.get(topic, 0) + 1
+for topic in fields:
+    if topic not in count:
+        sys.exit(f"FAIL: nothing received on {topic}")
+print(" ".join(f"{t}:first={first[t]},count={count[t]}" for t in fields))
+PY
+}
+
+echo "1. dds.wait_for_readers, the listener 2 s after the launch"
+"$SBW" launch "$SRC/deployment/paper-distributed.yaml" --out "$work/wait" --duration 5 --domain-id 47 --quiet \
+  --set 'dds.wait_for_readers=[measurement, plant_state]' > "$work/wait.log" 2>&1 &
+pids+=($!)
+sleep 2
+CYCLONEDDS_URI=$(cyclone_config 47 none) "$LISTENER" "$work/wait.txt" 4999 90 || fail "listener (wait): no step 4999"
+wait "${pids[0]}" || { tail -3 "$work/wait.log"; fail "the launch with an outside reader failed"; }
+result=$(compare "$work/wait.txt" "$work/wait/recording.csv") || { echo "$result"; fail "values differ"; }
+echo "   $result"
+[ "$result" = "measurement:first=0,count=5000 plant_state:first=0,count=5000" ] || fail "not every step from 0: $result"
+
+echo "2. late join without waiting"
+"$SBW" launch "$SRC/deployment/paper-distributed.yaml" --out "$work/late" --duration 8 --domain-id 47 --quiet \
+  > "$work/late.log" 2>&1 &
+pids+=($!)
+sleep 2.5
+CYCLONEDDS_URI=$(cyclone_config 47 none) "$LISTENER" "$work/late.txt" 7999 90 || fail "listener (late): no step 7999"
+wait "${pids[1]}" || { tail -3 "$work/late.log"; fail "the launch failed"; }
+result=$(compare "$work/late.txt" "$work/late/recording.csv") || { echo "$result"; fail "values differ"; }
+echo "   $result"
+first=$(echo "$result" | sed 's/.*plant_state:first=\([0-9]*\).*/\1/')
+[ "$first" -gt 0 ] || fail "a late joiner got step 0: the test did not join late"
+
+echo "3. an outside participant on participant index 0's port"
+CYCLONEDDS_URI=$(cyclone_config 48 0) "$LISTENER" "$work/squat.txt" 1 20 > /dev/null 2>&1 &
+pids+=($!)
+sleep 1
+"$SBW" launch "$SRC/deployment/paper-distributed.yaml" --out "$work/collide" --duration 2 --domain-id 48 --quiet \
+  > "$work/collide.log" 2>&1
+rc=$?
+cat "$work/collide.log"
+[ $rc = 2 ] || fail "exit $rc, expected 2 (refused)"
+grep -q "UDP port 19410 (of participant id 0, process '[a-z_]*') is in use" "$work/collide.log" || fail "the port is not named"
+grep -q "ParticipantIndex>none" "$work/collide.log" || fail "no remedy given"
+[ ! -e "$work/collide/recording.csv" ] || fail "the refused launch started"
+
+echo "4. dds.extra_peers: a participant that knows nothing of the run"
+CYCLONEDDS_URI=$(cyclone_config 47 20 no-peers) "$LISTENER" "$work/extra.txt" 2999 90 > /dev/null 2>&1 &
+pids+=($!)
+sleep 1
+# Participant index 20 on domain 47: metatraffic unicast 7400 + 250 * 47 + 10 + 2 * 20.
+"$SBW" launch "$SRC/deployment/paper-distributed.yaml" --out "$work/extra" --duration 3 --domain-id 47 --quiet \
+  --set 'dds.extra_peers=[127.0.0.1:19200]' --set 'dds.wait_for_readers=[measurement, plant_state]' \
+  > "$work/extra.log" 2>&1 || { tail -3 "$work/extra.log"; fail "the launch with extra_peers failed"; }
+wait "${pids[3]}" || fail "the listener without peers got no step 2999"
+result=$(compare "$work/extra.txt" "$work/extra/recording.csv") || { echo "$result"; fail "values differ"; }
+echo "   $result"
+[ "$result" = "measurement:first=0,count=3000 plant_state:first=0,count=3000" ] || fail "not every step: $result"
+echo "interop: all passed"
