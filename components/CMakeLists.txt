@@ -62,8 +62,8 @@ target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3:
 
 # Running deployments in one process, the registry of built-in component types.
 add_library(sbw_app STATIC app/builtin_components.cc app/graph_builder.cc app/output_directory.cc app/result_json.cc
-  app/run.cc)
-target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json)
+  app/realtime_scheduling.cc app/run.cc)
+target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json spdlog::spdlog)
 
 # The Fast DDS transport: the only library that links Fast DDS.
 add_library(sbw_dds STATIC dds/dds_transport.cc dds/dds_security.cc)

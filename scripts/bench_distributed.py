@@ -9,7 +9,13 @@
    sensor -> observer -> controller -> fault_injector -> plant).
 3. Launch to step 0 of the full deployment (slowest process).
 4. A real-time run at 1 kHz (default 60 s): deadline-miss rate of the plant
-   and end-to-end latency sensor sample -> applied torque (p50/p99).
+   and end-to-end latency sensor sample -> applied torque (p50/p99); again
+   with real-time scheduling from the deployment (SCHED_FIFO priorities
+   descending along the chain plant > sensor > observer > controller >
+   fault_injector, memory locked; the loop threads only).
+0. First, the machine's own limit: cyclictest (Debian rt-tests) at 1 kHz,
+   2 threads, with and without SCHED_FIFO: p99 and max wake-up latency, so
+   the loop's figures can be told from the machine's noise.
 
 Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
        [--lockstep-seconds 10] [--json runs/bench_distributed.json]
@@ -41,6 +47,34 @@ def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=T
     return summary
 
 
+def cyclictest(seconds, fifo):
+    """Wake-up latency at 1 kHz (2 threads): p99 and max in us, from cyclictest's histogram."""
+    cmd = ["cyclictest", "-q", "-m", "-t2", "-i1000", "-D%d" % seconds, "-h2000"]
+    cmd += ["-p80"] if fifo else ["-p0"]
+    print("  $", " ".join(cmd), flush=True)
+    try:
+        out = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError) as e:
+        return {"error": str(e)}
+    counts = {}  # latency us -> samples, over both threads
+    maxima = []
+    for line in out.splitlines():
+        if line.startswith("# Max Latencies:"):
+            maxima = [int(x) for x in line.split(":")[1].split()]
+        elif line and line[0].isdigit():
+            fields = line.split()
+            counts[int(fields[0])] = counts.get(int(fields[0]), 0) + sum(int(x) for x in fields[1:])
+    total = sum(counts.values())
+    acc, p99 = 0, None
+    for us in sorted(counts):
+        acc += counts[us]
+        if p99 is None and acc >= 0.99 * total:
+            p99 = us
+    overflow = total == 0 or p99 is None
+    return {"p99_us": p99, "max_us": max(maxima) if maxima else None, "samples": total,
+            "note": "beyond the 2 ms histogram" if overflow else ""}
+
+
 def run_seconds(summary):
     """Time from step 0 to the last step: the slowest process."""
     return max(p["run_seconds"] for p in summary["processes"])
@@ -51,11 +85,16 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--lockstep-seconds", type=float, default=10.0)
     ap.add_argument("--realtime-seconds", type=float, default=60.0)
+    ap.add_argument("--cyclictest-seconds", type=int, default=20)
     ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_distributed.json"))
     args = ap.parse_args()
     sbw = os.path.join(args.build, "sbw")
     work = tempfile.mkdtemp(prefix="sbw_bench_")
     results = {}
+
+    print("0/4 the machine: cyclictest at 1 kHz, %d s, without and with SCHED_FIFO" % args.cyclictest_seconds)
+    results["cyclictest"] = {"other": cyclictest(args.cyclictest_seconds, False),
+                             "fifo": cyclictest(args.cyclictest_seconds, True)}
 
     print("1/4 DDS ping-pong (2 processes)")
     pp = launch(sbw, os.path.join(ROOT, "deployment", "pingpong-dds.yaml"), os.path.join(work, "pingpong"), 91)
@@ -90,6 +129,17 @@ def main():
     rt3 = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "realtime3"), 95,
                  args.realtime_seconds, ["mode=realtime"], must_complete=False)
     plant3 = rt3["realtime"]["plant"]
+    print("   the same, 7 processes, with real-time scheduling from the deployment")
+    chain = [("plant", 50), ("sensor", 49), ("observer", 48), ("controller", 47), ("fault_injector", 46)]
+    sched = ["mode=realtime"] + ["components.%s.realtime={priority: %d, lock_memory: true}" % c for c in chain]
+    rts = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"), os.path.join(work, "realtime_fifo"),
+                 96, args.realtime_seconds, sched, must_complete=False)
+    plants = rts["realtime"]["plant"]
+    results["realtime_scheduled"] = {
+        "plant_steps": plants["steps"], "plant_deadline_misses": plants["deadline_misses"],
+        "plant_miss_rate": plants["deadline_misses"] / max(1, plants["steps"]),
+        "end_to_end_latency_us": rts.get("end_to_end_latency_us"), "outcome": rts["outcome"],
+        "stopped_at_seconds": rts["simulated_seconds"], "message": rts["message"]}
     results["realtime_3_processes"] = {
         "plant_steps": plant3["steps"], "plant_deadline_misses": plant3["deadline_misses"],
         "plant_miss_rate": plant3["deadline_misses"] / max(1, plant3["steps"]),
@@ -111,6 +161,13 @@ def main():
     print()
     print("| measurement | value |")
     print("|---|---|")
+    for name, label in (("other", "SCHED_OTHER"), ("fifo", "SCHED_FIFO 80")):
+        c = r["cyclictest"][name]
+        if "error" in c:
+            print("| machine: cyclictest 1 kHz, %s | not run: %s |" % (label, c["error"]))
+        else:
+            print("| machine: cyclictest 1 kHz, %s, 2 threads | wake-up p99 %s us, max %s us %s |" % (
+                label, c["p99_us"], c["max_us"], c["note"]))
     print("| DDS ping-pong round trip (2 processes) | %.0f us (one way %.0f us) |" % (pp_step_us, one_way_us))
     print("| lockstep step, 7 processes | %.0f us (%.0f steps/s) |" % (step_us, 1e6 / step_us))
     print("| bound: %d hops x one way | %.0f us |" % (HOPS_PER_STEP, bound_us))
@@ -132,6 +189,10 @@ def main():
         args.realtime_seconds, r3["plant_deadline_misses"], r3["plant_steps"], 100 * r3["plant_miss_rate"],
         r3["outcome"], r3["stopped_at_seconds"]))
     print("| real-time latency, 3 processes | p50 %.0f us, p99 %.0f us |" % (lat3.get("p50", 0), lat3.get("p99", 0)))
+    rs = r["realtime_scheduled"]
+    print("| real-time 1 kHz, 7 processes, FIFO along the chain: plant deadline misses | %d of %d = %.2f %%; %s after %.3f s |" % (
+        rs["plant_deadline_misses"], rs["plant_steps"], 100 * rs["plant_miss_rate"], rs["outcome"],
+        rs["stopped_at_seconds"]))
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:
         json.dump(results, f, indent=2)

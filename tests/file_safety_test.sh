@@ -76,15 +76,35 @@ no_temporaries "$mnt"
 rm -f "$mnt/filler"
 echo "   ok"
 
-# A paced (real-time) run into DIR, sent SIGNAL after 1.5 s; sets rc to its exit status.
-run_and_signal() {
-  local dir=$1 signal=$2 log=$3
-  "$SBW" run "$SRC/deployment/paper.yaml" --out "$dir" --duration 600 --set mode=realtime --quiet > "$log" 2>&1 &
+# Waits (60 s at most) until FILE holds more than BYTES: the run is recording,
+# whatever the load of the machine (fixed sleeps failed under a full suite).
+wait_for_recording() {
+  local file=$1 bytes=${2:-50000}
+  for _ in $(seq 600); do
+    [ -f "$file" ] && [ "$(stat -c %s "$file")" -gt "$bytes" ] && return 0
+    sleep 0.1
+  done
+  fail "$file did not grow past $bytes bytes within 60 s"
+}
+
+# Starts COMMAND... (output to LOG), sends SIGNAL once DIR/recording.csv is
+# being written plus DELAY s; sets rc to its exit status.
+signal_when_recording() {
+  local dir=$1 signal=$2 log=$3 delay=$4
+  shift 4
+  "$@" > "$log" 2>&1 &
   local pid=$!
-  sleep 1.5
+  wait_for_recording "$dir/recording.csv"
+  sleep "$delay"
   kill "-$signal" $pid
   wait $pid 2>/dev/null
   rc=$?
+}
+
+# A paced (real-time) run into DIR, sent SIGNAL while it records; sets rc.
+run_and_signal() {
+  signal_when_recording "$1" "$2" "$3" 0.5 \
+    "$SBW" run "$SRC/deployment/paper.yaml" --out "$1" --duration 600 --set mode=realtime --quiet
 }
 
 echo "3. SIGTERM during a run"
@@ -97,18 +117,16 @@ grep -q '"kind": "interrupted"' "$work/run3/summary.json" || fail "summary does 
 echo "   ok"
 
 echo "4. a new run removes the old summary at start; SIGKILL leaves RUNNING"
+rm -f "$work/run3/recording.csv"  # (run 3's: wait for run 4's own; its summary stays to be removed)
 run_and_signal "$work/run3" KILL "$work/4.log"
 [ ! -e "$work/run3/summary.json" ] || fail "the first run's summary sits beside the second run's recording"
 [ -e "$work/run3/RUNNING" ] || fail "no RUNNING marker after a killed run"
 grep -q "sbw run" "$work/run3/RUNNING" || fail "RUNNING does not say what runs"
 echo "   ok"
 echo "5. SIGKILL of a lockstep run mid-recording, three times"
-for delay in 0.3 0.5 0.7; do
-  "$SBW" run "$SRC/deployment/paper.yaml" --out "$work/run5" --duration 3000 --quiet > "$work/5.log" 2>&1 &
-  pid=$!
-  sleep $delay
-  kill -KILL $pid
-  wait $pid 2>/dev/null
+for delay in 0 0.2 0.4; do
+  signal_when_recording "$work/run5" KILL "$work/5.log" $delay \
+    "$SBW" run "$SRC/deployment/paper.yaml" --out "$work/run5" --duration 3000 --quiet
   # The guard process cuts the file once the writer is gone: allow it a moment.
   for _ in $(seq 50); do
     [ "$(tail -c 1 "$work/run5/recording.csv" | od -An -c | tr -d ' ')" = '\n' ] && break
@@ -146,12 +164,8 @@ echo "   ok"
 rm -rf "$mnt/launch"
 
 echo "7. launch: SIGTERM during a real-time run"
-"${LAUNCH[@]}" --out "$work/launch" --duration 600 --set mode=realtime > "$work/7.log" 2>&1 &
-pid=$!
-sleep 2.5
-kill -TERM $pid
-wait $pid
-rc=$?
+signal_when_recording "$work/launch" TERM "$work/7.log" 0.5 "${LAUNCH[@]}" --out "$work/launch" --duration 600 \
+  --set mode=realtime
 [ $rc = 4 ] || { tail "$work/7.log"; fail "launch exit $rc after SIGTERM, expected 4"; }
 check_csv "$work/launch/recording.csv"
 check_all_json "$work/launch"
@@ -160,11 +174,9 @@ grep -q '"kind": "interrupted"' "$work/launch/summary.json" || fail "launch summ
 echo "   ok"
 
 echo "8. launch: SIGKILL of the launcher, into the directory of run 7"
-"${LAUNCH[@]}" --out "$work/launch" --duration 600 --set mode=realtime > "$work/8.log" 2>&1 &
-pid=$!
-sleep 2.5
-kill -KILL $pid
-wait $pid 2>/dev/null
+rm -f "$work/launch/recording.csv"  # (run 7's: wait for run 8's own)
+signal_when_recording "$work/launch" KILL "$work/8.log" 0.5 "${LAUNCH[@]}" --out "$work/launch" --duration 600 \
+  --set mode=realtime
 no_process_left "$work/launch"
 check_csv "$work/launch/recording.csv"
 check_all_json "$work/launch"

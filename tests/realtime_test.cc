@@ -1,7 +1,9 @@
 // Real-time mode: paced steps, per-component statistics, fail-safe on a dead
 // peer. The tests check that the statistics are present and consistent, not
 // timing thresholds (the machine is shared).
+#include <dirent.h>
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -132,6 +134,105 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   EXPECT_LT(std::fabs(rec.rows.back()[rec.column("delta_f")]), 0.5) << "the unpowered rack stays bounded";
   expect_consistent_timing(summary["realtime"], "plant", 4000);
   EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir + "/out"}).empty());
+  std::filesystem::remove_all(dir);
+}
+
+// The kernel's view of one thread (/proc/PID/task/TID): policy, priority, CPUs.
+struct ThreadView {
+  int policy = -1;
+  int priority = -1;
+  std::vector<int> cpus;
+};
+ThreadView view_of(pid_t tid) {
+  ThreadView v;
+  v.policy = sched_getscheduler(tid);
+  sched_param p{};
+  if (sched_getparam(tid, &p) == 0) v.priority = p.sched_priority;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(tid, sizeof set, &set) == 0)
+    for (int c = 0; c < CPU_SETSIZE; ++c)
+      if (CPU_ISSET(c, &set)) v.cpus.push_back(c);
+  return v;
+}
+std::vector<pid_t> threads_of(pid_t pid) {
+  std::vector<pid_t> out;
+  if (DIR* d = opendir(("/proc/" + std::to_string(pid) + "/task").c_str())) {
+    while (dirent* e = readdir(d))
+      if (e->d_name[0] != '.') out.push_back(static_cast<pid_t>(std::stol(e->d_name)));
+    closedir(d);
+  }
+  return out;
+}
+int64_t locked_kb(pid_t pid) {  // VmLck of /proc/PID/status
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmLck:", 0) == 0) return std::stoll(line.substr(6));
+  return -1;
+}
+
+// Scheduling from the deployment (issue 13): the controller's process gets
+// SCHED_FIFO 30 on CPU 1 with its memory locked - on its loop thread only,
+// its DDS threads stay SCHED_OTHER (priorities designed, not inherited) -
+// and a component without settings keeps the default. Needs root (CI is).
+TEST(Realtime, SchedulingSettingsAreAppliedToTheLoopThreadOnly) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs CAP_SYS_NICE and CAP_IPC_LOCK (root)";
+  const std::string dir = testing::make_temp_dir("rt_sched");
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
+       "--domain-id", "49", "--duration", "6", "--set", "mode=realtime", "--set",
+       "components.controller.realtime={priority: 30, cpus: [1], lock_memory: true, required: true}", "--quiet"},
+      dir + "/launch.log");
+  const std::string csv = dir + "/out/recording.csv";
+  const auto until = Clock::now() + std::chrono::seconds(30);
+  while (Clock::now() < until && !(std::filesystem::exists(csv) && std::filesystem::file_size(csv) > 100'000))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const auto controller = testing::find_processes({"process", "controller", "--out", dir + "/out"});
+  const auto observer = testing::find_processes({"process", "observer", "--out", dir + "/out"});
+  ASSERT_EQ(controller.size(), 1u) << testing::read_file(dir + "/launch.log");
+  ASSERT_EQ(observer.size(), 1u);
+  const ThreadView loop = view_of(controller[0]);  // the main thread steps the components
+  EXPECT_EQ(loop.policy, SCHED_FIFO);
+  EXPECT_EQ(loop.priority, 30);
+  EXPECT_EQ(loop.cpus, std::vector<int>{1});
+  EXPECT_GT(locked_kb(controller[0]), 1000) << "mlockall: the process's memory is locked";
+  int other_threads = 0;
+  for (pid_t tid : threads_of(controller[0])) {
+    if (tid == controller[0]) continue;
+    ++other_threads;
+    EXPECT_EQ(view_of(tid).policy, SCHED_OTHER) << "thread " << tid << " inherited the loop's policy";
+  }
+  EXPECT_GT(other_threads, 2) << "the DDS threads";
+  EXPECT_EQ(view_of(observer[0]).policy, SCHED_OTHER) << "a component without settings keeps the default";
+  EXPECT_EQ(locked_kb(observer[0]), 0);
+  const int status = testing::wait_process(launcher, 60);
+  EXPECT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
+  std::filesystem::remove_all(dir);
+}
+
+// required: a setting the kernel refuses ends the process before step 0,
+// naming it (CPU 1023 does not exist here).
+TEST(Realtime, ARequiredSchedulingSettingThatIsRefusedIsAnErrorNamingIt) {
+  const std::string dir = testing::make_temp_dir("rt_sched_refused");
+  const pid_t run = testing::start_process(
+      {SBW_BINARY, "run", testing::repo_deployment_path("paper.yaml"), "--out", dir + "/out", "--duration", "1",
+       "--set", "mode=realtime", "--set", "components.controller.realtime={cpus: [1023], required: true}"},
+      dir + "/run.log");
+  const int status = testing::wait_process(run, 60);
+  const std::string log = testing::read_file(dir + "/run.log");
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  EXPECT_NE(WEXITSTATUS(status), 0) << log;
+  EXPECT_NE(log.find("real-time scheduling refused: 'run': CPU affinity 1023: Invalid argument"), std::string::npos)
+      << log;
+  // Not required: a warning, and the run goes on.
+  const pid_t warned = testing::start_process(
+      {SBW_BINARY, "run", testing::repo_deployment_path("paper.yaml"), "--out", dir + "/out2", "--duration", "1",
+       "--set", "mode=realtime", "--set", "components.controller.realtime={cpus: [1023]}"},
+      dir + "/run2.log");
+  const int status2 = testing::wait_process(warned, 60);
+  const std::string log2 = testing::read_file(dir + "/run2.log");
+  EXPECT_TRUE(WIFEXITED(status2) && WEXITSTATUS(status2) == 0) << log2;
+  EXPECT_NE(log2.find("real-time scheduling not applied: 'run': CPU affinity 1023"), std::string::npos) << log2;
   std::filesystem::remove_all(dir);
 }
 

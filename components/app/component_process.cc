@@ -10,6 +10,7 @@
 #include "app/exit_codes.h"
 #include "app/graph_builder.h"
 #include "app/process_planner.h"
+#include "app/realtime_scheduling.h"
 #include "app/progress_observer.h"
 #include "app/result_json.h"
 #include "app/run.h"
@@ -61,7 +62,15 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
                    100.0 * static_cast<double>(k) / static_cast<double>(total));
     });
     if (options.progress) executor.add_observer(&progress);
-    outcome = transport->connect();
+    if (d.mode == "realtime") {  // the loop thread only: the transport's threads exist already
+      try {
+        for (const std::string& w : apply_scheduling(scheduling_of(d, self), self))
+          spdlog::warn("[{}] real-time scheduling not applied: {}", self, w);
+      } catch (const std::exception& e) {
+        outcome = RunOutcome::failure(FailureKind::kStartup, -1, self, e.what());
+      }
+    }
+    if (outcome.completed()) outcome = transport->connect();
     if (outcome.completed()) {
       step0_seconds = std::chrono::duration<double>(Clock::now() - started).count();
       const auto run_start = Clock::now();

@@ -1,6 +1,7 @@
 #include "app/run.h"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "app/graph_builder.h"
 #include "app/output_directory.h"
+#include "app/realtime_scheduling.h"
 #include "app/progress_observer.h"
 #include "runtime/atomic_file.h"
 #include "runtime/local_transport.h"
@@ -51,7 +53,21 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
   report.order = executor.order();
 
   const auto start = std::chrono::steady_clock::now();
+  bool scheduled = true;
   if (d.mode == "realtime") {
+    // The loop thread only (the recorder's writer thread exists already).
+    try {
+      for (const std::string& w : apply_scheduling(scheduling_of(d, ""), "run"))
+        spdlog::warn("real-time scheduling not applied: {}", w);
+    } catch (const std::exception& e) {
+      report.outcome = RunOutcome::failure(FailureKind::kStartup, -1, "run", e.what());
+      executor.run(0);  // finish(): close files
+      scheduled = false;
+    }
+  }
+  if (!scheduled) {
+    // the run did not start: its files say why
+  } else if (d.mode == "realtime") {
     RealtimeOptions rt;
     rt.start = realtime_start_soon();
     for (const ComponentSpec& c : d.components) rt.policies[c.name] = c.realtime;

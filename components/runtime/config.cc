@@ -186,6 +186,16 @@ void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, std:
   }
 }
 
+void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<int64_t>& v) {
+  if (!n.IsSequence()) throw_config_error(at, "must be a list of integers");
+  v.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    int64_t x = 0;
+    read_value(n[i], at.item(i, n[i]), x);
+    v.push_back(x);
+  }
+}
+
 void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<std::string>& v) {
   if (!n.IsSequence()) throw_config_error(at, "must be a list of names");
   v.clear();
@@ -217,6 +227,12 @@ void ParamWriter::write_value(const std::vector<double>& v) {
   *yaml_ << YAML::EndSeq;
 }
 
+void ParamWriter::write_value(const std::vector<int64_t>& v) {
+  *yaml_ << YAML::Flow << YAML::BeginSeq;
+  for (int64_t x : v) *yaml_ << x;
+  *yaml_ << YAML::EndSeq;
+}
+
 void ParamWriter::line(const std::string& value) {
   *text_ += prefix_;
   *text_ += '=';
@@ -238,6 +254,12 @@ void ParamWriter::write_text(const std::string& v) {
 void ParamWriter::write_text(const std::vector<double>& v) {
   std::string s = "[";
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + format_double(v[i]);
+  line(s + "]");
+}
+
+void ParamWriter::write_text(const std::vector<int64_t>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + std::to_string(v[i]);
   line(s + "]");
 }
 

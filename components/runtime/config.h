@@ -107,6 +107,7 @@ class ParamReader {
   static void read_value(const YAML::Node& n, const ConfigLocation& at, bool& v);
   static void read_value(const YAML::Node& n, const ConfigLocation& at, std::string& v);
   static void read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<double>& v);
+  static void read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<int64_t>& v);
   static void read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<std::string>& v);
 
   template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
@@ -162,6 +163,7 @@ class ParamWriter {
   void write_value(bool v) { *yaml_ << v; }
   void write_value(const std::string& v) { *yaml_ << v; }
   void write_value(const std::vector<double>& v);
+  void write_value(const std::vector<int64_t>& v);
   void write_value(const std::vector<std::string>& v);
 
   template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
@@ -183,6 +185,7 @@ class ParamWriter {
   void write_text(bool v) { line(v ? "true" : "false"); }
   void write_text(const std::string& v);
   void write_text(const std::vector<double>& v);
+  void write_text(const std::vector<int64_t>& v);
   void write_text(const std::vector<std::string>& v);
   template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
   void write_text(const S& s) {

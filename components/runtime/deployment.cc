@@ -55,10 +55,27 @@ bool valid_name(const std::string& s) {
 struct RealtimeSection {
   std::string overrun = "publish";
   int64_t stale_limit = 50;
+  int64_t priority = 0;
+  std::vector<int64_t> cpus;
+  bool lock_memory = false;
+  bool required = false;
   template <class V>
   void visit(V& v) {
     v("overrun", overrun, one_of({"publish", "hold", "fail_safe", "abort"}));
     v("stale_limit", stale_limit, at_least(1));
+    // Written out only when set: deployments without scheduling keep their hash.
+    const bool writing = std::is_same_v<V, ParamWriter>;
+    if (!writing || priority != 0) v("priority", priority, int_between(0, 99));
+    if (!writing || !cpus.empty()) v("cpus", cpus, cpu_list());
+    if (!writing || lock_memory) v("lock_memory", lock_memory);
+    if (!writing || required) v("required", required);
+  }
+  static Check<std::vector<int64_t>> cpu_list() {
+    return [](const std::vector<int64_t>& cpus) {
+      for (int64_t c : cpus)
+        if (c < 0 || c > 1023) return fmt::format("CPU numbers must be in [0, 1023], got {}", c);
+      return std::string();
+    };
   }
   RealtimePolicy policy() const {
     RealtimePolicy p;
@@ -67,6 +84,10 @@ struct RealtimeSection {
                 : overrun == "fail_safe" ? RealtimePolicy::Overrun::kFailSafe
                                          : RealtimePolicy::Overrun::kAbort;
     p.stale_limit = stale_limit;
+    p.priority = priority;
+    p.cpus = cpus;
+    p.lock_memory = lock_memory;
+    p.required = required;
     return p;
   }
   static RealtimeSection of(const RealtimePolicy& p) {
@@ -76,6 +97,10 @@ struct RealtimeSection {
                 : p.overrun == RealtimePolicy::Overrun::kFailSafe ? "fail_safe"
                                                                    : "abort";
     s.stale_limit = p.stale_limit;
+    s.priority = p.priority;
+    s.cpus = p.cpus;
+    s.lock_memory = p.lock_memory;
+    s.required = p.required;
     return s;
   }
 };

@@ -15,6 +15,14 @@ struct RealtimePolicy {
   // output is repeated instead; fail_safe: all-zero output; abort: stop.
   enum class Overrun { kPublish, kHold, kFailSafe, kAbort } overrun = Overrun::kPublish;
   int64_t stale_limit = 50;  // steps: an input with a fail-safe older than this is replaced by it
+  // Scheduling of the thread that steps the component (app/realtime_scheduling.h),
+  // applied at process start in mode realtime. For a process of several
+  // components: the highest priority, the union of the CPUs, any lock_memory
+  // or required of its members.
+  int64_t priority = 0;       // SCHED_FIFO priority 1-99; 0: the default (SCHED_OTHER)
+  std::vector<int64_t> cpus;  // the CPUs it may run on; empty: any
+  bool lock_memory = false;   // mlockall: no page fault on the loop after start
+  bool required = false;      // without the privilege: an error, not a warning
 };
 
 struct RealtimeOptions {

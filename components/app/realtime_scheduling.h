@@ -1,0 +1,39 @@
+#pragma once
+// Real-time scheduling of a process's loop thread, from its components'
+// `realtime:` settings (runtime/realtime.h): SCHED_FIFO at `priority`, CPU
+// affinity `cpus`, and mlockall for `lock_memory`. Applied in mode realtime
+// after the transport and the components are built - so the threads they
+// started (DDS receive and event threads, the recorder's writer) keep the
+// default policy and do not inherit FIFO: priorities are designed per
+// thread, not inherited by every thread of the process (measured:
+// `chrt -f 50` on a whole launch made 1 kHz worse, docs/distributed.md).
+//
+// Needs CAP_SYS_NICE (FIFO, affinity outside the allowed set) and
+// CAP_IPC_LOCK or a large RLIMIT_MEMLOCK (mlockall); root has both. Without
+// the privilege: a warning, or an error if `required`.
+
+#include <string>
+#include <vector>
+
+#include "runtime/deployment.h"
+
+namespace sbw {
+
+struct ThreadScheduling {
+  int priority = 0;          // SCHED_FIFO 1-99; 0: leave the policy alone
+  std::vector<int> cpus;     // empty: leave the affinity alone
+  bool lock_memory = false;
+  bool required = false;
+  bool any() const { return priority > 0 || !cpus.empty() || lock_memory; }
+};
+
+// What the components of `process` ask for (all components if process is
+// "": one process): the highest priority, the union of CPUs, any lock/required.
+ThreadScheduling scheduling_of(const Deployment& d, const std::string& process);
+
+// Applies `s` to the calling thread (and mlockall to the process). Returns
+// one line per setting refused (for a warning); throws std::runtime_error
+// naming the process, the setting and the errno text if `s.required`.
+std::vector<std::string> apply_scheduling(const ThreadScheduling& s, const std::string& process);
+
+}  // namespace sbw
