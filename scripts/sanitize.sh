@@ -9,8 +9,9 @@
 # code, see ../shared/design/DDS_NOTES.md).
 #
 # --thread: ThreadSanitizer instead (gcc, build-tsan/), over the DDS
-# transport tests (Distributed.*, Security.*) and the unit tests (the
-# recorder's writer threads, the guard process). Fast DDS is not built with
+# transport tests (Distributed.*, Security.*), the unit tests, and the
+# recording tests (Mcap.*, Live.*, Replay.*: the writer and compressor
+# threads, the live view's server thread). Fast DDS is not built with
 # TSan, so reports inside it are suppressed by scripts/tsan.supp - only
 # those, each with the reason; a race whose racing access is in our code
 # still fails the run (a process with a report exits 66 and its test fails).
@@ -26,7 +27,7 @@ if [ "${1:-}" = "--thread" ]; then
   # -j1 for the multi-process tests: under TSan each process is 5-15x slower,
   # two 7-process launches at once would meet their own timeouts.
   ./tests/unit_tests --gtest_brief=1
-  ctest -j1 --output-on-failure --timeout 900 -R '^(Distributed|Security)\.'
+  ctest -j1 --output-on-failure --timeout 900 -R '^(Distributed|Security|Mcap|Live|Replay)\.'
   echo "sanitize --thread: no report outside scripts/tsan.supp"
   exit 0
 fi
