@@ -37,8 +37,9 @@ cmake --build build-asan -j2
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1
 # Timing, memory-bound and external-tool tests do not belong under a sanitizer
-# (it is 2-5x slower and reserves terabytes of address space).
-exclude='^(Realtime|MultiHost|Campaign\.Slurm|Campaign\.Report|Reproduction|Files|Input|Distributed|Security\.)'
+# (it is 2-5x slower and reserves terabytes of address space); Interop and
+# Live launch over DDS, so they come with --dds.
+exclude='^(Realtime|MultiHost|Campaign\.Slurm|Campaign\.Report|Reproduction|Files|Input|Distributed|Security\.|Interop|Live)'
 if [ "${1:-}" = "--dds" ]; then
   # The DDS tests too, with ASan's new-delete-type-mismatch check off (it
   # cannot be suppressed by frame; the one report it gives is Fast DDS's).
