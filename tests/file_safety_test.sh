@@ -11,7 +11,7 @@
 #      start: killed (SIGKILL) part-way, it leaves RUNNING and no stale summary;
 #   5. SIGKILL of a lockstep run at three moments: the recording ends at a row
 #      boundary every time (the RowBoundaryGuard cuts a half-written row);
-#   6-8. the same for `launch` over DDS (domain 44): a full disk (exit 4 naming
+#   6-8. the same for `launch` over DDS (domain 44, lockstep): a full disk (exit 4 naming
 #      the recorder and the file, every process file complete), SIGTERM (a
 #      complete "interrupted" summary), SIGKILL of the launcher (no process
 #      left, no stale summary, the CSV at a row boundary, JSON complete or absent).
@@ -163,9 +163,11 @@ no_temporaries "$mnt"
 echo "   ok"
 rm -rf "$mnt/launch"
 
-echo "7. launch: SIGTERM during a real-time run"
-signal_when_recording "$work/launch" TERM "$work/7.log" 0.5 "${LAUNCH[@]}" --out "$work/launch" --duration 600 \
-  --set mode=realtime
+# Lockstep: a 7-process real-time run on a loaded 2-core machine can
+# diverge on held commands before the signal (issue 13), which is not what
+# this test is about.
+echo "7. launch: SIGTERM during a (lockstep) run"
+signal_when_recording "$work/launch" TERM "$work/7.log" 0.5 "${LAUNCH[@]}" --out "$work/launch" --duration 600
 [ $rc = 4 ] || { tail "$work/7.log"; fail "launch exit $rc after SIGTERM, expected 4"; }
 check_csv "$work/launch/recording.csv"
 check_all_json "$work/launch"
@@ -175,8 +177,7 @@ echo "   ok"
 
 echo "8. launch: SIGKILL of the launcher, into the directory of run 7"
 rm -f "$work/launch/recording.csv"  # (run 7's: wait for run 8's own)
-signal_when_recording "$work/launch" KILL "$work/8.log" 0.5 "${LAUNCH[@]}" --out "$work/launch" --duration 600 \
-  --set mode=realtime
+signal_when_recording "$work/launch" KILL "$work/8.log" 0.5 "${LAUNCH[@]}" --out "$work/launch" --duration 600
 no_process_left "$work/launch"
 check_csv "$work/launch/recording.csv"
 check_all_json "$work/launch"
