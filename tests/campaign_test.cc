@@ -190,8 +190,12 @@ TEST(CampaignRunner, ACrashAHangAndADivergenceEachGetTheirVerdictWhileTheOthersC
   EXPECT_EQ(by_variant["hang"], (std::vector<std::string>{"timeout", "timeout"}));
   EXPECT_EQ(by_variant["diverge"], (std::vector<std::string>{"diverged", "diverged"}));
   for (const auto& run : store.runs()) {
-    if (run.verdict == "crashed") EXPECT_NE(run.message.find("signal 6"), std::string::npos) << run.message;
-    if (run.verdict == "timeout") EXPECT_NE(run.message.find("run time limit of 3 s"), std::string::npos) << run.message;
+    if (run.verdict == "crashed") {
+      EXPECT_NE(run.message.find("signal 6"), std::string::npos) << run.message;
+    }
+    if (run.verdict == "timeout") {
+      EXPECT_NE(run.message.find("run time limit of 3 s"), std::string::npos) << run.message;
+    }
     if (run.verdict == "diverged") {
       ASSERT_TRUE(run.metrics.has_value());
       EXPECT_GT(run.metrics->funnel_violations, 0);
@@ -306,7 +310,9 @@ TEST(CampaignRunner, ThreeShardsMergedEqualTheWholeCampaignAndAShardOfAnotherCam
       << "the goldens of other shards are run for their trajectories: the deviations agree";
   campaign::RunStore store(dir + "/merged/" + campaign::kDatabaseFile);
   for (const auto& r : store.runs())
-    if (!r.golden) EXPECT_FALSE(r.shard.empty()) << "each run says which shard ran it";
+    if (!r.golden) {
+      EXPECT_FALSE(r.shard.empty()) << "each run says which shard ran it";
+    }
 
   const std::string other_dir = testing::make_temp_dir("campaign_other");
   const CampaignSpec other =

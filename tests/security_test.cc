@@ -113,7 +113,9 @@ TEST(Security, SecuredRunIsByteIdenticalAndAnIntruderWithoutCredentialsNeitherRe
   ASSERT_EQ(r.intruder.code, 0) << r.intruder.log;
   ASSERT_TRUE(r.counts.count("actuation")) << r.intruder.log;
   for (const auto& [topic, n] : r.counts) {
-    if (topic != "injected" && topic != "matched") EXPECT_EQ(n, 0) << topic << " was read by the intruder\n" << r.intruder.log;
+    if (topic != "injected" && topic != "matched") {
+      EXPECT_EQ(n, 0) << topic << " was read by the intruder\n" << r.intruder.log;
+    }
   }
   EXPECT_GT(r.counts["injected"], 1000) << "the intruder kept publishing forged actuation samples";
   EXPECT_EQ(r.counts["matched"], 0) << "no reader of the run matched the intruder's writer";
