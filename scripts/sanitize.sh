@@ -44,7 +44,9 @@ if [ "${1:-}" = "--dds" ]; then
   # The DDS tests too, with ASan's new-delete-type-mismatch check off (it
   # cannot be suppressed by frame; the one report it gives is Fast DDS's).
   export ASAN_OPTIONS="$ASAN_OPTIONS:new_delete_type_mismatch=0"
-  exclude='^(Realtime|MultiHost|Campaign\.Slurm|Campaign\.Report|Reproduction|Files|Input)'
+  # The stall tests time a SIGSTOP against the input timeout: under a
+  # sanitizer (and next to each other) the resumed process is too slow.
+  exclude='^(Realtime|MultiHost|Campaign\.Slurm|Campaign\.Report|Reproduction|Files|Input|Distributed\.AStall)'
 fi
 cd build-asan
 ctest -j2 --output-on-failure -E "$exclude"

@@ -43,7 +43,11 @@ grep -q "FAIL: .* at step 2998" "$work/control.log" || { cat "$work/control.log"
 # back to its last complete chunk; every record in it is whole.
 "$SBW" run "$SRC/deployment/paper.yaml" --out "$work/killed" --duration 3000 --quiet "${set_mcap[@]}" > /dev/null 2>&1 &
 pid=$!
-sleep 0.6
+# Kill it once it has written chunks (a fixed sleep is too short under a sanitizer or load).
+for _ in $(seq 600); do
+  [ -f "$work/killed/recording.mcap" ] && [ "$(stat -c %s "$work/killed/recording.mcap")" -gt 1000000 ] && break
+  sleep 0.1
+done
 kill -KILL $pid
 wait $pid 2>/dev/null
 sleep 0.3  # the guard acts once the writer is gone
