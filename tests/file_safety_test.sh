@@ -107,14 +107,22 @@ run_and_signal() {
     "$SBW" run "$SRC/deployment/paper.yaml" --out "$1" --duration 600 --set mode=realtime --quiet
 }
 
+# After SIGTERM (rc set): exit 4, the CSV at a row boundary, every JSON
+# complete, the summary saying interrupted, no RUNNING marker.
+check_interrupted() {
+  local dir=$1 log=$2
+  [ $rc = 4 ] || { tail "$log"; fail "exit $rc after SIGTERM, expected 4 (interrupted)"; }
+  check_csv "$dir/recording.csv"
+  check_all_json "$dir"
+  grep -q '"kind": "interrupted"' "$dir/summary.json" || fail "$dir/summary.json does not say interrupted"
+  [ ! -e "$dir/RUNNING" ] || fail "RUNNING left after a complete summary"
+  echo "   ok"
+}
+check_all_json() { for f in "$1"/*.json "$1"/processes/*.json; do [ -e "$f" ] && check_json "$f"; done; true; }
+
 echo "3. SIGTERM during a run"
 run_and_signal "$work/run3" TERM "$work/3.log"
-[ $rc = 4 ] || { cat "$work/3.log"; fail "exit $rc after SIGTERM, expected 4 (interrupted)"; }
-check_csv "$work/run3/recording.csv"
-check_json "$work/run3/summary.json"
-grep -q '"kind": "interrupted"' "$work/run3/summary.json" || fail "summary does not say interrupted"
-[ ! -e "$work/run3/RUNNING" ] || fail "RUNNING left after a complete summary"
-echo "   ok"
+check_interrupted "$work/run3" "$work/3.log"
 
 echo "4. a new run removes the old summary at start; SIGKILL leaves RUNNING"
 rm -f "$work/run3/recording.csv"  # (run 3's: wait for run 4's own; its summary stays to be removed)
@@ -145,8 +153,6 @@ no_process_left() {  # none of the launch's processes still runs (bounded wait)
   done
   pgrep -af -- "$1" ; fail "processes of $1 still run 5 s after the launcher died"
 }
-check_all_json() { for f in "$1"/*.json "$1"/processes/*.json; do [ -e "$f" ] && check_json "$f"; done; true; }
-
 echo "6. launch: disk full during the recording"
 "${LAUNCH[@]}" --out "$mnt/launch" > "$work/6.log" 2>&1
 rc=$?
@@ -168,12 +174,7 @@ rm -rf "$mnt/launch"
 # this test is about.
 echo "7. launch: SIGTERM during a (lockstep) run"
 signal_when_recording "$work/launch" TERM "$work/7.log" 0.5 "${LAUNCH[@]}" --out "$work/launch" --duration 600
-[ $rc = 4 ] || { tail "$work/7.log"; fail "launch exit $rc after SIGTERM, expected 4"; }
-check_csv "$work/launch/recording.csv"
-check_all_json "$work/launch"
-grep -q '"kind": "interrupted"' "$work/launch/summary.json" || fail "launch summary does not say interrupted"
-[ ! -e "$work/launch/RUNNING" ] || fail "RUNNING left after a complete summary"
-echo "   ok"
+check_interrupted "$work/launch" "$work/7.log"
 
 echo "8. launch: SIGKILL of the launcher, into the directory of run 7"
 rm -f "$work/launch/recording.csv"  # (run 7's: wait for run 8's own)

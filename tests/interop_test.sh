@@ -55,26 +55,38 @@ print(" ".join(f"{t}:first={first[t]},count={count[t]}" for t in fields))
 PY
 }
 
+# Launches paper-distributed.yaml into $work/NAME for DURATION s (domain 47,
+# extra launch arguments after the four), starts the listener once the run
+# is AFTER ("2": 2 s after the launch; "recording": once the run records,
+# past step 0), reads up to the last step, and compares; sets result.
+read_launch() {
+  local name=$1 duration=$2 after=$3
+  shift 3
+  "$SBW" launch "$SRC/deployment/paper-distributed.yaml" --out "$work/$name" --duration "$duration" --domain-id 47 \
+    --quiet "$@" > "$work/$name.log" 2>&1 &
+  local launcher=$!
+  pids+=($launcher)
+  if [ "$after" = recording ]; then
+    for _ in $(seq 600); do
+      [ -f "$work/$name/recording.csv" ] && [ "$(stat -c %s "$work/$name/recording.csv")" -gt 100000 ] && break
+      sleep 0.1
+    done
+  else
+    sleep "$after"
+  fi
+  local last=$(( ${duration%.*} * 1000 - 1 ))
+  CYCLONEDDS_URI=$(cyclone_config 47 none) "$LISTENER" "$work/$name.txt" $last 90 || fail "listener ($name): no step $last"
+  wait $launcher || { tail -3 "$work/$name.log"; fail "the launch ($name) failed"; }
+  result=$(compare "$work/$name.txt" "$work/$name/recording.csv") || { echo "$result"; fail "values differ"; }
+  echo "   $result"
+}
+
 echo "1. dds.wait_for_readers, the listener 2 s after the launch"
-"$SBW" launch "$SRC/deployment/paper-distributed.yaml" --out "$work/wait" --duration 5 --domain-id 47 --quiet \
-  --set 'dds.wait_for_readers=[measurement, plant_state]' > "$work/wait.log" 2>&1 &
-pids+=($!)
-sleep 2
-CYCLONEDDS_URI=$(cyclone_config 47 none) "$LISTENER" "$work/wait.txt" 4999 90 || fail "listener (wait): no step 4999"
-wait "${pids[0]}" || { tail -3 "$work/wait.log"; fail "the launch with an outside reader failed"; }
-result=$(compare "$work/wait.txt" "$work/wait/recording.csv") || { echo "$result"; fail "values differ"; }
-echo "   $result"
+read_launch wait 5 2 --set 'dds.wait_for_readers=[measurement, plant_state]'
 [ "$result" = "measurement:first=0,count=5000 plant_state:first=0,count=5000" ] || fail "not every step from 0: $result"
 
-echo "2. late join without waiting"
-"$SBW" launch "$SRC/deployment/paper-distributed.yaml" --out "$work/late" --duration 8 --domain-id 47 --quiet \
-  > "$work/late.log" 2>&1 &
-pids+=($!)
-sleep 2.5
-CYCLONEDDS_URI=$(cyclone_config 47 none) "$LISTENER" "$work/late.txt" 7999 90 || fail "listener (late): no step 7999"
-wait "${pids[1]}" || { tail -3 "$work/late.log"; fail "the launch failed"; }
-result=$(compare "$work/late.txt" "$work/late/recording.csv") || { echo "$result"; fail "values differ"; }
-echo "   $result"
+echo "2. late join without waiting: the listener once the run records"
+read_launch late 8 recording
 first=$(echo "$result" | sed 's/.*plant_state:first=\([0-9]*\).*/\1/')
 [ "$first" -gt 0 ] || fail "a late joiner got step 0: the test did not join late"
 
@@ -93,13 +105,14 @@ grep -q "ParticipantIndex>none" "$work/collide.log" || fail "no remedy given"
 
 echo "4. dds.extra_peers: a participant that knows nothing of the run"
 CYCLONEDDS_URI=$(cyclone_config 47 20 no-peers) "$LISTENER" "$work/extra.txt" 2999 90 > /dev/null 2>&1 &
-pids+=($!)
+listener=$!
+pids+=($listener)
 sleep 1
 # Participant index 20 on domain 47: metatraffic unicast 7400 + 250 * 47 + 10 + 2 * 20.
 "$SBW" launch "$SRC/deployment/paper-distributed.yaml" --out "$work/extra" --duration 3 --domain-id 47 --quiet \
   --set 'dds.extra_peers=[127.0.0.1:19200]' --set 'dds.wait_for_readers=[measurement, plant_state]' \
   > "$work/extra.log" 2>&1 || { tail -3 "$work/extra.log"; fail "the launch with extra_peers failed"; }
-wait "${pids[3]}" || fail "the listener without peers got no step 2999"
+wait "$listener" || fail "the listener without peers got no step 2999"
 result=$(compare "$work/extra.txt" "$work/extra/recording.csv") || { echo "$result"; fail "values differ"; }
 echo "   $result"
 [ "$result" = "measurement:first=0,count=3000 plant_state:first=0,count=3000" ] || fail "not every step: $result"

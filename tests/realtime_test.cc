@@ -90,19 +90,22 @@ TEST(Realtime, TimingFaultsProduceTheOverrunsAndSkippedStepsTheyInject) {
 
 // On the 3-process split (paper-hil.yaml, robust enough at 1 kHz on 2 cores,
 // see docs/distributed.md): the ECU process dies, the rig goes on.
+// Waits (30 s at most) until the recorder has written rows (1024-row chunks
+// of ~1 KB each): every process is then past its first inputs, whatever the load.
+void wait_for_recording(const std::string& csv) {
+  const auto until = Clock::now() + std::chrono::seconds(30);
+  while (Clock::now() < until && !(std::filesystem::exists(csv) && std::filesystem::file_size(csv) > 100'000))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+}
+
 TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   const std::string dir = testing::make_temp_dir("rt_kill");
   const pid_t launcher = testing::start_process({SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"),
                                                  "--out", dir + "/out", "--domain-id", "31", "--duration", "4",
                                                  "--set", "mode=realtime", "--quiet"},
                                                 dir + "/launch.log");
-  // Kill the ECU (reference, observer, controller, fault injector) about 1 s into the run.
-  // Only once the recorder has written rows (1024-row chunks of ~1 KB each):
-  // then every process is past its first inputs, whatever the machine load.
-  const std::string csv = dir + "/out/recording.csv";
-  const auto until = Clock::now() + std::chrono::seconds(30);
-  while (Clock::now() < until && !(std::filesystem::exists(csv) && std::filesystem::file_size(csv) > 100'000))
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  // Kill the ECU (reference, observer, controller, fault injector) once it is running.
+  wait_for_recording(dir + "/out/recording.csv");
   const auto victims = testing::find_processes({"process", "ecu", "--out", dir + "/out"});
   ASSERT_EQ(victims.size(), 1u) << "no ECU process to kill; launch log:\n" << testing::read_file(dir + "/launch.log");
   ASSERT_EQ(kill(victims[0], SIGKILL), 0);
@@ -183,10 +186,7 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheLoopThreadOnly) {
        "--domain-id", "49", "--duration", "6", "--set", "mode=realtime", "--set",
        "components.controller.realtime={priority: 30, cpus: [1], lock_memory: true, required: true}", "--quiet"},
       dir + "/launch.log");
-  const std::string csv = dir + "/out/recording.csv";
-  const auto until = Clock::now() + std::chrono::seconds(30);
-  while (Clock::now() < until && !(std::filesystem::exists(csv) && std::filesystem::file_size(csv) > 100'000))
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  wait_for_recording(dir + "/out/recording.csv");
   const auto controller = testing::find_processes({"process", "controller", "--out", dir + "/out"});
   const auto observer = testing::find_processes({"process", "observer", "--out", dir + "/out"});
   ASSERT_EQ(controller.size(), 1u) << testing::read_file(dir + "/launch.log");
