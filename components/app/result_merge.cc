@@ -10,9 +10,15 @@ namespace {
 
 // How strongly a stopped process is the cause: a process that died without a
 // word first, then one that failed by itself, then one that only reports a peer.
+// Among reports of a peer, those that name a peer that sent nothing
+// (input_timeout, peer_lost) before those that only saw a peer stop or fall
+// behind (peer_failed, peer_stalled): a peer waiting for a stalled one falls
+// behind too, and may be reported first (measured: the reference's stall
+// check fired 16 ms before the observer's input timeout on the sensor).
 int cause_rank(const RunOutcome& o, bool died) {
   if (died) return 0;
-  return is_consequence(o.kind) ? 2 : 1;
+  if (!is_consequence(o.kind)) return 1;
+  return o.kind == FailureKind::kInputTimeout || o.kind == FailureKind::kPeerLost ? 2 : 3;
 }
 
 // The result file of a process, or nothing if it is missing or unreadable.
@@ -117,7 +123,7 @@ MergedRun merge_process_results(const Deployment& d, const std::vector<ChildExit
       // before step 0 counts as step 0); among reports of a peer, the one
       // noticed first.
       const bool earlier = root == nullptr ? true
-                           : rank == 2   ? noticed_before(outcomes[i], *root)
+                           : rank >= 2   ? noticed_before(outcomes[i], *root)
                                      : std::max<int64_t>(0, outcomes[i].step) < std::max<int64_t>(0, root->step);
       if (rank < root_rank || (rank == root_rank && earlier)) {
         root = &outcomes[i];
@@ -130,7 +136,7 @@ MergedRun merge_process_results(const Deployment& d, const std::vector<ChildExit
   if (all_completed) {
     run.outcome = RunOutcome{};
   } else {
-    run.outcome = root_rank == 2 ? blamed_peer(*root, d, exits, outcomes) : *root;
+    run.outcome = root_rank >= 2 ? blamed_peer(*root, d, exits, outcomes) : *root;
   }
   run.outcome.steps_completed = steps;
   for (const ComponentSpec& c : d.components) run.order.push_back(c.name);
