@@ -46,29 +46,42 @@ bool noticed_before(const RunOutcome& a, const RunOutcome& b) {
 }
 
 // When every failure only reports a peer, the cause is the peer that went
-// quiet first: follow who-blames-whom from the first report while the blamed
-// peer itself noticed its failure earlier (it was stopped by a peer of its
-// own); the first peer that noticed later than the report blaming it - a
-// stalled or unreachable process, which found out after everyone else - is named.
+// quiet first (below).
 RunOutcome blamed_peer(const RunOutcome& first, const Deployment& d, const std::vector<ChildExit>& exits,
                        const std::vector<RunOutcome>& outcomes) {
+  // Walk who-blames-whom from the first report; the culprit is the peer that
+  // noticed its own failure the longest after the report blaming it (a
+  // stalled process finds out when it runs again, seconds later; processes
+  // that only waited for each other notice within milliseconds of each
+  // other, in an order the machine's load can shuffle).
   const RunOutcome* at = &first;
+  const RunOutcome* best_at = nullptr;
+  const RunOutcome* best_peer = nullptr;
+  int64_t best_gap = 0;
+  std::vector<int> visited;
   for (std::size_t hops = 0; hops < outcomes.size() && is_consequence(at->kind) && !at->peer.empty(); ++hops) {
     const int i = process_of(d, exits, at->peer);
-    if (i < 0 || outcomes[i].completed()) break;  // not ours, or it ran to the end: keep the report
+    if (i < 0 || outcomes[i].completed()) break;  // not ours, or it ran to the end
+    if (std::find(visited.begin(), visited.end(), i) != visited.end()) break;  // round the loop
+    visited.push_back(i);
     const RunOutcome& peer = outcomes[i];
-    if (noticed_before(*at, peer)) {
-      RunOutcome named = *at;
-      named.component = at->peer;
-      named.peer.clear();
-      named.message = "'" + at->peer + "' sent nothing for step " + std::to_string(at->step) +
-                      " (it stalled or was unreachable, and reported a failure only after its peers: " +
-                      peer.message + "); first seen by '" + at->component + "': " + at->message;
-      return named;
+    const bool timed = at->detected_unix_ns > 0 && peer.detected_unix_ns > 0;
+    const int64_t gap = timed ? peer.detected_unix_ns - at->detected_unix_ns : (noticed_before(*at, peer) ? 1 : 0);
+    if (gap > best_gap) {
+      best_gap = gap;
+      best_at = at;
+      best_peer = &peer;
     }
     at = &peer;
   }
-  return first;
+  if (best_peer == nullptr) return first;
+  RunOutcome named = *best_at;
+  named.component = best_at->peer;
+  named.peer.clear();
+  named.message = "'" + best_at->peer + "' sent nothing for step " + std::to_string(best_at->step) +
+                  " (it stalled or was unreachable, and reported a failure only after its peers: " +
+                  best_peer->message + "); first seen by '" + best_at->component + "': " + best_at->message;
+  return named;
 }
 
 }  // namespace
