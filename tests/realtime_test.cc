@@ -214,23 +214,26 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheLoopThreadOnly) {
 // naming it (CPU 1023 does not exist here).
 TEST(Realtime, ARequiredSchedulingSettingThatIsRefusedIsAnErrorNamingIt) {
   const std::string dir = testing::make_temp_dir("rt_sched_refused");
-  const pid_t run = testing::start_process(
-      {SBW_BINARY, "run", testing::repo_deployment_path("paper.yaml"), "--out", dir + "/out", "--duration", "1",
-       "--set", "mode=realtime", "--set", "components.controller.realtime={cpus: [1023], required: true}"},
-      dir + "/run.log");
-  const int status = testing::wait_process(run, 60);
-  const std::string log = testing::read_file(dir + "/run.log");
+  // A 1 s real-time paper run with the controller's realtime section set to
+  // `section`; returns its exit status and fills `log`.
+  auto run_with = [&dir](const std::string& name, const std::string& section, std::string& log) {
+    const pid_t pid = testing::start_process(
+        {SBW_BINARY, "run", testing::repo_deployment_path("paper.yaml"), "--out", dir + "/" + name, "--duration",
+         "1", "--set", "mode=realtime", "--set", "components.controller.realtime=" + section},
+        dir + "/" + name + ".log");
+    const int status = testing::wait_process(pid, 60);
+    log = testing::read_file(dir + "/" + name + ".log");
+    return status;
+  };
+  std::string log;
+  const int status = run_with("required", "{cpus: [1023], required: true}", log);
   ASSERT_TRUE(WIFEXITED(status)) << log;
   EXPECT_NE(WEXITSTATUS(status), 0) << log;
   EXPECT_NE(log.find("real-time scheduling refused: 'run': CPU affinity 1023: Invalid argument"), std::string::npos)
       << log;
   // Not required: a warning, and the run goes on.
-  const pid_t warned = testing::start_process(
-      {SBW_BINARY, "run", testing::repo_deployment_path("paper.yaml"), "--out", dir + "/out2", "--duration", "1",
-       "--set", "mode=realtime", "--set", "components.controller.realtime={cpus: [1023]}"},
-      dir + "/run2.log");
-  const int status2 = testing::wait_process(warned, 60);
-  const std::string log2 = testing::read_file(dir + "/run2.log");
+  std::string log2;
+  const int status2 = run_with("warned", "{cpus: [1023]}", log2);
   EXPECT_TRUE(WIFEXITED(status2) && WEXITSTATUS(status2) == 0) << log2;
   EXPECT_NE(log2.find("real-time scheduling not applied: 'run': CPU affinity 1023"), std::string::npos) << log2;
   std::filesystem::remove_all(dir);
