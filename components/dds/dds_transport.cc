@@ -1,5 +1,7 @@
 #include "dds/dds_transport.h"
 
+#include <algorithm>
+
 #include <fastcdr/Cdr.h>
 #include <fastcdr/FastBuffer.h>
 #include <fastcdr/exceptions/NotEnoughMemoryException.h>
@@ -412,8 +414,17 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
     builtin.initialPeersList.push_back(loc);
   }
   pq.transport().use_builtin_transports = false;
-  if (s.shared_memory)
-    pq.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  if (s.shared_memory) {
+    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    // Fast DDS's SHM watchdog marks a port dead for good when its listener
+    // thread has not woken for this long (default 1 s) - a SIGSTOP or a
+    // long preemption of a reader would leave it deaf for the rest of the
+    // run. Dead peers are the lease's and the input timeout's business, so
+    // the watchdog must tolerate any stall they tolerate.
+    const double tolerated_stall = std::max(s.input_timeout, s.effective_lease());
+    shm->healthy_check_timeout_ms(static_cast<uint32_t>(std::min(2.0 * tolerated_stall * 1000.0, 3.6e6)));
+    pq.transport().user_transports.push_back(shm);
+  }
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList.push_back(plan.address);
   pq.transport().user_transports.push_back(udp);
