@@ -81,7 +81,8 @@ add_library(sbw_distributed STATIC
   app/replay.cc
   app/result_merge.cc
   app/security_init.cc
-  app/supervisor.cc)
+  app/supervisor.cc
+  app/crash_report.cc)
 target_link_libraries(sbw_distributed PUBLIC sbw_app sbw_dds spdlog::spdlog)
 
 # Fault-injection campaigns: expansion, worker pool, the store. The only library that links SQLite.

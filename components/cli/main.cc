@@ -24,6 +24,7 @@
 #include <filesystem>
 
 #include "app/component_process.h"
+#include "app/crash_report.h"
 #include "campaign/campaign_file.h"
 #include "campaign/campaign_runner.h"
 #include "app/exit_codes.h"
@@ -297,6 +298,7 @@ int cmd_components() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  sbw::install_crash_report();
   CLI::App app{"sbw: deterministic steer-by-wire component system (see README.md)"};
   app.require_subcommand(1);
 

@@ -420,9 +420,11 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
     // thread has not woken for this long (default 1 s) - a SIGSTOP or a
     // long preemption of a reader would leave it deaf for the rest of the
     // run. Dead peers are the lease's and the input timeout's business, so
-    // the watchdog must tolerate any stall they tolerate.
+    // the watchdog must tolerate any stall they tolerate, and some: a process
+    // resumed after a longer stall must find its ports intact to fail cleanly
+    // (the launcher removes a run's ports at its end).
     const double tolerated_stall = std::max(s.input_timeout, s.effective_lease());
-    shm->healthy_check_timeout_ms(static_cast<uint32_t>(std::min(2.0 * tolerated_stall * 1000.0, 3.6e6)));
+    shm->healthy_check_timeout_ms(static_cast<uint32_t>(std::min(std::max(2.0 * tolerated_stall, 10.0), 3600.0) * 1000));
     pq.transport().user_transports.push_back(shm);
   }
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
