@@ -58,18 +58,8 @@ target_link_libraries(security_tests PRIVATE sbw_distributed)
 target_compile_definitions(security_tests PRIVATE SBW_INTRUDER_BINARY="$<TARGET_FILE:dds_intruder>")
 add_dependencies(security_tests dds_intruder)
 # A Cyclone DDS participant outside the run (interop test), built from our IDL with idlc.
-find_package(CycloneDDS REQUIRED)
-set(cyclone_gen ${CMAKE_CURRENT_BINARY_DIR}/cyclone)
-add_custom_command(
-  OUTPUT ${cyclone_gen}/sbw_topics.c ${cyclone_gen}/sbw_topics.h
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${cyclone_gen}
-  COMMAND idlc -l c -o ${cyclone_gen} ${CMAKE_SOURCE_DIR}/idl/sbw_topics.idl
-  DEPENDS ${CMAKE_SOURCE_DIR}/idl/sbw_topics.idl
-  COMMENT "idlc sbw_topics.idl (Cyclone DDS, C)"
-  VERBATIM)
-add_executable(cyclone_listener tools/cyclone_listener.c ${cyclone_gen}/sbw_topics.c)
-target_include_directories(cyclone_listener PRIVATE ${cyclone_gen})
-target_link_libraries(cyclone_listener PRIVATE CycloneDDS::ddsc)
+add_executable(cyclone_listener tools/cyclone_listener.c)
+target_link_libraries(cyclone_listener PRIVATE sbw_cyclone_types)  # idlc's C types (components/CMakeLists.txt)
 add_test(NAME Interop.CycloneDdsReadsALaunchBitIdenticallyJoinsLateAndCannotSquatAPort
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh $<TARGET_FILE:sbw> $<TARGET_FILE:cyclone_listener>
                  ${CMAKE_SOURCE_DIR})

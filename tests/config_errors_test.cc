@@ -170,3 +170,29 @@ TEST(ConfigErrors, AProcessCannotSpanHosts) {
 
 }  // namespace
 }  // namespace sbw
+
+namespace sbw {
+namespace {
+
+// dds.cyclonedds_processes / fastdds_processes name processes of the
+// deployment, each once; DDS Security needs Fast DDS in every process.
+TEST(ConfigErrors, ProcessesGivenTheOtherDdsImplementationMustExistOnceAndSecurityNeedsFastDds) {
+  const std::string components = "components:\n  s1: {type: sensor}\n  s2: {type: sensor}\n";
+  EXPECT_EQ(error_of("transport: dds\ndds:\n  cyclonedds_processes: [s1, nope]\n" + components),
+            "deployment/t.yaml:3: dds.cyclonedds_processes: no process 'nope' (processes: s1, s2)");
+  EXPECT_EQ(error_of("transport: dds\ndds:\n  cyclonedds_processes: [s1]\n  fastdds_processes: [s1]\n" + components),
+            "deployment/t.yaml:3: dds.cyclonedds_processes: process 's1' is named twice");
+  EXPECT_EQ(error_of("transport: dds\ndds:\n  implementation: opendds\n" + components),
+            "deployment/t.yaml:3: dds.implementation: must be one of [fastdds, cyclonedds], got 'opendds'");
+  const std::string secured = error_of("transport: dds\ndds:\n  implementation: cyclonedds\n  security: {enabled: true}\n" +
+                                       components);
+  EXPECT_NE(secured.find("dds.security is available with Fast DDS only, and process 's1' uses Cyclone DDS"),
+            std::string::npos)
+      << secured;
+  const Deployment mixed = testing::parse_text("transport: dds\ndds:\n  cyclonedds_processes: [s2]\n" + components);
+  EXPECT_EQ(mixed.dds.implementation_of("s1"), "fastdds");
+  EXPECT_EQ(mixed.dds.implementation_of("s2"), "cyclonedds");
+}
+
+}  // namespace
+}  // namespace sbw

@@ -85,6 +85,37 @@ TEST(Distributed, ComponentsGroupedInThreeProcessesGiveTheSameBits) {
 
 // Sensor and communication faults act where samples are delivered, in the
 // consumer's process: over DDS they give the bits of one process.
+// Cyclone DDS behind the same transport (dds.implementation): the seven
+// processes of paper-distributed.yaml and the three of paper-hil.yaml give
+// the bits of one process.
+TEST(Distributed, CycloneDdsGivesTheBitsOfOneProcess) {
+  const std::string local = one_process_recording(testing::repo_deployment_path("paper.yaml"), 10.0);
+  for (const auto& [deployment, domain] : {std::pair{"paper-distributed.yaml", 50}, std::pair{"paper-hil.yaml", 51}}) {
+    Launch l = launch(testing::repo_deployment_path(deployment), domain,
+                      {"--duration", "10", "--set", "dds.implementation=cyclonedds"});
+    ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << deployment << "\n" << l.log;
+    for (const auto& p : l.summary["processes"]) EXPECT_EQ(p["dds_implementation"], "cyclonedds") << p.dump();
+    EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") == local) << deployment << ": recordings differ";
+    std::filesystem::remove_all(l.dir);
+  }
+}
+
+// Both implementations in one run: they put the same bytes on the wire.
+TEST(Distributed, ARunMixingFastDdsAndCycloneDdsGivesTheBitsOfOneProcess) {
+  Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 52,
+                    {"--duration", "10", "--set", "dds.cyclonedds_processes=[plant, controller, recorder]"});
+  ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;
+  for (const auto& p : l.summary["processes"]) {
+    const std::string name = p["process"];
+    const bool cyclone = name == "plant" || name == "controller" || name == "recorder";
+    EXPECT_EQ(p["dds_implementation"], cyclone ? "cyclonedds" : "fastdds") << p.dump();
+  }
+  EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") ==
+              one_process_recording(testing::repo_deployment_path("paper.yaml"), 10.0))
+      << "recordings differ";
+  std::filesystem::remove_all(l.dir);
+}
+
 TEST(Distributed, FaultsGiveTheSameBitsOverDdsAsInOneProcess) {
   const Overrides faults = {
       {"faults.bias", "{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 1.0, duration: 1.0}}, "

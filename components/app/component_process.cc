@@ -104,6 +104,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   j["steps_completed"] = outcome.steps_completed;
   j["rejected_samples"] = stats.rejected_samples;
   j["first_rejection"] = stats.first_rejection;
+  if (!stats.middleware.empty()) j["dds_implementation"] = stats.middleware;
   j["seconds_to_step0"] = step0_seconds;
   j["run_seconds"] = run_seconds;  // from step 0 to the last step, before the drain
   j["wall_seconds"] = std::chrono::duration<double>(Clock::now() - started).count();

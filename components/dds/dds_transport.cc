@@ -1,70 +1,36 @@
 #include "dds/dds_transport.h"
 
-#include <algorithm>
-
-#include <fastcdr/Cdr.h>
-#include <fastcdr/FastBuffer.h>
-#include <fastcdr/exceptions/NotEnoughMemoryException.h>
-#include <fastdds/dds/core/condition/StatusCondition.hpp>
-#include <fastdds/dds/core/condition/WaitSet.hpp>
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/dds/topic/TopicDataType.hpp>
-#include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <stdexcept>
 
-#include "dds/dds_security.h"
-#include "dds/erased_topic_type.h"
+#include "dds/middleware.h"
+#include "runtime/topic_type.h"
 
 // Run control is a topic of this library only.
 SBW_TOPIC(sbw::msg, StepProgress, state)
 
 namespace sbw {
 
-namespace dds = eprosima::fastdds::dds;
-using eprosima::fastrtps::Duration_t;
-using eprosima::fastrtps::rtps::InstanceHandle_t;
-using eprosima::fastrtps::rtps::IPLocator;
-using eprosima::fastrtps::rtps::Locator_t;
-using eprosima::fastrtps::rtps::SerializedPayload_t;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-Duration_t seconds(double s) {
-  const double whole = std::floor(s);
-  return Duration_t(static_cast<int32_t>(whole), static_cast<uint32_t>((s - whole) * 1e9));
+template <class TimePoint>
+double seconds_until(TimePoint deadline) {
+  return std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count());
 }
 
 // How long the barrier holds after readers outside the run matched (connect()).
 constexpr std::chrono::milliseconds kOutsideSettle{500};
-
-// RTPS well-known ports (spec 9.6.1.1): metatraffic unicast of a participant.
-uint32_t metatraffic_unicast_port(int64_t domain, int participant_id) {
-  return static_cast<uint32_t>(7400 + 250 * domain + 10 + 2 * participant_id);
-}
 
 constexpr uint8_t kRunning = 0, kCompleted = 1, kDiverged = 2, kFailed = 3;
 
@@ -94,15 +60,11 @@ class OwnedSample {
 struct DdsTransport::Impl {
   DdsSettings settings;
   ProcessPlan plan;
-  dds::DomainParticipant* participant = nullptr;
-  dds::Publisher* publisher = nullptr;
-  dds::Subscriber* subscriber = nullptr;
-  std::map<std::string, dds::TypeSupport> types;
+  std::unique_ptr<Middleware> middleware;  // declared first: destroyed after every endpoint
 
   // Run control.
-  dds::DataWriter* progress_writer = nullptr;
-  dds::DataReader* progress_reader = nullptr;
-  dds::WaitSet progress_waitset;
+  std::unique_ptr<MiddlewareWriter> progress_writer;
+  std::unique_ptr<MiddlewareReader> progress_reader;
   struct PeerState {
     int64_t step = -2;  // -2: not heard of yet; -1: ready
     uint8_t state = kRunning;
@@ -115,8 +77,8 @@ struct DdsTransport::Impl {
   // Data endpoints, for the barrier and the drain.
   struct Endpoint {
     std::string topic;
-    dds::DataWriter* writer = nullptr;
-    dds::DataReader* reader = nullptr;
+    std::unique_ptr<MiddlewareWriter> writer;
+    std::unique_ptr<MiddlewareReader> reader;
     std::vector<std::string> expected_readers;
     int outside_readers = 0;  // dds.wait_for_readers: readers outside the run to wait for
     std::string producer;
@@ -131,53 +93,6 @@ struct DdsTransport::Impl {
   Impl(const DdsSettings& s, const ProcessPlan& p) : settings(s), plan(p) {}
 
   bool stop_requested() const { return plan.stop != nullptr && plan.stop->load(); }
-
-  dds::Topic* topic(const std::string& name, const TopicType& type) {
-    auto it = types.find(type.idl_name());
-    if (it == types.end()) {
-      dds::TypeSupport ts(new ErasedTopicDataType(type));
-      if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK)
-        throw std::runtime_error("DDS: cannot register type " + type.idl_name());
-      it = types.emplace(type.idl_name(), ts).first;
-    }
-    const std::string dds_name = "sbw_" + name;
-    if (dds::TopicDescription* d = participant->lookup_topicdescription(dds_name)) return static_cast<dds::Topic*>(d);
-    dds::Topic* t = participant->create_topic(dds_name, it->second.get_type_name(), dds::TOPIC_QOS_DEFAULT);
-    if (t == nullptr) throw std::runtime_error("DDS: cannot create topic " + dds_name);
-    return t;
-  }
-
-  // Keep-all histories: a sample leaves the writer's history when every reader
-  // has acknowledged it, which happens on heartbeats (every 100 ms). The
-  // history must hold more than 100 ms of steps at the fastest lockstep rate.
-  int32_t history_limit() const { return 4096; }
-
-  dds::DataWriterQos writer_qos() const {
-    dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
-    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    q.reliability().max_blocking_time = seconds(settings.input_timeout);
-    q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
-    q.resource_limits().max_samples = history_limit();
-    q.resource_limits().max_instances = 1;
-    q.resource_limits().max_samples_per_instance = history_limit();
-    q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
-    q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
-    q.reliable_writer_qos().times.heartbeatPeriod = seconds(0.1);
-    q.data_sharing().off();
-    return q;
-  }
-
-  dds::DataReaderQos reader_qos() const {
-    dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
-    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
-    q.resource_limits().max_samples = history_limit();
-    q.resource_limits().max_instances = 1;
-    q.resource_limits().max_samples_per_instance = history_limit();
-    q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
-    q.data_sharing().off();
-    return q;
-  }
 
   bool valid_header(const msg::SampleHeader& h, const std::string& topic) {
     if (h.run_id() == plan.run_id && h.deployment_hash() == plan.deployment_hash) return true;
@@ -194,9 +109,8 @@ struct DdsTransport::Impl {
   // Takes every progress sample waiting; remembers the first peer failure.
   void poll_progress() {
     msg::StepProgress p;
-    dds::SampleInfo info;
-    while (progress_reader->take_next_sample(&p, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data || !valid_header(p.header(), "progress")) continue;
+    while (progress_reader->take(&p)) {
+      if (!valid_header(p.header(), "progress")) continue;
       const std::string peer = p.header().producer().to_string();
       PeerState& s = peer_states[peer];
       if (p.header().step() >= s.step) s.step = p.header().step();
@@ -247,8 +161,8 @@ namespace {
 // One topic of one process: local cache, optional writer, optional reader.
 class DdsChannel final : public Channel {
  public:
-  DdsChannel(DdsTransport::Impl& impl, const TopicType& type, std::string topic, dds::DataWriter* writer,
-             dds::DataReader* reader, std::string producer, std::string producer_process)
+  DdsChannel(DdsTransport::Impl& impl, const TopicType& type, std::string topic, MiddlewareWriter* writer,
+             MiddlewareReader* reader, std::string producer, std::string producer_process)
       : impl_(impl),
         type_(type),
         topic_(std::move(topic)),
@@ -256,15 +170,7 @@ class DdsChannel final : public Channel {
         reader_(reader),
         producer_(std::move(producer)),
         producer_process_(std::move(producer_process)),
-        scratch_(type, type.create()) {
-    if (reader_ != nullptr) {
-      reader_->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
-      waitset_.attach_condition(reader_->get_statuscondition());
-    }
-  }
-  ~DdsChannel() override {
-    if (reader_ != nullptr) waitset_.detach_condition(reader_->get_statuscondition());
-  }
+        scratch_(type, type.create()) {}
 
   const TopicType& type() const override { return type_; }
 
@@ -273,8 +179,7 @@ class DdsChannel final : public Channel {
     void* copy = type_.create();
     type_.copy(sample, copy);
     store(step, OwnedSample(type_, copy));
-    // Fast DDS 2.9: write(void*) returns bool (true = written), not a ReturnCode_t.
-    if (writer_ == nullptr || writer_->write(const_cast<void*>(sample))) return true;
+    if (writer_ == nullptr || writer_->write(sample)) return true;
     failure_ = RunOutcome::failure(
         FailureKind::kPublishFailed, step, impl_.plan.self,
         fmt::format("DDS write of step {} failed or timed out after {} s (history full, readers not acknowledging)",
@@ -302,9 +207,8 @@ class DdsChannel final : public Channel {
         failure_ = RunOutcome::failure(FailureKind::kInterrupted, step, impl_.plan.self, "interrupted (stop requested)");
         return nullptr;
       }
-      dds::SubscriptionMatchedStatus matched;
-      reader_->get_subscription_matched_status(matched);
-      if (matched.current_count == 0 && matched.total_count > 0) {
+      const WriterMatch matched = reader_->matched_writers();
+      if (matched.current == 0 && matched.total > 0) {
         failure_ = RunOutcome::failure(FailureKind::kPeerLost, step, impl_.plan.self,
                                        fmt::format("'{}' is gone (its DDS participant was lost)", producer_), producer_);
         return nullptr;
@@ -315,9 +219,7 @@ class DdsChannel final : public Channel {
                                        fmt::format("nothing arrived for {} s", impl_.settings.input_timeout), producer_);
         return nullptr;
       }
-      dds::ConditionSeq active;
-      const double wait = std::min(0.05, std::chrono::duration<double>(deadline - now).count());
-      waitset_.wait(active, seconds(wait));
+      reader_->wait(std::min(0.05, seconds_until(deadline)));
     }
   }
 
@@ -329,8 +231,7 @@ class DdsChannel final : public Channel {
         if (find(step) != nullptr) break;
         const auto now = Clock::now();
         if (now >= deadline || impl_.stop_requested()) break;
-        dds::ConditionSeq active;
-        waitset_.wait(active, seconds(std::min(0.05, std::chrono::duration<double>(deadline - now).count())));
+        reader_->wait(std::min(0.05, seconds_until(deadline)));
       }
     }
     auto it = cache_.upper_bound(step);  // first entry after `step`
@@ -354,10 +255,9 @@ class DdsChannel final : public Channel {
   }
 
   void take_all() {
-    dds::SampleInfo info;
-    while (reader_->take_next_sample(const_cast<void*>(scratch_.get()), &info) == ReturnCode_t::RETCODE_OK) {
+    while (reader_->take(const_cast<void*>(scratch_.get()))) {
       const void* sample = scratch_.get();
-      if (!info.valid_data || !impl_.valid_header(type_.header(sample), topic_)) continue;
+      if (!impl_.valid_header(type_.header(sample), topic_)) continue;
       const std::string bad = type_.first_non_finite(sample);
       const int64_t step = type_.header(sample).step();
       if (!bad.empty()) {
@@ -373,11 +273,10 @@ class DdsChannel final : public Channel {
   DdsTransport::Impl& impl_;
   const TopicType& type_;
   std::string topic_;
-  dds::DataWriter* writer_;
-  dds::DataReader* reader_;
+  MiddlewareWriter* writer_;  // owned by the transport's endpoints
+  MiddlewareReader* reader_;
   std::string producer_;
   std::string producer_process_;
-  dds::WaitSet waitset_;
   std::map<int64_t, OwnedSample> cache_;
   OwnedSample scratch_;
   RunOutcome failure_;
@@ -390,83 +289,16 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
     : impl_(std::make_unique<Impl>(settings, plan)) {
   Impl& m = *impl_;
   const DdsSettings& s = settings;
-  dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
-  pq.name(plan.self);
-  pq.wire_protocol().participant_id = plan.index;
-  auto& builtin = pq.wire_protocol().builtin;
-  builtin.discovery_config.leaseDuration = seconds(s.effective_lease());
-  builtin.discovery_config.leaseDuration_announcementperiod = seconds(s.effective_lease() / 4);
-  builtin.avoid_builtin_multicast = true;
-  // An unset locator makes Fast DDS use unicast metatraffic only (no multicast locators).
-  builtin.metatrafficUnicastLocatorList.clear();
-  builtin.metatrafficUnicastLocatorList.push_back(Locator_t());
-  for (const ProcessPeer& peer : plan.peers) {
-    Locator_t loc;
-    IPLocator::setIPv4(loc, peer.address);
-    loc.port = metatraffic_unicast_port(s.domain_id, peer.index);
-    builtin.initialPeersList.push_back(loc);
-  }
-  for (const std::string& extra : s.extra_peers) {  // "IPv4:PORT", checked by the deployment
-    const std::size_t colon = extra.rfind(':');
-    Locator_t loc;
-    IPLocator::setIPv4(loc, extra.substr(0, colon));
-    loc.port = static_cast<uint32_t>(std::stoul(extra.substr(colon + 1)));
-    builtin.initialPeersList.push_back(loc);
-  }
-  pq.transport().use_builtin_transports = false;
-  if (s.shared_memory) {
-    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
-    // Fast DDS's SHM watchdog marks a port dead for good when its listener
-    // thread has not woken for this long (default 1 s) - a SIGSTOP or a
-    // long preemption of a reader would leave it deaf for the rest of the
-    // run. Dead peers are the lease's and the input timeout's business, so
-    // the watchdog must tolerate any stall they tolerate, and some: a process
-    // resumed after a longer stall must find its ports intact to fail cleanly
-    // (the launcher removes a run's ports at its end).
-    const double tolerated_stall = std::max(s.input_timeout, s.effective_lease());
-    shm->healthy_check_timeout_ms(static_cast<uint32_t>(std::min(std::max(2.0 * tolerated_stall, 10.0), 3600.0) * 1000));
-    pq.transport().user_transports.push_back(shm);
-  }
-  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->interfaceWhiteList.push_back(plan.address);
-  pq.transport().user_transports.push_back(udp);
-
-  if (s.security.enabled) apply_security(s.security, plan.self, pq);
-
-  m.participant = dds::DomainParticipantFactory::get_instance()->create_participant(
-      static_cast<dds::DomainId_t>(s.domain_id), pq);
-  if (m.participant == nullptr && s.security.enabled)
-    throw std::runtime_error(fmt::format("DDS security refused the participant of '{}': {}", plan.self,
-                                         diagnose_security_failure(s.security, plan.self)));
-  if (m.participant == nullptr)
-    throw std::runtime_error(fmt::format("DDS: cannot create the participant of '{}' on domain {} (address {})",
-                                         plan.self, s.domain_id, plan.address));
-  m.publisher = m.participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
-  m.subscriber = m.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  m.middleware = create_middleware(s, plan);
 
   // Progress is state, not a stream: the newest sample of each peer is what
   // counts, and a peer that matches late must still get it (transient local).
-  dds::Topic* progress = m.topic("progress", topic_type<msg::StepProgress>());
-  dds::DataWriterQos pwq = m.writer_qos();
-  pwq.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  pwq.history().depth = 1;
-  pwq.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  dds::DataReaderQos prq = m.reader_qos();
-  prq.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-  prq.resource_limits().max_samples = 64 * static_cast<int32_t>(plan.peers.size() + 1);
-  prq.resource_limits().max_samples_per_instance = prq.resource_limits().max_samples;
-  m.progress_writer = m.publisher->create_datawriter(progress, pwq);
-  m.progress_reader = m.subscriber->create_datareader(progress, prq);
-  if (m.progress_writer == nullptr || m.progress_reader == nullptr)
-    throw std::runtime_error(s.security.enabled ? permissions_hint(s.security, plan.self, "sbw_progress",
-                                                                   m.progress_writer == nullptr)
-                                                : "DDS: cannot create the progress endpoints");
-  m.progress_reader->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
-  m.progress_waitset.attach_condition(m.progress_reader->get_statuscondition());
+  const TopicType& progress = topic_type<msg::StepProgress>();
+  m.progress_writer = m.middleware->create_writer("progress", progress, TopicKind::kProgress);
+  m.progress_reader = m.middleware->create_reader("progress", progress, TopicKind::kProgress);
   for (const ProcessPeer& peer : plan.peers) m.peer_states[peer.process] = {};
 
   for (const TopicRoute& r : plan.routes) {
-    dds::Topic* t = m.topic(r.topic, *r.type);
     Impl::Endpoint e;
     e.topic = r.topic;
     e.expected_readers = r.remote_readers;
@@ -476,28 +308,21 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
     e.producer = r.producer;
     // A writer for every topic read in another process, or by a tool outside the run.
     const bool publish = r.local_producer && (!r.remote_readers.empty() || e.outside_readers > 0);
-    if (publish) e.writer = m.publisher->create_datawriter(t, m.writer_qos());
-    if (!r.local_producer) e.reader = m.subscriber->create_datareader(t, m.reader_qos());
-    if ((publish && e.writer == nullptr) ||
-        (!r.local_producer && e.reader == nullptr))
-      throw std::runtime_error(s.security.enabled
-                                   ? permissions_hint(s.security, plan.self, "sbw_" + r.topic, r.local_producer)
-                                   : "DDS: cannot create the endpoint of topic " + r.topic);
-    m.channels[r.topic] = std::make_shared<DdsChannel>(m, *r.type, r.topic, e.writer, e.reader,
+    if (publish) e.writer = m.middleware->create_writer(r.topic, *r.type, TopicKind::kData);
+    if (!r.local_producer) e.reader = m.middleware->create_reader(r.topic, *r.type, TopicKind::kData);
+    m.channels[r.topic] = std::make_shared<DdsChannel>(m, *r.type, r.topic, e.writer.get(), e.reader.get(),
                                                        r.local_producer ? plan.self : r.producer,
                                                        r.local_producer ? plan.self : r.producer_process);
-    m.endpoints.push_back(e);
+    m.endpoints.push_back(std::move(e));
   }
 }
 
 DdsTransport::~DdsTransport() {
-  Impl& m = *impl_;
-  m.channels.clear();
-  if (m.participant != nullptr) {
-    m.progress_waitset.detach_condition(m.progress_reader->get_statuscondition());
-    m.participant->delete_contained_entities();
-    dds::DomainParticipantFactory::get_instance()->delete_participant(m.participant);
-  }
+  // Channels hold the endpoints' writers and readers; the middleware outlives both.
+  impl_->channels.clear();
+  impl_->endpoints.clear();
+  impl_->progress_reader.reset();
+  impl_->progress_writer.reset();
 }
 
 std::shared_ptr<Channel> DdsTransport::open_channel(const std::string& topic, const TopicType& type) {
@@ -522,11 +347,10 @@ RunOutcome DdsTransport::connect() {
     std::vector<std::string> missing;
     for (const Impl::Endpoint& e : m.endpoints) {
       if (e.writer != nullptr) {
-        dds::PublicationMatchedStatus st;
-        e.writer->get_publication_matched_status(st);
-        const int32_t expected = static_cast<int32_t>(e.expected_readers.size()) + e.outside_readers;
-        if (st.current_count < expected)
-          missing.push_back(fmt::format("topic '{}': {} of {} readers ({}{})", e.topic, st.current_count, expected,
+        const int matched = e.writer->matched_readers();
+        const int expected = static_cast<int>(e.expected_readers.size()) + e.outside_readers;
+        if (matched < expected)
+          missing.push_back(fmt::format("topic '{}': {} of {} readers ({}{})", e.topic, matched, expected,
                                         fmt::join(e.expected_readers, ", "),
                                         e.outside_readers > 0
                                             ? fmt::format("{}{} outside the run: dds.wait_for_readers",
@@ -534,9 +358,7 @@ RunOutcome DdsTransport::connect() {
                                             : ""));
       }
       if (e.reader != nullptr) {
-        dds::SubscriptionMatchedStatus st;
-        e.reader->get_subscription_matched_status(st);
-        if (st.current_count < 1) missing.push_back(fmt::format("topic '{}': no writer ({})", e.topic, e.producer));
+        if (e.reader->matched_writers().current < 1) missing.push_back(fmt::format("topic '{}': no writer ({})", e.topic, e.producer));
       }
     }
     // A reader outside the run can match our writer before it has discovered
@@ -577,8 +399,7 @@ RunOutcome DdsTransport::connect() {
                                  fmt::format("'{}' waited {} s for its peers on DDS domain {}: {}", m.plan.self,
                                              m.settings.match_timeout, m.settings.domain_id, what));
     }
-    dds::ConditionSeq active;
-    m.progress_waitset.wait(active, seconds(0.02));
+    m.progress_reader->wait(0.02);
   }
 }
 
@@ -618,8 +439,7 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
                                     behind);
       return false;
     }
-    dds::ConditionSeq active;
-    m.progress_waitset.wait(active, seconds(0.05));
+    m.progress_reader->wait(0.05);
   }
 }
 
@@ -637,12 +457,9 @@ void DdsTransport::finish(const RunOutcome& outcome) {
   // Drain: every reader must have what we wrote (the recorder needs the last
   // step). One deadline for all writers; a dead reader is unmatched after the lease.
   const auto deadline = Clock::now() + std::chrono::duration<double>(m.settings.input_timeout);
-  auto remaining = [&] {
-    return seconds(std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count()));
-  };
   for (const Impl::Endpoint& e : m.endpoints)
-    if (e.writer != nullptr) e.writer->wait_for_acknowledgments(remaining());
-  m.progress_writer->wait_for_acknowledgments(remaining());
+    if (e.writer != nullptr) e.writer->wait_for_acknowledgments(seconds_until(deadline));
+  m.progress_writer->wait_for_acknowledgments(seconds_until(deadline));
 }
 
 TransportStats DdsTransport::stats() const {
@@ -650,6 +467,7 @@ TransportStats DdsTransport::stats() const {
   s.rejected_samples = impl_->rejected;
   s.first_rejection = impl_->first_rejection;
   s.peer_failure = impl_->peer_failure;
+  s.middleware = impl_->middleware->name();
   return s;
 }
 
@@ -695,15 +513,15 @@ SteadyClock::time_point DdsTransport::agree_start_time(double delay_s) {
     if (m.stop_requested()) throw std::runtime_error("before step 0: interrupted (stop requested)");
     if (Clock::now() > deadline)
       throw std::runtime_error(fmt::format("no start time from '{}' within {} s", proposer, m.settings.match_timeout));
-    dds::ConditionSeq active;
-    m.progress_waitset.wait(active, seconds(0.01));
+    m.progress_reader->wait(0.01);
   }
 }
 
 TransportType dds_transport_type() {
   TransportType t;
   t.name = "dds";
-  t.summary = "eProsima Fast DDS: one process per component (or process group), on one host or several";
+  t.summary = "DDS (Fast DDS, or Cyclone DDS: dds.implementation): one process per component (or process group), on "
+              "one host or several";
   t.connects_processes = true;
   t.create = [](const Deployment& d, const ProcessPlan& plan) -> std::unique_ptr<Transport> {
     return std::make_unique<DdsTransport>(d.dds, plan);

@@ -1,21 +1,19 @@
 #pragma once
-// The Fast DDS transport: the same Channel interface as the local transport,
-// so components run unchanged in one process per component.
+// The DDS transport: the same Channel interface as the local transport, so
+// components run unchanged in one process per component (or process group).
+// It is written against dds/middleware.h; each process's DDS implementation
+// (Fast DDS by default, or Cyclone DDS: `dds.implementation`) is behind it,
+// and both put the same bytes on the wire, so one run may mix them.
 //
-// - Type support: one generic TopicDataType over the runtime's TopicType
-//   (the generated CDR code of each IDL struct), so a new topic type needs no
-//   line here; type names and wire bytes are those of fastddsgen's own support.
-// - Receive path: WaitSet + take_next_sample (no listener callbacks).
-// - QoS: reliable, keep-all with bounded resource limits, 100 ms heartbeat,
-//   synchronous publish, data-sharing off (see docs/distributed.md).
-// - Discovery: unicast only. Every participant has a fixed participant id
-//   (its process's index in the deployment), so the initial peers are exact
-//   (host address, metatraffic port) pairs; no multicast is sent.
+// - Channels: every sample published is kept for local readers; a sample
+//   from another process is taken from its reader, checked (run id,
+//   deployment hash, finite fields) and kept by step.
 // - Run control: each process publishes StepProgress. Before step k a
 //   process waits until every peer has completed step k - lookahead (so a
 //   source cannot run away); a peer that fails or disappears stops the run
 //   with a message naming it and the step.
-// Only this library links Fast DDS.
+// - Start: connect() is a barrier (every endpoint matched, every peer
+//   ready); agree_start_time() the real-time release of step 0.
 
 #include <memory>
 #include <string>

@@ -446,6 +446,29 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
     }
   }
 
+  {
+    // The processes named to use the other DDS implementation must exist, once.
+    const YAML::Node dds_node = doc["dds"];
+    const ConfigLocation dat = root.child("dds", dds_node);
+    std::set<std::string> named;
+    const std::pair<const char*, const std::vector<std::string>*> lists[] = {
+        {"fastdds_processes", &d.dds.fastdds_processes}, {"cyclonedds_processes", &d.dds.cyclonedds_processes}};
+    for (const auto& [key, list] : lists) {
+      for (const std::string& p : *list) {
+        const ConfigLocation at = dat.child(key, dds_node.IsMap() ? dds_node[key] : YAML::Node());
+        if (d.process_index(p) < 0)
+          throw_config_error(at, fmt::format("no process '{}' (processes: {})", p, fmt::join(d.processes(), ", ")));
+        if (!named.insert(p).second) throw_config_error(at, fmt::format("process '{}' is named twice", p));
+      }
+    }
+    if (d.dds.security.enabled)
+      for (const std::string& p : d.processes())
+        if (d.dds.implementation_of(p) == "cyclonedds")
+          throw_config_error(dat, fmt::format("dds.security is available with Fast DDS only, and process '{}' "
+                                              "uses Cyclone DDS (dds.implementation / dds.cyclonedds_processes)",
+                                              p));
+  }
+
   d.resolved_yaml = emit_resolved(top, d.hosts, d.components, d.faults);
   d.hash = fnv1a64(d.resolved_yaml);
   d.scenario_text = scenario_text(top, d.components, d.faults);
@@ -502,6 +525,14 @@ Check<std::vector<std::string>> DdsSettings::ipv4_ports() {
     }
     return std::string();
   };
+}
+
+const std::string& DdsSettings::implementation_of(const std::string& process) const {
+  static const std::string kFast = "fastdds", kCyclone = "cyclonedds";
+  if (std::find(cyclonedds_processes.begin(), cyclonedds_processes.end(), process) != cyclonedds_processes.end())
+    return kCyclone;
+  if (std::find(fastdds_processes.begin(), fastdds_processes.end(), process) != fastdds_processes.end()) return kFast;
+  return implementation;
 }
 
 Check<int64_t> DdsSettings::in_domain_range() {

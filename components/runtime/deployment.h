@@ -58,6 +58,12 @@ struct DdsSettings {
   // Topics whose producer waits, before step 0, for one reader outside the
   // run more than the run's own (so that tool gets every step from 0).
   std::vector<std::string> wait_for_readers;
+  // The DDS implementation of every process (dds/middleware.h), and the
+  // processes that use the other one instead (a mixed run).
+  std::string implementation = "fastdds";
+  std::vector<std::string> fastdds_processes, cyclonedds_processes;
+  // The implementation `process` uses.
+  const std::string& implementation_of(const std::string& process) const;
 
   template <class V>
   void visit(V& v) {
@@ -74,10 +80,16 @@ struct DdsSettings {
       if (security.enabled) v("security", security);
       if (!extra_peers.empty()) v("extra_peers", extra_peers);
       if (!wait_for_readers.empty()) v("wait_for_readers", wait_for_readers);
+      if (implementation != "fastdds") v("implementation", implementation);
+      if (!fastdds_processes.empty()) v("fastdds_processes", fastdds_processes);
+      if (!cyclonedds_processes.empty()) v("cyclonedds_processes", cyclonedds_processes);
     } else {
       v("security", security);
       v("extra_peers", extra_peers, ipv4_ports());
       v("wait_for_readers", wait_for_readers);
+      v("implementation", implementation, one_of({"fastdds", "cyclonedds"}));
+      v("fastdds_processes", fastdds_processes);
+      v("cyclonedds_processes", cyclonedds_processes);
     }
   }
   static Check<int64_t> in_domain_range();

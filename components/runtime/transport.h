@@ -41,6 +41,7 @@ struct TransportStats {
   int64_t rejected_samples = 0;  // of another run, or with a non-finite field
   std::string first_rejection;
   std::string peer_failure;      // real time: the first failure a peer reported (the run went on)
+  std::string middleware;        // what carried the samples ("fastdds", "cyclonedds"; "" in one process)
 };
 
 class Transport {

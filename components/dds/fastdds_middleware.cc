@@ -1,0 +1,245 @@
+#include "dds/fastdds_middleware.h"
+
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+#include "dds/dds_security.h"
+#include "dds/erased_topic_type.h"
+
+namespace sbw {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+
+Duration_t seconds(double s) {
+  const double whole = std::floor(s);
+  return Duration_t(static_cast<int32_t>(whole), static_cast<uint32_t>((s - whole) * 1e9));
+}
+
+class FastDdsWriter final : public MiddlewareWriter {
+ public:
+  explicit FastDdsWriter(dds::DataWriter* writer) : writer_(writer) {}
+  // Fast DDS 2.9: write(void*) returns bool (true = written), not a ReturnCode_t.
+  bool write(const void* sample) override { return writer_->write(const_cast<void*>(sample)); }
+  int matched_readers() override {
+    dds::PublicationMatchedStatus st;
+    writer_->get_publication_matched_status(st);
+    return st.current_count;
+  }
+  void wait_for_acknowledgments(double s) override { writer_->wait_for_acknowledgments(seconds(std::max(0.0, s))); }
+
+ private:
+  dds::DataWriter* writer_;  // owned by the participant
+};
+
+class FastDdsReader final : public MiddlewareReader {
+ public:
+  explicit FastDdsReader(dds::DataReader* reader) : reader_(reader) {
+    reader_->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
+    waitset_.attach_condition(reader_->get_statuscondition());
+  }
+  ~FastDdsReader() override { waitset_.detach_condition(reader_->get_statuscondition()); }
+  bool take(void* sample) override {
+    dds::SampleInfo info;
+    while (reader_->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) return true;
+    return false;
+  }
+  void wait(double s) override {
+    dds::ConditionSeq active;
+    waitset_.wait(active, seconds(std::max(0.0, s)));
+  }
+  WriterMatch matched_writers() override {
+    dds::SubscriptionMatchedStatus st;
+    reader_->get_subscription_matched_status(st);
+    return {st.current_count, st.total_count};
+  }
+
+ private:
+  dds::DataReader* reader_;  // owned by the participant
+  dds::WaitSet waitset_;
+};
+
+class FastDdsMiddleware final : public Middleware {
+ public:
+  FastDdsMiddleware(const DdsSettings& settings, const ProcessPlan& plan)
+      : settings_(settings), self_(plan.self), peer_count_(plan.peers.size()) {
+    const DdsSettings& s = settings;
+    dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
+    pq.name(plan.self);
+    pq.wire_protocol().participant_id = plan.index;
+    auto& builtin = pq.wire_protocol().builtin;
+    builtin.discovery_config.leaseDuration = seconds(s.effective_lease());
+    builtin.discovery_config.leaseDuration_announcementperiod = seconds(s.effective_lease() / 4);
+    builtin.avoid_builtin_multicast = true;
+    // An unset locator makes Fast DDS use unicast metatraffic only (no multicast locators).
+    builtin.metatrafficUnicastLocatorList.clear();
+    builtin.metatrafficUnicastLocatorList.push_back(Locator_t());
+    for (const ProcessPeer& peer : plan.peers) {
+      Locator_t loc;
+      IPLocator::setIPv4(loc, peer.address);
+      loc.port = metatraffic_unicast_port(s.domain_id, peer.index);
+      builtin.initialPeersList.push_back(loc);
+    }
+    for (const std::string& extra : s.extra_peers) {  // "IPv4:PORT", checked by the deployment
+      const std::size_t colon = extra.rfind(':');
+      Locator_t loc;
+      IPLocator::setIPv4(loc, extra.substr(0, colon));
+      loc.port = static_cast<uint32_t>(std::stoul(extra.substr(colon + 1)));
+      builtin.initialPeersList.push_back(loc);
+    }
+    pq.transport().use_builtin_transports = false;
+    if (s.shared_memory) {
+      auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+      // Fast DDS's SHM watchdog marks a port dead for good when its listener
+      // thread has not woken for this long (default 1 s) - a SIGSTOP or a
+      // long preemption of a reader would leave it deaf for the rest of the
+      // run. Dead peers are the lease's and the input timeout's business, so
+      // the watchdog must tolerate any stall they tolerate, and some: a process
+      // resumed after a longer stall must find its ports intact to fail cleanly
+      // (the launcher removes a run's ports at its end).
+      const double tolerated_stall = std::max(s.input_timeout, s.effective_lease());
+      shm->healthy_check_timeout_ms(
+          static_cast<uint32_t>(std::min(std::max(2.0 * tolerated_stall, 10.0), 3600.0) * 1000));
+      pq.transport().user_transports.push_back(shm);
+    }
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.push_back(plan.address);
+    pq.transport().user_transports.push_back(udp);
+
+    if (s.security.enabled) apply_security(s.security, plan.self, pq);
+
+    participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
+        static_cast<dds::DomainId_t>(s.domain_id), pq);
+    if (participant_ == nullptr && s.security.enabled)
+      throw std::runtime_error(fmt::format("DDS security refused the participant of '{}': {}", plan.self,
+                                           diagnose_security_failure(s.security, plan.self)));
+    if (participant_ == nullptr)
+      throw std::runtime_error(fmt::format("DDS: cannot create the participant of '{}' on domain {} (address {})",
+                                           plan.self, s.domain_id, plan.address));
+    publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+    subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  }
+
+  ~FastDdsMiddleware() override {
+    // Readers detach their wait sets first (they are destroyed before us).
+    if (participant_ != nullptr) {
+      participant_->delete_contained_entities();
+      dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+    }
+  }
+
+  std::string name() const override { return "fastdds"; }
+
+  std::unique_ptr<MiddlewareWriter> create_writer(const std::string& topic_name, const TopicType& type,
+                                                  TopicKind kind) override {
+    dds::DataWriterQos q = dds::DATAWRITER_QOS_DEFAULT;
+    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    q.reliability().max_blocking_time = seconds(settings_.input_timeout);
+    q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
+    q.reliable_writer_qos().times.heartbeatPeriod = seconds(0.1);
+    q.data_sharing().off();
+    if (kind == TopicKind::kProgress) {
+      q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    } else {
+      data_limits(q);
+      q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+    }
+    dds::DataWriter* w = publisher_->create_datawriter(topic(topic_name, type), q);
+    if (w == nullptr) throw std::runtime_error(refused(topic_name, true));
+    return std::make_unique<FastDdsWriter>(w);
+  }
+
+  std::unique_ptr<MiddlewareReader> create_reader(const std::string& topic_name, const TopicType& type,
+                                                  TopicKind kind) override {
+    dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+    q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    q.data_sharing().off();
+    if (kind == TopicKind::kProgress) {
+      q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+      q.resource_limits().max_instances = 1;
+      q.resource_limits().max_samples = progress_limit();
+      q.resource_limits().max_samples_per_instance = progress_limit();
+    } else {
+      data_limits(q);
+      q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
+    }
+    dds::DataReader* r = subscriber_->create_datareader(topic(topic_name, type), q);
+    if (r == nullptr) throw std::runtime_error(refused(topic_name, false));
+    return std::make_unique<FastDdsReader>(r);
+  }
+
+ private:
+  template <class Qos>
+  static void data_limits(Qos& q) {
+    q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = kDataHistory;
+    q.resource_limits().max_instances = 1;
+    q.resource_limits().max_samples_per_instance = kDataHistory;
+  }
+  int32_t progress_limit() const { return 64 * static_cast<int32_t>(peer_count_ + 1); }
+
+  dds::Topic* topic(const std::string& name, const TopicType& type) {
+    auto it = types_.find(type.idl_name());
+    if (it == types_.end()) {
+      dds::TypeSupport ts(new ErasedTopicDataType(type));
+      if (ts.register_type(participant_) != ReturnCode_t::RETCODE_OK)
+        throw std::runtime_error("DDS: cannot register type " + type.idl_name());
+      it = types_.emplace(type.idl_name(), ts).first;
+    }
+    const std::string dds_name = "sbw_" + name;
+    if (dds::TopicDescription* d = participant_->lookup_topicdescription(dds_name)) return static_cast<dds::Topic*>(d);
+    dds::Topic* t = participant_->create_topic(dds_name, it->second.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw std::runtime_error("DDS: cannot create topic " + dds_name);
+    return t;
+  }
+
+  std::string refused(const std::string& topic_name, bool publish) const {
+    return settings_.security.enabled ? permissions_hint(settings_.security, self_, "sbw_" + topic_name, publish)
+                                      : fmt::format("DDS: cannot create the {} of topic sbw_{}",
+                                                    publish ? "writer" : "reader", topic_name);
+  }
+
+  const DdsSettings settings_;
+  const std::string self_;
+  const std::size_t peer_count_;
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, dds::TypeSupport> types_;
+};
+
+}  // namespace
+
+std::unique_ptr<Middleware> create_fastdds_middleware(const DdsSettings& settings, const ProcessPlan& plan) {
+  return std::make_unique<FastDdsMiddleware>(settings, plan);
+}
+
+}  // namespace sbw

@@ -1,0 +1,78 @@
+#pragma once
+// What the DDS transport (dds/dds_transport.h: channels, the start barrier,
+// run control) needs from a DDS implementation: writers and readers of
+// type-erased samples, their match counts and waits. Two implementations,
+// chosen per process by `dds.implementation` (and `dds.process_implementation`):
+// eProsima Fast DDS (dds/fastdds_middleware.h, the default) and Eclipse
+// Cyclone DDS (dds/cyclonedds_middleware.h). Both put the same bytes on the
+// wire (plain CDR of the IDL types, topic names `sbw_<topic>`), so one run
+// may mix them.
+
+#include <memory>
+#include <string>
+
+#include "runtime/deployment.h"
+#include "runtime/process_plan.h"
+#include "runtime/topic_type.h"
+
+namespace sbw {
+
+// Data topics: reliable, keep-all (bounded), volatile. Progress (run
+// control): reliable, the newest sample per writer, transient local - a
+// peer that matches late still gets it.
+enum class TopicKind { kData, kProgress };
+
+class MiddlewareWriter {
+ public:
+  virtual ~MiddlewareWriter() = default;
+  // False if the sample could not be sent (history full and the readers not
+  // acknowledging within the input timeout).
+  virtual bool write(const void* sample) = 0;
+  virtual int matched_readers() = 0;
+  // Until every matched reader has acknowledged every sample, at most `seconds`.
+  virtual void wait_for_acknowledgments(double seconds) = 0;
+};
+
+struct WriterMatch {
+  int current = 0;  // writers matched now
+  int total = 0;    // writers ever matched
+};
+
+class MiddlewareReader {
+ public:
+  virtual ~MiddlewareReader() = default;
+  // Takes the next sample with valid data into `sample` (created by the
+  // topic type); false if none is waiting.
+  virtual bool take(void* sample) = 0;
+  // Returns when a sample may be waiting, or after `seconds`.
+  virtual void wait(double seconds) = 0;
+  virtual WriterMatch matched_writers() = 0;
+};
+
+class Middleware {
+ public:
+  virtual ~Middleware() = default;
+  virtual std::string name() const = 0;  // "fastdds" | "cyclonedds"
+  // Topic `sbw_<topic>`. Throw std::runtime_error naming the topic (and, under
+  // DDS Security, the permission that is missing).
+  virtual std::unique_ptr<MiddlewareWriter> create_writer(const std::string& topic, const TopicType& type,
+                                                          TopicKind kind) = 0;
+  virtual std::unique_ptr<MiddlewareReader> create_reader(const std::string& topic, const TopicType& type,
+                                                          TopicKind kind) = 0;
+};
+
+// The participant of `plan.self` in the implementation the deployment gives
+// it; throws std::runtime_error if it cannot start.
+std::unique_ptr<Middleware> create_middleware(const DdsSettings& settings, const ProcessPlan& plan);
+
+// RTPS well-known ports (spec 9.6.1.1): metatraffic unicast of a participant.
+inline uint32_t metatraffic_unicast_port(int64_t domain, int participant_id) {
+  return static_cast<uint32_t>(7400 + 250 * domain + 10 + 2 * participant_id);
+}
+
+// Samples a data writer's history holds: a sample leaves it when every
+// reader has acknowledged it, which happens on heartbeats (every 100 ms);
+// it must hold more than 100 ms of steps at the fastest lockstep rate.
+constexpr int kDataHistory = 4096;
+
+}  // namespace sbw
