@@ -1,8 +1,13 @@
 #!/usr/bin/env python3
 """Benchmarks of distributed runs, measured side by side in one invocation.
 
+Sections 1-4 run once per DDS implementation (Fast DDS, Cyclone DDS:
+dds.implementation), side by side in one table.
+
 1. DDS ping-pong between two processes (deployment/pingpong-dds.yaml): one
-   lockstep step = one round trip = 2 hops, so one-way latency = step / 2.
+   lockstep step = one round trip = 2 hops, so one-way latency = step / 2;
+   next to a pipe round trip between two processes measured in the same run
+   (tests/bench/pipe_pingpong.cc), the machine's floor.
 2. The paper scenario in lockstep, one process per component
    (deployment/paper-distributed.yaml): per-step time, compared with the
    bound "sequential hops per step x one-way latency" (5 hops: plant ->
@@ -18,7 +23,8 @@
    the loop's figures can be told from the machine's noise.
 
 Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
-       [--lockstep-seconds 10] [--json runs/bench_distributed.json]
+       [--lockstep-seconds 10] [--cyclictest-seconds 20] [--no-fifo]
+       [--json runs/bench_distributed.json]
 """
 import argparse
 import json
@@ -80,119 +86,135 @@ def run_seconds(summary):
     return max(p["run_seconds"] for p in summary["processes"])
 
 
+def pipe_round_trip(build):
+    """The machine's floor: a pipe round trip between two processes (tests/bench/pipe_pingpong.cc)."""
+    out = subprocess.run([os.path.join(build, "bench_pipe_pingpong"), "20000"], stdout=subprocess.PIPE, text=True,
+                         check=True).stdout
+    return json.loads(out)
+
+
+def plant_realtime(summary):
+    plant = summary["realtime"]["plant"]
+    return {"plant_steps": plant["steps"], "plant_deadline_misses": plant["deadline_misses"],
+            "plant_miss_rate": plant["deadline_misses"] / max(1, plant["steps"]),
+            "end_to_end_latency_us": summary.get("end_to_end_latency_us"), "outcome": summary["outcome"],
+            "stopped_at_seconds": summary["simulated_seconds"], "message": summary["message"]}
+
+
+def measure(sbw, work, implementation, args, domains):
+    """Sections 1-4 with every process on one DDS implementation."""
+    impl = ["dds.implementation=" + implementation]
+    d = iter(domains)
+    r = {}
+    print("1/4 [%s] DDS ping-pong (2 processes)" % implementation)
+    pp = launch(sbw, os.path.join(ROOT, "deployment", "pingpong-dds.yaml"), os.path.join(work, "pp_" + implementation),
+                next(d), sets=impl)
+    rt_us = run_seconds(pp) / pp["steps_completed"] * 1e6
+    r["pingpong"] = {"steps": pp["steps_completed"], "round_trip_us": rt_us, "one_way_us": rt_us / 2}
+
+    print("2/4 [%s] paper scenario, lockstep, 7 processes" % implementation)
+    ls = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
+                os.path.join(work, "ls_" + implementation), next(d), args.lockstep_seconds, impl)
+    step_us = run_seconds(ls) / ls["steps_completed"] * 1e6
+    bound_us = HOPS_PER_STEP * rt_us / 2
+    r["lockstep"] = {"steps": ls["steps_completed"], "step_us": step_us, "steps_per_second": 1e6 / step_us,
+                     "bound_us": bound_us, "fraction_of_bound": bound_us / step_us}
+    print("3/4 [%s] launch to step 0; lockstep grouped in 3 processes (paper-hil.yaml, 2 hops per step)" % implementation)
+    r["launch_to_step0_seconds"] = ls["launch_to_step0_seconds"]
+    hil = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "hil_" + implementation),
+                 next(d), args.lockstep_seconds, impl)
+    hil_us = run_seconds(hil) / hil["steps_completed"] * 1e6
+    r["lockstep_3_processes"] = {"step_us": hil_us, "steps_per_second": 1e6 / hil_us, "bound_us": rt_us,
+                                 "fraction_of_bound": rt_us / hil_us}
+
+    print("4/4 [%s] real-time run at 1 kHz, %.0f s, 7 and 3 processes" % (implementation, args.realtime_seconds))
+    rt = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
+                os.path.join(work, "rt_" + implementation), next(d), args.realtime_seconds,
+                ["mode=realtime"] + impl, must_complete=False)
+    r["realtime"] = plant_realtime(rt)
+    r["realtime"]["per_component"] = rt["realtime"]
+    rt3 = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "rt3_" + implementation),
+                 next(d), args.realtime_seconds, ["mode=realtime"] + impl, must_complete=False)
+    r["realtime_3_processes"] = plant_realtime(rt3)
+    if args.fifo:
+        print("   [%s] 7 processes, with real-time scheduling from the deployment" % implementation)
+        chain = [("plant", 50), ("sensor", 49), ("observer", 48), ("controller", 47), ("fault_injector", 46)]
+        sched = ["mode=realtime"] + impl + ["components.%s.realtime={priority: %d, lock_memory: true}" % c
+                                            for c in chain]
+        rts = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
+                     os.path.join(work, "rtf_" + implementation), next(d), args.realtime_seconds, sched,
+                     must_complete=False)
+        r["realtime_scheduled"] = plant_realtime(rts)
+    return r
+
+
+def print_table(results, args):
+    r = results
+    impls = IMPLEMENTATIONS
+    print()
+    print("| measurement | " + " | ".join(impls) + " |")
+    print("|---|" + "---|" * len(impls))
+    for name, label in (("other", "SCHED_OTHER"), ("fifo", "SCHED_FIFO 80")):
+        c = r["cyclictest"][name]
+        text = ("not run: %s" % c["error"]) if "error" in c else "wake-up p99 %s us, max %s us %s" % (
+            c["p99_us"], c["max_us"], c["note"])
+        print("| machine: cyclictest 1 kHz, %s, 2 threads | %s |" % (label, " | ".join([text] * len(impls))))
+    pipe = r["pipe"]
+    print("| machine: pipe round trip, 2 processes | %s |" % " | ".join(
+        ["p50 %.1f us, mean %.1f us, p99 %.1f us" % (pipe["p50_us"], pipe["mean_us"], pipe["p99_us"])] * len(impls)))
+
+    def row(label, fmt):
+        print("| %s | %s |" % (label, " | ".join(fmt(r[i]) for i in impls)))
+
+    row("DDS ping-pong round trip, 2 processes (mean over the run)", lambda x: "%.0f us = %.1fx the pipe's mean" % (
+        x["pingpong"]["round_trip_us"], x["pingpong"]["round_trip_us"] / pipe["mean_us"]))
+    row("lockstep, 7 processes", lambda x: "%.0f us/step, **%.0f steps/s** (target >= 2000)" % (
+        x["lockstep"]["step_us"], x["lockstep"]["steps_per_second"]))
+    row("lockstep step vs bound (5 hops x one way)", lambda x: "%.0f us bound: %.0f %% (target >= 70 %%)" % (
+        x["lockstep"]["bound_us"], 100 * x["lockstep"]["fraction_of_bound"]))
+    row("lockstep, 3 processes", lambda x: "%.0f us/step, %.0f steps/s; %.0f %% of its bound" % (
+        x["lockstep_3_processes"]["step_us"], x["lockstep_3_processes"]["steps_per_second"],
+        100 * x["lockstep_3_processes"]["fraction_of_bound"]))
+    row("launch to step 0", lambda x: "%.3f s" % x["launch_to_step0_seconds"])
+
+    def rt(key, label):
+        if key not in r[impls[0]]:
+            return
+        row(label + ": plant deadline misses", lambda x: "%d of %d = **%.2f %%**; %s after %.1f s" % (
+            x[key]["plant_deadline_misses"], x[key]["plant_steps"], 100 * x[key]["plant_miss_rate"],
+            x[key]["outcome"], x[key]["stopped_at_seconds"]))
+        row(label + ": latency sensor -> torque", lambda x: "p50 %.0f us, p99 %.0f us" % (
+            (x[key]["end_to_end_latency_us"] or {}).get("p50", 0), (x[key]["end_to_end_latency_us"] or {}).get("p99", 0)))
+
+    rt("realtime", "real time 1 kHz, %.0f s, 7 processes" % args.realtime_seconds)
+    rt("realtime_3_processes", "real time 1 kHz, %.0f s, 3 processes" % args.realtime_seconds)
+    rt("realtime_scheduled", "real time 1 kHz, 7 processes, SCHED_FIFO along the chain")
+
+
+IMPLEMENTATIONS = ["fastdds", "cyclonedds"]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--lockstep-seconds", type=float, default=10.0)
     ap.add_argument("--realtime-seconds", type=float, default=60.0)
     ap.add_argument("--cyclictest-seconds", type=int, default=20)
+    ap.add_argument("--no-fifo", dest="fifo", action="store_false", help="skip the SCHED_FIFO runs")
     ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_distributed.json"))
     args = ap.parse_args()
     sbw = os.path.join(args.build, "sbw")
     work = tempfile.mkdtemp(prefix="sbw_bench_")
     results = {}
 
-    print("0/4 the machine: cyclictest at 1 kHz, %d s, without and with SCHED_FIFO" % args.cyclictest_seconds)
+    print("0/4 the machine: cyclictest at 1 kHz, %d s, without and with SCHED_FIFO; a pipe round trip"
+          % args.cyclictest_seconds)
     results["cyclictest"] = {"other": cyclictest(args.cyclictest_seconds, False),
                              "fifo": cyclictest(args.cyclictest_seconds, True)}
-
-    print("1/4 DDS ping-pong (2 processes)")
-    pp = launch(sbw, os.path.join(ROOT, "deployment", "pingpong-dds.yaml"), os.path.join(work, "pingpong"), 91)
-    pp_step_us = run_seconds(pp) / pp["steps_completed"] * 1e6
-    one_way_us = pp_step_us / 2
-    results["pingpong"] = {"steps": pp["steps_completed"], "round_trip_us": pp_step_us, "one_way_us": one_way_us}
-
-    print("2/4 paper scenario, lockstep, 7 processes")
-    ls = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"), os.path.join(work, "lockstep"), 92,
-                args.lockstep_seconds)
-    step_us = run_seconds(ls) / ls["steps_completed"] * 1e6
-    bound_us = HOPS_PER_STEP * one_way_us
-    results["lockstep"] = {"steps": ls["steps_completed"], "step_us": step_us, "steps_per_second": 1e6 / step_us,
-                           "bound_us": bound_us, "fraction_of_bound": bound_us / step_us}
-
-    print("3/4 launch to step 0")
-    results["launch_to_step0_seconds"] = ls["launch_to_step0_seconds"]
-
-    print("   the same, grouped in 3 processes (deployment/paper-hil.yaml, 2 hops per step)")
-    hil = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "hil"), 94,
-                 args.lockstep_seconds)
-    hil_step_us = run_seconds(hil) / hil["steps_completed"] * 1e6
-    hil_bound_us = 2 * one_way_us
-    results["lockstep_3_processes"] = {"step_us": hil_step_us, "steps_per_second": 1e6 / hil_step_us,
-                                       "bound_us": hil_bound_us, "fraction_of_bound": hil_bound_us / hil_step_us}
-
-    print("4/4 real-time run at 1 kHz, %.0f s" % args.realtime_seconds)
-    rt = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"), os.path.join(work, "realtime"), 93,
-                args.realtime_seconds, ["mode=realtime"], must_complete=False)
-    plant = rt["realtime"]["plant"]
-    print("   the same, 3 processes")
-    rt3 = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "realtime3"), 95,
-                 args.realtime_seconds, ["mode=realtime"], must_complete=False)
-    plant3 = rt3["realtime"]["plant"]
-    print("   the same, 7 processes, with real-time scheduling from the deployment")
-    chain = [("plant", 50), ("sensor", 49), ("observer", 48), ("controller", 47), ("fault_injector", 46)]
-    sched = ["mode=realtime"] + ["components.%s.realtime={priority: %d, lock_memory: true}" % c for c in chain]
-    rts = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"), os.path.join(work, "realtime_fifo"),
-                 96, args.realtime_seconds, sched, must_complete=False)
-    plants = rts["realtime"]["plant"]
-    results["realtime_scheduled"] = {
-        "plant_steps": plants["steps"], "plant_deadline_misses": plants["deadline_misses"],
-        "plant_miss_rate": plants["deadline_misses"] / max(1, plants["steps"]),
-        "end_to_end_latency_us": rts.get("end_to_end_latency_us"), "outcome": rts["outcome"],
-        "stopped_at_seconds": rts["simulated_seconds"], "message": rts["message"]}
-    results["realtime_3_processes"] = {
-        "plant_steps": plant3["steps"], "plant_deadline_misses": plant3["deadline_misses"],
-        "plant_miss_rate": plant3["deadline_misses"] / max(1, plant3["steps"]),
-        "end_to_end_latency_us": rt3.get("end_to_end_latency_us"), "outcome": rt3["outcome"],
-        "stopped_at_seconds": rt3["simulated_seconds"], "message": rt3["message"]}
-    results["realtime"] = {
-        "seconds": args.realtime_seconds,
-        "plant_steps": plant["steps"],
-        "plant_deadline_misses": plant["deadline_misses"],
-        "plant_miss_rate": plant["deadline_misses"] / max(1, plant["steps"]),
-        "end_to_end_latency_us": rt.get("end_to_end_latency_us"),
-        "outcome": rt["outcome"],
-        "stopped_at_seconds": rt["simulated_seconds"],
-        "message": rt["message"],
-        "per_component": rt["realtime"],
-    }
-
-    r = results
-    print()
-    print("| measurement | value |")
-    print("|---|---|")
-    for name, label in (("other", "SCHED_OTHER"), ("fifo", "SCHED_FIFO 80")):
-        c = r["cyclictest"][name]
-        if "error" in c:
-            print("| machine: cyclictest 1 kHz, %s | not run: %s |" % (label, c["error"]))
-        else:
-            print("| machine: cyclictest 1 kHz, %s, 2 threads | wake-up p99 %s us, max %s us %s |" % (
-                label, c["p99_us"], c["max_us"], c["note"]))
-    print("| DDS ping-pong round trip (2 processes) | %.0f us (one way %.0f us) |" % (pp_step_us, one_way_us))
-    print("| lockstep step, 7 processes | %.0f us (%.0f steps/s) |" % (step_us, 1e6 / step_us))
-    print("| bound: %d hops x one way | %.0f us |" % (HOPS_PER_STEP, bound_us))
-    print("| lockstep step / bound | %.0f %% of the bound (target >= 70 %%) |" % (100 * r["lockstep"]["fraction_of_bound"]))
-    print("| launch to step 0 | %.3f s (target < 2 s) |" % r["launch_to_step0_seconds"])
-    lat = r["realtime"]["end_to_end_latency_us"] or {}
-    print("| real-time 1 kHz, %.0f s: plant deadline misses | %d of %d = %.2f %% (target < 0.1 %%) |" % (
-        args.realtime_seconds, plant["deadline_misses"], plant["steps"], 100 * r["realtime"]["plant_miss_rate"]))
-    print("| real-time end-to-end latency sensor -> torque | p50 %.0f us, p99 %.0f us (%d steps in time) |" % (
-        lat.get("p50", 0), lat.get("p99", 0), lat.get("count", 0)))
-    print("| real-time run outcome | %s after %.3f s simulated %s |" % (
-        rt["outcome"], rt["simulated_seconds"], ("(" + rt["message"][:100] + ")") if rt["message"] else ""))
-    h = r["lockstep_3_processes"]
-    print("| lockstep step, 3 processes | %.0f us (%.0f steps/s); %.0f %% of its bound (2 hops x one way = %.0f us) |" % (
-        h["step_us"], h["steps_per_second"], 100 * h["fraction_of_bound"], h["bound_us"]))
-    r3 = r["realtime_3_processes"]
-    lat3 = r3["end_to_end_latency_us"] or {}
-    print("| real-time 1 kHz, %.0f s, 3 processes: plant deadline misses | %d of %d = %.2f %%; %s after %.3f s |" % (
-        args.realtime_seconds, r3["plant_deadline_misses"], r3["plant_steps"], 100 * r3["plant_miss_rate"],
-        r3["outcome"], r3["stopped_at_seconds"]))
-    print("| real-time latency, 3 processes | p50 %.0f us, p99 %.0f us |" % (lat3.get("p50", 0), lat3.get("p99", 0)))
-    rs = r["realtime_scheduled"]
-    print("| real-time 1 kHz, 7 processes, FIFO along the chain: plant deadline misses | %d of %d = %.2f %%; %s after %.3f s |" % (
-        rs["plant_deadline_misses"], rs["plant_steps"], 100 * rs["plant_miss_rate"], rs["outcome"],
-        rs["stopped_at_seconds"]))
+    results["pipe"] = pipe_round_trip(args.build)
+    for i, implementation in enumerate(IMPLEMENTATIONS):
+        results[implementation] = measure(sbw, work, implementation, args, range(90 - 10 * i, 100 - 10 * i))
+    print_table(results, args)
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:
         json.dump(results, f, indent=2)

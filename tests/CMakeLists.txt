@@ -73,6 +73,9 @@ if(SBW_BUILD_BENCHMARKS)
   target_link_libraries(bench_paper_scenario PRIVATE sbw_test_support benchmark::benchmark)
   set_target_properties(bench_paper_scenario PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()
+# The machine's round-trip floor beside the DDS ping-pongs (scripts/bench_distributed.py).
+add_executable(bench_pipe_pingpong bench/pipe_pingpong.cc)
+set_target_properties(bench_pipe_pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # Two hosts as network namespaces (needs root; skipped otherwise): byte-identical, unicast only.
 add_test(NAME MultiHost.TwoNetworkNamespacesByteIdentical
