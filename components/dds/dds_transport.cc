@@ -443,8 +443,13 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
   }
 }
 
+// Progress every lookahead/2 steps: a peer's known step lags by less than
+// half the lookahead, so the lookahead wait never waits for a report that
+// only comes after this process's next sample. More often costs every peer
+// a wake-up per report (measured, 7 processes: every lookahead/4 steps 1,800
+// steps/s on Cyclone DDS, 800 on Fast DDS; every lookahead/2 2,600 and 1,340).
 void DdsTransport::after_step(int64_t step) {
-  const int64_t every = std::max<int64_t>(1, impl_->settings.lookahead / 4);
+  const int64_t every = std::max<int64_t>(1, impl_->settings.lookahead / 2);
   if (step % every == 0) impl_->publish_progress(step, kRunning, "");
 }
 
