@@ -106,6 +106,7 @@ add_library(sbw_distributed STATIC
   app/component_process.cc
   app/domain_lock.cc
   app/launcher.cc
+  app/live_status.cc
   app/participant_ports.cc
   app/process_planner.cc
   app/replay.cc

@@ -241,3 +241,44 @@ TEST(Realtime, ARequiredSchedulingSettingThatIsRefusedIsAnErrorNamingIt) {
 
 }  // namespace
 }  // namespace sbw
+
+namespace sbw {
+namespace {
+
+// The launcher's live status line (app/live_status.h): during a real-time
+// launch, every process keeps processes/<name>.status current and the
+// launcher prints "[live] step k/N: deadline misses ..." (to a log: every
+// 5 s). The last status of each process is its final result's.
+TEST(Realtime, ALaunchPrintsALiveStatusLineThatAgreesWithTheResults) {
+  const std::string dir = testing::make_temp_dir("rt_status");
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"), "--out", dir + "/out", "--domain-id",
+       "53", "--duration", "12", "--set", "mode=realtime", "--set", "dds.implementation=cyclonedds"},
+      dir + "/launch.log");
+  const int status = testing::wait_process(launcher, 90);
+  const std::string log = testing::read_file(dir + "/launch.log");
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  std::vector<int64_t> steps;
+  for (std::size_t at = log.find("[live] step "); at != std::string::npos; at = log.find("[live] step ", at + 1))
+    steps.push_back(std::stoll(log.substr(at + 12)));
+  ASSERT_GE(steps.size(), 2u) << "a 12 s run prints a line every 5 s:\n" << log;
+  EXPECT_TRUE(std::is_sorted(steps.begin(), steps.end())) << log;
+  EXPECT_GT(steps.front(), 1000) << log;
+  EXPECT_LE(steps.back(), 12000) << log;
+  EXPECT_NE(log.find("/12000: deadline misses "), std::string::npos) << log;
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/out/summary.json"));
+  for (const auto& p : summary["processes"]) {
+    const std::string name = p["process"];
+    const auto last = nlohmann::json::parse(testing::read_file(dir + "/out/processes/" + name + ".status"));
+    int64_t misses = 0;
+    for (const auto& [component, t] : p["timing"].items()) misses += t["deadline_misses"].get<int64_t>();
+    EXPECT_EQ(last["deadline_misses"].get<int64_t>(), misses) << name;
+    EXPECT_EQ(last["step"].get<int64_t>(), p["steps_completed"].get<int64_t>() - 1) << name;
+    EXPECT_EQ(last["steps"], 12000) << name;
+    EXPECT_GT(last["worst_input_age_us"].get<double>(), 0) << name;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sbw

@@ -9,6 +9,7 @@
 
 #include "app/exit_codes.h"
 #include "app/graph_builder.h"
+#include "app/live_status.h"
 #include "app/process_planner.h"
 #include "app/realtime_scheduling.h"
 #include "app/progress_observer.h"
@@ -62,6 +63,12 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
                    100.0 * static_cast<double>(k) / static_cast<double>(total));
     });
     if (options.progress) executor.add_observer(&progress);
+    // Real time: the launcher's status line reads this file (app/live_status.h).
+    std::unique_ptr<LiveStatusWriter> status;
+    if (d.mode == "realtime") {
+      status = std::make_unique<LiveStatusWriter>(options.out_dir + "/" + kProcessDir + "/" + self + ".status", timing);
+      executor.add_observer(status.get());
+    }
     if (d.mode == "realtime") {  // the loop thread only: the transport's threads exist already
       try {
         for (const std::string& w : apply_scheduling(scheduling_of(d, self), self))

@@ -11,6 +11,7 @@
 
 #include "app/component_process.h"
 #include "app/domain_lock.h"
+#include "app/live_status.h"
 #include "app/exit_codes.h"
 #include "app/output_directory.h"
 #include "app/result_merge.h"
@@ -82,7 +83,12 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   SupervisionPolicy policy;
   policy.grace_seconds = d.dds.input_timeout + d.dds.effective_lease() + 5.0 + (d.mode == "realtime" ? d.duration : 0.0);
   policy.stop = options.stop;
+  std::vector<std::string> local_processes;
+  for (const ChildSpec& c : children) local_processes.push_back(c.name);
+  LiveStatusPrinter status(options.out_dir + "/" + kProcessDir, local_processes, 1.0);
+  if (d.mode == "realtime" && options.status_line) policy.on_tick = [&status] { status.tick(); };
   const std::vector<ChildExit> exits = supervise(children, policy);
+  status.finish();
   if (transport.cleanup) transport.cleanup(d, options.host.empty());
 
   MergedRun merged = merge_process_results(d, exits, result_files);

@@ -27,6 +27,8 @@ struct LaunchOptions {
   uint64_t run_nonce = 0;
   // "[ADDRESS:]PORT": the process of the first recorder serves the live view.
   std::string live;
+  // A real-time run prints a live status line (step, deadline misses, worst input age).
+  bool status_line = false;
 };
 
 struct LaunchReport {

@@ -93,6 +93,7 @@ std::vector<ChildExit> supervise(const std::vector<ChildSpec>& children, const S
         killed = true;
       }
     }
+    if (policy.on_tick) policy.on_tick();
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return exits;

@@ -6,6 +6,7 @@
 #include <sys/types.h>
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,7 @@ struct ChildExit {
 struct SupervisionPolicy {
   double grace_seconds = 10;  // after the first failure, before SIGTERM; SIGKILL 3 s later
   const std::atomic<bool>* stop = nullptr;  // forwarded to the children as SIGTERM
+  std::function<void()> on_tick;            // called about every 20 ms while children run
 };
 
 // Starts every child, waits until all have ended; the exits in the order of `children`.

@@ -132,7 +132,8 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
     spdlog::info("launching '{}' ({} components, DDS domain {}) into {}", d.name, d.components.size(),
                  d.dds.domain_id, a.out_dir);
   const sbw::LaunchReport r = sbw::launch_deployment(d, sbw::builtin_components(), sbw::builtin_transports(),
-                                                     {a.out_dir, a.host, self_executable(), &g_stop, a.run_nonce, a.live});
+                                                     {a.out_dir, a.host, self_executable(), &g_stop, a.run_nonce, a.live,
+                                                      !a.quiet});
   fmt::print("{}", sbw::summary_text(d, r.run));
   fmt::print("  launch to step 0: {:.3f} s\n", r.launch_to_step0_seconds);
   print_result_files(a.out_dir, r.run);
