@@ -64,13 +64,17 @@ def cyclictest(seconds, fifo):
         return {"error": str(e)}
     counts = {}  # latency us -> samples, over both threads
     maxima = []
+    overflows = 0
     for line in out.splitlines():
         if line.startswith("# Max Latencies:"):
             maxima = [int(x) for x in line.split(":")[1].split()]
+        elif line.startswith("# Histogram Overflows:"):
+            overflows = sum(int(x) for x in line.split(":")[1].split())
         elif line and line[0].isdigit():
             fields = line.split()
             counts[int(fields[0])] = counts.get(int(fields[0]), 0) + sum(int(x) for x in fields[1:])
-    total = sum(counts.values())
+    total = sum(counts.values()) + overflows
+    later = lambda us: (sum(n for v, n in counts.items() if v > us) + overflows) / max(1, total)
     acc, p99 = 0, None
     for us in sorted(counts):
         acc += counts[us]
@@ -78,7 +82,33 @@ def cyclictest(seconds, fifo):
             p99 = us
     overflow = total == 0 or p99 is None
     return {"p99_us": p99, "max_us": max(maxima) if maxima else None, "samples": total,
+            "later_than_500us": later(500), "later_than_1ms": later(1000),
             "note": "beyond the 2 ms histogram" if overflow else ""}
+
+
+def ddsperf_round_trip(seconds):
+    """Cyclone DDS's own ping-pong (ddsperf, cyclonedds-tools): the middleware alone, answering from its receive
+    thread. The p50 of the last one-second report, in us."""
+    config = ('<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>'
+              '<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>'
+              '<Peers><Peer address="127.0.0.1"/></Peers>'
+              '</Discovery></Domain></CycloneDDS>')
+    env = dict(os.environ, CYCLONEDDS_URI=config)
+    try:
+        pong = subprocess.Popen(["ddsperf", "-i", "97", "pong"], env=env, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        out = subprocess.run(["ddsperf", "-i", "97", "-D", str(seconds), "ping"], env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True, timeout=seconds + 20).stdout
+        pong.terminate()
+        pong.wait()
+    except (OSError, subprocess.SubprocessError) as e:
+        return {"error": str(e)}
+    reports = [l for l in out.splitlines() if " 50% " in l and " mean " in l]
+    if not reports:
+        return {"error": "no ddsperf report"}
+    fields = reports[-1].split()
+    value = lambda key: float(fields[fields.index(key) + 1].rstrip("us"))
+    return {"p50_us": value("50%"), "mean_us": value("mean"), "p99_us": value("99%")}
 
 
 def run_seconds(summary):
@@ -156,12 +186,18 @@ def print_table(results, args):
     print("|---|" + "---|" * len(impls))
     for name, label in (("other", "SCHED_OTHER"), ("fifo", "SCHED_FIFO 80")):
         c = r["cyclictest"][name]
-        text = ("not run: %s" % c["error"]) if "error" in c else "wake-up p99 %s us, max %s us %s" % (
-            c["p99_us"], c["max_us"], c["note"])
+        text = ("not run: %s" % c["error"]) if "error" in c else (
+            "wake-up p99 %s us, max %s us, %.2f %% later than 500 us, %.2f %% later than 1 ms %s" % (
+                c["p99_us"], c["max_us"], 100 * c["later_than_500us"], 100 * c["later_than_1ms"], c["note"]))
         print("| machine: cyclictest 1 kHz, %s, 2 threads | %s |" % (label, " | ".join([text] * len(impls))))
     pipe = r["pipe"]
     print("| machine: pipe round trip, 2 processes | %s |" % " | ".join(
         ["p50 %.1f us, mean %.1f us, p99 %.1f us" % (pipe["p50_us"], pipe["mean_us"], pipe["p99_us"])] * len(impls)))
+
+    dp = r["ddsperf"]
+    print("| Cyclone DDS alone: ddsperf ping-pong round trip | %s |" % " | ".join(
+        [("not run: %s" % dp["error"]) if "error" in dp else "p50 %.1f us, mean %.1f us, p99 %.1f us" % (
+            dp["p50_us"], dp["mean_us"], dp["p99_us"])] * len(impls)))
 
     def row(label, fmt):
         print("| %s | %s |" % (label, " | ".join(fmt(r[i]) for i in impls)))
@@ -212,6 +248,7 @@ def main():
     results["cyclictest"] = {"other": cyclictest(args.cyclictest_seconds, False),
                              "fifo": cyclictest(args.cyclictest_seconds, True)}
     results["pipe"] = pipe_round_trip(args.build)
+    results["ddsperf"] = ddsperf_round_trip(5)
     for i, implementation in enumerate(IMPLEMENTATIONS):
         results[implementation] = measure(sbw, work, implementation, args, range(90 - 10 * i, 100 - 10 * i))
     print_table(results, args)
