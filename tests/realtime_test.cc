@@ -11,7 +11,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "test_support/deployments.h"
@@ -53,6 +55,8 @@ TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
   EXPECT_LE(lat["count"].get<int64_t>(), 1000);
   EXPECT_LE(lat["p50"].get<double>(), lat["p99"].get<double>());
   EXPECT_LE(lat["p99"].get<double>(), lat["max"].get<double>());
+  EXPECT_NE(testing::read_file(dir + "/timing.csv").find("\nplant,compute,"), std::string::npos)
+      << "sbw run writes its timing distributions too";
   // In one process every same-step input is there in time: the recording is
   // the lockstep one, whatever the timing.
   const std::string lockstep_dir = testing::make_temp_dir("rt_lockstep");
@@ -248,8 +252,10 @@ namespace {
 // The launcher's live status line (app/live_status.h): during a real-time
 // launch, every process keeps processes/<name>.status current and the
 // launcher prints "[live] step k/N: deadline misses ..." (to a log: every
-// 5 s). The last status of each process is its final result's.
-TEST(Realtime, ALaunchPrintsALiveStatusLineThatAgreesWithTheResults) {
+// 5 s). The last status of each process is its final result's. Each
+// process also writes its timing distributions, and scripts/plot_timing.py
+// draws them.
+TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistributions) {
   const std::string dir = testing::make_temp_dir("rt_status");
   const pid_t launcher = testing::start_process(
       {SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"), "--out", dir + "/out", "--domain-id",
@@ -276,7 +282,29 @@ TEST(Realtime, ALaunchPrintsALiveStatusLineThatAgreesWithTheResults) {
     EXPECT_EQ(last["step"].get<int64_t>(), p["steps_completed"].get<int64_t>() - 1) << name;
     EXPECT_EQ(last["steps"], 12000) << name;
     EXPECT_GT(last["worst_input_age_us"].get<double>(), 0) << name;
+    // The timing distributions: one compute time per computed step, in 1-us bins.
+    std::map<std::string, int64_t> computed;
+    std::istringstream rows(testing::read_file(dir + "/out/processes/" + name + ".timing.csv"));
+    std::string row;
+    std::getline(rows, row);
+    EXPECT_EQ(row, "component,quantity,us,count");
+    while (std::getline(rows, row)) {
+      std::vector<std::string> f;
+      std::istringstream fields(row);
+      for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+      ASSERT_EQ(f.size(), 4u) << row;
+      if (f[1] == "compute") computed[f[0]] += std::stoll(f[3]);
+    }
+    for (const auto& [component, t] : p["timing"].items()) {
+      EXPECT_LE(computed[component], t["steps"].get<int64_t>()) << component;
+      EXPECT_GE(computed[component], t["steps"].get<int64_t>() - t["deadline_misses"].get<int64_t>()) << component;
+    }
   }
+  // scripts/plot_timing.py draws them.
+  const std::string repo = std::filesystem::path(testing::repo_deployment_path("paper.yaml")).parent_path().parent_path();
+  ASSERT_EQ(std::system(("/usr/bin/python3 " + repo + "/scripts/plot_timing.py " + dir + "/out > /dev/null").c_str()), 0);
+  for (const char* png : {"/out/timing_input_age.png", "/out/timing_compute.png"})
+    EXPECT_GT(std::filesystem::file_size(dir + png), 10000u) << png;
   std::filesystem::remove_all(dir);
 }
 

@@ -12,6 +12,7 @@
 #include "app/live_status.h"
 #include "app/process_planner.h"
 #include "app/realtime_scheduling.h"
+#include "app/timing_histograms.h"
 #include "app/progress_observer.h"
 #include "app/result_json.h"
 #include "app/run.h"
@@ -118,6 +119,8 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   j["results"] = results_json(results);
   // In real time a failed peer does not stop the run; say so in the result.
   if (outcome.completed() && !stats.peer_failure.empty()) j["peer_failure"] = stats.peer_failure;
+  if (d.mode == "realtime")
+    write_timing_histograms(options.out_dir + "/" + kProcessDir + "/" + self + ".timing.csv", timing);
   for (auto& [name, t] : timing) j["timing"][name] = timing_json(summarize(t));
   write_json(options.out_dir + "/" + kProcessDir + "/" + self + ".json", j);
   if (!outcome.completed()) spdlog::error("[{}] {}: {}", self, outcome_code_name(outcome.code), outcome.message);

@@ -12,6 +12,7 @@
 #include "app/graph_builder.h"
 #include "app/output_directory.h"
 #include "app/realtime_scheduling.h"
+#include "app/timing_histograms.h"
 #include "app/progress_observer.h"
 #include "runtime/atomic_file.h"
 #include "runtime/local_transport.h"
@@ -74,6 +75,7 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
     std::map<std::string, ComponentTiming> timing;
     report.outcome = executor.run_realtime(d.steps, rt, timing, options.stop);
     report.realtime = true;
+    write_timing_histograms(options.out_dir + "/timing.csv", timing);
     for (auto& [name, t] : timing) report.timing[name] = summarize(t);
   } else {
     report.outcome = executor.run(d.steps, options.stop);
