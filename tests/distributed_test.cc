@@ -352,5 +352,26 @@ TEST(Distributed, AStallLongerThanTheInputTimeoutIsBlamedOnTheStalledProcess) {
   std::filesystem::remove_all(dir);
 }
 
+// dds.data_sharing: Fast DDS's shared-memory data-sharing is in use (its
+// segments exist while the run goes) and the bits stay those of one process.
+TEST(Distributed, DataSharingIsInUseWhenConfiguredAndGivesTheSameBits) {
+  auto segments = [] {
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator("/dev/shm"))
+      n += e.path().filename().string().rfind("fast_datasharing", 0) == 0 ? 1 : 0;
+    return n;
+  };
+  const int before = segments();
+  const auto [launcher, dir] = start_launch("data_sharing", 54, {"--duration", "10", "--set", "dds.data_sharing=true"});
+  const int during = segments();
+  const int status = testing::wait_process(launcher, 120);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << testing::read_file(dir + "/launch.log");
+  EXPECT_GT(during, before) << "no data-sharing segment in /dev/shm during the run";
+  EXPECT_TRUE(testing::read_file(dir + "/recording.csv") ==
+              one_process_recording(testing::repo_deployment_path("paper.yaml"), 10.0))
+      << "recordings differ";
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace sbw

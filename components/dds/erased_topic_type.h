@@ -50,6 +50,9 @@ class ErasedTopicDataType final : public eprosima::fastdds::dds::TopicDataType {
   std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
     return [this, data]() -> uint32_t { return static_cast<uint32_t>(type_.cdr_size(data)) + 4u; };
   }
+  // Every IDL type of the project is bounded (bounded strings and arrays;
+  // max_cdr_size() is its bound): what Fast DDS's data-sharing requires.
+  bool is_bounded() const override { return true; }
   void* createData() override { return type_.create(); }
   void deleteData(void* data) override { type_.destroy(data); }
   bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) override { return false; }

@@ -162,7 +162,7 @@ class FastDdsMiddleware final : public Middleware {
     q.reliability().max_blocking_time = seconds(settings_.input_timeout);
     q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
     q.reliable_writer_qos().times.heartbeatPeriod = seconds(0.1);
-    q.data_sharing().off();
+    data_sharing(q, kind);
     if (kind == TopicKind::kProgress) {
       q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
       q.history().depth = 1;
@@ -180,7 +180,7 @@ class FastDdsMiddleware final : public Middleware {
                                                   TopicKind kind) override {
     dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
     q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    q.data_sharing().off();
+    data_sharing(q, kind);
     if (kind == TopicKind::kProgress) {
       q.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
       q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
@@ -205,6 +205,16 @@ class FastDdsMiddleware final : public Middleware {
     q.resource_limits().max_samples_per_instance = kDataHistory;
   }
   int32_t progress_limit() const { return 64 * static_cast<int32_t>(peer_count_ + 1); }
+  // dds.data_sharing: data topics through Fast DDS's shared-memory
+  // data-sharing between processes of one host (automatic: used where both
+  // ends can); run control never.
+  template <class Qos>
+  void data_sharing(Qos& q, TopicKind kind) const {
+    if (settings_.data_sharing && kind == TopicKind::kData)
+      q.data_sharing().automatic();
+    else
+      q.data_sharing().off();
+  }
 
   dds::Topic* topic(const std::string& name, const TopicType& type) {
     auto it = types_.find(type.idl_name());

@@ -43,6 +43,9 @@ struct DdsSecurity {
 struct DdsSettings {
   int64_t domain_id = 0;          // keep <= ~100 (higher ids reach the ephemeral port range)
   bool shared_memory = true;      // SHM between processes of one host (UDP is always on)
+  // Fast DDS data-sharing delivery between the processes of one host
+  // (measured slower here: 893 against 1,098 steps/s); off by default.
+  bool data_sharing = false;
   double match_timeout = 15.0;    // s: bounded wait for every peer before step 0
   double input_timeout = 5.0;     // s: a sample missing this long ends the run, naming its producer
   // s: DDS participant lease (a crashed peer is noticed after this); 0: the
@@ -80,6 +83,7 @@ struct DdsSettings {
       if (security.enabled) v("security", security);
       if (!extra_peers.empty()) v("extra_peers", extra_peers);
       if (!wait_for_readers.empty()) v("wait_for_readers", wait_for_readers);
+      if (data_sharing) v("data_sharing", data_sharing);
       if (implementation != "fastdds") v("implementation", implementation);
       if (!fastdds_processes.empty()) v("fastdds_processes", fastdds_processes);
       if (!cyclonedds_processes.empty()) v("cyclonedds_processes", cyclonedds_processes);
@@ -87,6 +91,7 @@ struct DdsSettings {
       v("security", security);
       v("extra_peers", extra_peers, ipv4_ports());
       v("wait_for_readers", wait_for_readers);
+      v("data_sharing", data_sharing);
       v("implementation", implementation, one_of({"fastdds", "cyclonedds"}));
       v("fastdds_processes", fastdds_processes);
       v("cyclonedds_processes", cyclonedds_processes);
