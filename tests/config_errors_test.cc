@@ -196,3 +196,18 @@ TEST(ConfigErrors, ProcessesGivenTheOtherDdsImplementationMustExistOnceAndSecuri
 
 }  // namespace
 }  // namespace sbw
+
+namespace sbw {
+namespace {
+
+TEST(ConfigErrors, AReleaseOffsetMustBeShorterThanThePeriod) {
+  EXPECT_EQ(error_of("components:\n  s1: {type: sensor, realtime: {offset_us: 1000}}\n"),
+            "deployment/t.yaml:2: components.s1: realtime.offset_us: must be less than the period (1000 us), got 1000");
+  EXPECT_EQ(testing::parse_text("components:\n  s1: {type: sensor, realtime: {offset_us: 999}}\n")
+                .find("s1")
+                ->realtime.offset_us,
+            999);
+}
+
+}  // namespace
+}  // namespace sbw

@@ -310,3 +310,37 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
 
 }  // namespace
 }  // namespace sbw
+
+namespace sbw {
+namespace {
+
+// realtime.offset_us: a process releases its steps that much after t0 + k T.
+// The recorder's process at +600 us uses its oldest input (published at the
+// start of the period) no earlier than 600 us after its publication.
+TEST(Realtime, AReleaseOffsetDelaysTheProcessByThatMuch) {
+  const std::string dir = testing::make_temp_dir("rt_offset");
+  auto recorder_timing = [&dir](const std::string& name, int64_t offset_us) {
+    const pid_t pid = testing::start_process(
+        {SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"), "--out", dir + "/" + name,
+         "--domain-id", "55", "--duration", "5", "--quiet", "--set", "mode=realtime", "--set",
+         "dds.implementation=cyclonedds", "--set",
+         "components.recorder.realtime={offset_us: " + std::to_string(offset_us) + "}", "--set",
+         "components.metrics.realtime={offset_us: " + std::to_string(offset_us) + "}"},
+        dir + "/" + name + ".log");
+    const int status = testing::wait_process(pid, 60);
+    EXPECT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/" + name + ".log");
+    return nlohmann::json::parse(testing::read_file(dir + "/" + name + "/summary.json"))["realtime"]["recorder"];
+  };
+  const auto plain = recorder_timing("plain", 0);
+  const auto offset = recorder_timing("offset", 600);
+  const double p50_plain = plain["input_age_us"]["p50"], p50_offset = offset["input_age_us"]["p50"];
+  // Its oldest input (the reference's, published right at t0 + k T) is
+  // used no earlier than the offset, and later than without one.
+  EXPECT_GT(p50_offset, 540.0) << "input age p50 with a 600 us offset: " << p50_offset << " us";
+  EXPECT_GT(p50_offset, p50_plain) << p50_plain << " us without";
+  EXPECT_LT(p50_offset, 1600.0) << "not a period late: " << p50_offset << " us";
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sbw

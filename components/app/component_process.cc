@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "app/exit_codes.h"
 #include "app/graph_builder.h"
@@ -86,7 +88,13 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
         if (d.mode == "realtime") {
           RealtimeOptions rt;
           rt.start = transport->agree_start_time(0.3);
-          for (const ComponentSpec* c : d.members(self)) rt.policies[c->name] = c->realtime;
+          // A release offset (realtime.offset_us): the smallest of the process's components.
+          int64_t offset_us = std::numeric_limits<int64_t>::max();
+          for (const ComponentSpec* c : d.members(self)) {
+            rt.policies[c->name] = c->realtime;
+            offset_us = std::min(offset_us, c->realtime.offset_us);
+          }
+          rt.start += std::chrono::microseconds(offset_us);
           outcome = executor.run_realtime(d.steps, rt, timing, options.stop);
         } else {
           outcome = executor.run(d.steps, options.stop);

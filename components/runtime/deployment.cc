@@ -59,6 +59,7 @@ struct RealtimeSection {
   std::vector<int64_t> cpus;
   bool lock_memory = false;
   bool required = false;
+  int64_t offset_us = 0;
   template <class V>
   void visit(V& v) {
     v("overrun", overrun, one_of({"publish", "hold", "fail_safe", "abort"}));
@@ -69,6 +70,7 @@ struct RealtimeSection {
     if (!writing || !cpus.empty()) v("cpus", cpus, cpu_list());
     if (!writing || lock_memory) v("lock_memory", lock_memory);
     if (!writing || required) v("required", required);
+    if (!writing || offset_us != 0) v("offset_us", offset_us, int_between(0, 1000000));
   }
   static Check<std::vector<int64_t>> cpu_list() {
     return [](const std::vector<int64_t>& cpus) {
@@ -88,6 +90,7 @@ struct RealtimeSection {
     p.cpus = cpus;
     p.lock_memory = lock_memory;
     p.required = required;
+    p.offset_us = offset_us;
     return p;
   }
   static RealtimeSection of(const RealtimePolicy& p) {
@@ -101,6 +104,7 @@ struct RealtimeSection {
     s.cpus = p.cpus;
     s.lock_memory = p.lock_memory;
     s.required = p.required;
+    s.offset_us = p.offset_us;
     return s;
   }
 };
@@ -434,6 +438,9 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
       if (other.process == spec.process && other.host != spec.host)
         throw_config_error(spec.where, fmt::format("process '{}' cannot span hosts: '{}' is on '{}', '{}' on '{}'",
                                                    spec.process, other.name, other.host, spec.name, spec.host));
+    if (static_cast<double>(spec.realtime.offset_us) >= top.period * 1e6)
+      throw_config_error(spec.where, fmt::format("realtime.offset_us: must be less than the period ({} us), got {}",
+                                                 top.period * 1e6, spec.realtime.offset_us));
     d.components.push_back(std::move(spec));
   }
 

@@ -23,6 +23,12 @@ struct RealtimePolicy {
   std::vector<int64_t> cpus;  // the CPUs it may run on; empty: any
   bool lock_memory = false;   // mlockall: no page fault on the loop after start
   bool required = false;      // without the privilege: an error, not a warning
+  // sbw launch: its process releases step k at t0 + k T + offset (the
+  // smallest offset of the process's components), so a process that only
+  // needs samples produced earlier in the period (the recorder) is woken
+  // once, when they are there, rather than at t0 + k T and then for each
+  // sample. In one process (sbw run) every component shares one release.
+  int64_t offset_us = 0;
 };
 
 struct RealtimeOptions {
