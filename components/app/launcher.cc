@@ -3,6 +3,7 @@
 #include "app/participant_ports.h"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -67,7 +68,10 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
     ChildSpec child{process,
                     {options.executable, "process", process, "--deployment", resolved, "--out", options.out_dir,
                      "--run-nonce", std::to_string(nonce)}};
-    if (process != reporter) child.argv.push_back("--quiet");
+    // On a terminal the live status line of a real-time run is the progress
+    // (the reporter's progress lines would break it); in a log, both.
+    const bool status_in_place = d.mode == "realtime" && options.status_line && ::isatty(STDERR_FILENO) == 1;
+    if (process != reporter || status_in_place) child.argv.push_back("--quiet");
     if (!options.live.empty() && process == live_process) {
       child.argv.push_back("--live");
       child.argv.push_back(options.live);
