@@ -8,7 +8,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cstring>
 #include <map>
 #include <stdexcept>
 #include <vector>
@@ -179,28 +178,29 @@ class CycloneMiddleware final : public Middleware {
   std::unique_ptr<MiddlewareWriter> create_writer(const std::string& topic_name, const TopicType& type,
                                                   TopicKind kind) override {
     const dds_topic_descriptor_t& d = descriptor_of(type);
-    dds_qos_t* q = qos(kind, true);
-    const dds_entity_t w = dds_create_writer(participant_, topic(topic_name, d), q, nullptr);
-    dds_delete_qos(q);
-    if (w < 0)
-      throw std::runtime_error(fmt::format("Cyclone DDS: cannot create the writer of topic sbw_{}: {}", topic_name,
-                                           dds_error(w)));
-    return std::make_unique<CycloneWriter>(w, type, d);
+    return std::make_unique<CycloneWriter>(endpoint(topic_name, d, kind, true), type, d);
   }
 
   std::unique_ptr<MiddlewareReader> create_reader(const std::string& topic_name, const TopicType& type,
                                                   TopicKind kind) override {
     const dds_topic_descriptor_t& d = descriptor_of(type);
-    dds_qos_t* q = qos(kind, false);
-    const dds_entity_t r = dds_create_reader(participant_, topic(topic_name, d), q, nullptr);
-    dds_delete_qos(q);
-    if (r < 0)
-      throw std::runtime_error(fmt::format("Cyclone DDS: cannot create the reader of topic sbw_{}: {}", topic_name,
-                                           dds_error(r)));
-    return std::make_unique<CycloneReader>(participant_, r, type, d);
+    return std::make_unique<CycloneReader>(participant_, endpoint(topic_name, d, kind, false), type, d);
   }
 
  private:
+  // A writer or reader of `sbw_<topic_name>` with the QoS of its kind.
+  dds_entity_t endpoint(const std::string& topic_name, const dds_topic_descriptor_t& d, TopicKind kind, bool writer) {
+    const dds_entity_t t = topic(topic_name, d);
+    dds_qos_t* q = qos(kind, writer);
+    const dds_entity_t e = writer ? dds_create_writer(participant_, t, q, nullptr)
+                                  : dds_create_reader(participant_, t, q, nullptr);
+    dds_delete_qos(q);
+    if (e < 0)
+      throw std::runtime_error(fmt::format("Cyclone DDS: cannot create the {} of topic sbw_{}: {}",
+                                           writer ? "writer" : "reader", topic_name, dds_error(e)));
+    return e;
+  }
+
   // The QoS of dds/fastdds_middleware.cc, in Cyclone's terms.
   dds_qos_t* qos(TopicKind kind, bool writer) const {
     dds_qos_t* q = dds_create_qos();
