@@ -95,9 +95,12 @@ target_link_libraries(sbw_cyclone_types PUBLIC CycloneDDS::ddsc)
 
 # The DDS transport: the only library that links a DDS implementation (Fast
 # DDS, and Cyclone DDS as the alternative; dds/middleware.h).
+# Boost.Context: the loop as a fiber the receive thread resumes (dds/loop_fiber.h).
+find_package(Boost 1.74 REQUIRED COMPONENTS context)
 add_library(sbw_dds STATIC dds/dds_transport.cc dds/dds_security.cc dds/middleware.cc dds/fastdds_middleware.cc
-  dds/cyclonedds_middleware.cc)
-target_link_libraries(sbw_dds PUBLIC sbw_runtime PRIVATE fastrtps sbw_cyclone_types fmt::fmt spdlog::spdlog)
+  dds/cyclonedds_middleware.cc dds/loop_fiber.cc)
+target_link_libraries(sbw_dds PUBLIC sbw_runtime PRIVATE fastrtps sbw_cyclone_types fmt::fmt spdlog::spdlog
+                      Boost::context)
 
 # Multi-process runs: planning, component processes, supervision, merging, the launcher;
 # and the replay of one component (planned as a process of its own).

@@ -23,6 +23,7 @@ packages=(
   libzstd-dev liblz4-dev zlib1g-dev                        # MCAP recordings: chunk compression, CRC-32
   libwebsocketpp-dev libasio-dev                           # --live: the Foxglove WebSocket server
   cyclonedds-dev cyclonedds-tools                          # the interop test: a Cyclone DDS reader of a launch
+  libboost-context-dev                                     # the step loop as a fiber its receive thread resumes (dds/loop_fiber.h)
   rt-tests                                                 # cyclictest: the machine's wake-up latency in bench_distributed.py
 )
 

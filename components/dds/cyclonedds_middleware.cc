@@ -91,6 +91,7 @@ class CycloneReader final : public MiddlewareReader {
     dds_ostream_init(&out_, 256, kXcdr1);
   }
   ~CycloneReader() override {
+    if (callback_) dds_set_listener(reader_, nullptr);  // waits for a running callback
     dds_ostream_fini(&out_);
     dds_delete(waitset_);
     dds_delete(condition_);
@@ -116,6 +117,13 @@ class CycloneReader final : public MiddlewareReader {
     }
   }
   void wait(double s) override { dds_waitset_wait(waitset_, nullptr, 0, nanoseconds(s)); }
+  void on_samples(std::function<void()> callback) override {
+    callback_ = std::move(callback);
+    dds_listener_t* listener = dds_create_listener(this);
+    dds_lset_data_available(listener, [](dds_entity_t, void* self) { static_cast<CycloneReader*>(self)->callback_(); });
+    dds_set_listener(reader_, listener);
+    dds_delete_listener(listener);
+  }
   WriterMatch matched_writers() override {
     dds_subscription_matched_status_t st{};
     dds_get_subscription_matched_status(reader_, &st);
@@ -129,6 +137,7 @@ class CycloneReader final : public MiddlewareReader {
   CSample c_sample_;
   dds_entity_t condition_ = 0, waitset_ = 0;
   dds_ostream_t out_;
+  std::function<void()> callback_;
 };
 
 // Cyclone's configuration of one process: its interface and participant
@@ -205,6 +214,10 @@ class CycloneMiddleware final : public Middleware {
   dds_qos_t* qos(TopicKind kind, bool writer) const {
     dds_qos_t* q = dds_create_qos();
     dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, nanoseconds(settings_.input_timeout));
+    // Nothing of a process is for itself. And a write to a reader of our own
+    // would call its listener on the writing thread - which, with the loop
+    // run from that listener (dds/loop_fiber.h), waits for itself forever.
+    dds_qset_ignorelocal(q, DDS_IGNORELOCAL_PARTICIPANT);
     if (kind == TopicKind::kProgress) {
       dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
       if (writer) {

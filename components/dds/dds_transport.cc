@@ -11,7 +11,9 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <thread>
 
+#include "dds/loop_fiber.h"
 #include "dds/middleware.h"
 #include "runtime/topic_type.h"
 
@@ -60,7 +62,10 @@ class OwnedSample {
 struct DdsTransport::Impl {
   DdsSettings settings;
   ProcessPlan plan;
-  std::unique_ptr<Middleware> middleware;  // declared first: destroyed after every endpoint
+  // dds.step_on_receive: the loop, resumed by the middleware's threads. Outlives
+  // the middleware, whose threads may call it until they are gone.
+  std::unique_ptr<LoopFiber> fiber;
+  std::unique_ptr<Middleware> middleware;  // declared before the endpoints: destroyed after every one
 
   // Run control.
   std::unique_ptr<MiddlewareWriter> progress_writer;
@@ -93,6 +98,21 @@ struct DdsTransport::Impl {
   Impl(const DdsSettings& s, const ProcessPlan& p) : settings(s), plan(p) {}
 
   bool stop_requested() const { return plan.stop != nullptr && plan.stop->load(); }
+
+  // Returns when a sample may have arrived, or after `seconds`. In the loop
+  // (step_on_receive) it suspends the loop instead of blocking a thread.
+  void wait(MiddlewareReader& reader, double seconds) {
+    if (fiber != nullptr && fiber->in_loop())
+      fiber->wait_for_samples(Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds)));
+    else
+      reader.wait(seconds);
+  }
+
+  // A reader whose samples resume the loop.
+  std::unique_ptr<MiddlewareReader> watched(std::unique_ptr<MiddlewareReader> reader) {
+    if (fiber != nullptr) reader->on_samples([f = fiber.get()] { f->samples_arrived(); });
+    return reader;
+  }
 
   bool valid_header(const msg::SampleHeader& h, const std::string& topic) {
     if (h.run_id() == plan.run_id && h.deployment_hash() == plan.deployment_hash) return true;
@@ -219,7 +239,7 @@ class DdsChannel final : public Channel {
                                        fmt::format("nothing arrived for {} s", impl_.settings.input_timeout), producer_);
         return nullptr;
       }
-      reader_->wait(std::min(0.05, seconds_until(deadline)));
+      impl_.wait(*reader_, std::min(0.05, seconds_until(deadline)));
     }
   }
 
@@ -231,7 +251,7 @@ class DdsChannel final : public Channel {
         if (find(step) != nullptr) break;
         const auto now = Clock::now();
         if (now >= deadline || impl_.stop_requested()) break;
-        reader_->wait(std::min(0.05, seconds_until(deadline)));
+        impl_.wait(*reader_, std::min(0.05, seconds_until(deadline)));
       }
     }
     auto it = cache_.upper_bound(step);  // first entry after `step`
@@ -289,13 +309,14 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
     : impl_(std::make_unique<Impl>(settings, plan)) {
   Impl& m = *impl_;
   const DdsSettings& s = settings;
+  if (s.step_on_receive && loop_fibers_supported()) m.fiber = std::make_unique<LoopFiber>();
   m.middleware = create_middleware(s, plan);
 
   // Progress is state, not a stream: the newest sample of each peer is what
   // counts, and a peer that matches late must still get it (transient local).
   const TopicType& progress = topic_type<msg::StepProgress>();
   m.progress_writer = m.middleware->create_writer("progress", progress, TopicKind::kProgress);
-  m.progress_reader = m.middleware->create_reader("progress", progress, TopicKind::kProgress);
+  m.progress_reader = m.watched(m.middleware->create_reader("progress", progress, TopicKind::kProgress));
   for (const ProcessPeer& peer : plan.peers) m.peer_states[peer.process] = {};
 
   for (const TopicRoute& r : plan.routes) {
@@ -309,7 +330,7 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
     // A writer for every topic read in another process, or by a tool outside the run.
     const bool publish = r.local_producer && (!r.remote_readers.empty() || e.outside_readers > 0);
     if (publish) e.writer = m.middleware->create_writer(r.topic, *r.type, TopicKind::kData);
-    if (!r.local_producer) e.reader = m.middleware->create_reader(r.topic, *r.type, TopicKind::kData);
+    if (!r.local_producer) e.reader = m.watched(m.middleware->create_reader(r.topic, *r.type, TopicKind::kData));
     m.channels[r.topic] = std::make_shared<DdsChannel>(m, *r.type, r.topic, e.writer.get(), e.reader.get(),
                                                        r.local_producer ? plan.self : r.producer,
                                                        r.local_producer ? plan.self : r.producer_process);
@@ -439,7 +460,7 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
                                     behind);
       return false;
     }
-    m.progress_reader->wait(0.05);
+    m.wait(*m.progress_reader, 0.05);
   }
 }
 
@@ -451,6 +472,17 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
 void DdsTransport::after_step(int64_t step) {
   const int64_t every = std::max<int64_t>(1, impl_->settings.lookahead / 2);
   if (step % every == 0) impl_->publish_progress(step, kRunning, "");
+}
+
+RunOutcome DdsTransport::drive(const std::function<RunOutcome()>& loop) {
+  return impl_->fiber != nullptr ? impl_->fiber->run(loop) : loop();
+}
+
+void DdsTransport::sleep_until(SteadyClock::time_point t) {
+  if (impl_->fiber != nullptr && impl_->fiber->in_loop())
+    impl_->fiber->sleep_until(t);
+  else
+    std::this_thread::sleep_until(t);
 }
 
 void DdsTransport::finish(const RunOutcome& outcome) {

@@ -42,6 +42,11 @@ class DdsTransport final : public Transport {
   SteadyClock::time_point agree_start_time(double delay_s) override;
   bool before_step(int64_t step, RunOutcome& failure) override;
   void after_step(int64_t step) override;
+  // dds.step_on_receive: the loop runs as a fiber (dds/loop_fiber.h) that the
+  // middleware thread which received a sample resumes while the loop waits
+  // for it; the calling thread resumes it for timeouts and release times.
+  RunOutcome drive(const std::function<RunOutcome()>& loop) override;
+  void sleep_until(SteadyClock::time_point t) override;
   void finish(const RunOutcome& outcome) override;
   TransportStats stats() const override;
 

@@ -9,6 +9,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
@@ -22,7 +23,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <functional>
 #include <stdexcept>
+#include <vector>
 
 #include "dds/dds_security.h"
 #include "dds/erased_topic_type.h"
@@ -56,9 +59,18 @@ class FastDdsWriter final : public MiddlewareWriter {
   dds::DataWriter* writer_;  // owned by the participant
 };
 
+// A reader's listener. It belongs to the middleware, not to the reader's
+// wrapper: Fast DDS may still be calling it while a wrapper goes, and it
+// must live as long as the participant.
+class SampleListener final : public dds::DataReaderListener {
+ public:
+  std::function<void()> callback;
+  void on_data_available(dds::DataReader*) override { callback(); }
+};
+
 class FastDdsReader final : public MiddlewareReader {
  public:
-  explicit FastDdsReader(dds::DataReader* reader) : reader_(reader) {
+  FastDdsReader(dds::DataReader* reader, SampleListener& listener) : reader_(reader), listener_(listener) {
     reader_->get_statuscondition().set_enabled_statuses(dds::StatusMask::data_available());
     waitset_.attach_condition(reader_->get_statuscondition());
   }
@@ -78,9 +90,14 @@ class FastDdsReader final : public MiddlewareReader {
     reader_->get_subscription_matched_status(st);
     return {st.current_count, st.total_count};
   }
+  void on_samples(std::function<void()> callback) override {
+    listener_.callback = std::move(callback);
+    reader_->set_listener(&listener_, dds::StatusMask::data_available());
+  }
 
  private:
   dds::DataReader* reader_;  // owned by the participant
+  SampleListener& listener_;  // owned by the middleware
   dds::WaitSet waitset_;
 };
 
@@ -193,7 +210,8 @@ class FastDdsMiddleware final : public Middleware {
     }
     dds::DataReader* r = subscriber_->create_datareader(topic(topic_name, type), q);
     if (r == nullptr) throw std::runtime_error(refused(topic_name, false));
-    return std::make_unique<FastDdsReader>(r);
+    listeners_.push_back(std::make_unique<SampleListener>());
+    return std::make_unique<FastDdsReader>(r, *listeners_.back());
   }
 
  private:
@@ -244,6 +262,7 @@ class FastDdsMiddleware final : public Middleware {
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, dds::TypeSupport> types_;
+  std::vector<std::unique_ptr<SampleListener>> listeners_;  // outlive the participant's readers (destructor body)
 };
 
 }  // namespace

@@ -8,6 +8,7 @@
 // wire (plain CDR of the IDL types, topic names `sbw_<topic>`), so one run
 // may mix them.
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -47,6 +48,10 @@ class MiddlewareReader {
   // Returns when a sample may be waiting, or after `seconds`.
   virtual void wait(double seconds) = 0;
   virtual WriterMatch matched_writers() = 0;
+  // Calls `callback` on a thread of the middleware whenever samples arrived
+  // (they can be taken then); set once, before the run. It must not block:
+  // dds/loop_fiber.h runs the step loop in it.
+  virtual void on_samples(std::function<void()> callback) = 0;
 };
 
 class Middleware {

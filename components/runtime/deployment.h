@@ -46,6 +46,9 @@ struct DdsSettings {
   // Fast DDS data-sharing delivery between the processes of one host
   // (measured slower here: 893 against 1,098 steps/s); off by default.
   bool data_sharing = false;
+  // Steps run on the middleware thread that received the sample the loop
+  // waits for (dds/loop_fiber.h): one wake-up per hop instead of two.
+  bool step_on_receive = true;
   double match_timeout = 15.0;    // s: bounded wait for every peer before step 0
   double input_timeout = 5.0;     // s: a sample missing this long ends the run, naming its producer
   // s: DDS participant lease (a crashed peer is noticed after this); 0: the
@@ -84,6 +87,7 @@ struct DdsSettings {
       if (!extra_peers.empty()) v("extra_peers", extra_peers);
       if (!wait_for_readers.empty()) v("wait_for_readers", wait_for_readers);
       if (data_sharing) v("data_sharing", data_sharing);
+      if (!step_on_receive) v("step_on_receive", step_on_receive);
       if (implementation != "fastdds") v("implementation", implementation);
       if (!fastdds_processes.empty()) v("fastdds_processes", fastdds_processes);
       if (!cyclonedds_processes.empty()) v("cyclonedds_processes", cyclonedds_processes);
@@ -92,6 +96,7 @@ struct DdsSettings {
       v("extra_peers", extra_peers, ipv4_ports());
       v("wait_for_readers", wait_for_readers);
       v("data_sharing", data_sharing);
+      v("step_on_receive", step_on_receive);
       v("implementation", implementation, one_of({"fastdds", "cyclonedds"}));
       v("fastdds_processes", fastdds_processes);
       v("cyclonedds_processes", cyclonedds_processes);

@@ -61,7 +61,7 @@ RunOutcome Executor::run_steps(int64_t steps, Mode& mode, const Release& release
 
 RunOutcome Executor::run(int64_t steps, const std::atomic<bool>* stop) {
   LockstepMode mode;
-  return run_steps(steps, mode, [](int64_t) {}, stop);
+  return transport_.drive([&] { return run_steps(steps, mode, [](int64_t) {}, stop); });
 }
 
 RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
@@ -73,13 +73,15 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
     t.input_age_us.reserve(static_cast<std::size_t>(steps / node.scheduled.every + 1));
   }
   RealtimeMode mode(options, identity_.period_ns, timing);
-  return run_steps(
-      steps, mode,
-      [&mode](int64_t k) {
-        mode.release(k);
-        std::this_thread::sleep_until(mode.release_time());  // absolute: no drift
-      },
-      stop);
+  return transport_.drive([&] {
+    return run_steps(
+        steps, mode,
+        [&](int64_t k) {
+          mode.release(k);
+          transport_.sleep_until(mode.release_time());  // absolute: no drift
+        },
+        stop);
+  });
 }
 
 bool Executor::attach_delivery_fault(const std::string& component, const std::string& port, const std::string& fault,

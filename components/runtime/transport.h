@@ -6,8 +6,10 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "runtime/run_outcome.h"
 #include "runtime/topic_type.h"
@@ -64,6 +66,13 @@ class Transport {
   // peers. A false return stops the run with `failure`.
   virtual bool before_step(int64_t step, RunOutcome& failure) { return true; }
   virtual void after_step(int64_t step) {}
+  // Runs the step loop (the executor's) and returns its outcome. A transport
+  // may run it on other threads too (dds: on the thread that received the
+  // sample the loop waits for), one at a time, switching only while the
+  // loop waits inside the transport or in sleep_until().
+  virtual RunOutcome drive(const std::function<RunOutcome()>& loop) { return loop(); }
+  // Real time, in the loop: returns at `t` (the release of a step).
+  virtual void sleep_until(SteadyClock::time_point t) { std::this_thread::sleep_until(t); }
   // Announces how this process ended and waits (bounded) until its samples are delivered.
   virtual void finish(const RunOutcome& outcome) {}
   // Forgets every sample of every channel: the graph runs again from k = 0.
