@@ -41,6 +41,10 @@ sbw_add_test(unit_tests
   ${C}/controller/adrc_controller_test.cc
   ${C}/recorder/row_boundary_guard_test.cc)
 
+# The DDS transport's own pieces (the loop fiber).
+sbw_add_test(dds_unit_tests ${C}/dds/loop_fiber_test.cc)
+target_link_libraries(dds_unit_tests PRIVATE sbw_dds)
+
 # Campaigns (worker processes, SQLite).
 sbw_add_test(campaign_tests campaign_test.cc)
 target_link_libraries(campaign_tests PRIVATE sbw_campaign)

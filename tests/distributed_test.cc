@@ -373,5 +373,34 @@ TEST(Distributed, DataSharingIsInUseWhenConfiguredAndGivesTheSameBits) {
   std::filesystem::remove_all(dir);
 }
 
+// dds.step_on_receive (default): the thread that received the sample a loop
+// waits for runs the step (dds/loop_fiber.h). Each process reports who
+// resumed its loop; off, the loop thread does everything. Same bits both ways.
+TEST(Distributed, StepsRunOnTheReceiveThreadAndEitherWayGiveTheBitsOfOneProcess) {
+  const std::string local = one_process_recording(testing::repo_deployment_path("paper.yaml"), 10.0);
+  for (const auto& [implementation, domain] : {std::pair{"cyclonedds", 56}, std::pair{"fastdds", 57}}) {
+    Launch on = launch(testing::repo_deployment_path("paper-hil.yaml"), domain,
+                       {"--duration", "10", "--set", std::string("dds.implementation=") + implementation});
+    ASSERT_TRUE(WIFEXITED(on.status) && WEXITSTATUS(on.status) == 0) << implementation << "\n" << on.log;
+    for (const auto& p : on.summary["processes"]) {
+      ASSERT_TRUE(p.contains("loop_resumes")) << p.dump();
+      const int64_t received = p["loop_resumes"]["on_receive_thread"], loop = p["loop_resumes"]["on_loop_thread"];
+      // Every step waits for a sample at least once (the logger's ten a step).
+      EXPECT_GE(received, 10000) << implementation << " " << p.dump();
+      EXPECT_LT(loop, received / 100) << implementation << ": the loop thread should only start the loop and time out";
+    }
+    EXPECT_TRUE(testing::read_file(on.dir + "/recording.csv") == local) << implementation << ": recordings differ";
+    std::filesystem::remove_all(on.dir);
+
+    Launch off = launch(testing::repo_deployment_path("paper-hil.yaml"), domain,
+                        {"--duration", "10", "--set", std::string("dds.implementation=") + implementation, "--set",
+                         "dds.step_on_receive=false"});
+    ASSERT_TRUE(WIFEXITED(off.status) && WEXITSTATUS(off.status) == 0) << implementation << "\n" << off.log;
+    for (const auto& p : off.summary["processes"]) EXPECT_FALSE(p.contains("loop_resumes")) << p.dump();
+    EXPECT_TRUE(testing::read_file(off.dir + "/recording.csv") == local) << implementation << ": recordings differ";
+    std::filesystem::remove_all(off.dir);
+  }
+}
+
 }  // namespace
 }  // namespace sbw

@@ -121,6 +121,10 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   j["rejected_samples"] = stats.rejected_samples;
   j["first_rejection"] = stats.first_rejection;
   if (!stats.middleware.empty()) j["dds_implementation"] = stats.middleware;
+  if (stats.loop_resumes_on_receive >= 0) {
+    j["loop_resumes"] = {{"on_receive_thread", stats.loop_resumes_on_receive},
+                         {"on_loop_thread", stats.loop_resumes_on_loop_thread}};
+  }
   j["seconds_to_step0"] = step0_seconds;
   j["run_seconds"] = run_seconds;  // from step 0 to the last step, before the drain
   j["wall_seconds"] = std::chrono::duration<double>(Clock::now() - started).count();

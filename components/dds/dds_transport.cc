@@ -505,6 +505,11 @@ TransportStats DdsTransport::stats() const {
   s.first_rejection = impl_->first_rejection;
   s.peer_failure = impl_->peer_failure;
   s.middleware = impl_->middleware->name();
+  if (impl_->fiber != nullptr) {
+    const LoopFiber::Resumes r = impl_->fiber->resumes();
+    s.loop_resumes_on_receive = r.by_middleware;
+    s.loop_resumes_on_loop_thread = r.by_driver;
+  }
   return s;
 }
 

@@ -35,6 +35,9 @@ bool loop_fibers_supported() {
 }
 
 LoopFiber::LoopFiber() : context_(std::make_unique<Context>()) {}
+
+// Out of line and never inlined: see "thread's identity" in the header.
+__attribute__((noinline)) bool LoopFiber::in_loop() const { return runner_.load() == std::this_thread::get_id(); }
 LoopFiber::~LoopFiber() = default;
 
 RunOutcome LoopFiber::run(const std::function<RunOutcome()>& loop) {
@@ -96,6 +99,7 @@ void LoopFiber::try_resume(bool driver) {
     std::unique_lock<std::mutex> run(run_mutex_, std::try_to_lock);
     if (!run.owns_lock() || !due(wait_.load(), driver)) return;
     wait_.store(Wait::kRunning);
+    (driver ? by_driver_ : by_middleware_).fetch_add(1, std::memory_order_relaxed);
     runner_.store(std::this_thread::get_id());
     context_->loop = std::move(context_->loop).resume();  // runs the loop until it waits or ends
     runner_.store(std::thread::id{});

@@ -18,7 +18,10 @@
 // thread looks again before it lets go.
 //
 // The loop's code does not know which thread it is on; nothing in it may
-// keep a thread's identity (thread-local state) across a wait.
+// keep a thread's identity across a wait. The compiler may: glibc declares
+// pthread_self() and errno's address const, so a function that asks before
+// and after a wait can be given the old thread's answer (measured: an
+// inlined in_loop() did). in_loop() is therefore out of line.
 
 #include <atomic>
 #include <condition_variable>
@@ -49,12 +52,19 @@ class LoopFiber {
   void samples_arrived();
 
   // True if the calling code runs inside the loop (on whatever thread).
-  bool in_loop() const { return runner_.load() == std::this_thread::get_id(); }
+  bool in_loop() const;
   // Inside the loop: returns when samples may have arrived since the loop
   // last looked, or at `until` - possibly on another thread.
   void wait_for_samples(SteadyClock::time_point until);
   // Inside the loop: returns at `t`, on the driver thread.
   void sleep_until(SteadyClock::time_point t);
+
+  // How often the loop was resumed by the driver and by middleware threads.
+  struct Resumes {
+    int64_t by_driver = 0;
+    int64_t by_middleware = 0;
+  };
+  Resumes resumes() const { return {by_driver_.load(), by_middleware_.load()}; }
 
  private:
   enum class Wait : int { kIdle, kStart, kRunning, kSamples, kTime, kDone };
@@ -78,6 +88,7 @@ class LoopFiber {
   static constexpr int64_t kArming = INT64_MIN;
   std::atomic<int64_t> armed_ns_{kArming};
   std::exception_ptr error_;
+  std::atomic<int64_t> by_driver_{0}, by_middleware_{0};
 };
 
 // Whether this build can run loops as fibers (not under ASan/TSan, which

@@ -44,6 +44,10 @@ struct TransportStats {
   std::string first_rejection;
   std::string peer_failure;      // real time: the first failure a peer reported (the run went on)
   std::string middleware;        // what carried the samples ("fastdds", "cyclonedds"; "" in one process)
+  // dds.step_on_receive: how often the step loop was resumed by the thread
+  // that received a sample, and by the loop thread (-1: not a fiber).
+  int64_t loop_resumes_on_receive = -1;
+  int64_t loop_resumes_on_loop_thread = -1;
 };
 
 class Transport {

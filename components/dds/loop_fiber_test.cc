@@ -1,0 +1,139 @@
+// LoopFiber (dds/loop_fiber.h): who resumes the loop, and that no arrival is lost.
+#include "dds/loop_fiber.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace sbw {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Asked afresh each time (an inlined pthread_self() may be reused across a wait).
+__attribute__((noinline)) std::thread::id current_thread() { return std::this_thread::get_id(); }
+
+TEST(LoopFiber, ASampleArrivingWhileTheLoopWaitsRunsTheLoopOnTheArrivingThread) {
+  LoopFiber fiber;
+  std::thread::id after_wait;
+  std::atomic<bool> waiting{false};
+  std::thread arriving;
+  const RunOutcome outcome = fiber.run([&] {
+    EXPECT_TRUE(fiber.in_loop());
+    arriving = std::thread([&] {
+      while (!waiting.load()) std::this_thread::sleep_for(1ms);
+      std::this_thread::sleep_for(20ms);  // the loop is suspended by now
+      fiber.samples_arrived();
+    });
+    waiting.store(true);
+    fiber.wait_for_samples(SteadyClock::now() + 10s);
+    after_wait = current_thread();
+    return RunOutcome{};
+  });
+  const std::thread::id arriving_id = arriving.get_id();
+  arriving.join();
+  EXPECT_TRUE(outcome.completed());
+  EXPECT_EQ(after_wait, arriving_id) << "the loop went on on the thread that delivered the sample";
+  EXPECT_EQ(fiber.resumes().by_middleware, 1);
+  EXPECT_EQ(fiber.resumes().by_driver, 1);  // the start
+  EXPECT_FALSE(fiber.in_loop());
+}
+
+TEST(LoopFiber, AWaitWithoutSamplesEndsAtItsTimeoutOnTheDriver) {
+  LoopFiber fiber;
+  const std::thread::id driver = std::this_thread::get_id();
+  const auto start = SteadyClock::now();
+  SteadyClock::time_point woke;
+  fiber.run([&] {
+    fiber.wait_for_samples(start + 30ms);
+    woke = SteadyClock::now();
+    EXPECT_EQ(current_thread(), driver);
+    return RunOutcome{};
+  });
+  EXPECT_GE(woke - start, 30ms);
+}
+
+TEST(LoopFiber, SleepUntilIgnoresSamplesAndReturnsOnTheDriverAtItsTime) {
+  LoopFiber fiber;
+  const std::thread::id driver = std::this_thread::get_id();
+  std::atomic<bool> stop{false};
+  std::thread noisy([&] {
+    while (!stop.load()) {
+      fiber.samples_arrived();
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  const auto until = SteadyClock::now() + 40ms;
+  SteadyClock::time_point woke;
+  fiber.run([&] {
+    fiber.sleep_until(until);
+    woke = SteadyClock::now();
+    EXPECT_EQ(current_thread(), driver);
+    return RunOutcome{};
+  });
+  stop.store(true);
+  noisy.join();
+  EXPECT_GE(woke, until);
+}
+
+TEST(LoopFiber, AnArrivalBeforeTheWaitIsNotLost) {
+  LoopFiber fiber;
+  const auto start = SteadyClock::now();
+  fiber.run([&] {
+    fiber.samples_arrived();                        // delivered in place, while the loop runs
+    fiber.wait_for_samples(SteadyClock::now() + 10s);  // returns at once: there is something to look at
+    return RunOutcome{};
+  });
+  EXPECT_LT(SteadyClock::now() - start, 5s);
+}
+
+// Two threads deliver 20,000 samples; the loop consumes what it sees and
+// waits with a 10 s timeout. One lost wake-up would cost 10 s.
+TEST(LoopFiber, NoArrivalIsLostUnderConcurrentDelivery) {
+  LoopFiber fiber;
+  constexpr int kPerThread = 10000;
+  std::atomic<int> produced{0};
+  int consumed = 0, waits = 0;
+  std::atomic<bool> go{false};
+  std::vector<std::thread> producers;
+  for (int t = 0; t < 2; ++t)
+    producers.emplace_back([&] {
+      while (!go.load()) std::this_thread::yield();
+      for (int i = 0; i < kPerThread; ++i) {
+        produced.fetch_add(1);
+        fiber.samples_arrived();
+        if (i % 64 == 0) std::this_thread::yield();
+      }
+    });
+  const auto start = SteadyClock::now();
+  fiber.run([&] {
+    go.store(true);
+    while (consumed < 2 * kPerThread) {
+      const int now = produced.load();
+      if (now > consumed) {
+        consumed = now;
+        continue;
+      }
+      ++waits;
+      fiber.wait_for_samples(SteadyClock::now() + 10s);
+    }
+    return RunOutcome{};
+  });
+  for (std::thread& p : producers) p.join();
+  EXPECT_EQ(consumed, 2 * kPerThread);
+  EXPECT_LT(SteadyClock::now() - start, 5s) << "a wake-up was lost (" << waits << " waits)";
+}
+
+TEST(LoopFiber, WhatTheLoopThrowsIsRethrownByRun) {
+  LoopFiber fiber;
+  EXPECT_THROW(fiber.run([]() -> RunOutcome { throw std::runtime_error("step failed"); }), std::runtime_error);
+  // And the fiber runs the next loop as if new.
+  EXPECT_TRUE(fiber.run([] { return RunOutcome{}; }).completed());
+}
+
+}  // namespace
+}  // namespace sbw
