@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Benchmarks of distributed runs, measured side by side in one invocation.
 
-Sections 1-4 run once per DDS implementation (Fast DDS, Cyclone DDS:
-dds.implementation), side by side in one table.
+Sections 1-4 run once per variant (VARIANTS: Fast DDS, Cyclone DDS -
+dds.implementation - and Cyclone DDS with dds.step_on_receive off), side by
+side in one table.
 
 1. DDS ping-pong between two processes (deployment/pingpong-dds.yaml): one
    lockstep step = one round trip = 2 hops, so one-way latency = step / 2;
@@ -132,26 +133,27 @@ def plant_realtime(summary):
 
 
 def measure(sbw, work, implementation, args, domains):
-    """Sections 1-4 with every process on one DDS implementation."""
-    impl = ["dds.implementation=" + implementation]
+    """Sections 1-4 with every process on one DDS implementation (a variant of VARIANTS)."""
+    impl = VARIANTS[implementation]
+    slug = implementation.replace(", ", "_").replace(" ", "_")
     d = iter(domains)
     r = {}
     print("1/4 [%s] DDS ping-pong (2 processes)" % implementation)
-    pp = launch(sbw, os.path.join(ROOT, "deployment", "pingpong-dds.yaml"), os.path.join(work, "pp_" + implementation),
+    pp = launch(sbw, os.path.join(ROOT, "deployment", "pingpong-dds.yaml"), os.path.join(work, "pp_" + slug),
                 next(d), sets=impl)
     rt_us = run_seconds(pp) / pp["steps_completed"] * 1e6
     r["pingpong"] = {"steps": pp["steps_completed"], "round_trip_us": rt_us, "one_way_us": rt_us / 2}
 
     print("2/4 [%s] paper scenario, lockstep, 7 processes" % implementation)
     ls = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
-                os.path.join(work, "ls_" + implementation), next(d), args.lockstep_seconds, impl)
+                os.path.join(work, "ls_" + slug), next(d), args.lockstep_seconds, impl)
     step_us = run_seconds(ls) / ls["steps_completed"] * 1e6
     bound_us = HOPS_PER_STEP * rt_us / 2
     r["lockstep"] = {"steps": ls["steps_completed"], "step_us": step_us, "steps_per_second": 1e6 / step_us,
                      "bound_us": bound_us, "fraction_of_bound": bound_us / step_us}
     print("3/4 [%s] launch to step 0; lockstep grouped in 3 processes (paper-hil.yaml, 2 hops per step)" % implementation)
     r["launch_to_step0_seconds"] = ls["launch_to_step0_seconds"]
-    hil = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "hil_" + implementation),
+    hil = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "hil_" + slug),
                  next(d), args.lockstep_seconds, impl)
     hil_us = run_seconds(hil) / hil["steps_completed"] * 1e6
     r["lockstep_3_processes"] = {"step_us": hil_us, "steps_per_second": 1e6 / hil_us, "bound_us": rt_us,
@@ -159,11 +161,11 @@ def measure(sbw, work, implementation, args, domains):
 
     print("4/4 [%s] real-time run at 1 kHz, %.0f s, 7 and 3 processes" % (implementation, args.realtime_seconds))
     rt = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
-                os.path.join(work, "rt_" + implementation), next(d), args.realtime_seconds,
+                os.path.join(work, "rt_" + slug), next(d), args.realtime_seconds,
                 ["mode=realtime"] + impl, must_complete=False)
     r["realtime"] = plant_realtime(rt)
     r["realtime"]["per_component"] = rt["realtime"]
-    rt3 = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "rt3_" + implementation),
+    rt3 = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "rt3_" + slug),
                  next(d), args.realtime_seconds, ["mode=realtime"] + impl, must_complete=False)
     r["realtime_3_processes"] = plant_realtime(rt3)
     if args.fifo:
@@ -172,7 +174,7 @@ def measure(sbw, work, implementation, args, domains):
         sched = ["mode=realtime"] + impl + ["components.%s.realtime={priority: %d, lock_memory: true}" % c
                                             for c in chain]
         rts = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
-                     os.path.join(work, "rtf_" + implementation), next(d), args.realtime_seconds, sched,
+                     os.path.join(work, "rtf_" + slug), next(d), args.realtime_seconds, sched,
                      must_complete=False)
         r["realtime_scheduled"] = plant_realtime(rts)
     return r
@@ -180,7 +182,7 @@ def measure(sbw, work, implementation, args, domains):
 
 def print_table(results, args):
     r = results
-    impls = IMPLEMENTATIONS
+    impls = list(VARIANTS)
     print()
     print("| measurement | " + " | ".join(impls) + " |")
     print("|---|" + "---|" * len(impls))
@@ -227,7 +229,14 @@ def print_table(results, args):
     rt("realtime_scheduled", "real time 1 kHz, 7 processes, SCHED_FIFO along the chain")
 
 
-IMPLEMENTATIONS = ["fastdds", "cyclonedds"]
+# Column -> the overrides of every run in it. The last column is Cyclone DDS
+# with dds.step_on_receive off (the loop thread waits for every sample): the
+# effect of running steps on the receive thread, measured side by side.
+VARIANTS = {
+    "fastdds": ["dds.implementation=fastdds"],
+    "cyclonedds": ["dds.implementation=cyclonedds"],
+    "cyclonedds, step_on_receive off": ["dds.implementation=cyclonedds", "dds.step_on_receive=false"],
+}
 
 
 def main():
@@ -249,8 +258,8 @@ def main():
                              "fifo": cyclictest(args.cyclictest_seconds, True)}
     results["pipe"] = pipe_round_trip(args.build)
     results["ddsperf"] = ddsperf_round_trip(5)
-    for i, implementation in enumerate(IMPLEMENTATIONS):
-        results[implementation] = measure(sbw, work, implementation, args, range(90 - 10 * i, 100 - 10 * i))
+    for i, variant in enumerate(VARIANTS):
+        results[variant] = measure(sbw, work, variant, args, range(90 - 10 * i, 100 - 10 * i))
     print_table(results, args)
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:
