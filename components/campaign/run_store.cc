@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 #include <sqlite3.h>
 
+#include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <thread>
 
 namespace sbw::campaign {
 namespace {
@@ -88,7 +90,7 @@ RunStore::RunStore(const std::string& path) : path_(path) {
     throw std::runtime_error(fmt::format("{}: cannot open the campaign database: {}", path,
                                          db_ ? sqlite3_errmsg(db_) : "out of memory"));
   sqlite3_busy_timeout(db_, 10000);
-  exec("PRAGMA journal_mode=WAL");
+  use_wal();
 }
 
 RunStore::RunStore(const std::string& path, const CampaignSpec& c) : path_(path) {
@@ -96,7 +98,7 @@ RunStore::RunStore(const std::string& path, const CampaignSpec& c) : path_(path)
     throw std::runtime_error(fmt::format("{}: cannot open the campaign database: {}", path,
                                          db_ ? sqlite3_errmsg(db_) : "out of memory"));
   sqlite3_busy_timeout(db_, 10000);
-  exec("PRAGMA journal_mode=WAL");
+  use_wal();
   exec("PRAGMA synchronous=NORMAL");
   std::vector<std::string> axes;
   for (const Axis& a : c.axes) axes.push_back(a.name);
@@ -128,6 +130,22 @@ RunStore::RunStore(const std::string& path, const CampaignSpec& c) : path_(path)
 
 RunStore::~RunStore() {
   if (db_ != nullptr) sqlite3_close(db_);
+}
+
+// Switching to WAL needs an exclusive lock. Two connections doing it at once
+// (the campaign creating its store, a reader polling it) both hold a shared
+// lock, and SQLite answers one of them BUSY at once instead of calling the
+// busy handler (waiting would deadlock): the campaign failed with "database
+// is locked" in a full test run. So retry, bounded.
+void RunStore::use_wal() const {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  for (;;) {
+    const int rc = sqlite3_exec(db_, "PRAGMA journal_mode=WAL", nullptr, nullptr, nullptr);
+    if (rc == SQLITE_OK) return;
+    if ((rc != SQLITE_BUSY && rc != SQLITE_LOCKED) || std::chrono::steady_clock::now() >= until) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  exec("PRAGMA journal_mode=WAL");  // throws, naming the store and the reason
 }
 
 void RunStore::exec(const std::string& sql) const {

@@ -47,6 +47,7 @@ class RunStore {
 
  private:
   void exec(const std::string& sql) const;
+  void use_wal() const;
   void create_tables(const std::vector<std::string>& axes);
   sqlite3* db_ = nullptr;
   std::string path_;
