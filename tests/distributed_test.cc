@@ -377,6 +377,9 @@ TEST(Distributed, DataSharingIsInUseWhenConfiguredAndGivesTheSameBits) {
 // waits for runs the step (dds/loop_fiber.h). Each process reports who
 // resumed its loop; off, the loop thread does everything. Same bits both ways.
 TEST(Distributed, StepsRunOnTheReceiveThreadAndEitherWayGiveTheBitsOfOneProcess) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "loop fibers are off under ASan/TSan (dds/loop_fiber.h)";
+#endif
   const std::string local = one_process_recording(testing::repo_deployment_path("paper.yaml"), 10.0);
   for (const auto& [implementation, domain] : {std::pair{"cyclonedds", 56}, std::pair{"fastdds", 57}}) {
     Launch on = launch(testing::repo_deployment_path("paper-hil.yaml"), domain,
