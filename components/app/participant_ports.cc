@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "runtime/config.h"
+#include "runtime/rtps_ports.h"
 
 namespace sbw {
 namespace {
@@ -35,8 +36,8 @@ void check_participant_ports_free(const Deployment& d, const std::string& host) 
     if (!host.empty() && first->host != host) continue;
     const int id = d.process_index(process);
     const std::string address = d.find_host(first->host)->address;
-    for (const int port : {static_cast<int>(7400 + 250 * d.dds.domain_id + 10 + 2 * id),
-                           static_cast<int>(7400 + 250 * d.dds.domain_id + 11 + 2 * id)})
+    for (const int port : {static_cast<int>(metatraffic_unicast_port(d.dds.domain_id, id)),
+                           static_cast<int>(user_unicast_port(d.dds.domain_id, id))})
       if (in_use(address, port) || in_use("0.0.0.0", port))
         throw ConfigError(fmt::format(
             "DDS domain {}: UDP port {} (of participant id {}, process '{}') is in use by another program - a DDS "

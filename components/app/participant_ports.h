@@ -1,7 +1,7 @@
 #pragma once
 // Before a launch starts anything: the UDP ports its DDS participants will
 // bind must be free. Our participants use the RTPS well-known ports of their
-// participant ids 0 .. processes-1 (7400 + 250 domain + 10 + 2 id, and + 1).
+// participant ids 0 .. processes-1 (runtime/rtps_ports.h).
 // A DDS tool outside the run that took one of them first (measured: Cyclone
 // DDS with participant index 0 or "auto") makes the run fail at step 0 with
 // a misleading timeout; this check names the port and what to do instead

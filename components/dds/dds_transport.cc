@@ -514,9 +514,8 @@ TransportStats DdsTransport::stats() const {
 }
 
 void remove_shared_memory_ports(int64_t domain_id) {
-  // Fast DDS names a shared-memory port after its port number; the ports of a
-  // domain are 7400 + 250 d + [0, 250) (RTPS well-known ports).
-  const int64_t first = 7400 + 250 * domain_id, last = first + 250;
+  // Fast DDS names a shared-memory port after its port number (runtime/rtps_ports.h).
+  const int64_t first = rtps_first_port(domain_id), last = first + kRtpsPortsPerDomain;
   std::error_code ec;
   if (!std::filesystem::exists("/dev/shm", ec)) return;
   for (const auto& entry : std::filesystem::directory_iterator("/dev/shm", ec)) {

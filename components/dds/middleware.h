@@ -14,6 +14,7 @@
 
 #include "runtime/deployment.h"
 #include "runtime/process_plan.h"
+#include "runtime/rtps_ports.h"
 #include "runtime/topic_type.h"
 
 namespace sbw {
@@ -69,11 +70,6 @@ class Middleware {
 // The participant of `plan.self` in the implementation the deployment gives
 // it; throws std::runtime_error if it cannot start.
 std::unique_ptr<Middleware> create_middleware(const DdsSettings& settings, const ProcessPlan& plan);
-
-// RTPS well-known ports (spec 9.6.1.1): metatraffic unicast of a participant.
-inline uint32_t metatraffic_unicast_port(int64_t domain, int participant_id) {
-  return static_cast<uint32_t>(7400 + 250 * domain + 10 + 2 * participant_id);
-}
 
 // Samples a data writer's history holds: a sample leaves it when every
 // reader has acknowledged it, which happens on heartbeats (every 100 ms);
