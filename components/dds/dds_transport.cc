@@ -99,10 +99,13 @@ struct DdsTransport::Impl {
 
   bool stop_requested() const { return plan.stop != nullptr && plan.stop->load(); }
 
+  // True if the calling code is the step loop running as a fiber (step_on_receive).
+  bool in_fiber() const { return fiber != nullptr && fiber->in_loop(); }
+
   // Returns when a sample may have arrived, or after `seconds`. In the loop
   // (step_on_receive) it suspends the loop instead of blocking a thread.
   void wait(MiddlewareReader& reader, double seconds) {
-    if (fiber != nullptr && fiber->in_loop())
+    if (in_fiber())
       fiber->wait_for_samples(Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds)));
     else
       reader.wait(seconds);
@@ -479,7 +482,7 @@ RunOutcome DdsTransport::drive(const std::function<RunOutcome()>& loop) {
 }
 
 void DdsTransport::sleep_until(SteadyClock::time_point t) {
-  if (impl_->fiber != nullptr && impl_->fiber->in_loop())
+  if (impl_->in_fiber())
     impl_->fiber->sleep_until(t);
   else
     std::this_thread::sleep_until(t);

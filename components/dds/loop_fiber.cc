@@ -35,10 +35,10 @@ bool loop_fibers_supported() {
 }
 
 LoopFiber::LoopFiber() : context_(std::make_unique<Context>()) {}
+LoopFiber::~LoopFiber() = default;
 
 // Out of line and never inlined: see "thread's identity" in the header.
 __attribute__((noinline)) bool LoopFiber::in_loop() const { return runner_.load() == std::this_thread::get_id(); }
-LoopFiber::~LoopFiber() = default;
 
 RunOutcome LoopFiber::run(const std::function<RunOutcome()>& loop) {
   RunOutcome result;
