@@ -111,7 +111,9 @@ add_library(sbw_distributed STATIC
   app/launcher.cc
   app/live_status.cc
   app/participant_ports.cc
+  app/output_log.cc
   app/process_planner.cc
+  app/recorded_topics.cc
   app/replay.cc
   app/result_merge.cc
   app/security_init.cc

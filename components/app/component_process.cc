@@ -12,10 +12,12 @@
 #include "app/exit_codes.h"
 #include "app/graph_builder.h"
 #include "app/live_status.h"
+#include "app/output_log.h"
 #include "app/process_planner.h"
 #include "app/realtime_scheduling.h"
 #include "app/timing_histograms.h"
 #include "app/progress_observer.h"
+#include "app/recorded_topics.h"
 #include "app/result_json.h"
 #include "app/run.h"
 #include "runtime/atomic_file.h"
@@ -56,8 +58,32 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   double run_seconds = 0;
   TransportStats stats;
   std::map<std::string, ComponentTiming> timing;
+  // dds.observers: after_run: this process runs now, on the others' logs, in
+  // lockstep; or it is on the network and logs what the after-run ones read.
+  const bool after_run = assignment.after_run;
+  const bool realtime = d.mode == "realtime" && !after_run;
+  RecordedTopics logged;
+  int64_t steps = d.steps;
+  if (after_run) {
+    read_output_logs(d, options.out_dir, logged);
+    if (d.mode == "realtime") steps = std::min(steps, last_logged_step(logged) + 1);
+  }
+  LoggingTransport* log = nullptr;
   {
-    std::unique_ptr<Transport> transport = transport_type.create(d, assignment.plan);
+    std::unique_ptr<Transport> transport;
+    if (after_run) {
+      // Real time: a step a producer skipped or never sent holds its newest
+      // sample, as a live consumer would; and no step waits for the clock.
+      transport = std::make_unique<RecordedTransport>(logged, /*realtime=*/d.mode == "realtime");
+    } else {
+      transport = transport_type.create(d, assignment.plan);
+      if (!assignment.logged.empty()) {
+        auto logging = std::make_unique<LoggingTransport>(
+            std::move(transport), output_log_path(options.out_dir, self), assignment.logged, d.period_ns);
+        log = logging.get();
+        transport = std::move(logging);
+      }
+    }
     // Ours, built exactly as in one process (remaps, the whole deployment's topics, faults).
     RunGraph graph(d, components, *transport, options.out_dir, self, assignment.remote, options.files);
     Executor& executor = graph.executor();
@@ -68,11 +94,11 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
     if (options.progress) executor.add_observer(&progress);
     // Real time: the launcher's status line reads this file (app/live_status.h).
     std::unique_ptr<LiveStatusWriter> status;
-    if (d.mode == "realtime") {
+    if (realtime) {
       status = std::make_unique<LiveStatusWriter>(options.out_dir + "/" + kProcessDir + "/" + self + ".status", timing);
       executor.add_observer(status.get());
     }
-    if (d.mode == "realtime") {  // the loop thread only: the transport's threads exist already
+    if (realtime) {  // the loop thread only: the transport's threads exist already
       try {
         for (const std::string& w : apply_scheduling(scheduling_of(d, self), self))
           spdlog::warn("[{}] real-time scheduling not applied: {}", self, w);
@@ -87,17 +113,21 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
       try {
         if (d.mode == "realtime") {
           RealtimeOptions rt;
-          rt.start = transport->agree_start_time(0.3);
+          // After the run, on the logs: released at once, step after step
+          // (the transport's sleeps return at once), with the inputs a live
+          // consumer would have had - the newest sample, none before the first.
+          rt.start = after_run ? SteadyClock::now() : transport->agree_start_time(0.3);
           // A release offset (realtime.offset_us): the smallest of the process's components.
           int64_t offset_us = std::numeric_limits<int64_t>::max();
           for (const ComponentSpec* c : d.members(self)) {
             rt.policies[c->name] = c->realtime;
             offset_us = std::min(offset_us, c->realtime.offset_us);
           }
-          rt.start += std::chrono::microseconds(offset_us);
-          outcome = executor.run_realtime(d.steps, rt, timing, options.stop);
+          if (!after_run) rt.start += std::chrono::microseconds(offset_us);
+          outcome = executor.run_realtime(steps, rt, timing, options.stop);
+          if (after_run) timing.clear();  // the replay's own timing says nothing about the run
         } else {
-          outcome = executor.run(d.steps, options.stop);
+          outcome = executor.run(steps, options.stop);
         }
       } catch (const std::exception& e) {
         outcome = RunOutcome::failure(FailureKind::kStartup, -1, self, e.what());
@@ -109,6 +139,14 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
     }
     if (outcome.component.empty()) outcome.component = self;
     transport->finish(outcome);
+    if (log != nullptr && !log->error().empty() && outcome.completed())
+      outcome = RunOutcome::failure(FailureKind::kFinishFailed, outcome.steps_completed, self, log->error());
+    // A log that ends early ends the after-run process there: a consequence
+    // of the producer's stop, not a cause.
+    if (after_run && outcome.kind == FailureKind::kMissingInput) {
+      outcome.kind = FailureKind::kPeerFailed;
+      outcome.code = RunOutcome::Code::kFailed;
+    }
     stats = transport->stats();
     results = graph.results();
   }
@@ -116,6 +154,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   Json j;
   j["process"] = self;
   j["components"] = assignment.components;
+  if (after_run) j["after_run"] = true;
   write_outcome(j, outcome);
   j["steps_completed"] = outcome.steps_completed;
   j["rejected_samples"] = stats.rejected_samples;
@@ -131,7 +170,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   j["results"] = results_json(results);
   // In real time a failed peer does not stop the run; say so in the result.
   if (outcome.completed() && !stats.peer_failure.empty()) j["peer_failure"] = stats.peer_failure;
-  if (d.mode == "realtime")
+  if (realtime)
     write_timing_histograms(options.out_dir + "/" + kProcessDir + "/" + self + ".timing.csv", timing);
   for (auto& [name, t] : timing) j["timing"][name] = timing_json(summarize(t));
   write_json(options.out_dir + "/" + kProcessDir + "/" + self + ".json", j);

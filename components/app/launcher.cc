@@ -9,12 +9,15 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 
 #include "app/component_process.h"
 #include "app/domain_lock.h"
 #include "app/live_status.h"
 #include "app/exit_codes.h"
 #include "app/output_directory.h"
+#include "app/output_log.h"
+#include "app/process_planner.h"
 #include "app/result_merge.h"
 #include "app/supervisor.h"
 #include "runtime/atomic_file.h"
@@ -38,9 +41,21 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   if (!options.host.empty() && d.find_host(options.host) == nullptr)
     throw ConfigError(fmt::format("{}: no host '{}' in hosts", d.file, options.host));
   const std::vector<std::string> order = check_wiring(d, components);
-  // The process of the last component in execution order (the sink: the
-  // recorder, typically) prints the run's progress; the others are quiet.
-  const std::string reporter = d.find(order.back())->process;
+  // dds.observers: after_run: these run once the others are done, on their logs.
+  const std::set<std::string> after_run = after_run_processes(d, map_topics(d, components));
+  if (!after_run.empty()) {
+    std::set<std::string> hosts;
+    for (const ComponentSpec& c : d.components) hosts.insert(c.host);
+    if (hosts.size() > 1)
+      throw ConfigError(fmt::format("{}: dds.observers: after_run needs every process on one host (the after-run "
+                                    "processes read the others' logs from one output directory); this run uses {}",
+                                    d.file, fmt::join(hosts, ", ")));
+  }
+  // The process of the last component in execution order that runs live
+  // (the sink: the recorder, typically) prints the run's progress; the others are quiet.
+  std::string reporter;
+  for (const std::string& c : order)
+    if (!after_run.count(d.find(c)->process)) reporter = d.find(c)->process;
   const DomainLock domain(d.dds.domain_id, options.host, options.out_dir);
   check_participant_ports_free(d, options.host);
   OutputDirectory out(options.out_dir, "sbw launch " + d.file);
@@ -60,11 +75,22 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
     if (c.type == "recorder" && live_process.empty()) live_process = c.process;
   if (!options.live.empty() && live_process.empty())
     throw ConfigError(fmt::format("--live: '{}' has no recorder component to serve the live view", d.name));
-  std::vector<ChildSpec> children;
-  std::vector<std::string> result_files;
+  if (!options.live.empty() && after_run.count(live_process))
+    throw ConfigError(fmt::format("--live: the recorder's process '{}' runs after the run (dds.observers: "
+                                  "after_run); for a live view set dds.observers=live",
+                                  live_process));
+  std::vector<ChildSpec> children, after_children;
+  std::vector<std::string> result_files, after_result_files;
   for (const std::string& process : d.processes()) {
     const std::vector<const ComponentSpec*> members = d.members(process);
     if (!options.host.empty() && members.front()->host != options.host) continue;
+    if (after_run.count(process)) {
+      after_children.push_back({process,
+                                {options.executable, "process", process, "--deployment", resolved, "--out",
+                                 options.out_dir, "--run-nonce", std::to_string(nonce), "--quiet"}});
+      after_result_files.push_back(options.out_dir + "/" + kProcessDir + "/" + process + ".json");
+      continue;
+    }
     ChildSpec child{process,
                     {options.executable, "process", process, "--deployment", resolved, "--out", options.out_dir,
                      "--run-nonce", std::to_string(nonce)}};
@@ -91,9 +117,22 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   for (const ChildSpec& c : children) local_processes.push_back(c.name);
   LiveStatusPrinter status(options.out_dir + "/" + kProcessDir, local_processes, 1.0);
   if (d.mode == "realtime" && options.status_line) policy.on_tick = [&status] { status.tick(); };
-  const std::vector<ChildExit> exits = supervise(children, policy);
+  std::vector<ChildExit> exits = supervise(children, policy);
   status.finish();
   if (transport.cleanup) transport.cleanup(d, options.host.empty());
+  if (!after_children.empty()) {
+    // Not stopped by a stop request: they only read the logs, and record the steps that ran.
+    SupervisionPolicy after_policy;
+    after_policy.grace_seconds = 5.0;
+    bool all_ok = true;
+    for (const ChildExit& e : supervise(after_children, after_policy)) {
+      all_ok &= e.ok();
+      exits.push_back(e);
+    }
+    result_files.insert(result_files.end(), after_result_files.begin(), after_result_files.end());
+    if (all_ok)  // the recording has them now; kept when something failed, to look at
+      for (const std::string& process : d.processes()) std::filesystem::remove(output_log_path(options.out_dir, process));
+  }
 
   MergedRun merged = merge_process_results(d, exits, result_files);
   LaunchReport report;

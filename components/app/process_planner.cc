@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "app/run.h"
 
 namespace sbw {
@@ -30,6 +32,24 @@ std::string process_of(const Deployment& d, const std::string& component_or_proc
   return component_or_process;
 }
 
+std::set<std::string> after_run_processes(const Deployment& d, const DeploymentTopics& topics) {
+  std::set<std::string> after;
+  if (d.dds.observers != "after_run") return after;
+  std::map<std::string, std::string> process_of_component;
+  for (const ComponentSpec& c : d.components) process_of_component[c.name] = c.process;
+  std::set<std::string> read_elsewhere;  // processes another process reads from
+  for (const auto& [topic, producer] : topics.producer) {
+    auto readers = topics.readers.find(topic);
+    if (readers == topics.readers.end()) continue;
+    const std::string& from = process_of_component[producer.component];
+    for (const std::string& reader : readers->second)
+      if (process_of_component[reader] != from) read_elsewhere.insert(from);
+  }
+  for (const std::string& p : d.processes())
+    if (!read_elsewhere.count(p)) after.insert(p);
+  return after;
+}
+
 ProcessAssignment plan_process(const Deployment& d, const ComponentRegistry& registry, const std::string& process) {
   const DeploymentTopics topics = map_topics(d, registry);
   std::map<std::string, std::string> process_of_component;
@@ -42,7 +62,10 @@ ProcessAssignment plan_process(const Deployment& d, const ComponentRegistry& reg
                                     d.file, topic, fmt::join(names, ", ")));
     }
 
+  const std::set<std::string> after_run = after_run_processes(d, topics);
+
   ProcessAssignment a;
+  a.after_run = after_run.count(process) > 0;
   ProcessPlan& plan = a.plan;
   plan.self = process;
   plan.index = d.process_index(process);
@@ -50,7 +73,7 @@ ProcessAssignment plan_process(const Deployment& d, const ComponentRegistry& reg
   plan.run_id = d.run_id;
   plan.deployment_hash = d.hash;
   for (const std::string& p : d.processes())
-    if (p != process) plan.peers.push_back({p, d.find_host(d.members(p).front()->host)->address, d.process_index(p)});
+    if (p != process && !after_run.count(p)) plan.peers.push_back({p, d.find_host(d.members(p).front()->host)->address, d.process_index(p)});
   for (const ComponentSpec* c : d.members(process)) a.components.push_back(c->name);
 
   auto has_route = [&plan](const std::string& topic) {
@@ -65,7 +88,13 @@ ProcessAssignment plan_process(const Deployment& d, const ComponentRegistry& reg
     std::set<std::string> reader_processes;
     if (topics.readers.count(topic))
       for (const std::string& reader : topics.readers.at(topic))
-        if (process_of_component[reader] != process) reader_processes.insert(process_of_component[reader]);
+        if (process_of_component[reader] != process) {
+          if (after_run.count(process_of_component[reader])) {
+            if (std::find(a.logged.begin(), a.logged.end(), topic) == a.logged.end()) a.logged.push_back(topic);
+          } else {
+            reader_processes.insert(process_of_component[reader]);
+          }
+        }
     r.remote_readers.assign(reader_processes.begin(), reader_processes.end());
     plan.routes.push_back(r);
   }

@@ -32,10 +32,20 @@ DeploymentTopics map_topics(const Deployment& d, const ComponentRegistry& regist
 // Throws ConfigError naming the known ones.
 std::string process_of(const Deployment& d, const std::string& component_or_process, bool is_process);
 
+// dds.observers: after_run - the processes that run on the others' logs once
+// the run is over: those no other process reads from (the recorder's,
+// typically). Empty with observers: live.
+std::set<std::string> after_run_processes(const Deployment& d, const DeploymentTopics& topics);
+
 struct ProcessAssignment {
   ProcessPlan plan;
   std::map<std::string, RemoteProducer> remote;  // topics this process reads from other processes
   std::vector<std::string> components;           // its components, in deployment order
+  // dds.observers: after_run. This process runs after the run, on the logs;
+  // or it is on the network, and logs `logged` (its topics that an after-run
+  // process reads). After-run processes are neither its peers nor its readers.
+  bool after_run = false;
+  std::vector<std::string> logged;
 };
 
 // The plan of process `process`: its peers and the routes of its topics.

@@ -11,9 +11,9 @@
 
 #include "app/graph_builder.h"
 #include "app/process_planner.h"
+#include "app/recorded_topics.h"
 #include "app/run.h"
 #include "recorder/csv_writer.h"
-#include "recorder/mcap_reader.h"
 #include "runtime/atomic_file.h"
 #include "runtime/cdr_encoding.h"
 #include "runtime/config.h"
@@ -21,107 +21,6 @@
 
 namespace sbw {
 namespace {
-
-// Decodes the CDR bytes of one recorded message into `sample`.
-void decode(const TopicType& type, const std::string& bytes, void* sample) {
-  std::string copy = bytes;  // fastcdr reads from a mutable buffer
-  eprosima::fastcdr::FastBuffer buffer(copy.data(), copy.size());
-  eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
-  cdr.read_encapsulation();
-  type.deserialize(cdr, sample);
-}
-
-using Sample = std::shared_ptr<void>;  // a sample of a topic type, destroyed by that type
-Sample make_sample(const TopicType& type) {
-  return Sample(type.create(), [&type](void* p) { type.destroy(p); });
-}
-
-// One topic: the recorded samples by the step in their header, and what the
-// replayed component published.
-class ReplayChannel final : public Channel {
- public:
-  ReplayChannel(const TopicType& type, const std::map<int64_t, std::string>* recorded)
-      : type_(type), recorded_(recorded), scratch_(make_sample(type)) {}
-  const TopicType& type() const override { return type_; }
-
-  bool publish(const void* sample) override {
-    Sample copy = make_sample(type_);
-    type_.copy(sample, copy.get());
-    published_[type_.header(sample).step()] = copy;
-    return true;
-  }
-  const void* read(int64_t step) override {
-    if (auto it = published_.find(step); it != published_.end()) return it->second.get();  // its own output
-    if (recorded_ == nullptr) return nullptr;
-    auto it = recorded_->find(step);
-    if (it == recorded_->end()) return nullptr;
-    decode(type_, it->second, scratch_.get());
-    return scratch_.get();
-  }
-  const void* read_newest(int64_t step, SteadyClock::time_point) override { return read(step); }
-  void reset() override { published_.clear(); }
-
-  const std::map<int64_t, Sample>& published() const { return published_; }
-  const std::map<int64_t, std::string>* recorded() const { return recorded_; }
-
- private:
-  const TopicType& type_;
-  const std::map<int64_t, std::string>* recorded_;
-  Sample scratch_;
-  std::map<int64_t, Sample> published_;
-};
-
-class ReplayTransport final : public Transport {
- public:
-  explicit ReplayTransport(const std::map<std::string, std::map<int64_t, std::string>>& recorded)
-      : recorded_(recorded) {}
-  std::string name() const override { return "replay"; }
-  std::shared_ptr<Channel> open_channel(const std::string& topic, const TopicType& type) override {
-    auto& ch = channels_[topic];
-    if (!ch) {
-      auto it = recorded_.find(topic);
-      ch = std::make_shared<ReplayChannel>(type, it == recorded_.end() ? nullptr : &it->second);
-    }
-    return ch;
-  }
-  const std::map<std::string, std::shared_ptr<ReplayChannel>>& channels() const { return channels_; }
-
- private:
-  const std::map<std::string, std::map<int64_t, std::string>>& recorded_;
-  std::map<std::string, std::shared_ptr<ReplayChannel>> channels_;
-};
-
-}  // namespace
-}  // namespace sbw
-
-namespace sbw {
-namespace {
-
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
-// The step in a recorded sample's header: every topic type starts with
-// SampleHeader {run_id, step, ...} (idl/sbw_topics.idl), after the 4-byte
-// encapsulation: bytes 12..19, little-endian.
-int64_t header_step(const McapMessageView& m) {
-  int64_t step = -1;
-  if (m.size >= 20) std::memcpy(&step, m.data + 12, 8);
-  return step;
-}
-
-// Every topic a recorded run's MCAP file holds, by header step. A sample
-// recorded again at later steps (a slower producer, held) is kept once.
-std::map<std::string, std::map<int64_t, std::string>> read_recorded(const std::string& path) {
-  std::map<uint16_t, McapChannelInfo> channels;
-  std::map<std::string, std::map<int64_t, std::string>> recorded;
-  read_mcap(path, channels, [&](const McapMessageView& m) {
-    const McapChannelInfo& ch = channels.at(m.channel);
-    if (ch.message_encoding != "cdr" || ends_with(ch.topic, ".delivered")) return;
-    recorded[ch.topic].emplace(header_step(m), std::string(m.data, m.size));
-  });
-  return recorded;
-}
 
 std::size_t first_byte_difference(const char* a, std::size_t size, const std::string& b) {
   std::size_t i = 0;
@@ -152,7 +51,8 @@ ReplayResult replay_component(const ReplayOptions& o, const ComponentRegistry& r
   if (std::find(names.begin(), names.end(), o.component) == names.end())
     throw ConfigError(fmt::format("--component {}: no such component in {} (components: {})", o.component, resolved,
                                   fmt::join(names, ", ")));
-  const auto recorded = read_recorded(mcap);
+  RecordedTopics recorded;
+  read_recorded_topics(mcap, recorded);
   const ProcessAssignment plan = plan_process(d, registry, o.component);
   std::vector<std::string> recorded_topics;
   for (const auto& [topic, _] : recorded) recorded_topics.push_back(topic);
@@ -166,7 +66,7 @@ ReplayResult replay_component(const ReplayOptions& o, const ComponentRegistry& r
     steps = std::min<int64_t>(steps, it->second.rbegin()->first + 1);
   }
 
-  ReplayTransport transport(recorded);
+  RecordedTransport transport(recorded, /*realtime=*/false);
   ReplayResult result;
   {
     RunGraph graph(d, registry, transport, "", o.component, plan.remote);
@@ -181,7 +81,7 @@ ReplayResult replay_component(const ReplayOptions& o, const ComponentRegistry& r
   fs::create_directories(out_dir);
   struct Output {
     std::string topic;
-    const ReplayChannel* channel;
+    const RecordedTopicChannel* channel;
   };
   std::vector<Output> outputs;
   std::vector<std::string> columns = {"t"};
@@ -214,7 +114,7 @@ ReplayResult replay_component(const ReplayOptions& o, const ComponentRegistry& r
         type.values(p->second.get(), mine.data());
         if (rec != nullptr) {
           Sample recorded_sample = make_sample(type);
-          decode(type, *rec, recorded_sample.get());
+          decode_sample(type, *rec, recorded_sample.get());
           type.values(recorded_sample.get(), theirs.data());
           // What a replay cannot reproduce comes from the recorded header.
           Sample again = make_sample(type);

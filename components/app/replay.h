@@ -8,7 +8,7 @@
 // controller gain) the report shows where and by how much they differ.
 //
 // The component is built as a process of its own (app/process_planner.h)
-// over a ReplayTransport: every topic it reads is served from the recording
+// over a RecordedTransport (app/recorded_topics.h): every topic it reads is served from the recording
 // by the step in the sample's header, every topic it publishes is captured.
 // Delivery faults act in the consumer's executor, so a faulted input is
 // replayed as the run's consumer saw it.

@@ -539,16 +539,21 @@ SteadyClock::time_point DdsTransport::agree_start_time(double delay_s) {
     const int64_t now_sys = std::chrono::duration_cast<std::chrono::nanoseconds>(System::now().time_since_epoch()).count();
     return Clock::now() + std::chrono::nanoseconds(system_ns - now_sys);
   };
-  if (m.plan.index == 0) {
+  // The process of the lowest index proposes (after-run processes are not peers).
+  std::string proposer;
+  int proposer_index = m.plan.index;
+  for (const ProcessPeer& p : m.plan.peers)
+    if (p.index < proposer_index) {
+      proposer_index = p.index;
+      proposer = p.process;
+    }
+  if (proposer.empty()) {
     const int64_t start = std::chrono::duration_cast<std::chrono::nanoseconds>(
                               (System::now() + std::chrono::duration<double>(delay_s)).time_since_epoch())
                               .count();
     m.publish_progress(-1, kRunning, "start " + std::to_string(start));
     return to_steady(start);
   }
-  std::string proposer;
-  for (const ProcessPeer& p : m.plan.peers)
-    if (p.index == 0) proposer = p.process;
   const auto deadline = Clock::now() + std::chrono::duration<double>(m.settings.match_timeout);
   for (;;) {
     m.poll_progress();

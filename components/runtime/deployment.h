@@ -49,6 +49,11 @@ struct DdsSettings {
   // Steps run on the middleware thread that received the sample the loop
   // waits for (dds/loop_fiber.h): one wake-up per hop instead of two.
   bool step_on_receive = true;
+  // "live": every process runs during the run. "after_run": processes that no
+  // other process reads from (the recorder's, typically) are not on the
+  // network; the others log what those read, and the launcher runs them on
+  // the logs when the run is over (app/output_log.h).
+  std::string observers = "live";
   double match_timeout = 15.0;    // s: bounded wait for every peer before step 0
   double input_timeout = 5.0;     // s: a sample missing this long ends the run, naming its producer
   // s: DDS participant lease (a crashed peer is noticed after this); 0: the
@@ -88,6 +93,7 @@ struct DdsSettings {
       if (!wait_for_readers.empty()) v("wait_for_readers", wait_for_readers);
       if (data_sharing) v("data_sharing", data_sharing);
       if (!step_on_receive) v("step_on_receive", step_on_receive);
+      if (observers != "live") v("observers", observers);
       if (implementation != "fastdds") v("implementation", implementation);
       if (!fastdds_processes.empty()) v("fastdds_processes", fastdds_processes);
       if (!cyclonedds_processes.empty()) v("cyclonedds_processes", cyclonedds_processes);
@@ -97,6 +103,7 @@ struct DdsSettings {
       v("wait_for_readers", wait_for_readers);
       v("data_sharing", data_sharing);
       v("step_on_receive", step_on_receive);
+      v("observers", observers, one_of({"live", "after_run"}));
       v("implementation", implementation, one_of({"fastdds", "cyclonedds"}));
       v("fastdds_processes", fastdds_processes);
       v("cyclonedds_processes", cyclonedds_processes);
