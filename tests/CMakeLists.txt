@@ -54,6 +54,7 @@ sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_te
   extension_test.cc runtime_contract_test.cc faults_test.cc crash_report_test.cc)
 # Multi-process tests over DDS (each test on its own domain id).
 sbw_add_test(distributed_tests distributed_test.cc)
+target_link_libraries(distributed_tests PRIVATE sbw_distributed)  # the planner, tested directly
 # DDS Security: a participant outside the run (tests/tools/dds_intruder.cc) and the tests that use it.
 add_executable(dds_intruder tools/dds_intruder.cc)
 target_link_libraries(dds_intruder PRIVATE sbw_distributed fastrtps)

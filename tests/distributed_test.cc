@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "app/process_planner.h"
 #include "test_support/deployments.h"
 #include "test_support/processes.h"
 
@@ -402,6 +403,75 @@ TEST(Distributed, StepsRunOnTheReceiveThreadAndEitherWayGiveTheBitsOfOneProcess)
     for (const auto& p : off.summary["processes"]) EXPECT_FALSE(p.contains("loop_resumes")) << p.dump();
     EXPECT_TRUE(testing::read_file(off.dir + "/recording.csv") == local) << implementation << ": recordings differ";
     std::filesystem::remove_all(off.dir);
+  }
+}
+
+
+// dds.observers: after_run. The processes no other process reads from (the
+// recorder's) are planned off the network: nobody's peer or reader; their
+// producers log what they read instead.
+TEST(Distributed, AfterRunProcessesAreThoseNoOtherProcessReadsFromAndTheirProducersLogForThem) {
+  const Deployment d = load_deployment(testing::repo_deployment_path("paper-distributed.yaml"), builtin_components(),
+                                       {Override("dds.observers", "after_run")});
+  EXPECT_EQ(after_run_processes(d, map_topics(d, builtin_components())), std::set<std::string>{"recorder"});
+  const ProcessAssignment recorder = plan_process(d, builtin_components(), "recorder");
+  EXPECT_TRUE(recorder.after_run);
+  EXPECT_TRUE(recorder.logged.empty());
+  const ProcessAssignment plant = plan_process(d, builtin_components(), "plant");
+  EXPECT_FALSE(plant.after_run);
+  EXPECT_EQ(plant.logged, std::vector<std::string>{"plant_state"});
+  for (const ProcessPeer& p : plant.plan.peers) EXPECT_NE(p.process, "recorder");
+  for (const TopicRoute& r : plant.plan.routes)
+    for (const std::string& reader : r.remote_readers) EXPECT_NE(reader, "recorder") << r.topic;
+  const ProcessAssignment controller = plan_process(d, builtin_components(), "controller");
+  // The command goes to the fault injector on DDS, and into the log for the recorder.
+  EXPECT_EQ(controller.logged.size(), 3u);  // command, diagnostics, fuzzy weights
+  for (const TopicRoute& r : controller.plan.routes)
+    if (r.topic == "command") EXPECT_EQ(r.remote_readers, std::vector<std::string>{"fault_injector"});
+
+  const Deployment hil = load_deployment(testing::repo_deployment_path("paper-hil.yaml"), builtin_components(),
+                                         {Override("dds.observers", "after_run")});
+  EXPECT_EQ(after_run_processes(hil, map_topics(hil, builtin_components())), std::set<std::string>{"logger"});
+  const Deployment live = load_deployment(testing::repo_deployment_path("paper-hil.yaml"), builtin_components());
+  EXPECT_TRUE(after_run_processes(live, map_topics(live, builtin_components())).empty());
+}
+
+// After the run, on the logs: the recording of a lockstep run is the bits of
+// one process, with the recorder's process never on DDS, for seven processes
+// on Cyclone DDS and three on Fast DDS. The logs go once the recording has them.
+TEST(Distributed, ObserversRunAfterTheRunGiveTheBitsOfOneProcess) {
+  const std::string local = one_process_recording(testing::repo_deployment_path("paper.yaml"), 10.0);
+  struct Case {
+    const char* deployment;
+    const char* implementation;
+    const char* observer;
+    int domain;
+  };
+  for (const Case& c : {Case{"paper-distributed.yaml", "cyclonedds", "recorder", 58},
+                        Case{"paper-hil.yaml", "fastdds", "logger", 59}}) {
+    Launch l = launch(testing::repo_deployment_path(c.deployment), c.domain,
+                      {"--duration", "10", "--set", std::string("dds.implementation=") + c.implementation, "--set",
+                       "dds.observers=after_run"});
+    ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << c.deployment << "\n" << l.log;
+    EXPECT_EQ(l.summary["outcome"], "completed");
+    EXPECT_EQ(l.summary["steps_completed"], 10000);
+    EXPECT_EQ(l.summary["rows_recorded"], 10000);
+    int after_run = 0;
+    for (const auto& p : l.summary["processes"]) {
+      if (p["process"] == c.observer) {
+        ++after_run;
+        EXPECT_EQ(p.value("after_run", false), true) << p.dump();
+        EXPECT_FALSE(p.contains("dds_implementation")) << "not on DDS: " << p.dump();
+      } else {
+        EXPECT_FALSE(p.contains("after_run")) << p.dump();
+        EXPECT_EQ(p["dds_implementation"], c.implementation) << p.dump();
+      }
+    }
+    EXPECT_EQ(after_run, 1);
+    EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") == local) << c.deployment << ": recordings differ";
+    for (const auto& e : std::filesystem::directory_iterator(l.dir + "/processes"))
+      EXPECT_EQ(e.path().string().find(".outputs.mcap"), std::string::npos) << e.path() << " left behind";
+    std::filesystem::remove_all(l.dir);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -102,27 +103,63 @@ void wait_for_recording(const std::string& csv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
 }
 
-TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
+// The parent of process `pid` (field 4 of /proc/PID/stat), or -1.
+pid_t parent_of(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t close = text.rfind(')');  // the command name may hold spaces
+  if (close == std::string::npos) return -1;
+  std::istringstream rest(text.substr(close + 2));
+  char state = 0;
+  pid_t parent = -1;
+  rest >> state >> parent;
+  return parent;
+}
+
+// Waits (30 s at most) until `file` holds more than `bytes`.
+void wait_for_file(const std::string& file, std::uintmax_t bytes) {
+  const auto until = Clock::now() + std::chrono::seconds(30);
+  std::error_code ec;
+  while (Clock::now() < until && !(std::filesystem::exists(file, ec) && std::filesystem::file_size(file, ec) > bytes))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+}
+
+// dds.observers: live (the recorder's process on the network) or after_run
+// (it runs on the others' logs once they are done): either way the recording
+// goes on to the end, holding the dead ECU's last samples.
+void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain) {
   const std::string dir = testing::make_temp_dir("rt_kill");
   const pid_t launcher = testing::start_process({SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"),
-                                                 "--out", dir + "/out", "--domain-id", "31", "--duration", "4",
-                                                 "--set", "mode=realtime", "--quiet"},
+                                                 "--out", dir + "/out", "--domain-id", std::to_string(domain),
+                                                 "--duration", "4", "--set", "mode=realtime", "--set",
+                                                 "dds.observers=" + observers, "--quiet"},
                                                 dir + "/launch.log");
   // Kill the ECU (reference, observer, controller, fault injector) once it is running.
-  wait_for_recording(dir + "/out/recording.csv");
-  const auto victims = testing::find_processes({"process", "ecu", "--out", dir + "/out"});
-  ASSERT_EQ(victims.size(), 1u) << "no ECU process to kill; launch log:\n" << testing::read_file(dir + "/launch.log");
-  ASSERT_EQ(kill(victims[0], SIGKILL), 0);
+  if (observers == "live") wait_for_recording(dir + "/out/recording.csv");
+  else wait_for_file(dir + "/out/processes/ecu.outputs.mcap", 300'000);  // ~0.3 s of its outputs
+  // The ECU process, not the guard it forked for its log (recorder/row_boundary_guard.h): the same command line.
+  std::vector<pid_t> victims = testing::find_processes({"process", "ecu", "--out", dir + "/out"});
+  std::vector<pid_t> ecu;
+  for (pid_t v : victims)
+    if (std::find(victims.begin(), victims.end(), parent_of(v)) == victims.end()) ecu.push_back(v);
+  if (ecu.size() != 1u) kill(launcher, SIGTERM);
+  ASSERT_EQ(ecu.size(), 1u) << "no ECU process to kill; launch log:\n" << testing::read_file(dir + "/launch.log");
+  ASSERT_EQ(kill(ecu[0], SIGKILL), 0);
   const int status = testing::wait_process(launcher, 60);
   const std::string log = testing::read_file(dir + "/launch.log");
   ASSERT_TRUE(WIFEXITED(status)) << log;
   EXPECT_EQ(WEXITSTATUS(status), 4) << "a process died: the run is reported failed\n" << log;
   const auto summary = nlohmann::json::parse(testing::read_file(dir + "/out/summary.json"));
   EXPECT_EQ(summary["stopped_by"], "ecu");
-  nlohmann::json plant;
-  for (const auto& p : summary["processes"])
+  nlohmann::json plant, logger;
+  for (const auto& p : summary["processes"]) {
     if (p["process"] == "rig") plant = p;
+    if (p["process"] == "logger") logger = p;
+  }
   ASSERT_FALSE(plant.is_null());
+  ASSERT_FALSE(logger.is_null());
+  EXPECT_EQ(logger["outcome"], "completed") << logger.dump(2);
+  EXPECT_EQ(logger.value("after_run", false), observers == "after_run") << logger.dump(2);
   // The plant never waits: it ran every step, on the fail-safe torque once its input went stale.
   EXPECT_EQ(plant["outcome"], "completed") << plant.dump(2);
   EXPECT_EQ(plant["steps_completed"], 4000);
@@ -140,8 +177,18 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
   EXPECT_EQ(rec.rows.back()[rec.column("tau_motor")], 0.0);
   EXPECT_LT(std::fabs(rec.rows.back()[rec.column("delta_f")]), 0.5) << "the unpowered rack stays bounded";
   expect_consistent_timing(summary["realtime"], "plant", 4000);
+  // After the run, the logger's timing says nothing about the run: not reported.
+  EXPECT_EQ(summary["realtime"].contains("recorder"), observers == "live");
   EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir + "/out"}).empty());
   std::filesystem::remove_all(dir);
+}
+
+TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
+  expect_fail_safe_when_a_peer_dies("live", 31);
+}
+
+TEST(Realtime, ObserversRunAfterTheRunRecordARealTimeRunToTheEndWhenAPeerDies) {
+  expect_fail_safe_when_a_peer_dies("after_run", 40);
 }
 
 // The kernel's view of one thread (/proc/PID/task/TID): policy, priority, CPUs.

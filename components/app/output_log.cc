@@ -68,7 +68,9 @@ LoggingTransport::LoggingTransport(std::unique_ptr<Transport> inner, const std::
       path_(path),
       period_ns_(period_ns),
       // Uncompressed, no index: the cheapest to write, and read once, by streaming.
-      writer_(std::make_unique<McapWriter>(path, McapWriter::Compression::kNone, /*indexed=*/false)),
+      // Chunks of 64 KiB: a killed process loses at most the last few tens of
+      // steps (the file is cut back to its last complete chunk).
+      writer_(std::make_unique<McapWriter>(path, McapWriter::Compression::kNone, /*indexed=*/false, 64 * 1024)),
       encoder_(std::make_unique<CdrEncoder>()),
       channel_ids_(topics.size(), 0) {}
 
