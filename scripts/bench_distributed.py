@@ -2,8 +2,9 @@
 """Benchmarks of distributed runs, measured side by side in one invocation.
 
 Sections 1-4 run once per variant (VARIANTS: Fast DDS, Cyclone DDS -
-dds.implementation - and Cyclone DDS with dds.step_on_receive off), side by
-side in one table.
+dds.implementation -, Cyclone DDS with dds.step_on_receive off, and Cyclone
+DDS with dds.observers: after_run - the recorder's process off the network,
+run on the others' logs after the run), side by side in one table.
 
 1. DDS ping-pong between two processes (deployment/pingpong-dds.yaml): one
    lockstep step = one round trip = 2 hops, so one-way latency = step / 2;
@@ -25,6 +26,7 @@ side in one table.
 
 Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
        [--lockstep-seconds 10] [--cyclictest-seconds 20] [--no-fifo]
+       [--variants "cyclonedds;cyclonedds, observers after run"]
        [--json runs/bench_distributed.json]
 """
 import argparse
@@ -113,8 +115,13 @@ def ddsperf_round_trip(seconds):
 
 
 def run_seconds(summary):
-    """Time from step 0 to the last step: the slowest process."""
-    return max(p["run_seconds"] for p in summary["processes"])
+    """Time from step 0 to the last step: the slowest process on the network."""
+    return max(p["run_seconds"] for p in summary["processes"] if not p.get("after_run"))
+
+
+def after_run_seconds(summary):
+    """dds.observers: after_run: the wall time of the processes run on the logs, after the run."""
+    return sum(p["wall_seconds"] for p in summary["processes"] if p.get("after_run"))
 
 
 def pipe_round_trip(build):
@@ -150,7 +157,8 @@ def measure(sbw, work, implementation, args, domains):
     step_us = run_seconds(ls) / ls["steps_completed"] * 1e6
     bound_us = HOPS_PER_STEP * rt_us / 2
     r["lockstep"] = {"steps": ls["steps_completed"], "step_us": step_us, "steps_per_second": 1e6 / step_us,
-                     "bound_us": bound_us, "fraction_of_bound": bound_us / step_us}
+                     "bound_us": bound_us, "fraction_of_bound": bound_us / step_us,
+                     "after_run_seconds": after_run_seconds(ls)}
     print("3/4 [%s] launch to step 0; lockstep grouped in 3 processes (paper-hil.yaml, 2 hops per step)" % implementation)
     r["launch_to_step0_seconds"] = ls["launch_to_step0_seconds"]
     hil = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "hil_" + slug),
@@ -208,6 +216,9 @@ def print_table(results, args):
         x["pingpong"]["round_trip_us"], x["pingpong"]["round_trip_us"] / pipe["mean_us"]))
     row("lockstep, 7 processes", lambda x: "%.0f us/step, **%.0f steps/s** (target >= 2000)" % (
         x["lockstep"]["step_us"], x["lockstep"]["steps_per_second"]))
+    row("lockstep, 7 processes: then the recorder's process on the logs", lambda x: (
+        "%.2f s for %d steps" % (x["lockstep"]["after_run_seconds"], x["lockstep"]["steps"])
+        if x["lockstep"].get("after_run_seconds") else "- (live)"))
     row("lockstep step vs bound (5 hops x one way)", lambda x: "%.0f us bound: %.0f %% (target >= 70 %%)" % (
         x["lockstep"]["bound_us"], 100 * x["lockstep"]["fraction_of_bound"]))
     row("lockstep, 3 processes", lambda x: "%.0f us/step, %.0f steps/s; %.0f %% of its bound" % (
@@ -236,6 +247,7 @@ VARIANTS = {
     "fastdds": ["dds.implementation=fastdds"],
     "cyclonedds": ["dds.implementation=cyclonedds"],
     "cyclonedds, step_on_receive off": ["dds.implementation=cyclonedds", "dds.step_on_receive=false"],
+    "cyclonedds, observers after run": ["dds.implementation=cyclonedds", "dds.observers=after_run"],
 }
 
 
@@ -246,8 +258,17 @@ def main():
     ap.add_argument("--realtime-seconds", type=float, default=60.0)
     ap.add_argument("--cyclictest-seconds", type=int, default=20)
     ap.add_argument("--no-fifo", dest="fifo", action="store_false", help="skip the SCHED_FIFO runs")
+    ap.add_argument("--variants", default=";".join(VARIANTS),
+                    help="the columns to measure, separated by ';' (default: all of %s)" % "; ".join(VARIANTS))
     ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_distributed.json"))
     args = ap.parse_args()
+    names = [v.strip() for v in args.variants.split(";") if v.strip()]
+    for name in names:
+        if name not in VARIANTS:
+            ap.error("--variants: unknown '%s' (known: %s)" % (name, "; ".join(VARIANTS)))
+    for v in list(VARIANTS):
+        if v not in names:
+            del VARIANTS[v]
     sbw = os.path.join(args.build, "sbw")
     work = tempfile.mkdtemp(prefix="sbw_bench_")
     results = {}
@@ -258,7 +279,7 @@ def main():
                              "fifo": cyclictest(args.cyclictest_seconds, True)}
     results["pipe"] = pipe_round_trip(args.build)
     results["ddsperf"] = ddsperf_round_trip(5)
-    for i, variant in enumerate(VARIANTS):
+    for i, variant in enumerate(VARIANTS):  # domains 90-99, 80-89, ...: never run beside the tests
         results[variant] = measure(sbw, work, variant, args, range(90 - 10 * i, 100 - 10 * i))
     print_table(results, args)
     os.makedirs(os.path.dirname(args.json), exist_ok=True)

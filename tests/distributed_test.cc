@@ -475,5 +475,17 @@ TEST(Distributed, ObserversRunAfterTheRunGiveTheBitsOfOneProcess) {
   }
 }
 
+// The live view is served by the recorder's process during the run, which
+// after_run takes off the network: refused, saying what to set.
+TEST(Distributed, ALiveViewOfARunWhoseRecorderRunsAfterTheRunIsRefusedWithTheSettingToChange) {
+  Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 41,
+                    {"--duration", "1", "--set", "dds.observers=after_run", "--live", "18790"}, 60);
+  ASSERT_TRUE(WIFEXITED(l.status)) << l.log;
+  EXPECT_EQ(WEXITSTATUS(l.status), 2) << l.log;
+  EXPECT_NE(l.log.find("runs after the run (dds.observers: after_run)"), std::string::npos) << l.log;
+  EXPECT_NE(l.log.find("set dds.observers=live"), std::string::npos) << l.log;
+  std::filesystem::remove_all(l.dir);
+}
+
 }  // namespace
 }  // namespace sbw
