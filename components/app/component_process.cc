@@ -52,7 +52,6 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
 
   std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
 
-  RunOutcome outcome;
   RunResults results;
   double step0_seconds = -1;
   double run_seconds = 0;
@@ -64,8 +63,14 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   const bool realtime = d.mode == "realtime" && !after_run;
   RecordedTopics logged;
   int64_t steps = d.steps;
+  RunOutcome outcome;
   if (after_run) {
-    read_output_logs(d, options.out_dir, logged);
+    try {
+      read_output_logs(d, options.out_dir, logged);
+    } catch (const std::exception& e) {
+      outcome = RunOutcome::failure(FailureKind::kStartup, -1, self,
+                                    std::string("cannot read the processes' logs: ") + e.what());
+    }
     if (d.mode == "realtime") steps = std::min(steps, last_logged_step(logged) + 1);
   }
   LoggingTransport* log = nullptr;

@@ -3,6 +3,7 @@
 #include "app/participant_ports.h"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -122,6 +123,10 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   if (transport.cleanup) transport.cleanup(d, options.host.empty());
   if (!after_children.empty()) {
     // Not stopped by a stop request: they only read the logs, and record the steps that ran.
+    std::vector<std::string> names;
+    for (const ChildSpec& c : after_children) names.push_back(c.name);
+    spdlog::info("[launch] the run is over; now {} on the processes' logs (dds.observers: after_run)",
+                 fmt::join(names, ", "));
     SupervisionPolicy after_policy;
     after_policy.grace_seconds = 5.0;
     bool all_ok = true;
@@ -131,7 +136,10 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
     }
     result_files.insert(result_files.end(), after_result_files.begin(), after_result_files.end());
     if (all_ok)  // the recording has them now; kept when something failed, to look at
-      for (const std::string& process : d.processes()) std::filesystem::remove(output_log_path(options.out_dir, process));
+      for (const std::string& process : d.processes()) {
+        std::error_code ignored;
+        std::filesystem::remove(output_log_path(options.out_dir, process), ignored);
+      }
   }
 
   MergedRun merged = merge_process_results(d, exits, result_files);
