@@ -61,17 +61,20 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   // lockstep; or it is on the network and logs what the after-run ones read.
   const bool after_run = assignment.after_run;
   const bool realtime = d.mode == "realtime" && !after_run;
-  RecordedTopics logged;
+  std::unique_ptr<StreamedTopics> logged;  // read as the steps go: bounded memory
   int64_t steps = d.steps;
   RunOutcome outcome;
   if (after_run) {
     try {
-      read_output_logs(d, options.out_dir, logged);
+      const std::vector<std::string> logs = output_log_paths(d, options.out_dir);
+      logged = std::make_unique<StreamedTopics>(logs);
+      // Real time: up to the newest step logged (the others held to there).
+      if (d.mode == "realtime") steps = std::min(steps, StreamedTopics::last_step(logs) + 1);
     } catch (const std::exception& e) {
       outcome = RunOutcome::failure(FailureKind::kStartup, -1, self,
                                     std::string("cannot read the processes' logs: ") + e.what());
+      logged = std::make_unique<StreamedTopics>(std::vector<std::string>{});
     }
-    if (d.mode == "realtime") steps = std::min(steps, last_logged_step(logged) + 1);
   }
   LoggingTransport* log = nullptr;
   {
@@ -79,7 +82,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
     if (after_run) {
       // Real time: a step a producer skipped or never sent holds its newest
       // sample, as a live consumer would; and no step waits for the clock.
-      transport = std::make_unique<RecordedTransport>(logged, /*realtime=*/d.mode == "realtime");
+      transport = std::make_unique<RecordedTransport>(*logged, /*realtime=*/d.mode == "realtime");
     } else {
       transport = transport_type.create(d, assignment.plan);
       if (!assignment.logged.empty()) {

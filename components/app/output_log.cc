@@ -46,19 +46,14 @@ std::string output_log_path(const std::string& out_dir, const std::string& proce
   return out_dir + "/" + kProcessDir + "/" + process + ".outputs.mcap";
 }
 
-void read_output_logs(const Deployment& d, const std::string& out_dir, RecordedTopics& out) {
+std::vector<std::string> output_log_paths(const Deployment& d, const std::string& out_dir) {
+  std::vector<std::string> paths;
   for (const std::string& process : d.processes()) {
     const std::string path = output_log_path(out_dir, process);
     std::error_code ec;
-    if (std::filesystem::exists(path, ec)) read_recorded_topics(path, out);
+    if (std::filesystem::exists(path, ec)) paths.push_back(path);
   }
-}
-
-int64_t last_logged_step(const RecordedTopics& logged) {
-  int64_t last = -1;
-  for (const auto& [topic, samples] : logged)
-    if (!samples.empty()) last = std::max(last, samples.rbegin()->first);
-  return last;
+  return paths;
 }
 
 LoggingTransport::LoggingTransport(std::unique_ptr<Transport> inner, const std::string& path,

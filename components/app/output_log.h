@@ -17,7 +17,6 @@
 #include <string>
 #include <vector>
 
-#include "app/recorded_topics.h"
 #include "runtime/deployment.h"
 #include "runtime/transport.h"
 
@@ -29,11 +28,9 @@ class CdrEncoder;
 // The log file of `process` in the run's output directory.
 std::string output_log_path(const std::string& out_dir, const std::string& process);
 
-// Every process's log in `out_dir` (a process that died before its first
-// sample has none), into `out`.
-void read_output_logs(const Deployment& d, const std::string& out_dir, RecordedTopics& out);
-// The newest step any log holds, or -1.
-int64_t last_logged_step(const RecordedTopics& logged);
+// The logs in `out_dir` of the deployment's processes (a process that died
+// before its first sample has none).
+std::vector<std::string> output_log_paths(const Deployment& d, const std::string& out_dir);
 
 class LoggingTransport final : public Transport {
  public:

@@ -4,9 +4,9 @@
 #include <fastcdr/FastBuffer.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstring>
 
-#include "recorder/mcap_reader.h"
 
 namespace sbw {
 namespace {
@@ -26,13 +26,66 @@ int64_t header_step(const McapMessageView& m) {
 
 }  // namespace
 
+// Whether a recorded message is a sample of a topic (not a recording's
+// `TOPIC.delivered` or `faults` channel).
+static bool is_topic_sample(const McapChannelInfo& ch) {
+  return ch.message_encoding == "cdr" && !ends_with(ch.topic, ".delivered");
+}
+
 void read_recorded_topics(const std::string& path, RecordedTopics& recorded) {
   std::map<uint16_t, McapChannelInfo> channels;
   read_mcap(path, channels, [&](const McapMessageView& m) {
     const McapChannelInfo& ch = channels.at(m.channel);
-    if (ch.message_encoding != "cdr" || ends_with(ch.topic, ".delivered")) return;
-    recorded[ch.topic].emplace(header_step(m), std::string(m.data, m.size));
+    if (is_topic_sample(ch)) recorded[ch.topic].emplace(header_step(m), std::string(m.data, m.size));
   });
+}
+
+struct StreamedTopics::File {
+  std::map<uint16_t, McapChannelInfo> channels;
+  std::unique_ptr<McapStream> stream;
+  McapMessageView next;  // read, not yet taken (its step is beyond the last advance)
+  bool has_next = false;
+};
+
+StreamedTopics::StreamedTopics(const std::vector<std::string>& paths) {
+  for (const std::string& path : paths) {
+    auto f = std::make_unique<File>();
+    f->stream = std::make_unique<McapStream>(path, f->channels);
+    files_.push_back(std::move(f));
+  }
+}
+
+StreamedTopics::~StreamedTopics() = default;
+
+void StreamedTopics::advance_to(int64_t step) {
+  if (step <= advanced_) return;
+  advanced_ = step;
+  for (auto& f : files_) {
+    for (;;) {
+      if (!f->has_next) {
+        if (!f->stream->next(f->next)) break;
+        f->has_next = true;
+      }
+      if (header_step(f->next) > step) break;
+      f->has_next = false;
+      const McapChannelInfo& ch = f->channels.at(f->next.channel);
+      if (!is_topic_sample(ch)) continue;
+      std::map<int64_t, std::string>& samples = topics_[ch.topic];
+      samples.emplace(header_step(f->next), std::string(f->next.data, f->next.size));
+      while (samples.size() > kKept) samples.erase(samples.begin());
+    }
+  }
+}
+
+int64_t StreamedTopics::last_step(const std::vector<std::string>& paths) {
+  int64_t last = -1;
+  for (const std::string& path : paths) {
+    std::map<uint16_t, McapChannelInfo> channels;
+    read_mcap(path, channels, [&](const McapMessageView& m) {
+      if (is_topic_sample(channels.at(m.channel))) last = std::max(last, header_step(m));
+    });
+  }
+  return last;
 }
 
 Sample make_sample(const TopicType& type) {
@@ -48,18 +101,28 @@ void decode_sample(const TopicType& type, const std::string& bytes, void* sample
 }
 
 RecordedTopicChannel::RecordedTopicChannel(const std::string& topic, const TopicType& type,
-                                 const std::map<int64_t, std::string>* recorded, bool hold)
-    : topic_(topic), type_(type), recorded_(recorded), hold_(hold), scratch_(make_sample(type)) {}
+                                           const std::map<int64_t, std::string>* recorded, bool hold,
+                                           StreamedTopics* stream, bool keep_published)
+    : topic_(topic),
+      type_(type),
+      recorded_(recorded),
+      hold_(hold),
+      stream_(stream),
+      keep_published_(keep_published),
+      scratch_(make_sample(type)) {}
 
 bool RecordedTopicChannel::publish(const void* sample) {
   Sample copy = make_sample(type_);
   type_.copy(sample, copy.get());
   published_[type_.header(sample).step()] = copy;
+  if (!keep_published_)
+    while (published_.size() > StreamedTopics::kKept) published_.erase(published_.begin());
   return true;
 }
 
 const void* RecordedTopicChannel::read(int64_t step) {
   if (auto it = published_.find(step); it != published_.end()) return it->second.get();  // its own output
+  if (stream_ != nullptr) stream_->advance_to(step);
   if (recorded_ == nullptr || recorded_->empty()) return nullptr;
   auto it = recorded_->find(step);
   if (it == recorded_->end()) {
@@ -79,15 +142,21 @@ RunOutcome RecordedTopicChannel::failure() const {
   if (recorded_ == nullptr || recorded_->empty())
     return RunOutcome::failure(FailureKind::kMissingInput, -1, "", fmt::format("no recorded sample of '{}'", topic_));
   return RunOutcome::failure(FailureKind::kMissingInput, -1, "",
-                             fmt::format("not recorded (the samples of '{}' cover steps {} to {})", topic_,
+                             fmt::format("not recorded (the newest samples of '{}' read are of steps {} to {})", topic_,
                                          recorded_->begin()->first, recorded_->rbegin()->first));
 }
 
 std::shared_ptr<Channel> RecordedTransport::open_channel(const std::string& topic, const TopicType& type) {
   auto& ch = channels_[topic];
   if (!ch) {
-    auto it = recorded_.find(topic);
-    ch = std::make_shared<RecordedTopicChannel>(topic, type, it == recorded_.end() ? nullptr : &it->second, hold_);
+    const std::map<int64_t, std::string>* samples = nullptr;
+    if (stream_ != nullptr) {
+      samples = &stream_->samples(topic);
+    } else if (auto it = recorded_->find(topic); it != recorded_->end()) {
+      samples = &it->second;
+    }
+    ch = std::make_shared<RecordedTopicChannel>(topic, type, samples, hold_, stream_,
+                                                /*keep_published=*/stream_ == nullptr);
   }
   return ch;
 }

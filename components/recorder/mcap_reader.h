@@ -6,6 +6,7 @@
 // last complete chunk (a full disk, a killed run) reads up to there.
 
 #include <cstdint>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <string>
@@ -27,6 +28,38 @@ struct McapMessageView {
   uint64_t publish_time = 0;
   const char* data = nullptr;
   std::size_t size = 0;
+};
+
+// The messages of one file, pulled one at a time: it reads the file
+// sequentially and holds one record or chunk at a time, so a file larger
+// than memory (the logs of a long run, app/output_log.h) reads in bounded
+// memory. `channels` gets every channel seen so far. Throws
+// std::runtime_error naming the file and the byte offset of a malformed record.
+class McapStream {
+ public:
+  McapStream(const std::string& path, std::map<uint16_t, McapChannelInfo>& channels);
+  ~McapStream();
+  McapStream(const McapStream&) = delete;
+  McapStream& operator=(const McapStream&) = delete;
+  // The next message; false at the end of the data section or of the file.
+  // The view is valid until the next call.
+  bool next(McapMessageView& m);
+  uint64_t messages() const { return messages_; }
+
+ private:
+  bool record(uint8_t op, const char* body, uint64_t length, McapMessageView& m, const std::string& what);
+
+  std::string path_;
+  std::map<uint16_t, McapChannelInfo>& channels_;
+  std::map<uint16_t, std::pair<std::string, std::string>> schemas_;  // id -> (name, encoding)
+  std::ifstream in_;
+  uint64_t offset_ = 0;       // of the next top-level record
+  std::string body_;          // the current top-level record
+  std::string chunk_;         // the current chunk, decompressed
+  std::size_t chunk_at_ = 0;  // its next record
+  std::string chunk_what_;
+  uint64_t messages_ = 0;
+  bool ended_ = false;        // Data End seen
 };
 
 // Calls on_message for every message in file order; `channels` holds every
