@@ -145,17 +145,22 @@ TEST(Distributed, FaultsGiveTheSameBitsOverDdsAsInOneProcess) {
   std::filesystem::remove_all(l.dir);
 }
 
+// With the recorder live, and run after the run on the logs (which end where
+// the plant stopped: the recorder stops there too, and is not the cause).
 TEST(Distributed, DivergenceInOneProcessStopsAllCleanly) {
-  // The published design as one process per component: the plant diverges at step 1.
-  Launch l = launch(testing::repo_deployment_path("paper-as-published.yaml"), 22, {"--set", "transport=dds"}, 120);
-  ASSERT_TRUE(WIFEXITED(l.status)) << l.log;
-  EXPECT_EQ(WEXITSTATUS(l.status), 3) << l.log;
-  EXPECT_EQ(l.summary["outcome"], "diverged");
-  EXPECT_EQ(l.summary["stopped_by"], "plant");
-  EXPECT_NE(l.summary["message"].get<std::string>().find("divergence limit"), std::string::npos);
-  const auto rec = testing::read_recording(l.dir + "/recording.csv");
-  EXPECT_EQ(rec.rows.size(), 1u) << "only step 0 completed everywhere";
-  std::filesystem::remove_all(l.dir);
+  for (const auto& [observers, domain] : {std::pair{"live", 22}, std::pair{"after_run", 17}}) {
+    // The published design as one process per component: the plant diverges at step 1.
+    Launch l = launch(testing::repo_deployment_path("paper-as-published.yaml"), domain,
+                      {"--set", "transport=dds", "--set", std::string("dds.observers=") + observers}, 120);
+    ASSERT_TRUE(WIFEXITED(l.status)) << l.log;
+    EXPECT_EQ(WEXITSTATUS(l.status), 3) << observers << "\n" << l.log;
+    EXPECT_EQ(l.summary["outcome"], "diverged") << observers;
+    EXPECT_EQ(l.summary["stopped_by"], "plant") << observers;
+    EXPECT_NE(l.summary["message"].get<std::string>().find("divergence limit"), std::string::npos) << observers;
+    const auto rec = testing::read_recording(l.dir + "/recording.csv");
+    EXPECT_EQ(rec.rows.size(), 1u) << observers << ": only step 0 completed everywhere";
+    std::filesystem::remove_all(l.dir);
+  }
 }
 
 TEST(Distributed, MissingPeerIsNamedAfterTheBoundedWait) {
