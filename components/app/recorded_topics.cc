@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cstring>
 
-
 namespace sbw {
 namespace {
 
@@ -24,13 +23,13 @@ int64_t header_step(const McapMessageView& m) {
   return step;
 }
 
-}  // namespace
-
 // Whether a recorded message is a sample of a topic (not a recording's
 // `TOPIC.delivered` or `faults` channel).
-static bool is_topic_sample(const McapChannelInfo& ch) {
+bool is_topic_sample(const McapChannelInfo& ch) {
   return ch.message_encoding == "cdr" && !ends_with(ch.topic, ".delivered");
 }
+
+}  // namespace
 
 void read_recorded_topics(const std::string& path, RecordedTopics& recorded) {
   std::map<uint16_t, McapChannelInfo> channels;
