@@ -287,6 +287,34 @@ RunningLaunch start_launch(const std::string& tag, int domain, const std::vector
   return {pid, dir};
 }
 
+// Stopped with the recorder off the network: the processes finish their
+// logs, and the recorder then records exactly the steps every one of them completed.
+TEST(Distributed, SigtermToTheLauncherStillRecordsTheStepsThatRanWhenTheRecorderRunsAfterTheRun) {
+  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
+  const std::string dir = testing::make_temp_dir("sigterm_after_run");
+  const pid_t launcher = testing::start_process({SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "18",
+                                                 "--quiet", "--set", "dds.observers=after_run", "--set",
+                                                 "dds.implementation=cyclonedds"},
+                                                dir + "/launch.log");
+  const std::string log = dir + "/processes/plant.outputs.mcap";
+  const auto until = Clock::now() + std::chrono::seconds(60);
+  std::error_code ec;
+  while (Clock::now() < until && !(std::filesystem::exists(log, ec) && std::filesystem::file_size(log, ec) > 300'000))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(kill(launcher, SIGTERM), 0);
+  const int status = testing::wait_process(launcher, 30);
+  ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
+  EXPECT_EQ(WEXITSTATUS(status), 4);
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
+  EXPECT_NE(summary["message"].get<std::string>().find("interrupted"), std::string::npos) << summary.dump(2);
+  EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir}).empty());
+  const auto rec = testing::read_recording(dir + "/recording.csv");
+  EXPECT_GT(rec.rows.size(), 1000u);
+  EXPECT_EQ(static_cast<int64_t>(rec.rows.size()), summary["steps_completed"].get<int64_t>()) << summary.dump(2);
+  EXPECT_LT(summary["steps_completed"].get<int64_t>(), 30000);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Distributed, AKilledLauncherLeavesNoProcessBehind) {
   const auto [launcher, dir] = start_launch("kill9_launcher", 29);
   ASSERT_FALSE(testing::find_processes({"--deployment", "--out", dir}).empty()) << "the run is not running";
