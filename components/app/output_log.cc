@@ -60,7 +60,6 @@ LoggingTransport::LoggingTransport(std::unique_ptr<Transport> inner, const std::
                                    const std::vector<std::string>& topics, int64_t period_ns)
     : inner_(std::move(inner)),
       topics_(topics),
-      path_(path),
       period_ns_(period_ns),
       // Uncompressed, no index: the cheapest to write, and read once, by streaming.
       // Chunks of 64 KiB: a killed process loses at most the last few tens of

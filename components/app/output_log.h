@@ -60,7 +60,6 @@ class LoggingTransport final : public Transport {
  private:
   std::unique_ptr<Transport> inner_;
   std::vector<std::string> topics_;
-  std::string path_;
   int64_t period_ns_;
   std::unique_ptr<McapWriter> writer_;
   std::unique_ptr<CdrEncoder> encoder_;
