@@ -241,22 +241,26 @@ TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecord
   std::filesystem::remove_all(dir);
 }
 
+// SIGTERM to a running launcher: it ends with exit 4, "interrupted", and no
+// process of the run left. Its summary into `summary`.
+void stop_with_sigterm(pid_t launcher, const std::string& dir, nlohmann::json& summary) {
+  ASSERT_EQ(kill(launcher, SIGTERM), 0);
+  const int status = testing::wait_process(launcher, 30);
+  ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
+  EXPECT_EQ(WEXITSTATUS(status), 4);
+  summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
+  EXPECT_NE(summary["message"].get<std::string>().find("interrupted"), std::string::npos) << summary.dump(2);
+  EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir}).empty());
+}
+
 TEST(Distributed, SigtermToTheLauncherStopsEveryProcess) {
   const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
   const std::string dir = testing::make_temp_dir("sigterm");
   const pid_t launcher = testing::start_process(
       {SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "25", "--quiet"}, dir + "/launch.log");
-  const auto until = Clock::now() + std::chrono::seconds(60);
-  while (Clock::now() < until && !(std::filesystem::exists(dir + "/recording.csv") &&
-                                   std::filesystem::file_size(dir + "/recording.csv") > 100'000))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_EQ(kill(launcher, SIGTERM), 0);
-  const int status = testing::wait_process(launcher, 30);
-  ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
-  EXPECT_EQ(WEXITSTATUS(status), 4);
-  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
-  EXPECT_NE(summary["message"].get<std::string>().find("interrupted"), std::string::npos) << summary.dump(2);
-  EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir}).empty());
+  testing::wait_for_file(dir + "/recording.csv", 100'000, 60);
+  nlohmann::json summary;
+  ASSERT_NO_FATAL_FAILURE(stop_with_sigterm(launcher, dir, summary));
   EXPECT_TRUE(testing::dds_shm_port_files(25).empty());
   const auto rec = testing::read_recording(dir + "/recording.csv");
   EXPECT_GT(rec.rows.size(), 0u);
@@ -266,10 +270,7 @@ TEST(Distributed, SigtermToTheLauncherStopsEveryProcess) {
 
 // Waits until the launch writing into `dir` has recorded more than `bytes`.
 void wait_for_recording(const std::string& dir, std::uintmax_t bytes) {
-  const auto until = Clock::now() + std::chrono::seconds(60);
-  while (Clock::now() < until && !(std::filesystem::exists(dir + "/recording.csv") &&
-                                   std::filesystem::file_size(dir + "/recording.csv") > bytes))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  testing::wait_for_file(dir + "/recording.csv", bytes, 60);
 }
 
 // A launch of paper-distributed.yaml on `domain`, started and well under way.
@@ -296,18 +297,9 @@ TEST(Distributed, SigtermToTheLauncherStillRecordsTheStepsThatRanWhenTheRecorder
                                                  "--quiet", "--set", "dds.observers=after_run", "--set",
                                                  "dds.implementation=cyclonedds"},
                                                 dir + "/launch.log");
-  const std::string log = dir + "/processes/plant.outputs.mcap";
-  const auto until = Clock::now() + std::chrono::seconds(60);
-  std::error_code ec;
-  while (Clock::now() < until && !(std::filesystem::exists(log, ec) && std::filesystem::file_size(log, ec) > 300'000))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_EQ(kill(launcher, SIGTERM), 0);
-  const int status = testing::wait_process(launcher, 30);
-  ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
-  EXPECT_EQ(WEXITSTATUS(status), 4);
-  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
-  EXPECT_NE(summary["message"].get<std::string>().find("interrupted"), std::string::npos) << summary.dump(2);
-  EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir}).empty());
+  testing::wait_for_file(dir + "/processes/plant.outputs.mcap", 300'000, 60);
+  nlohmann::json summary;
+  ASSERT_NO_FATAL_FAILURE(stop_with_sigterm(launcher, dir, summary));
   const auto rec = testing::read_recording(dir + "/recording.csv");
   EXPECT_GT(rec.rows.size(), 1000u);
   EXPECT_EQ(static_cast<int64_t>(rec.rows.size()), summary["steps_completed"].get<int64_t>()) << summary.dump(2);

@@ -97,11 +97,7 @@ TEST(Realtime, TimingFaultsProduceTheOverrunsAndSkippedStepsTheyInject) {
 // see docs/distributed.md): the ECU process dies, the rig goes on.
 // Waits (30 s at most) until the recorder has written rows (1024-row chunks
 // of ~1 KB each): every process is then past its first inputs, whatever the load.
-void wait_for_recording(const std::string& csv) {
-  const auto until = Clock::now() + std::chrono::seconds(30);
-  while (Clock::now() < until && !(std::filesystem::exists(csv) && std::filesystem::file_size(csv) > 100'000))
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-}
+void wait_for_recording(const std::string& csv) { testing::wait_for_file(csv, 100'000, 30); }
 
 // The parent of process `pid` (field 4 of /proc/PID/stat), or -1.
 pid_t parent_of(pid_t pid) {
@@ -116,14 +112,6 @@ pid_t parent_of(pid_t pid) {
   return parent;
 }
 
-// Waits (30 s at most) until `file` holds more than `bytes`.
-void wait_for_file(const std::string& file, std::uintmax_t bytes) {
-  const auto until = Clock::now() + std::chrono::seconds(30);
-  std::error_code ec;
-  while (Clock::now() < until && !(std::filesystem::exists(file, ec) && std::filesystem::file_size(file, ec) > bytes))
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-}
-
 // dds.observers: live (the recorder's process on the network) or after_run
 // (it runs on the others' logs once they are done): either way the recording
 // goes on to the end, holding the dead ECU's last samples.
@@ -136,7 +124,7 @@ void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain)
                                                 dir + "/launch.log");
   // Kill the ECU (reference, observer, controller, fault injector) once it is running.
   if (observers == "live") wait_for_recording(dir + "/out/recording.csv");
-  else wait_for_file(dir + "/out/processes/ecu.outputs.mcap", 300'000);  // ~0.3 s of its outputs
+  else testing::wait_for_file(dir + "/out/processes/ecu.outputs.mcap", 300'000, 30);  // ~0.3 s of its outputs
   // The ECU process, not the guard it forked for its log (recorder/row_boundary_guard.h): the same command line.
   std::vector<pid_t> victims = testing::find_processes({"process", "ecu", "--out", dir + "/out"});
   std::vector<pid_t> ecu;

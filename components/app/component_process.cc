@@ -57,8 +57,8 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   double run_seconds = 0;
   TransportStats stats;
   std::map<std::string, ComponentTiming> timing;
-  // dds.observers: after_run: this process runs now, on the others' logs, in
-  // lockstep; or it is on the network and logs what the after-run ones read.
+  // dds.observers: after_run: this process runs now, on the others' logs, as
+  // fast as it goes; or it is on the network and logs what the after-run ones read.
   const bool after_run = assignment.after_run;
   const bool realtime = d.mode == "realtime" && !after_run;
   std::unique_ptr<StreamedTopics> logged;  // read as the steps go: bounded memory

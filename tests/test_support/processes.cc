@@ -14,6 +14,14 @@
 
 namespace sbw::testing {
 
+void wait_for_file(const std::string& path, std::uintmax_t bytes, double timeout_s) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  std::error_code ec;
+  while (std::chrono::steady_clock::now() < until &&
+         !(std::filesystem::exists(path, ec) && std::filesystem::file_size(path, ec) > bytes))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+}
+
 pid_t start_process(const std::vector<std::string>& argv, const std::string& log_file) {
   pid_t pid = fork();
   if (pid == 0) {

@@ -4,6 +4,7 @@
 
 #include <sys/types.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,9 @@ namespace sbw::testing {
 pid_t start_process(const std::vector<std::string>& argv, const std::string& log_file);
 // Waits up to `timeout_s`; returns the wait status, or -1 on timeout (the process is then killed).
 int wait_process(pid_t pid, double timeout_s);
+// Waits (at most `timeout_s`) until `path` exists and holds more than `bytes`
+// (a launch under way: its recording or a process's log has grown).
+void wait_for_file(const std::string& path, std::uintmax_t bytes, double timeout_s);
 // Pids of processes whose command line contains every one of `parts` (as whole arguments).
 std::vector<pid_t> find_processes(const std::vector<std::string>& parts);
 // Fast DDS shared-memory port files in /dev/shm that belong to DDS domain
