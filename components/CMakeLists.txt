@@ -48,6 +48,7 @@ add_library(sbw_components STATIC
   recorder/csv_writer.cc
   recorder/row_boundary_guard.cc
   recorder/mcap_writer.cc
+  recorder/streamed_buffer.cc
   recorder/mcap_reader.cc
   recorder/recorded_channels.cc
   recorder/live_server.cc

@@ -39,7 +39,8 @@ sbw_add_test(unit_tests
   ${C}/sensor/sensor_test.cc
   ${C}/controller/pid_controller_test.cc
   ${C}/controller/adrc_controller_test.cc
-  ${C}/recorder/row_boundary_guard_test.cc)
+  ${C}/recorder/row_boundary_guard_test.cc
+  ${C}/recorder/streamed_buffer_test.cc)
 
 # The DDS transport's own pieces (the loop fiber).
 sbw_add_test(dds_unit_tests ${C}/dds/loop_fiber_test.cc)

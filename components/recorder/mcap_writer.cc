@@ -20,6 +20,9 @@ enum Op : uint8_t {
   kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
   kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
 };
+// A chunk ends at the first step boundary past chunk_bytes: room for one more step.
+constexpr std::size_t kChunkSlack = 64 * 1024;
+constexpr std::size_t kSpareChunks = 3;
 constexpr int kZstdLevel = 1;  // the fastest: recording must keep pace with the loop
 
 // Little-endian fields (MCAP's byte order; the hosts we build for are little-endian too).
@@ -37,10 +40,10 @@ void put_record(std::string& out, uint8_t op, const std::string& content) {
   put_u64(out, content.size());
   out += content;
 }
-uint32_t crc32_of(const std::string& bytes, uint32_t crc = 0) {
-  return static_cast<uint32_t>(
-      ::crc32(crc, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size())));
+uint32_t crc32_of(const char* bytes, std::size_t size, uint32_t crc = 0) {
+  return static_cast<uint32_t>(::crc32(crc, reinterpret_cast<const Bytef*>(bytes), static_cast<uInt>(size)));
 }
+uint32_t crc32_of(const std::string& bytes, uint32_t crc = 0) { return crc32_of(bytes.data(), bytes.size(), crc); }
 const char* compression_name(McapWriter::Compression c) {
   switch (c) {
     case McapWriter::Compression::kZstd: return "zstd";
@@ -51,7 +54,7 @@ const char* compression_name(McapWriter::Compression c) {
 }
 
 // Compresses `in` into `out` (its capacity reused from chunk to chunk).
-void compress_into(McapWriter::Compression c, const std::string& in, std::string& out) {
+void compress_into(McapWriter::Compression c, const StreamedBuffer& in, std::string& out) {
   if (c == McapWriter::Compression::kZstd) {
     out.resize(ZSTD_compressBound(in.size()));
     const std::size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), kZstdLevel);
@@ -140,21 +143,31 @@ void McapWriter::write_declarations() {
   declared_ = true;
   std::lock_guard<std::mutex> lock(mutex_);
   queue_.push_back(PendingChunk{});
-  queue_.back().records = schemas_ + channels_;  // a marker: written as is, not as a chunk
+  const std::string declarations = schemas_ + channels_;  // a marker: written as is, not as a chunk
+  queue_.back().records.append(declarations.data(), declarations.size());
+  queue_.back().records.seal();
   queue_.back().messages = UINT64_MAX;
   wake_.notify_one();
+  take_spare_chunk_locked();
+}
+
+// The next chunk to fill: one the worker has emptied (or prepared), if one is
+// back - its buffers keep their memory and their pages (a fresh MiB costs the
+// loop thread 256 page faults) - else a new one.
+void McapWriter::take_spare_chunk_locked() {
+  if (!spare_chunks_.empty()) {
+    chunk_ = std::move(spare_chunks_.back());
+    spare_chunks_.pop_back();
+  }
+  chunk_.records.reserve(chunk_bytes_ + kChunkSlack);
 }
 
 void McapWriter::add_message(uint16_t channel, uint32_t sequence, uint64_t log_time, uint64_t publish_time,
                              const void* data, std::size_t size) {
   if (!declared_) write_declarations();
-  if (chunk_.messages == 0) {
-    chunk_.start_time = log_time;
-    chunk_.index.resize(channel_messages_.size());
-  }
+  if (chunk_.messages == 0) chunk_.start_time = log_time;
   chunk_.start_time = std::min(chunk_.start_time, log_time);
   chunk_.end_time = std::max(chunk_.end_time, log_time);
-  chunk_.index[channel].emplace_back(log_time, chunk_.records.size());
   // The record header in one piece: <0x05><uint64 length><channel><sequence><log_time><publish_time>.
   constexpr std::size_t kHead = 1 + 8 + 2 + 4 + 8 + 8;
   char head[kHead];
@@ -183,26 +196,19 @@ void McapWriter::hand_over_chunk() {
   if (chunk_.messages == 0) return;
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    chunk_.records.seal();
     queue_.push_back(std::move(chunk_));
   }
   wake_.notify_one();
   chunk_ = PendingChunk{};
-  {
-    // A chunk the worker has written out, if one is back: its buffers keep
-    // their memory (a fresh MiB costs 256 page faults on the loop thread).
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!spare_chunks_.empty()) {
-      chunk_ = std::move(spare_chunks_.back());
-      spare_chunks_.pop_back();
-    }
-  }
-  chunk_.records.reserve(chunk_bytes_ + 64 * 1024);
+  std::lock_guard<std::mutex> lock(mutex_);
+  take_spare_chunk_locked();
 }
 
-bool McapWriter::write_out(const std::string& bytes) {
+bool McapWriter::write_out(const char* bytes, std::size_t size) {
   std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+  while (done < size) {
+    const ssize_t n = ::write(fd_, bytes + done, size - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       fail(n == 0 ? ENOSPC : errno);
@@ -226,19 +232,42 @@ void McapWriter::fail(int error_number) {
   failed_ = true;
 }
 
+// The message index of a chunk, from its records (on the writer's thread:
+// the loop only appends bytes): <0x05><uint64 length><uint16 channel><uint32
+// sequence><uint64 log_time>... per message.
+void McapWriter::index_messages(const StreamedBuffer& records) {
+  for (auto& entries : message_index_) entries.clear();
+  const char* data = records.data();
+  for (std::size_t at = 0; at + 9 <= records.size();) {
+    uint64_t length;
+    std::memcpy(&length, data + at + 1, 8);
+    if (static_cast<uint8_t>(data[at]) == kMessage) {
+      uint16_t channel;
+      uint64_t log_time;
+      std::memcpy(&channel, data + at + 9, 2);
+      std::memcpy(&log_time, data + at + 15, 8);
+      if (channel >= message_index_.size()) message_index_.resize(channel + 1);
+      message_index_[channel].emplace_back(log_time, at);
+    }
+    at += 9 + length;
+  }
+}
+
 void McapWriter::write_chunk(PendingChunk& chunk) {
   if (chunk.messages == UINT64_MAX) {  // the declarations
-    if (write_out(chunk.records)) good_bytes_ = file_bytes_;
+    if (write_out(chunk.records.data(), chunk.records.size())) good_bytes_ = file_bytes_;
     guard_->commit(good_bytes_);
     return;
   }
   // The compressed records, or the records themselves: no copy of a chunk
   // is made on its way out (each would touch a fresh MiB of memory).
-  const std::string* payload = &chunk.records;
+  const char* payload = chunk.records.data();
+  std::size_t payload_size = chunk.records.size();
   try {
     if (compression_ != Compression::kNone) {
       compress_into(compression_, chunk.records, compressed_);
-      payload = &compressed_;
+      payload = compressed_.data();
+      payload_size = compressed_.size();
     }
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -249,19 +278,20 @@ void McapWriter::write_chunk(PendingChunk& chunk) {
   const std::string compression = compression_name(compression_);
   std::string head;
   put_u8(head, kChunk);
-  put_u64(head, 8 + 8 + 8 + 4 + 4 + compression.size() + 8 + payload->size());
+  put_u64(head, 8 + 8 + 8 + 4 + 4 + compression.size() + 8 + payload_size);
   put_u64(head, chunk.start_time);
   put_u64(head, chunk.end_time);
   put_u64(head, chunk.records.size());
-  put_u32(head, crc32_of(chunk.records));
+  put_u32(head, crc32_of(chunk.records.data(), chunk.records.size()));
   put_string(head, compression);
-  put_u64(head, payload->size());
-  const uint64_t chunk_length = head.size() + payload->size();
-  ChunkIndexEntry entry{chunk.start_time, chunk.end_time, file_bytes_, chunk_length, {}, 0, payload->size(),
+  put_u64(head, payload_size);
+  const uint64_t chunk_length = head.size() + payload_size;
+  ChunkIndexEntry entry{chunk.start_time, chunk.end_time, file_bytes_, chunk_length, {}, 0, payload_size,
                         chunk.records.size()};
+  if (indexed_) index_messages(chunk.records);
   std::string out;  // the message indexes
-  for (uint16_t channel = 0; indexed_ && channel < chunk.index.size(); ++channel) {
-    const auto& entries = chunk.index[channel];
+  for (uint16_t channel = 0; indexed_ && channel < message_index_.size(); ++channel) {
+    const auto& entries = message_index_[channel];
     if (entries.empty()) continue;
     std::string m;
     put_u16(m, channel);
@@ -275,7 +305,7 @@ void McapWriter::write_chunk(PendingChunk& chunk) {
     put_record(out, kMessageIndex, m);
     entry.index_length += out.size() - before;
   }
-  if (!write_out(head) || !write_out(*payload)) return;
+  if (!write_out(head) || !write_out(payload, payload_size)) return;
   if (!write_out(out)) return;
   good_bytes_ = file_bytes_;
   guard_->commit(good_bytes_);
@@ -287,6 +317,15 @@ void McapWriter::write_chunk(PendingChunk& chunk) {
 }
 
 void McapWriter::worker() {
+  // The loop thread's next chunk buffers, their pages touched here: a fresh
+  // MiB costs the thread that first writes it 256 page faults.
+  for (std::size_t i = 0; i < kSpareChunks; ++i) {
+    PendingChunk spare;
+    spare.records.reserve(chunk_bytes_ + kChunkSlack);
+    spare.records.prefault();
+    std::lock_guard<std::mutex> lock(mutex_);
+    spare_chunks_.push_back(std::move(spare));
+  }
   for (;;) {
     PendingChunk chunk;
     {
@@ -299,11 +338,10 @@ void McapWriter::worker() {
     }
     write_chunk(chunk);
     chunk.records.clear();
-    for (auto& entries : chunk.index) entries.clear();
     chunk.start_time = chunk.end_time = 0;
     chunk.messages = 0;
     std::lock_guard<std::mutex> lock(mutex_);
-    if (spare_chunks_.size() < 2) spare_chunks_.push_back(std::move(chunk));
+    if (spare_chunks_.size() < kSpareChunks) spare_chunks_.push_back(std::move(chunk));
   }
 }
 
@@ -402,8 +440,7 @@ std::string McapWriter::close() {
 }
 
 bool McapWriter::failed() {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return failed_;
+  return failed_.load();
 }
 
 std::string McapWriter::error() {

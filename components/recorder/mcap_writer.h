@@ -5,8 +5,11 @@
 // schemas, channels, chunk indexes, statistics, summary offsets - with a CRC,
 // so indexed readers (Foxglove, @mcap/core, the mcap CLI) seek by time.
 //
-// Chunks are compressed and written on a background thread, as the CSV
-// writer formats on one: the loop only copies message bytes. At the first
+// Chunks are compressed, indexed and written on a background thread, as the
+// CSV writer formats on one: the loop only appends message bytes, through a
+// StreamedBuffer (non-temporal stores: the chunk's memory was last read on the
+// writer's core), and the writer's thread builds the message indexes from the
+// records themselves. At the first
 // write error (a full disk) the writer stops, cuts the file back to the end
 // of the last complete chunk and its indexes, and reports the error with the
 // file and the errno text; a file cut like this has no summary, and a stream
@@ -15,6 +18,7 @@
 //
 // All schemas and channels are declared before the first message.
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -24,6 +28,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "recorder/streamed_buffer.h"
 
 namespace sbw {
 
@@ -69,10 +75,9 @@ class McapWriter {
 
  private:
   struct PendingChunk {
-    std::string records;  // uncompressed
+    StreamedBuffer records;  // uncompressed
     uint64_t start_time = 0, end_time = 0;
     uint64_t messages = 0;
-    std::vector<std::vector<std::pair<uint64_t, uint64_t>>> index;  // [channel id] -> (log_time, offset)
   };
   struct ChunkIndexEntry {
     uint64_t start_time, end_time, offset, length;
@@ -82,10 +87,13 @@ class McapWriter {
 
   void write_declarations();
   void hand_over_chunk();
+  void take_spare_chunk_locked();  // mutex_ held
   void worker();
   void write_chunk(PendingChunk& chunk);
+  void index_messages(const StreamedBuffer& records);
   // Appends `bytes` to the file; false (and the error recorded) on failure.
-  bool write_out(const std::string& bytes);
+  bool write_out(const std::string& bytes) { return write_out(bytes.data(), bytes.size()); }
+  bool write_out(const char* bytes, std::size_t size);
   void fail(int error_number);
   std::string summary_and_footer();
 
@@ -110,8 +118,9 @@ class McapWriter {
   std::deque<PendingChunk> queue_;
   std::vector<PendingChunk> spare_chunks_;  // written out, emptied, their memory kept for reuse
   std::string compressed_;                  // worker thread only
+  std::vector<std::vector<std::pair<uint64_t, uint64_t>>> message_index_;  // worker thread only: [channel id] -> (log_time, offset)
   bool closing_ = false;
-  bool failed_ = false;
+  std::atomic<bool> failed_{false};  // set under mutex_ (with error_), read without it: the loop asks every step
   std::string error_;
   uint64_t messages_written_ = 0;
   int64_t last_time_written_ = -1;

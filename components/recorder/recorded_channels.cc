@@ -36,9 +36,14 @@ void faults_message(const FaultSet& faults, int64_t step, std::string& out) {
   out = "{";
   for (const FaultInstance& f : faults.faults()) {
     if (out.size() > 1) out += ',';
-    out += fmt::format("\"{}.active\":{}", f.name(), f.schedule.active(step) ? 1 : 0);
+    // Appended piece by piece: this runs every step of a recording.
+    out += '"';
+    out += f.name();
+    out += f.schedule.active(step) ? ".active\":1" : ".active\":0";
     if (f.schedule.is_ramp()) {
-      out += fmt::format(",\"{}.level\":", f.name());
+      out += ",\"";
+      out += f.name();
+      out += ".level\":";
       CsvWriter::append_number(out, f.schedule.level(step));
     }
   }

@@ -188,7 +188,10 @@ class TypedTopicType final : public TopicType {
   std::string first_non_finite(const void* s) const override {
     return first_non_finite_field(*static_cast<const T*>(s));
   }
-  std::size_t max_cdr_size() const override { return T::getMaxCdrSerializedSize(); }
+  std::size_t max_cdr_size() const override {
+    static const std::size_t size = T::getMaxCdrSerializedSize();  // a walk over the type: asked per sample
+    return size;
+  }
   std::size_t cdr_size(const void* s) const override { return T::getCdrSerializedSize(*static_cast<const T*>(s)); }
   void serialize(const void* s, eprosima::fastcdr::Cdr& cdr) const override {
     static_cast<const T*>(s)->serialize(cdr);
