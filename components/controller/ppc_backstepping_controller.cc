@@ -32,6 +32,7 @@ PpcBacksteppingController::PpcBacksteppingController(std::string name, const Par
       params_(params),
       published_(params.design == "published"),
       exact_derivative_(params.virtual_control_derivative == "exact"),
+      predict_held_(params.held_inputs == "predict"),
       n_(params.order()),
       ppc_(params.rho_min, params.rho_max),
       exponent_(2.0 * params.p - 1.0),
@@ -40,6 +41,9 @@ PpcBacksteppingController::PpcBacksteppingController(std::string name, const Par
 }
 
 void PpcBacksteppingController::reset() {
+  measurement_watch_.reset();
+  reference_watch_.reset();
+  last_innovation_ = 0.0;
   first_step_ = true;
   omega_ = Vec{};
   w_hat_.fill(0.0);
@@ -47,10 +51,34 @@ void PpcBacksteppingController::reset() {
   r_hat_ = params_.fault_compensation ? params_.r_hat_0 : 0.0;
 }
 
+namespace {
+
+// A reference sample `age` seconds old, carried forward along its own
+// derivatives (second order; y_d'' and mu'' held).
+msg::Reference extrapolated(const msg::Reference& r, double age) {
+  msg::Reference out = r;
+  const double half_age2 = 0.5 * age * age;
+  out.y_d(r.y_d() + r.y_d_dot() * age + r.y_d_ddot() * half_age2);
+  out.y_d_dot(r.y_d_dot() + r.y_d_ddot() * age);
+  out.mu(r.mu() + r.mu_dot() * age + r.mu_ddot() * half_age2);
+  out.mu_dot(r.mu_dot() + r.mu_ddot() * age);
+  return out;
+}
+
+}  // namespace
+
 StepStatus PpcBacksteppingController::step(const StepContext& ctx) {
-  const msg::Reference& ref = reference_.get();
-  const double y = measurement_.get().y();
   const auto& x_hat = estimate_.get().x_hat();
+  const msg::Measurement& m = measurement_.get();
+  const bool new_measurement = measurement_watch_.arrived(m.header().step());
+  const double y = (!new_measurement && predict_held_) ? x_hat[0] + last_innovation_ : m.y();
+  if (new_measurement) last_innovation_ = y - x_hat[0];
+  const msg::Reference& received = reference_.get();
+  const bool new_reference = reference_watch_.arrived(received.header().step());
+  msg::Reference& ref = reference_now_;
+  ref = (!new_reference && predict_held_)
+            ? extrapolated(received, static_cast<double>(ctx.step - received.header().step()) * ctx.base_period)
+            : received;
   const Params& P = params_;
   const double h = P.h_bar;
   const std::size_t n = n_;

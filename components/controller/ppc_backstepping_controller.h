@@ -40,6 +40,15 @@
 //          kappa is unused. The published n = 4 design would need up to the third
 //          derivative of W_hat-dependent virtual controls and is not offered exact.
 //
+// held_inputs: predict (default) - an input without a new sample this step
+// (lost, late, from a slower producer: runtime/new_sample.h) is predicted,
+// not used as if current: the measurement as y = x_hat_1 + e_1 of the last
+// step that had one (the old y moved along with the estimate), the reference
+// along the derivatives it carries over its age dt:
+//   y_d + y_d' dt + y_d'' dt^2/2, y_d' + y_d'' dt (and mu alike).
+// reuse: the old samples as they are. Identical whenever every sample
+// arrives; measured in docs/faults.md, "Held samples".
+//
 // fault_compensation: false freezes varpi_hat = varpi_hat_0 and r_hat = 0
 // (the paper's "fuzzy control without fault-tolerant technology").
 // Controller states advance by one period after each step: filters exactly
@@ -54,6 +63,7 @@
 #include "controller/first_virtual_control.h"
 #include "runtime/component.h"
 #include "runtime/config.h"
+#include "runtime/new_sample.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -85,6 +95,7 @@ class PpcBacksteppingController final : public Component {
     double varpi_min = 1.0;                     // projection bound (relative_degree_2 only)
     double rho_min = 1.0;
     double rho_max = 1.0;
+    std::string held_inputs = "predict";        // predict | reuse: inputs without a new sample this step
 
     template <class V>
     void visit(V& v) {
@@ -109,6 +120,7 @@ class PpcBacksteppingController final : public Component {
       v("varpi_min", varpi_min, non_negative());
       v("rho_min", rho_min, positive());
       v("rho_max", rho_max, positive());
+      v("held_inputs", held_inputs, one_of({"predict", "reuse"}));
     }
     void validate(const ConfigLocation& where) const;
     std::size_t order() const { return design == "published" ? 4 : 2; }
@@ -124,6 +136,7 @@ class PpcBacksteppingController final : public Component {
   Params params_;
   bool published_;
   bool exact_derivative_;  // virtual_control_derivative: exact
+  bool predict_held_;      // held_inputs: predict
   std::size_t n_;
   control::PpcTransform ppc_;
   double exponent_;  // 2p - 1
@@ -131,6 +144,9 @@ class PpcBacksteppingController final : public Component {
 
   // Controller state (advanced after each step).
   bool first_step_ = true;
+  NewSampleWatch measurement_watch_, reference_watch_;
+  double last_innovation_ = 0.0;  // e_1 of the last step with a new measurement
+  msg::Reference reference_now_;   // this step's reference (received, or extrapolated): no allocation per step
   Vec omega_{};                                   // omega_i in omega_[i-1], i = 2..n
   std::array<double, kMaxOrder * kRules> w_hat_{};  // row i-1: W_hat_i
   double varpi_hat_ = 0;

@@ -22,6 +22,14 @@
 // adaptive laws; the weights reach the observer over a delayed edge).
 // x_hat(0) is configured; x_hat(k) integrates over [t_{k-1}, t_k] with
 // y(k), u(k-1) and W_hat(k-1) held, by `substeps` RK4 steps.
+//
+// held_inputs: predict (default) - a step without a new measurement (lost,
+// late, or from a slower sensor: runtime/new_sample.h) uses the prediction
+// y = x_hat_1 + e_1 of the last step that had one, i.e. the old measurement
+// moved along with the estimate, instead of the old y as if it were current:
+// with k_2 = 3600 a y a few periods old drives x_hat_2 away (measured in
+// docs/faults.md, "Held samples"). reuse: the old y as it is. Identical
+// whenever every measurement arrives.
 
 #include <array>
 #include <string>
@@ -30,6 +38,7 @@
 #include "control_math/fuzzy_basis.h"
 #include "runtime/component.h"
 #include "runtime/config.h"
+#include "runtime/new_sample.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -46,6 +55,7 @@ class FuzzyObserverComponent final : public Component {
     double h_bar = 20.0 / 5.6;                    // known control gain mu/J_eq (Table 1)
     int64_t substeps = 1;
     std::string torque_input = "applied";         // applied (u, eq. 20) | commanded (u_m)
+    std::string held_inputs = "predict";          // predict | reuse: a step without a new measurement
 
     template <class V>
     void visit(V& v) {
@@ -55,6 +65,7 @@ class FuzzyObserverComponent final : public Component {
       v("h_bar", h_bar, positive());
       v("substeps", substeps, int_between(1, 10000));
       v("torque_input", torque_input, one_of({"applied", "commanded"}));
+      v("held_inputs", held_inputs, one_of({"predict", "reuse"}));
     }
     void validate(const ConfigLocation& where) const;
   };
@@ -70,8 +81,11 @@ class FuzzyObserverComponent final : public Component {
  private:
   Params params_;
   std::size_t n_;
+  bool predict_held_;  // held_inputs: predict
   Vec gains_{};
   Vec x_hat_{};
+  NewSampleWatch measurement_watch_;
+  double last_innovation_ = 0.0;  // e_1 of the last step with a new measurement
   InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
   // One of the two, by torque_input.
   InputPort<msg::Actuation>* actuation_ = nullptr;

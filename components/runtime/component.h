@@ -212,6 +212,7 @@ struct StepContext {
   int64_t step = 0;       // k
   double time = 0;        // t_k = k * period, seconds
   double period = 0;      // this component's period (base period * every), seconds
+  double base_period = 0; // the deployment's period T: a sample of step j is (k - j) T old at step k
 };
 
 class Component {

@@ -171,7 +171,8 @@ bool step_once(GraphNode& node, int64_t k, int64_t period_ns, StepMode& mode, Ru
     case StepMode::Fetch::kReady: break;
   }
   const StepContext ctx{k, static_cast<double>(k * period_ns) * 1e-9,
-                        static_cast<double>(period_ns) * 1e-9 * static_cast<double>(every)};
+                        static_cast<double>(period_ns) * 1e-9 * static_cast<double>(every),
+                        static_cast<double>(period_ns) * 1e-9};
   mode.begin_compute(node);
   bool threw = false;
   const StepStatus status = call_step(c, ctx, failure, threw);

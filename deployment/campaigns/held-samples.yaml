@@ -1,0 +1,39 @@
+# Held samples (docs/faults.md, "Held samples"): how long the section 5 loop
+# survives bursts of samples that never arrive - the network lost them, or in
+# real time they came after the consumer's deadline - when the observer and
+# the controller reuse the last sample they got as if it were current, against
+# predicting it (`held_inputs: predict`, the default). Bursts are Poisson
+# onsets, 10 per second from t = 1 s, of exponential length with the given
+# mean, on the measurement (the sensor's y, to the observer and the
+# controller) or on the reference (to the controller); 10 seeds each.
+# 4 variants (2 topics x reuse / predict) x 5 burst lengths x 10 repeats + 4
+# golden runs = 204 runs.
+name: held-samples
+description: Bursts of lost measurement / reference samples, held by the consumers, reused or predicted
+base: ../paper.yaml
+set:
+  components.plant.params.substeps: 5       # as in fault-tolerance.yaml
+  faults.lost:
+    kind: communication.drop
+    target: measurement
+    consumers: [observer, controller]
+    schedule: {random: {rate: 10.0, mean_duration: 0.004, start: 1.0}}
+variants:
+  measurement_predict: {}                   # the default (paper.yaml)
+  measurement_reuse:
+    components.observer.params.held_inputs: reuse
+    components.controller.params.held_inputs: reuse
+  reference_predict:
+    faults.lost.target: reference
+    faults.lost.consumers: [controller]
+  reference_reuse:
+    faults.lost.target: reference
+    faults.lost.consumers: [controller]
+    components.controller.params.held_inputs: reuse
+axes:
+  burst: {path: faults.lost.schedule.random.mean_duration, values: [0.002, 0.004, 0.008, 0.016, 0.032]}
+sampling: grid
+repeat: 10
+golden: true
+keep: metrics
+report: {x: burst}
