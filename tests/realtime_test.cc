@@ -93,6 +93,35 @@ TEST(Realtime, TimingFaultsProduceTheOverrunsAndSkippedStepsTheyInject) {
   std::filesystem::remove_all(dir);
 }
 
+// A late sensor in real time (docs/faults.md, "Held samples"): bursts of
+// skipped sensor steps leave the observer and the controller the measurement
+// they had. Predicted (held_inputs: predict, the default) the loop stays in
+// its funnel; reused as if current, the same bursts throw it out (at 7.8 s
+// here, run after run: the skip schedule is the seed's).
+TEST(Realtime, BurstsOfSkippedSensorStepsThrowOutTheLoopThatReusesHeldMeasurementsNotTheOneThatPredictsThem) {
+  auto run = [](const std::string& held_inputs) {
+    const Deployment d = testing::load_repo_deployment(
+        "paper.yaml",
+        {{"mode", "realtime"},
+         set_duration(10.0),
+         {"faults.late_sensor",
+          "{kind: timing.skip, target: sensor, schedule: {random: {rate: 10, mean_duration: 0.012, start: 1}}}"},
+         {"components.observer.params.held_inputs", held_inputs},
+         {"components.controller.params.held_inputs", held_inputs}});
+    const std::string dir = testing::make_temp_dir("rt_held_" + held_inputs);
+    run_deployment(d, builtin_components(), RunOptions{dir, {}, nullptr});
+    auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
+    std::filesystem::remove_all(dir);
+    return summary;
+  };
+  const auto predicted = run("predict");
+  EXPECT_EQ(predicted["verdict"], "held");
+  EXPECT_EQ(predicted["steps_completed"], 10000);
+  EXPECT_GT(predicted["realtime"]["sensor"]["skipped_steps"].get<int64_t>(), 500);
+  const auto reused = run("reuse");
+  EXPECT_EQ(reused["verdict"], "diverged") << "the bursts no longer break the loop that reuses: the test shows nothing";
+}
+
 // On the 3-process split (paper-hil.yaml, robust enough at 1 kHz on 2 cores,
 // see docs/distributed.md): the ECU process dies, the rig goes on.
 // Waits (30 s at most) until the recorder has written rows (1024-row chunks
