@@ -114,6 +114,7 @@ add_library(sbw_distributed STATIC
   app/participant_ports.cc
   app/output_log.cc
   app/process_planner.cc
+  app/lookahead_gates.cc
   app/recorded_topics.cc
   app/replay.cc
   app/result_merge.cc

@@ -461,6 +461,51 @@ TEST(Distributed, AfterRunProcessesAreThoseNoOtherProcessReadsFromAndTheirProduc
   EXPECT_TRUE(after_run_processes(live, map_topics(live, builtin_components())).empty());
 }
 
+// Lockstep's lookahead (app/lookahead_gates.h): a process waits for a peer's
+// progress only if that peer reads its topics and no path of topics from the
+// peer back to it holds it within `lookahead` steps. In the paper's loop every
+// process but the reference is held by its inputs (the plant's actuation is
+// one delayed edge behind the chain); the recorder reads everything and is
+// read by no one, so everyone waits for it while it is on the network. Only
+// the processes someone waits for report progress. With the smallest
+// lookahead the run still gives the bits of one process.
+TEST(Distributed, OnlyProcessesTheirInputsDoNotHoldBackWaitForPeerProgressAndTheBitsStay) {
+  auto plans = [](const Overrides& o) {
+    const Deployment d =
+        load_deployment(testing::repo_deployment_path("paper-distributed.yaml"), builtin_components(), o);
+    std::map<std::string, ProcessPlan> out;
+    for (const std::string& p : d.processes()) out[p] = plan_process(d, builtin_components(), p).plan;
+    return out;
+  };
+  auto sorted = [](std::vector<std::string> v) {
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  const auto after_run = plans({Override("dds.observers", "after_run")});
+  EXPECT_EQ(after_run.at("reference").lookahead_peers, std::vector<std::string>{"controller"});
+  for (const char* p : {"plant", "sensor", "observer", "controller", "fault_injector"})
+    EXPECT_TRUE(after_run.at(p).lookahead_peers.empty()) << p;
+  for (const auto& [name, plan] : after_run)
+    if (name != "recorder") EXPECT_EQ(plan.reports_progress, name == "controller") << name;
+
+  const auto live = plans({});
+  EXPECT_EQ(sorted(live.at("reference").lookahead_peers), (std::vector<std::string>{"controller", "recorder"}));
+  for (const char* p : {"plant", "sensor", "observer", "controller", "fault_injector"})
+    EXPECT_EQ(live.at(p).lookahead_peers, std::vector<std::string>{"recorder"}) << p;
+  EXPECT_TRUE(live.at("recorder").lookahead_peers.empty());
+  for (const auto& [name, plan] : live)
+    EXPECT_EQ(plan.reports_progress, name == "controller" || name == "recorder") << name;
+
+  // A lookahead of 1: the reference may lead the controller by one step only.
+  const std::string local = one_process_recording(testing::repo_deployment_path("paper.yaml"), 5.0);
+  Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 43,
+                    {"--duration", "5", "--set", "dds.implementation=cyclonedds", "--set", "dds.observers=after_run",
+                     "--set", "dds.lookahead=1"});
+  ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;
+  EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") == local) << "recordings differ";
+  std::filesystem::remove_all(l.dir);
+}
+
 // After the run, on the logs: the recording of a lockstep run is the bits of
 // one process, with the recorder's process never on DDS, for seven processes
 // on Cyclone DDS and three on Fast DDS. The logs go once the recording has them.

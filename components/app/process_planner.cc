@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "app/lookahead_gates.h"
 #include "app/run.h"
 
 namespace sbw {
@@ -13,7 +14,11 @@ DeploymentTopics map_topics(const Deployment& d, const ComponentRegistry& regist
   for (ScheduledComponent& sc : build_components(d, registry, "")) {
     const Component& c = *sc.component;
     for (const OutputPortBase* o : c.outputs()) m.producer[o->topic()] = {c.name(), sc.every, &o->type()};
-    for (const InputPortBase* i : c.inputs()) m.readers[i->topic()].insert(c.name());
+    for (const InputPortBase* i : c.inputs()) {
+      m.readers[i->topic()].insert(c.name());
+      m.delay[{i->topic(), c.name()}] = i->delay() == Delay::kDelayed ? 1 : 0;
+    }
+    m.every[c.name()] = sc.every;
   }
   return m;
 }
@@ -75,6 +80,11 @@ ProcessAssignment plan_process(const Deployment& d, const ComponentRegistry& reg
   for (const std::string& p : d.processes())
     if (p != process && !after_run.count(p)) plan.peers.push_back({p, d.find_host(d.members(p).front()->host)->address, d.process_index(p)});
   for (const ComponentSpec* c : d.members(process)) a.components.push_back(c->name);
+  if (!a.after_run) {
+    const LookaheadGates gates = lookahead_gates(d, topics, after_run).at(process);
+    plan.lookahead_peers = gates.wait_for;
+    plan.reports_progress = gates.reports_progress;
+  }
 
   auto has_route = [&plan](const std::string& topic) {
     for (const TopicRoute& r : plan.routes)

@@ -24,6 +24,8 @@ struct DeploymentTopics {
   };
   std::map<std::string, Producer> producer;                 // topic -> producer
   std::map<std::string, std::set<std::string>> readers;     // topic -> reading components
+  std::map<std::pair<std::string, std::string>, int64_t> delay;  // (topic, reader) -> 0 same step, 1 delayed
+  std::map<std::string, int64_t> every;                     // component -> runs every N steps
 };
 
 DeploymentTopics map_topics(const Deployment& d, const ComponentRegistry& registry);

@@ -449,12 +449,14 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
       failure = RunOutcome::failure(FailureKind::kInterrupted, step, m.plan.self, "interrupted (stop requested)");
       return false;
     }
-    std::string behind;
-    for (const auto& [name, st] : m.peer_states)
+    std::string behind;  // of the peers whose progress bounds ours (the others: our inputs do)
+    for (const std::string& name : m.plan.lookahead_peers) {
+      const Impl::PeerState& st = m.peer_states[name];
       if (st.step < need && st.state == kRunning) {
         behind = name;
         break;
       }
+    }
     if (behind.empty()) return true;
     if (Clock::now() >= deadline) {
       failure = RunOutcome::failure(FailureKind::kPeerStalled, step, m.plan.self,
@@ -472,7 +474,9 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
 // only comes after this process's next sample. More often costs every peer
 // a wake-up per report (measured, 7 processes: every lookahead/4 steps 1,800
 // steps/s on Cyclone DDS, 800 on Fast DDS; every lookahead/2 2,600 and 1,340).
+// Only a process that some peer waits for reports (app/lookahead_gates.h).
 void DdsTransport::after_step(int64_t step) {
+  if (!impl_->plan.reports_progress) return;
   const int64_t every = std::max<int64_t>(1, impl_->settings.lookahead / 2);
   if (step % every == 0) impl_->publish_progress(step, kRunning, "");
 }

@@ -34,6 +34,11 @@ struct ProcessPlan {
   int index = 0;        // its position among the deployment's processes
   std::string address;  // this host's address
   std::vector<ProcessPeer> peers;  // every other process of the run
+  // Lockstep: the peers this process must not run `lookahead` steps ahead of
+  // (those its inputs do not hold back already), and whether any peer waits
+  // for this one's running progress reports (app/lookahead_gates.h).
+  std::vector<std::string> lookahead_peers;
+  bool reports_progress = true;
   std::vector<TopicRoute> routes;
   uint64_t run_id = 0;
   uint64_t deployment_hash = 0;
