@@ -474,9 +474,11 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
 // only comes after this process's next sample. More often costs every peer
 // a wake-up per report (measured, 7 processes: every lookahead/4 steps 1,800
 // steps/s on Cyclone DDS, 800 on Fast DDS; every lookahead/2 2,600 and 1,340).
-// Only a process that some peer waits for reports (app/lookahead_gates.h).
+// Only a process that some peer waits for reports (app/lookahead_gates.h),
+// and only in lockstep: a paced process waits for no one, and its peers learn
+// of its end or failure from its last report (finish) or its lost participant.
 void DdsTransport::after_step(int64_t step) {
-  if (!impl_->plan.reports_progress) return;
+  if (!impl_->plan.reports_progress || impl_->plan.realtime) return;
   const int64_t every = std::max<int64_t>(1, impl_->settings.lookahead / 2);
   if (step % every == 0) impl_->publish_progress(step, kRunning, "");
 }
