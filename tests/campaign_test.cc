@@ -274,6 +274,43 @@ TEST(CampaignRunner, KilledPartWayAndStartedAgainItStoresEveryRunExactlyOnceWith
   std::filesystem::remove_all(dir);
 }
 
+// A campaign over DDS (each run a `sbw launch` of its own) stores what the
+// same campaign stores run locally, golden deviation included: the golden
+// run's launch writes its trajectory, the others' launches compare with it.
+TEST(CampaignRunner, OverDdsItStoresTheResultsOfTheLocalCampaignGoldenDeviationIncluded) {
+  const std::string dir = testing::make_temp_dir("campaign_dds");
+  auto campaign_file = [&](const std::string& name, const std::string& transport) {
+    const std::string path = dir + "/" + name + ".yaml";
+    std::ofstream(path) << "base: " << testing::repo_deployment_path("paper-hil.yaml") << "\n"
+                        << "set: {duration: 6.0, components.plant.params.substeps: 5, dds.implementation: cyclonedds}\n"
+                           "axes: {u_k: {path: faults.paper.params.u_k, values: [5, 60]}}\n"
+                           "transport: "
+                        << transport << "\ndds: {max_parallel: 1, first_domain: 19}\n";
+    return path;
+  };
+  for (const char* transport : {"local", "dds"}) {
+    const std::string file = campaign_file(transport, transport);
+    const int status = testing::wait_process(
+        testing::start_process({SBW_BINARY, "campaign", file, "--out", dir + "/" + transport, "--no-report", "--quiet"},
+                               dir + "/" + transport + ".log"),
+        180);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << testing::read_file(dir + "/" + transport + ".log");
+  }
+  const auto local = results_without_timing(dir + "/local/" + campaign::kDatabaseFile);
+  const auto dds = results_without_timing(dir + "/dds/" + campaign::kDatabaseFile);
+  EXPECT_EQ(local.size(), 3u) << "a golden run and two points";
+  EXPECT_EQ(dds, local);
+  int compared = 0;
+  for (const campaign::RunRecord& r : campaign::RunStore(dir + "/dds/" + campaign::kDatabaseFile).runs()) {
+    ASSERT_TRUE(r.metrics.has_value()) << r.scenario_hash;
+    if (r.golden) continue;
+    EXPECT_GT(r.metrics->golden_deviation, 0.0) << "u_k " << r.point.at(0) << ": no golden deviation over DDS";
+    ++compared;
+  }
+  EXPECT_EQ(compared, 2);
+  std::filesystem::remove_all(dir);
+}
+
 // --- shards and merge ------------------------------------------------------------------------
 
 TEST(CampaignRunner, ThreeShardsMergedEqualTheWholeCampaignAndAShardOfAnotherCampaignIsRefused) {

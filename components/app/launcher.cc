@@ -85,10 +85,17 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   for (const std::string& process : d.processes()) {
     const std::vector<const ComponentSpec*> members = d.members(process);
     if (!options.host.empty() && members.front()->host != options.host) continue;
+    // The trajectory files go to every process: the one with run_metrics uses them.
+    std::vector<std::string> trajectory_args;
+    if (!options.golden.empty()) trajectory_args.insert(trajectory_args.end(), {"--golden", options.golden});
+    if (!options.save_trajectory.empty())
+      trajectory_args.insert(trajectory_args.end(), {"--save-trajectory", options.save_trajectory});
     if (after_run.count(process)) {
       after_children.push_back({process,
                                 {options.executable, "process", process, "--deployment", resolved, "--out",
                                  options.out_dir, "--run-nonce", std::to_string(nonce), "--quiet"}});
+      after_children.back().argv.insert(after_children.back().argv.end(), trajectory_args.begin(),
+                                        trajectory_args.end());
       after_result_files.push_back(options.out_dir + "/" + kProcessDir + "/" + process + ".json");
       continue;
     }
@@ -99,6 +106,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
     // (the reporter's progress lines would break it); in a log, both.
     const bool status_in_place = d.mode == "realtime" && options.status_line && ::isatty(STDERR_FILENO) == 1;
     if (process != reporter || status_in_place) child.argv.push_back("--quiet");
+    child.argv.insert(child.argv.end(), trajectory_args.begin(), trajectory_args.end());
     if (!options.live.empty() && process == live_process) {
       child.argv.push_back("--live");
       child.argv.push_back(options.live);

@@ -29,6 +29,9 @@ struct LaunchOptions {
   std::string live;
   // A real-time run prints a live status line (step, deadline misses, worst input age).
   bool status_line = false;
+  // The metrics component's trajectory files (--golden, --save-trajectory),
+  // given to every process: the one that holds run_metrics uses them.
+  std::string golden, save_trajectory;
 };
 
 struct LaunchReport {

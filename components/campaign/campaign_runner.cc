@@ -137,7 +137,7 @@ CampaignReport run_campaign(const CampaignSpec& c, const ComponentRegistry& regi
     if (!r.golden || !variants_here.count(r.variant)) continue;
     const std::string hash = scenario_of(r, ctx);
     golden_of[r.variant] = hash;
-    const bool need_file = c.transport == "local" && !std::filesystem::exists(golden_file(ctx, hash));
+    const bool need_file = !std::filesystem::exists(golden_file(ctx, hash));
     if (need_file || (own.count(r.index) && !stored.count(hash))) golden_jobs.push_back(r.index);
   }
   std::vector<int64_t> jobs;
@@ -159,7 +159,7 @@ CampaignReport run_campaign(const CampaignSpec& c, const ComponentRegistry& regi
     const std::string hash = fmt::format("{:016x}", d.scenario_hash);
     if (stored.count(hash) && !(r.golden && !std::filesystem::exists(golden_file(ctx, hash)))) return "skip " + hash;
     auto g = golden_of.find(r.variant);
-    const std::string golden = !r.golden && c.golden && g != golden_of.end() && c.transport == "local" ? g->second : "";
+    const std::string golden = !r.golden && c.golden && g != golden_of.end() ? g->second : "";
     return to_line(execute_run(r, d, mine_ctx, golden));
   });
   RunStore store(db, c);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <vector>
 
 #include "app/result_json.h"
 #include "app/run.h"
@@ -35,8 +36,11 @@ void fill_outcome(RunRecord& r, const RunOutcome& o, const RunResults& results) 
   r.metrics = results.metrics;
 }
 
-// transport: dds: the run as a launch of its own, on the worker's own domain.
-void launch_over_dds(RunRecord& r, const Deployment& d, const RunContext& ctx, const std::string& dir) {
+// transport: dds: the run as a launch of its own, on the worker's own domain;
+// the golden trajectory written (`save_trajectory`) or compared with (`golden`)
+// by its metrics component, as in a local run.
+void launch_over_dds(RunRecord& r, const Deployment& d, const RunContext& ctx, const std::string& dir,
+                     const std::string& save_trajectory, const std::string& golden) {
   std::filesystem::create_directories(dir);
   const std::string file = dir + "/deployment.yaml";
   std::ofstream(file) << d.resolved_yaml;
@@ -46,8 +50,13 @@ void launch_over_dds(RunRecord& r, const Deployment& d, const RunContext& ctx, c
     const std::string log = dir + "/launch.log";
     std::freopen(log.c_str(), "w", stdout);
     std::freopen(log.c_str(), "a", stderr);
-    execl(ctx.executable.c_str(), ctx.executable.c_str(), "launch", file.c_str(), "--out", dir.c_str(), "--domain-id",
-          domain.c_str(), "--quiet", static_cast<char*>(nullptr));
+    std::vector<std::string> args = {ctx.executable, "launch", file, "--out", dir, "--domain-id", domain, "--quiet"};
+    if (!save_trajectory.empty()) args.insert(args.end(), {"--save-trajectory", save_trajectory});
+    if (!golden.empty()) args.insert(args.end(), {"--golden", golden});
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(ctx.executable.c_str(), argv.data());
     _exit(127);
   }
   int status = 0;
@@ -100,20 +109,23 @@ RunRecord execute_run(const RunSpec& run, const Deployment& d, const RunContext&
   r.shard = ctx.shard;
   const CampaignSpec& c = *ctx.campaign;
   const std::string recording_dir = ctx.out_dir + "/recordings/" + r.scenario_hash;
+  std::string save_trajectory, golden;
+  if (run.golden) {
+    std::filesystem::create_directories(ctx.out_dir + "/golden");
+    save_trajectory = golden_file(ctx, r.scenario_hash);
+  } else if (!golden_hash.empty()) {
+    golden = golden_file(ctx, golden_hash);
+  }
   if (c.transport == "dds") {
-    launch_over_dds(r, d, ctx, recording_dir);
+    launch_over_dds(r, d, ctx, recording_dir, save_trajectory, golden);
     if (c.keep != CampaignSpec::Keep::kAll && !(c.keep == CampaignSpec::Keep::kFailures && r.verdict != "held"))
       std::filesystem::remove_all(recording_dir);
     else
       r.recording = recording_dir;
   } else {
     RunOptions options;
-    if (run.golden) {
-      std::filesystem::create_directories(ctx.out_dir + "/golden");
-      options.files["save_trajectory"] = golden_file(ctx, r.scenario_hash);
-    } else if (!golden_hash.empty()) {
-      options.files["golden"] = golden_file(ctx, golden_hash);
-    }
+    if (!save_trajectory.empty()) options.files["save_trajectory"] = save_trajectory;
+    if (!golden.empty()) options.files["golden"] = golden;
     if (c.keep == CampaignSpec::Keep::kAll) options.out_dir = recording_dir;
     RunReport report = run_deployment(d, *ctx.registry, options);
     fill_outcome(r, report.outcome, report.results);

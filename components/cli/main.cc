@@ -67,7 +67,29 @@ struct RunArgs {
   bool is_process = false;
   uint64_t run_nonce = 0;  // launch/process/component: mixed into the run id (0: none / random per launch)
   std::string live;        // --live [ADDRESS:]PORT: the recorder serves a Foxglove live view
+  std::string golden, save_trajectory;  // the metrics component's trajectory files (campaigns)
 };
+
+// --golden and --save-trajectory on run, launch, component and process: the
+// run_metrics component's delta_f trajectory, as campaigns use it (not part
+// of the deployment: they change what is measured, not what runs).
+void add_trajectory_options(CLI::App& cmd, RunArgs& a) {
+  cmd.add_option("--golden", a.golden,
+                 "A trajectory written by --save-trajectory: summary.json's golden_deviation is the max "
+                 "|delta_f - its delta_f| over the run")
+      ->check(CLI::ExistingFile);
+  cmd.add_option("--save-trajectory", a.save_trajectory,
+                 "Write the run's delta_f, one double per step (the metrics component's), for --golden");
+}
+
+// The component files (BuildContext::files) these options give.
+std::map<std::string, std::string> component_files(const RunArgs& a) {
+  std::map<std::string, std::string> files;
+  if (!a.live.empty()) files["live"] = a.live;
+  if (!a.golden.empty()) files["golden"] = a.golden;
+  if (!a.save_trajectory.empty()) files["save_trajectory"] = a.save_trajectory;
+  return files;
+}
 
 // --live on run, launch, component and process (not part of the deployment:
 // watching a run does not change it, nor its hashes).
@@ -133,7 +155,7 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
                  d.dds.domain_id, a.out_dir);
   const sbw::LaunchReport r = sbw::launch_deployment(d, sbw::builtin_components(), sbw::builtin_transports(),
                                                      {a.out_dir, a.host, self_executable(), &g_stop, a.run_nonce, a.live,
-                                                      !a.quiet});
+                                                      !a.quiet, a.golden, a.save_trajectory});
   fmt::print("{}", sbw::summary_text(d, r.run));
   fmt::print("  launch to step 0: {:.3f} s\n", r.launch_to_step0_seconds);
   print_result_files(a.out_dir, r.run);
@@ -145,8 +167,7 @@ int cmd_component(const CLI::App& cmd, const RunArgs& a) {
   install_stop_handlers();
   return sbw::run_component_process(d, sbw::builtin_components(), sbw::builtin_transports(),
                                     {a.component, a.is_process, a.out_dir, !a.quiet, &g_stop, a.run_nonce,
-                                     a.live.empty() ? std::map<std::string, std::string>{}
-                                                    : std::map<std::string, std::string>{{"live", a.live}}});
+                                     component_files(a)});
 }
 
 // --out: a directory that can be made or already is one.
@@ -181,6 +202,7 @@ void add_process_options(CLI::App& cmd, RunArgs& a) {
       ->check(usable_output_directory());
   add_run_overrides(cmd, a);
   add_live_option(cmd, a);
+  add_trajectory_options(cmd, a);
 }
 
 int cmd_run(const CLI::App& cmd, const RunArgs& a) {
@@ -189,7 +211,7 @@ int cmd_run(const CLI::App& cmd, const RunArgs& a) {
   sbw::RunOptions options;
   options.out_dir = a.out_dir;
   options.stop = &g_stop;
-  if (!a.live.empty()) options.files["live"] = a.live;
+  options.files = component_files(a);
   if (!a.quiet)
     options.progress = [](int64_t done, int64_t total) {
       spdlog::info("step {}/{} ({:.0f} %)", done, total, 100.0 * static_cast<double>(done) / static_cast<double>(total));
@@ -309,6 +331,7 @@ int main(int argc, char** argv) {
   run->add_option("--out,-o", run_args.out_dir, "Output directory (created if missing)")->required()->check(usable_output_directory());
   add_run_overrides(*run, run_args);
   add_live_option(*run, run_args);
+  add_trajectory_options(*run, run_args);
 
   RunArgs launch_args;
   CLI::App* launch =
@@ -323,6 +346,7 @@ int main(int argc, char** argv) {
                      "same)");
   add_run_overrides(*launch, launch_args);
   add_live_option(*launch, launch_args);
+  add_trajectory_options(*launch, launch_args);
 
   RunArgs component_args;
   CLI::App* component = app.add_subcommand(
