@@ -230,6 +230,25 @@ TEST(Security, MissingOrForeignCredentialsAreNamed) {
       << e.log;
 }
 
+// The same secured deployment checked out at two paths (two hosts of one
+// run) has one deployment hash, although its security directory is made
+// absolute; each host would otherwise reject the other's samples. What the
+// security settings say still counts.
+TEST(Security, TheDeploymentHashDoesNotDependOnWhereTheSecurityFilesAre) {
+  const std::string dir = testing::make_temp_dir("secure_elsewhere");
+  fs::create_directories(dir + "/deployment");
+  fs::copy_file(testing::repo_deployment_path("paper-secure.yaml"), dir + "/deployment/paper-secure.yaml");
+  const Deployment here = load_deployment(testing::repo_deployment_path("paper-secure.yaml"), builtin_components());
+  const Deployment there = load_deployment(dir + "/deployment/paper-secure.yaml", builtin_components());
+  EXPECT_NE(here.dds.security.resolved_directory, there.dds.security.resolved_directory);
+  EXPECT_EQ(here.hash, there.hash);
+  EXPECT_EQ(here.run_id, there.run_id);
+  const Deployment signed_only = load_deployment(testing::repo_deployment_path("paper-secure.yaml"),
+                                                 builtin_components(), {Override("dds.security.protection", "sign")});
+  EXPECT_NE(signed_only.hash, here.hash);
+  fs::remove_all(dir);
+}
+
 TEST(SecurityInit, PermissionsFollowTheWiringAndAnExistingCaIsKept) {
   const std::string sec = init_into("secure_wiring");
   const std::string plant = testing::read_file(sec + "/plant.permissions.xml");

@@ -477,7 +477,12 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   }
 
   d.resolved_yaml = emit_resolved(top, d.hosts, d.components, d.faults);
-  d.hash = fnv1a64(d.resolved_yaml);
+  // The hash leaves out where the security files are (made absolute above):
+  // one deployment checked out at two paths - two hosts of one run - must
+  // agree on it, or each rejects the other's samples as another deployment's.
+  TopLevel hashed = top;
+  hashed.dds.security.directory = "-";
+  d.hash = fnv1a64(emit_resolved(hashed, d.hosts, d.components, d.faults));
   d.scenario_text = scenario_text(top, d.components, d.faults);
   d.scenario_hash = fnv1a64(d.scenario_text);
   d.run_id = mix64(d.hash ^ static_cast<uint64_t>(d.seed));
