@@ -52,6 +52,20 @@ TEST(HeldSamples, APredictedReferenceKeepsTheLoopInTheFunnelThroughBurstsThatARe
   expect_held_vs_diverged({lost_bursts("reference", "[controller]", 0.016)});
 }
 
+// The ADRC baseline predicts the same way, from its extended state
+// observer: y = z1 + (y - z1) of the last step that had a measurement.
+TEST(HeldSamples, TheAdrcBaselinePredictedKeepsTheFunnelThroughBurstsThatReusedThrowItOutOf) {
+  const std::string adrc = "{type: adrc_controller, params: {controller_bandwidth: 40.0, observer_bandwidth: 160.0, "
+                           "eso_substeps: 10, held_inputs: ";
+  const Override fault = lost_bursts("measurement", "[controller]", 0.008);
+  const testing::FinishedRun predicted = run({{"components.controller", adrc + "predict}}"}, fault});
+  const testing::FinishedRun reused = run({{"components.controller", adrc + "reuse}}"}, fault});
+  EXPECT_EQ(predicted.summary["verdict"], "held");
+  EXPECT_LT(predicted.summary["max_funnel_ratio"].get<double>(), 1.0);
+  EXPECT_NE(reused.summary["verdict"], "held") << "the bursts no longer throw the reusing ADRC out: the test shows nothing";
+  EXPECT_GT(reused.summary["max_funnel_ratio"].get<double>(), 1.0);
+}
+
 // A held measurement is the last one moved along with the estimate: at a
 // held step j the observer integrates with y = x_hat_1(j-1) + e_1(k0), k0 the
 // last step with a new measurement, and publishes e_1(j) = y - x_hat_1(j).

@@ -16,9 +16,18 @@
 //   u_m = sat((u0 - z3) / b0, +-u_max)
 // The ESO integrates its own command over each period by `eso_substeps`
 // explicit Euler steps (w_o T = 0.16 at the defaults: stable).
+//
+// held_inputs: predict (default) - a step without a new measurement
+// (runtime/new_sample.h) uses y = z1 + (y - z1) of the last step that had
+// one, a step without a new reference carries it along its derivatives
+// (controller/held_reference.h); reuse: the old samples as they are. The
+// same bits whenever every sample arrives (docs/faults.md, "Held samples").
 
 #include "runtime/component.h"
+#include <string>
+
 #include "runtime/config.h"
+#include "runtime/new_sample.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -31,6 +40,7 @@ class AdrcController final : public Component {
     double observer_bandwidth = 160.0;   // w_o [rad/s]
     int64_t eso_substeps = 10;
     double torque_limit = 0.0;     // [N m]; 0 = none
+    std::string held_inputs = "predict";  // predict | reuse: inputs without a new sample this step
 
     template <class V>
     void visit(V& v) {
@@ -39,6 +49,7 @@ class AdrcController final : public Component {
       v("observer_bandwidth", observer_bandwidth, positive());
       v("eso_substeps", eso_substeps, int_between(1, 10000));
       v("torque_limit", torque_limit, non_negative());
+      v("held_inputs", held_inputs, one_of({"predict", "reuse"}));
     }
   };
 
@@ -48,8 +59,12 @@ class AdrcController final : public Component {
 
  private:
   Params params_;
+  bool predict_held_;
   bool first_ = true;
   double z1_ = 0, z2_ = 0, z3_ = 0;  // ESO: angle, rate, total disturbance
+  NewSampleWatch measurement_watch_, reference_watch_;
+  double last_innovation_ = 0.0;  // y - z1 of the last step with a new measurement
+  msg::Reference reference_now_;
   InputPort<msg::Reference>& reference_ = declare_input<msg::Reference>("reference", Delay::kSameStep);
   InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
   OutputPort<msg::ActuatorCommand>& out_ = declare_output<msg::ActuatorCommand>("command");

@@ -1,5 +1,7 @@
 #include "controller/ppc_backstepping_controller.h"
 
+#include "controller/held_reference.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -51,22 +53,6 @@ void PpcBacksteppingController::reset() {
   r_hat_ = params_.fault_compensation ? params_.r_hat_0 : 0.0;
 }
 
-namespace {
-
-// A reference sample `age` seconds old, carried forward along its own
-// derivatives (second order; y_d'' and mu'' held).
-msg::Reference extrapolated(const msg::Reference& r, double age) {
-  msg::Reference out = r;
-  const double half_age2 = 0.5 * age * age;
-  out.y_d(r.y_d() + r.y_d_dot() * age + r.y_d_ddot() * half_age2);
-  out.y_d_dot(r.y_d_dot() + r.y_d_ddot() * age);
-  out.mu(r.mu() + r.mu_dot() * age + r.mu_ddot() * half_age2);
-  out.mu_dot(r.mu_dot() + r.mu_ddot() * age);
-  return out;
-}
-
-}  // namespace
-
 StepStatus PpcBacksteppingController::step(const StepContext& ctx) {
   const auto& x_hat = estimate_.get().x_hat();
   const msg::Measurement& m = measurement_.get();
@@ -77,7 +63,7 @@ StepStatus PpcBacksteppingController::step(const StepContext& ctx) {
   const bool new_reference = reference_watch_.arrived(received.header().step());
   msg::Reference& ref = reference_now_;
   ref = (!new_reference && predict_held_)
-            ? extrapolated(received, static_cast<double>(ctx.step - received.header().step()) * ctx.base_period)
+            ? extrapolated_reference(received, static_cast<double>(ctx.step - received.header().step()) * ctx.base_period)
             : received;
   const Params& P = params_;
   const double h = P.h_bar;

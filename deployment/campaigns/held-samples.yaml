@@ -6,8 +6,9 @@
 # onsets, 10 per second from t = 1 s, of exponential length with the given
 # mean, on the measurement (the sensor's y, to the observer and the
 # controller) or on the reference (to the controller); 10 seeds each.
-# 4 variants (2 topics x reuse / predict) x 5 burst lengths x 10 repeats + 4
-# golden runs = 204 runs.
+# The ADRC baseline the same way (its extended state observer predicts).
+# 8 variants (2 controllers x 2 topics x reuse / predict) x 5 burst lengths x
+# 10 repeats + 8 golden runs = 408 runs.
 name: held-samples
 description: Bursts of lost measurement / reference samples, held by the consumers, reused or predicted
 base: ../paper.yaml
@@ -30,6 +31,20 @@ variants:
     faults.lost.target: reference
     faults.lost.consumers: [controller]
     components.controller.params.held_inputs: reuse
+  adrc_measurement_predict:
+    components.controller: {type: adrc_controller, params: {controller_bandwidth: 40.0, observer_bandwidth: 160.0, eso_substeps: 10}}
+    faults.lost.consumers: [controller]
+  adrc_measurement_reuse:
+    components.controller: {type: adrc_controller, params: {controller_bandwidth: 40.0, observer_bandwidth: 160.0, eso_substeps: 10, held_inputs: reuse}}
+    faults.lost.consumers: [controller]
+  adrc_reference_predict:
+    components.controller: {type: adrc_controller, params: {controller_bandwidth: 40.0, observer_bandwidth: 160.0, eso_substeps: 10}}
+    faults.lost.target: reference
+    faults.lost.consumers: [controller]
+  adrc_reference_reuse:
+    components.controller: {type: adrc_controller, params: {controller_bandwidth: 40.0, observer_bandwidth: 160.0, eso_substeps: 10, held_inputs: reuse}}
+    faults.lost.target: reference
+    faults.lost.consumers: [controller]
 axes:
   burst: {path: faults.lost.schedule.random.mean_duration, values: [0.002, 0.004, 0.008, 0.016, 0.032]}
 sampling: grid
