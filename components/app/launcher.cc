@@ -82,14 +82,14 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
                                   live_process));
   std::vector<ChildSpec> children, after_children;
   std::vector<std::string> result_files, after_result_files;
+  // The trajectory files go to every process: the one with run_metrics uses them.
+  std::vector<std::string> trajectory_args;
+  if (!options.golden.empty()) trajectory_args.insert(trajectory_args.end(), {"--golden", options.golden});
+  if (!options.save_trajectory.empty())
+    trajectory_args.insert(trajectory_args.end(), {"--save-trajectory", options.save_trajectory});
   for (const std::string& process : d.processes()) {
     const std::vector<const ComponentSpec*> members = d.members(process);
     if (!options.host.empty() && members.front()->host != options.host) continue;
-    // The trajectory files go to every process: the one with run_metrics uses them.
-    std::vector<std::string> trajectory_args;
-    if (!options.golden.empty()) trajectory_args.insert(trajectory_args.end(), {"--golden", options.golden});
-    if (!options.save_trajectory.empty())
-      trajectory_args.insert(trajectory_args.end(), {"--save-trajectory", options.save_trajectory});
     if (after_run.count(process)) {
       after_children.push_back({process,
                                 {options.executable, "process", process, "--deployment", resolved, "--out",

@@ -2,34 +2,28 @@
 
 #include <algorithm>
 
-#include "controller/held_reference.h"
-
 namespace sbw {
 
 AdrcController::AdrcController(std::string name, const Params& params, const BuildContext&)
-    : Component(std::move(name)), params_(params), predict_held_(params.held_inputs == "predict") {}
+    : Component(std::move(name)),
+      params_(params),
+      held_measurement_(params.held_inputs == "predict"),
+      held_reference_(params.held_inputs == "predict") {}
 
 void AdrcController::reset() {
-  measurement_watch_.reset();
-  reference_watch_.reset();
-  last_innovation_ = 0.0;
+  held_measurement_.reset();
+  held_reference_.reset();
   first_ = true;
   z1_ = z2_ = z3_ = 0;
 }
 
 StepStatus AdrcController::step(const StepContext& ctx) {
   const Params& P = params_;
-  const msg::Reference& received = reference_.get();
-  const bool new_reference = reference_watch_.arrived(received.header().step());
-  const msg::Reference& ref = reference_now_ =
-      (!new_reference && predict_held_)
-          ? extrapolated_reference(received, static_cast<double>(ctx.step - received.header().step()) * ctx.base_period)
-          : received;
+  const msg::Reference& ref = held_reference_.at(reference_.get(), ctx);
   const msg::Measurement& m = measurement_.get();
-  const bool new_measurement = measurement_watch_.arrived(m.header().step());
   if (first_) z1_ = m.y();  // start the observer on the measurement
-  const double y = (!new_measurement && predict_held_) ? z1_ + last_innovation_ : m.y();
-  if (new_measurement) last_innovation_ = y - z1_;
+  const double y = held_measurement_.y(m, z1_);
+  held_measurement_.remember_innovation(y - z1_);
   const double wc = P.controller_bandwidth;
   const double u0 = wc * wc * (ref.y_d() - z1_) + 2.0 * wc * (ref.y_d_dot() - z2_) + ref.y_d_ddot();
   double u = (u0 - z3_) / P.b0;

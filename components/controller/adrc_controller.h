@@ -18,16 +18,16 @@
 // explicit Euler steps (w_o T = 0.16 at the defaults: stable).
 //
 // held_inputs: predict (default) - a step without a new measurement
-// (runtime/new_sample.h) uses y = z1 + (y - z1) of the last step that had
-// one, a step without a new reference carries it along its derivatives
-// (controller/held_reference.h); reuse: the old samples as they are. The
+// (runtime/held_inputs.h) uses y = z1 + (y - z1) of the last step that had
+// one, a step without a new reference carries it along its derivatives;
+// reuse: the old samples as they are. The
 // same bits whenever every sample arrives (docs/faults.md, "Held samples").
 
-#include "runtime/component.h"
 #include <string>
 
+#include "runtime/component.h"
 #include "runtime/config.h"
-#include "runtime/new_sample.h"
+#include "runtime/held_inputs.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -59,12 +59,10 @@ class AdrcController final : public Component {
 
  private:
   Params params_;
-  bool predict_held_;
   bool first_ = true;
   double z1_ = 0, z2_ = 0, z3_ = 0;  // ESO: angle, rate, total disturbance
-  NewSampleWatch measurement_watch_, reference_watch_;
-  double last_innovation_ = 0.0;  // y - z1 of the last step with a new measurement
-  msg::Reference reference_now_;
+  HeldMeasurement held_measurement_;  // held_inputs
+  HeldReference held_reference_;
   InputPort<msg::Reference>& reference_ = declare_input<msg::Reference>("reference", Delay::kSameStep);
   InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
   OutputPort<msg::ActuatorCommand>& out_ = declare_output<msg::ActuatorCommand>("command");

@@ -1,7 +1,5 @@
 #include "controller/ppc_backstepping_controller.h"
 
-#include "controller/held_reference.h"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -34,18 +32,18 @@ PpcBacksteppingController::PpcBacksteppingController(std::string name, const Par
       params_(params),
       published_(params.design == "published"),
       exact_derivative_(params.virtual_control_derivative == "exact"),
-      predict_held_(params.held_inputs == "predict"),
       n_(params.order()),
       ppc_(params.rho_min, params.rho_max),
       exponent_(2.0 * params.p - 1.0),
-      first_step_gains_{params.c[0], params.k_psi, 2.0 * params.p - 1.0} {
+      first_step_gains_{params.c[0], params.k_psi, 2.0 * params.p - 1.0},
+      held_measurement_(params.held_inputs == "predict"),
+      held_reference_(params.held_inputs == "predict") {
   reset();
 }
 
 void PpcBacksteppingController::reset() {
-  measurement_watch_.reset();
-  reference_watch_.reset();
-  last_innovation_ = 0.0;
+  held_measurement_.reset();
+  held_reference_.reset();
   first_step_ = true;
   omega_ = Vec{};
   w_hat_.fill(0.0);
@@ -55,16 +53,9 @@ void PpcBacksteppingController::reset() {
 
 StepStatus PpcBacksteppingController::step(const StepContext& ctx) {
   const auto& x_hat = estimate_.get().x_hat();
-  const msg::Measurement& m = measurement_.get();
-  const bool new_measurement = measurement_watch_.arrived(m.header().step());
-  const double y = (!new_measurement && predict_held_) ? x_hat[0] + last_innovation_ : m.y();
-  if (new_measurement) last_innovation_ = y - x_hat[0];
-  const msg::Reference& received = reference_.get();
-  const bool new_reference = reference_watch_.arrived(received.header().step());
-  msg::Reference& ref = reference_now_;
-  ref = (!new_reference && predict_held_)
-            ? extrapolated_reference(received, static_cast<double>(ctx.step - received.header().step()) * ctx.base_period)
-            : received;
+  const double y = held_measurement_.y(measurement_.get(), x_hat[0]);
+  held_measurement_.remember_innovation(y - x_hat[0]);
+  const msg::Reference& ref = held_reference_.at(reference_.get(), ctx);
   const Params& P = params_;
   const double h = P.h_bar;
   const std::size_t n = n_;

@@ -41,7 +41,7 @@
 //          derivative of W_hat-dependent virtual controls and is not offered exact.
 //
 // held_inputs: predict (default) - an input without a new sample this step
-// (lost, late, from a slower producer: runtime/new_sample.h) is predicted,
+// (lost, late, from a slower producer: runtime/held_inputs.h) is predicted,
 // not used as if current: the measurement as y = x_hat_1 + e_1 of the last
 // step that had one (the old y moved along with the estimate), the reference
 // along the derivatives it carries over its age dt:
@@ -63,7 +63,7 @@
 #include "controller/first_virtual_control.h"
 #include "runtime/component.h"
 #include "runtime/config.h"
-#include "runtime/new_sample.h"
+#include "runtime/held_inputs.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -136,7 +136,6 @@ class PpcBacksteppingController final : public Component {
   Params params_;
   bool published_;
   bool exact_derivative_;  // virtual_control_derivative: exact
-  bool predict_held_;      // held_inputs: predict
   std::size_t n_;
   control::PpcTransform ppc_;
   double exponent_;  // 2p - 1
@@ -144,9 +143,8 @@ class PpcBacksteppingController final : public Component {
 
   // Controller state (advanced after each step).
   bool first_step_ = true;
-  NewSampleWatch measurement_watch_, reference_watch_;
-  double last_innovation_ = 0.0;  // e_1 of the last step with a new measurement
-  msg::Reference reference_now_;   // this step's reference (received, or extrapolated): no allocation per step
+  HeldMeasurement held_measurement_;  // held_inputs
+  HeldReference held_reference_;
   Vec omega_{};                                   // omega_i in omega_[i-1], i = 2..n
   std::array<double, kMaxOrder * kRules> w_hat_{};  // row i-1: W_hat_i
   double varpi_hat_ = 0;

@@ -24,7 +24,7 @@
 // y(k), u(k-1) and W_hat(k-1) held, by `substeps` RK4 steps.
 //
 // held_inputs: predict (default) - a step without a new measurement (lost,
-// late, or from a slower sensor: runtime/new_sample.h) uses the prediction
+// late, or from a slower sensor: runtime/held_inputs.h) uses the prediction
 // y = x_hat_1 + e_1 of the last step that had one, i.e. the old measurement
 // moved along with the estimate, instead of the old y as if it were current:
 // with k_2 = 3600 a y a few periods old drives x_hat_2 away (measured in
@@ -38,7 +38,7 @@
 #include "control_math/fuzzy_basis.h"
 #include "runtime/component.h"
 #include "runtime/config.h"
-#include "runtime/new_sample.h"
+#include "runtime/held_inputs.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -81,11 +81,9 @@ class FuzzyObserverComponent final : public Component {
  private:
   Params params_;
   std::size_t n_;
-  bool predict_held_;  // held_inputs: predict
   Vec gains_{};
   Vec x_hat_{};
-  NewSampleWatch measurement_watch_;
-  double last_innovation_ = 0.0;  // e_1 of the last step with a new measurement
+  HeldMeasurement held_measurement_;  // held_inputs
   InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
   // One of the two, by torque_input.
   InputPort<msg::Actuation>* actuation_ = nullptr;
