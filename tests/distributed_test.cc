@@ -11,6 +11,8 @@
 #include <thread>
 
 #include "app/process_planner.h"
+#include "app/result_json.h"
+#include "app/result_merge.h"
 #include "test_support/deployments.h"
 #include "test_support/processes.h"
 
@@ -48,6 +50,45 @@ std::string one_process_recording(const std::string& deployment, double duration
   std::string text = testing::read_file(dir + "/recording.csv");
   std::filesystem::remove_all(dir);
   return text;
+}
+
+// The merged report counts the steps the processes ran, not the recording's
+// rows: a live real-time recorder writes its first row only once each input
+// has delivered, and a run whose every process did all 1000 steps must not
+// read "completed after 993 of 1000 steps" (it did, until 2026-12-18). No
+// process is started: the per-process results are written here.
+TEST(Distributed, TheMergedReportCountsTheProcessesStepsNotTheRecordingsRows) {
+  const Deployment d = testing::load_repo_deployment("paper-hil.yaml", {{"duration", "1.0"}, {"mode", "realtime"}});
+  const std::string dir = testing::make_temp_dir("merge_rows");
+  auto result = [&](const std::string& process, int64_t steps, int64_t rows) {
+    Json j;
+    j["process"] = process;
+    RunOutcome o;
+    o.steps_completed = steps;
+    write_outcome(j, o);
+    j["steps_completed"] = steps;
+    RunResults r;
+    if (rows >= 0) r.recording = RecordingResult{dir + "/recording.csv", "csv", rows};
+    j["results"] = results_json(r);
+    const std::string file = dir + "/" + process + ".json";
+    std::ofstream(file) << j.dump();
+    return file;
+  };
+  const std::vector<ChildExit> exits = {{"rig", 0}, {"ecu", 0}, {"logger", 0}};
+  const MergedRun merged = merge_process_results(
+      d, exits, {result("rig", 1000, -1), result("ecu", 1000, -1), result("logger", 1000, 993)});
+  EXPECT_TRUE(merged.report.outcome.completed());
+  EXPECT_EQ(merged.report.outcome.steps_completed, 1000);
+  ASSERT_TRUE(merged.report.results.recording.has_value());
+  EXPECT_EQ(merged.report.results.recording->rows, 993);
+  const std::string text = summary_text(d, merged.report);
+  EXPECT_NE(text.find("after 1000 of 1000 steps"), std::string::npos) << text;
+  EXPECT_NE(text.find("recording: 993 rows for 1000 steps"), std::string::npos) << text;
+  // A process that stopped early still shortens the run.
+  const MergedRun short_run = merge_process_results(
+      d, exits, {result("rig", 1000, -1), result("ecu", 700, -1), result("logger", 1000, 993)});
+  EXPECT_EQ(short_run.report.outcome.steps_completed, 700);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Distributed, PaperScenarioOverDdsIsByteIdenticalToOneProcess) {
@@ -452,7 +493,9 @@ TEST(Distributed, AfterRunProcessesAreThoseNoOtherProcessReadsFromAndTheirProduc
   // The command goes to the fault injector on DDS, and into the log for the recorder.
   EXPECT_EQ(controller.logged.size(), 3u);  // command, diagnostics, fuzzy weights
   for (const TopicRoute& r : controller.plan.routes)
-    if (r.topic == "command") EXPECT_EQ(r.remote_readers, std::vector<std::string>{"fault_injector"});
+    if (r.topic == "command") {
+      EXPECT_EQ(r.remote_readers, std::vector<std::string>{"fault_injector"});
+    }
 
   const Deployment hil = load_deployment(testing::repo_deployment_path("paper-hil.yaml"), builtin_components(),
                                          {Override("dds.observers", "after_run")});
@@ -486,7 +529,9 @@ TEST(Distributed, OnlyProcessesTheirInputsDoNotHoldBackWaitForPeerProgressAndThe
   for (const char* p : {"plant", "sensor", "observer", "controller", "fault_injector"})
     EXPECT_TRUE(after_run.at(p).lookahead_peers.empty()) << p;
   for (const auto& [name, plan] : after_run)
-    if (name != "recorder") EXPECT_EQ(plan.reports_progress, name == "controller") << name;
+    if (name != "recorder") {
+      EXPECT_EQ(plan.reports_progress, name == "controller") << name;
+    }
 
   const auto live = plans({});
   EXPECT_EQ(sorted(live.at("reference").lookahead_peers), (std::vector<std::string>{"controller", "recorder"}));

@@ -145,7 +145,11 @@ MergedRun merge_process_results(const Deployment& d, const std::vector<ChildExit
     }
     merged.processes.push_back(p);
   }
-  if (run.results.recording) steps = std::min<int64_t>(steps, run.results.recording->rows);
+  // The steps are the processes' (those that lived to report them). Not the
+  // recording's rows: a live real-time recorder writes no row before each of
+  // its inputs has delivered once, so a run whose every process did all its
+  // steps would read "completed after 29993 of 30000 steps". The rows are
+  // reported on their own (rows_recorded).
   if (all_completed) {
     run.outcome = RunOutcome{};
   } else {

@@ -124,6 +124,9 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
                               d.name, outcome_code_name(r.outcome.code), r.outcome.steps_completed, d.steps,
                               r.simulated_seconds, r.wall_seconds * 1e3, r.real_time_factor);
   if (!r.outcome.completed()) s += fmt::format("  stopped by '{}': {}\n", r.outcome.component, r.outcome.message);
+  if (r.results.recording && r.results.recording->rows != r.outcome.steps_completed)
+    s += fmt::format("  recording: {} rows for {} steps{}\n", r.results.recording->rows, r.outcome.steps_completed,
+                     r.realtime ? " (a real-time recorder writes a row once each of its inputs has delivered)" : "");
   if (r.results.metrics) {
     const RunMetrics& m = *r.results.metrics;
     s += fmt::format("  verdict: {} - funnel: max |chi_1|/mu = {:.4f}, violations = {}", verdict_name(r.verdict()),
