@@ -50,6 +50,7 @@ add_library(sbw_components STATIC
   recorder/mcap_writer.cc
   recorder/streamed_buffer.cc
   recorder/mcap_reader.cc
+  recorder/mcap_recovery.cc
   recorder/recorded_channels.cc
   recorder/live_server.cc
   recorder/recorder.cc)

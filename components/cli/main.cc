@@ -31,6 +31,7 @@
 #include "app/launcher.h"
 #include "app/replay.h"
 #include "recorder/live_server.h"
+#include "recorder/mcap_recovery.h"
 #include "app/run.h"
 #include "app/security_init.h"
 #include "runtime/atomic_file.h"
@@ -410,6 +411,14 @@ int main(int argc, char** argv) {
   replay->add_option("--out,-o", replay_out, "Where replay.csv goes (default RUN_DIR/replay-COMPONENT)")
       ->check(usable_output_directory());
 
+  CLI::App* recover = app.add_subcommand(
+      "recover", "Give an MCAP recording cut by a full disk or a kill its summary back, so indexed readers open it");
+  std::string recover_file, recover_out;
+  recover->add_option("file", recover_file, "The cut recording (e.g. RUN_DIR/recording.mcap)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  recover->add_option("--out,-o", recover_out, "Write the recovered file here (default: replace FILE once complete)");
+
   CLI::App* report = app.add_subcommand("report", "Render DIR/report.html and DIR/runs.csv of a campaign again");
   report->add_option("dir", campaign_args.report_dir, "Campaign output directory")->required();
 
@@ -443,6 +452,18 @@ int main(int argc, char** argv) {
       const sbw::ReplayResult r = sbw::replay_component(o, sbw::builtin_components());
       fmt::print("{}", r.text);
       return r.identical() ? 0 : 1;
+    }
+    if (*recover) {
+      const std::string out = recover_out.empty() ? recover_file : recover_out;
+      const sbw::McapRecovery r = sbw::recover_mcap(recover_file, out);
+      if (r.was_complete) {
+        fmt::print("{}: complete already (it has its summary); nothing written\n", recover_file);
+      } else {
+        fmt::print("{}: {} messages on {} channels, {} chunks{}, with summary and footer{}\n", out, r.messages,
+                   r.channels, r.compression, r.indexed ? " and message indexes" : "",
+                   r.dropped_partial_record ? " (the input ended inside a record: left out)" : "");
+      }
+      return 0;
     }
     if (*report) {
       sbw::campaign::render_report(campaign_args.report_dir);

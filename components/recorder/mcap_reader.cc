@@ -4,7 +4,9 @@
 #include <zlib.h>
 #include <zstd.h>
 
+#include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -77,13 +79,17 @@ std::string decompress(const std::string& compression, const char* data, std::si
 
 }  // namespace
 
-McapStream::McapStream(const std::string& path, std::map<uint16_t, McapChannelInfo>& channels)
-    : path_(path), channels_(channels), in_(path, std::ios::binary) {
+McapStream::McapStream(const std::string& path, std::map<uint16_t, McapChannelInfo>& channels,
+                       bool tolerate_cut_tail)
+    : path_(path), channels_(channels), in_(path, std::ios::binary), tolerate_cut_tail_(tolerate_cut_tail) {
   if (!in_) throw std::runtime_error("cannot open '" + path + "'");
   char magic[sizeof kMagic];
   if (!in_.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof kMagic) != 0)
     throw std::runtime_error(path + ": not an MCAP file (no magic)");
   offset_ = sizeof kMagic;
+  std::error_code error;
+  file_size_ = std::filesystem::file_size(path, error);
+  if (error) throw std::runtime_error("cannot read the size of '" + path + "': " + error.message());
 }
 
 McapStream::~McapStream() = default;
@@ -105,14 +111,28 @@ bool McapStream::next(McapMessageView& m) {
     in_.read(head, sizeof head);
     if (in_.gcount() == 0) return false;  // the file ends between records (cut back, or no summary)
     const std::string what = path_ + ": record at byte " + std::to_string(offset_);
-    if (in_.gcount() != sizeof head) throw std::runtime_error(what + ": record cut short");
-    uint8_t op;
-    uint64_t length;
+    uint8_t op = 0;
+    uint64_t length = 0;
     std::memcpy(&op, head, 1);
     std::memcpy(&length, head + 1, 8);
-    body_.resize(length);
-    if (length > 0 && !in_.read(body_.data(), static_cast<std::streamsize>(length)))
-      throw std::runtime_error(what + ": record cut short");
+    // A length past the end of the file is a cut (or a corrupt) record: not allocated.
+    auto fits = [&] { return length <= file_size_ - std::min(file_size_, offset_ + sizeof head); };
+    if (in_.gcount() == sizeof head && !fits()) {
+      std::error_code error;  // the file may have grown since it was opened
+      file_size_ = std::filesystem::file_size(path_, error);
+    }
+    if (in_.gcount() == sizeof head && fits()) {
+      body_.resize(length);
+      if (length == 0 || in_.read(body_.data(), static_cast<std::streamsize>(length))) length = body_.size();
+      else length = UINT64_MAX;
+    } else {
+      length = UINT64_MAX;
+    }
+    if (length == UINT64_MAX) {  // the file ends inside this record
+      if (!tolerate_cut_tail_) throw std::runtime_error(what + ": record cut short");
+      cut_tail_ = true;
+      return false;
+    }
     offset_ += sizeof head + length;
     Cursor r(body_.data(), body_.size(), what);
     if (op == 0x0F) {  // Data End: the summary follows
@@ -145,20 +165,28 @@ bool McapStream::record(uint8_t op, const char* body, uint64_t length, McapMessa
   switch (op) {
     case 0x03: {  // Schema
       const uint16_t id = r.get<uint16_t>();
-      std::string name = r.string();
-      std::string encoding = r.string();
-      schemas_[id] = {std::move(name), std::move(encoding)};
+      Schema schema;
+      schema.name = r.string();
+      schema.encoding = r.string();
+      schema.data = r.string();  // uint32 length-prefixed bytes: a string's layout
+      schemas_[id] = std::move(schema);
       return false;
     }
     case 0x04: {  // Channel
       McapChannelInfo ch;
       ch.id = r.get<uint16_t>();
-      const uint16_t schema = r.get<uint16_t>();
+      ch.schema_id = r.get<uint16_t>();
       ch.topic = r.string();
       ch.message_encoding = r.string();
-      if (auto it = schemas_.find(schema); it != schemas_.end()) {
-        ch.schema_name = it->second.first;
-        ch.schema_encoding = it->second.second;
+      const std::string map = r.string();  // uint32 byte length, then key/value strings
+      for (Cursor m(map.data(), map.size(), what); !m.done();) {
+        std::string key = m.string();
+        ch.metadata[std::move(key)] = m.string();
+      }
+      if (auto it = schemas_.find(ch.schema_id); it != schemas_.end()) {
+        ch.schema_name = it->second.name;
+        ch.schema_encoding = it->second.encoding;
+        ch.schema_data = it->second.data;
       }
       channels_[ch.id] = ch;
       return false;
@@ -176,6 +204,40 @@ bool McapStream::record(uint8_t op, const char* body, uint64_t length, McapMessa
     default:  // header, indexes, attachments, metadata
       return false;
   }
+}
+
+McapChunkLayout probe_chunk_layout(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[sizeof kMagic];
+  if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof kMagic) != 0)
+    throw std::runtime_error(path + ": not an MCAP file (no magic)");
+  McapChunkLayout layout;
+  char head[9];
+  while (in.read(head, sizeof head)) {
+    const uint8_t op = static_cast<uint8_t>(head[0]);
+    uint64_t length;
+    std::memcpy(&length, head + 1, 8);
+    if (layout.chunked) {  // the record after the first chunk
+      layout.message_indexes = op == 0x07;
+      break;
+    }
+    if (op == 0x0F) break;  // Data End before any chunk
+    if (op != 0x06) {
+      in.seekg(static_cast<std::streamoff>(length), std::ios::cur);
+      continue;
+    }
+    // Chunk: start, end, uncompressed size (uint64 each), CRC (uint32), then the compression string.
+    char fixed[8 + 8 + 8 + 4 + 4];
+    if (length < sizeof fixed || !in.read(fixed, sizeof fixed)) break;
+    uint32_t name_length;
+    std::memcpy(&name_length, fixed + 28, 4);
+    if (name_length > length - sizeof fixed) break;
+    layout.compression.resize(name_length);
+    if (!in.read(layout.compression.data(), name_length)) break;
+    layout.chunked = true;
+    in.seekg(static_cast<std::streamoff>(length - sizeof fixed - name_length), std::ios::cur);
+  }
+  return layout;
 }
 
 uint64_t read_mcap(const std::string& path, std::map<uint16_t, McapChannelInfo>& channels,

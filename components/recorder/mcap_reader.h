@@ -17,8 +17,11 @@ struct McapChannelInfo {
   uint16_t id = 0;
   std::string topic;
   std::string message_encoding;
+  std::map<std::string, std::string> metadata;
+  uint16_t schema_id = 0;  // 0: no schema
   std::string schema_name;
   std::string schema_encoding;
+  std::string schema_data;  // the schema's text (our IDL), as in the file
 };
 
 struct McapMessageView {
@@ -37,7 +40,10 @@ struct McapMessageView {
 // std::runtime_error naming the file and the byte offset of a malformed record.
 class McapStream {
  public:
-  McapStream(const std::string& path, std::map<uint16_t, McapChannelInfo>& channels);
+  // tolerate_cut_tail: a top-level record cut short by the end of the file
+  // ends the stream (cut_tail() says so) instead of throwing - for reading
+  // whatever a file cut anywhere holds whole.
+  McapStream(const std::string& path, std::map<uint16_t, McapChannelInfo>& channels, bool tolerate_cut_tail = false);
   ~McapStream();
   McapStream(const McapStream&) = delete;
   McapStream& operator=(const McapStream&) = delete;
@@ -45,22 +51,41 @@ class McapStream {
   // The view is valid until the next call.
   bool next(McapMessageView& m);
   uint64_t messages() const { return messages_; }
+  // Whether the data section ended (a complete file; a cut one just stops).
+  bool reached_data_end() const { return ended_; }
+  bool cut_tail() const { return cut_tail_; }
 
  private:
   bool record(uint8_t op, const char* body, uint64_t length, McapMessageView& m, const std::string& what);
 
   std::string path_;
   std::map<uint16_t, McapChannelInfo>& channels_;
-  std::map<uint16_t, std::pair<std::string, std::string>> schemas_;  // id -> (name, encoding)
+  struct Schema {
+    std::string name, encoding, data;
+  };
+  std::map<uint16_t, Schema> schemas_;
   std::ifstream in_;
   uint64_t offset_ = 0;       // of the next top-level record
+  uint64_t file_size_ = 0;
   std::string body_;          // the current top-level record
   std::string chunk_;         // the current chunk, decompressed
   std::size_t chunk_at_ = 0;  // its next record
   std::string chunk_what_;
   uint64_t messages_ = 0;
   bool ended_ = false;        // Data End seen
+  bool tolerate_cut_tail_ = false;
+  bool cut_tail_ = false;     // a partial record at the end, not read
 };
+
+// How a file's first chunk was written: its compression ("" for none) and
+// whether message indexes follow it. Reads record headers only. chunked is
+// false for a file without a chunk.
+struct McapChunkLayout {
+  bool chunked = false;
+  std::string compression;
+  bool message_indexes = false;
+};
+McapChunkLayout probe_chunk_layout(const std::string& path);
 
 // Calls on_message for every message in file order; `channels` holds every
 // channel seen before that message. Throws std::runtime_error naming the

@@ -227,7 +227,7 @@ void McapWriter::fail(int error_number) {
   if (error_.empty())
     error_ = std::string("cannot write ") + path_ + ": " + std::strerror(error_number) +
              (cut ? " (the file keeps its first " + std::to_string(messages_written_) +
-                        " messages, in complete chunks, without a summary)"
+                        " messages, in complete chunks, without a summary: `sbw recover " + path_ + "` adds it)"
                   : std::string(" (and truncating it failed)"));
   failed_ = true;
 }

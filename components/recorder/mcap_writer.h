@@ -15,6 +15,7 @@
 // file and the errno text; a file cut like this has no summary, and a stream
 // reader reads every message up to there. A SIGKILL leaves the same: a
 // RowBoundaryGuard process cuts the file back to the last complete chunk.
+// `sbw recover` (recorder/mcap_recovery.h) writes such a file again with its summary.
 //
 // All schemas and channels are declared before the first message.
 

@@ -8,6 +8,9 @@
 // Usage: node check_mcap.mjs RECORDING.mcap RECORDING.csv
 //        node check_mcap.mjs --cut RECORDING.mcap   (a killed run's file: every
 //        record whole up to the end, chunk CRCs valid, no footer)
+//        node check_mcap.mjs --recovered RECOVERED.mcap CUT.mcap   (what `sbw
+//        recover` made of CUT: a complete file - footer, summary, indexes -
+//        holding exactly CUT's schemas, channels and messages)
 import { readFileSync } from "node:fs";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
@@ -17,9 +20,10 @@ import lz4 from "lz4js";
 import { columnOf, flatten, readCsv } from "./sbw_columns.mjs";
 
 const cutMode = process.argv[2] === "--cut";
-const [mcapPath, csvPath] = process.argv.slice(cutMode ? 3 : 2);
+const recoveredMode = process.argv[2] === "--recovered";
+const [mcapPath, csvPath] = process.argv.slice(cutMode || recoveredMode ? 3 : 2);  // recovered: csvPath is the cut file
 if (!mcapPath || (!csvPath && !cutMode)) {
-  console.error("usage: node check_mcap.mjs RECORDING.mcap RECORDING.csv | --cut RECORDING.mcap");
+  console.error("usage: node check_mcap.mjs RECORDING.mcap RECORDING.csv | --cut RECORDING.mcap | --recovered RECOVERED.mcap CUT.mcap");
   process.exit(2);
 }
 const fail = (message) => {
@@ -75,6 +79,42 @@ if (indexed) {
       fail(`the indexed reader's message ${i - 1} differs from the stream's`);
   }
   if (i !== streamed.length) fail(`indexed reader read ${i} messages, the stream ${streamed.length}`);
+}
+
+if (recoveredMode) {
+  if (!indexed) fail("the recovered file has no chunk indexes");
+  // The cut file, streamed: the same schemas, channels and messages, in order.
+  const cut = new McapStreamReader({ decompressHandlers, validateCrcs: true });
+  cut.append(new Uint8Array(readFileSync(csvPath)));
+  // Schemas and channels by id (a complete file has them in its summary too).
+  const before = { Schema: new Map(), Channel: new Map(), Message: [] };
+  for (let record; (record = cut.nextRecord()); ) {
+    if (record.type === "Message") before.Message.push(record);
+    else if (before[record.type]) before[record.type].set(record.id, record);
+  }
+  if (before.Message.length !== streamed.length)
+    fail(`the recovered file holds ${streamed.length} messages, the cut one ${before.Message.length}`);
+  for (let i = 0; i < streamed.length; ++i) {
+    const a = before.Message[i], b = streamed[i];
+    if (a.channelId !== b.channelId || a.sequence !== b.sequence || a.logTime !== b.logTime ||
+        a.publishTime !== b.publishTime || Buffer.compare(Buffer.from(a.data), Buffer.from(b.data)) !== 0)
+      fail(`message ${i} differs from the cut file's`);
+  }
+  for (const s of before.Schema.values()) {
+    const r = reader.schemasById.get(s.id);
+    if (!r || r.name !== s.name || r.encoding !== s.encoding || Buffer.compare(Buffer.from(r.data), Buffer.from(s.data)) !== 0)
+      fail(`schema ${s.id} (${s.name}) differs from the cut file's`);
+  }
+  for (const c of before.Channel.values()) {
+    const r = reader.channelsById.get(c.id);
+    if (!r || r.topic !== c.topic || r.schemaId !== c.schemaId || r.messageEncoding !== c.messageEncoding ||
+        JSON.stringify([...r.metadata]) !== JSON.stringify([...c.metadata]))
+      fail(`channel ${c.id} (${c.topic}) differs from the cut file's`);
+  }
+  if (reader.channelsById.size !== before.Channel.size) fail("the recovered file has other channels");
+  console.log(`mcap recovered ok: ${streamed.length} messages, ${before.Channel.size} channels, ` +
+              `${reader.chunkIndexes.length} chunk indexes, read by @mcap/core's indexed reader as in the cut file`);
+  process.exit(0);
 }
 
 // Decoders from the schemas in the file.

@@ -52,4 +52,27 @@ kill -KILL $pid
 wait $pid 2>/dev/null
 sleep 0.3  # the guard acts once the writer is gone
 node "$here/check_mcap.mjs" --cut "$work/killed/recording.mcap" || fail "the killed run's MCAP file is not cut at a chunk"
+# sbw recover gives the cut file its summary back: @mcap/core's indexed
+# reader (Foxglove's) then reads exactly the cut file's messages.
+"$SBW" recover "$work/killed/recording.mcap" --out "$work/recovered.mcap" || fail "sbw recover failed"
+node "$here/check_mcap.mjs" --recovered "$work/recovered.mcap" "$work/killed/recording.mcap" ||
+  fail "the recovered file is not the cut file with a summary"
+# In place (the default), and a second time: nothing to do.
+cp "$work/killed/recording.mcap" "$work/in_place.mcap"
+"$SBW" recover "$work/in_place.mcap" > /dev/null || fail "sbw recover in place failed"
+cmp -s "$work/in_place.mcap" "$work/recovered.mcap" || fail "in place and --out give different files"
+"$SBW" recover "$work/in_place.mcap" | grep -q "complete already" || fail "a complete file was not recognised"
+cmp -s "$work/in_place.mcap" "$work/recovered.mcap" || fail "recovering a complete file changed it"
+[ -z "$(find "$work" -name '*.recovering')" ] || fail "a temporary file was left"
+# A file cut anywhere (here in half, inside a record) recovers its whole
+# records; the control: the checker refuses it as a recovery of the whole cut file.
+head -c $(($(stat -c %s "$work/killed/recording.mcap") / 2)) "$work/killed/recording.mcap" > "$work/half.mcap"
+"$SBW" recover "$work/half.mcap" > "$work/half.log" || fail "sbw recover of a file cut mid-record failed"
+grep -q "ended inside a record" "$work/half.log" || fail "the dropped partial record is not reported"
+node "$here/check_mcap.mjs" --recovered "$work/half.mcap" "$work/half.mcap" > /dev/null ||
+  fail "the recovery of the half file is not complete"
+if node "$here/check_mcap.mjs" --recovered "$work/half.mcap" "$work/killed/recording.mcap" > "$work/control2.log" 2>&1; then
+  fail "the checker accepted a recovery that lost messages"
+fi
+grep -q "FAIL: the recovered file holds" "$work/control2.log" || { cat "$work/control2.log"; fail "the control failed for another reason"; }
 echo "mcap: all passed"

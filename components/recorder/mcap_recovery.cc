@@ -1,0 +1,109 @@
+#include "recorder/mcap_recovery.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <stdexcept>
+
+#include "recorder/mcap_reader.h"
+#include "recorder/mcap_writer.h"
+
+namespace sbw {
+namespace {
+
+// The new file's bytes on disk before it replaces anything.
+void sync_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const bool ok = fd >= 0 && ::fsync(fd) == 0;
+  const int error = errno;
+  if (fd >= 0) ::close(fd);
+  if (!ok) throw std::runtime_error("cannot sync '" + path + "': " + std::strerror(error));
+}
+
+// The schemas and channels of `channels` declared in `writer` under the same
+// ids. McapWriter numbers them from 1 in call order, as it did when it wrote
+// the file; a file whose ids have gaps (not one of ours) cannot keep them.
+void declare(McapWriter& writer, const std::map<uint16_t, McapChannelInfo>& channels, const std::string& path) {
+  std::map<uint16_t, const McapChannelInfo*> schemas;  // id -> a channel that carries it
+  for (const auto& [id, ch] : channels)
+    if (ch.schema_id != 0) schemas.emplace(ch.schema_id, &ch);
+  for (const auto& [id, ch] : schemas)
+    if (writer.add_schema(ch->schema_name, ch->schema_encoding, ch->schema_data) != id)
+      throw std::runtime_error(path + ": its schema ids are not 1, 2, ...; cannot recover them unchanged");
+  for (const auto& [id, ch] : channels)
+    if (writer.add_channel(ch.schema_id, ch.topic, ch.message_encoding, ch.metadata) != id)
+      throw std::runtime_error(path + ": its channel ids are not 1, 2, ...; cannot recover them unchanged");
+}
+
+// A complete MCAP file ends with the magic that it starts with (after its footer).
+bool ends_with_magic(const std::string& path) {
+  static constexpr char kMagic[] = {'\x89', 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in || in.tellg() < static_cast<std::streamoff>(2 * sizeof kMagic)) return false;
+  char tail[sizeof kMagic];
+  in.seekg(-static_cast<std::streamoff>(sizeof kMagic), std::ios::end);
+  return in.read(tail, sizeof tail) && std::memcmp(tail, kMagic, sizeof kMagic) == 0;
+}
+
+}  // namespace
+
+McapRecovery recover_mcap(const std::string& cut, const std::string& out) {
+  McapRecovery report;
+  if (ends_with_magic(cut)) {
+    report.was_complete = true;
+    return report;
+  }
+  std::map<uint16_t, McapChannelInfo> channels;
+  McapStream stream(cut, channels, /*tolerate_cut_tail=*/true);
+  McapMessageView m;
+  bool any = stream.next(m);
+  if (!any && stream.reached_data_end()) {
+    report.was_complete = true;
+    return report;
+  }
+  const std::string temporary = out + ".recovering";
+  std::unique_ptr<McapWriter> writer;
+  try {
+    const McapChunkLayout layout = probe_chunk_layout(cut);
+    report.compression = layout.compression.empty() ? "none" : layout.compression;
+    report.indexed = layout.message_indexes || !layout.chunked;
+    writer = std::make_unique<McapWriter>(temporary, McapWriter::compression_of(report.compression), report.indexed);
+    declare(*writer, channels, cut);
+    report.channels = static_cast<uint16_t>(channels.size());
+    uint64_t step_time = 0;
+    for (; any; any = stream.next(m)) {
+      // A chunk may end only where the log time changes: between steps.
+      if (report.messages > 0 && m.log_time != step_time) writer->boundary();
+      step_time = m.log_time;
+      writer->add_message(m.channel, m.sequence, m.log_time, m.publish_time, m.data, m.size);
+      ++report.messages;
+      if (writer->failed()) break;
+    }
+    if (stream.reached_data_end()) {  // complete after all (a summary we do not read)
+      writer.reset();
+      std::filesystem::remove(temporary);
+      report.was_complete = true;
+      return report;
+    }
+    report.dropped_partial_record = stream.cut_tail();
+    const std::string error = writer->close();
+    if (!error.empty()) throw std::runtime_error(error);
+    writer.reset();
+    sync_file(temporary);
+    std::filesystem::rename(temporary, out);
+  } catch (...) {
+    writer.reset();
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw;
+  }
+  return report;
+}
+
+}  // namespace sbw
