@@ -22,7 +22,9 @@ run on the others' logs after the run), side by side in one table.
    fault_injector, memory locked; the loop threads only).
 0. First, the machine's own limit: cyclictest (Debian rt-tests) at 1 kHz,
    2 threads, with and without SCHED_FIFO: p99 and max wake-up latency, so
-   the loop's figures can be told from the machine's noise.
+   the loop's figures can be told from the machine's noise; again without
+   SCHED_FIFO at the end, since a shared host's noise changes within an
+   invocation.
 
 Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
        [--lockstep-seconds 10] [--cyclictest-seconds 20] [--no-fifo]
@@ -194,11 +196,15 @@ def print_table(results, args):
     print()
     print("| measurement | " + " | ".join(impls) + " |")
     print("|---|" + "---|" * len(impls))
-    for name, label in (("other", "SCHED_OTHER"), ("fifo", "SCHED_FIFO 80")):
+    for name, label in (("other", "SCHED_OTHER"), ("fifo", "SCHED_FIFO 80"),
+                        ("other_at_end", "SCHED_OTHER, at the end of the invocation")):
+        if name not in r["cyclictest"]:
+            continue
         c = r["cyclictest"][name]
         text = ("not run: %s" % c["error"]) if "error" in c else (
-            "wake-up p99 %s us, max %s us, %.2f %% later than 500 us, %.2f %% later than 1 ms %s" % (
-                c["p99_us"], c["max_us"], 100 * c["later_than_500us"], 100 * c["later_than_1ms"], c["note"]))
+            "wake-up p99 %s us, max %s us, %.2f %% later than 500 us, %.2f %% later than 1 ms%s" % (
+                "> 2000" if c["p99_us"] is None else c["p99_us"], c["max_us"], 100 * c["later_than_500us"],
+                100 * c["later_than_1ms"], " (more than 1 % beyond the 2 ms histogram)" if c["note"] else ""))
         print("| machine: cyclictest 1 kHz, %s, 2 threads | %s |" % (label, " | ".join([text] * len(impls))))
     pipe = r["pipe"]
     print("| machine: pipe round trip, 2 processes | %s |" % " | ".join(
@@ -281,6 +287,11 @@ def main():
     results["ddsperf"] = ddsperf_round_trip(5)
     for i, variant in enumerate(VARIANTS):  # domains 90-99, 80-89, ...: never run beside the tests
         results[variant] = measure(sbw, work, variant, args, range(90 - 10 * i, 100 - 10 * i))
+    # The machine once more at the end: a shared host's noise changes within
+    # the invocation (2026-12-18: 7 % of wake-ups later than 500 us at the
+    # start, 0.6 % ten minutes later), so the loop's rows are bracketed.
+    print("5/4 the machine again: cyclictest at 1 kHz, %d s, without SCHED_FIFO" % args.cyclictest_seconds)
+    results["cyclictest"]["other_at_end"] = cyclictest(args.cyclictest_seconds, False)
     print_table(results, args)
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:
