@@ -40,7 +40,8 @@ sbw_add_test(unit_tests
   ${C}/controller/pid_controller_test.cc
   ${C}/controller/adrc_controller_test.cc
   ${C}/recorder/row_boundary_guard_test.cc
-  ${C}/recorder/streamed_buffer_test.cc)
+  ${C}/recorder/streamed_buffer_test.cc
+  ${C}/recorder/mcap_recovery_test.cc)
 
 # The DDS transport's own pieces (the loop fiber).
 sbw_add_test(dds_unit_tests ${C}/dds/loop_fiber_test.cc)
