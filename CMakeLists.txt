@@ -16,10 +16,10 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initi
 option(SBW_BUILD_TESTS "Build the test suite" ON)
 option(SBW_BUILD_BENCHMARKS "Build the benchmarks" ON)
 # scripts/sanitize.sh and scripts/fuzz.sh: everything built with sanitizers
-# ("address,undefined" or "thread"); SBW_FUZZ adds the libFuzzer target of the
-# deployment loader (clang only).
+# ("address,undefined" or "thread"); SBW_FUZZ adds the libFuzzer targets of the
+# deployment loader and of the MCAP reader (clang only).
 set(SBW_SANITIZE "" CACHE STRING "Sanitizers to build with (address,undefined | thread)")
-option(SBW_FUZZ "Build the libFuzzer target tests/fuzz/fuzz_deployment (clang)" OFF)
+option(SBW_FUZZ "Build the libFuzzer targets tests/fuzz/fuzz_deployment and fuzz_mcap_reader (clang)" OFF)
 if(SBW_SANITIZE)
   add_compile_options(-fsanitize=${SBW_SANITIZE} -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=${SBW_SANITIZE})
@@ -48,6 +48,9 @@ if(SBW_FUZZ)
   add_executable(fuzz_deployment tests/fuzz/fuzz_deployment.cc)
   target_link_libraries(fuzz_deployment PRIVATE sbw_app)
   target_link_options(fuzz_deployment PRIVATE -fsanitize=fuzzer)
+  add_executable(fuzz_mcap_reader tests/fuzz/fuzz_mcap_reader.cc)
+  target_link_libraries(fuzz_mcap_reader PRIVATE sbw_components)
+  target_link_options(fuzz_mcap_reader PRIVATE -fsanitize=fuzzer)
 endif()
 
 if(SBW_BUILD_TESTS)

@@ -54,8 +54,16 @@ class Cursor {
   std::string what_;
 };
 
+// The most a chunk may claim to hold uncompressed. Ours are 1 MiB (64 KiB
+// for process logs); others' are a few MiB. A corrupt or hostile size field
+// must not become an allocation.
+constexpr uint64_t kMaxChunkBytes = uint64_t{1} << 28;
+
 std::string decompress(const std::string& compression, const char* data, std::size_t size, uint64_t uncompressed,
                        const std::string& what) {
+  if (uncompressed > kMaxChunkBytes)
+    throw std::runtime_error(what + ": the chunk claims " + std::to_string(uncompressed) +
+                             " bytes uncompressed, more than the 256 MiB this reader accepts");
   std::string out(uncompressed, '\0');
   if (compression.empty()) {
     if (size != uncompressed) throw std::runtime_error(what + ": uncompressed chunk of the wrong size");
@@ -211,9 +219,11 @@ McapChunkLayout probe_chunk_layout(const std::string& path) {
   char magic[sizeof kMagic];
   if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof kMagic) != 0)
     throw std::runtime_error(path + ": not an MCAP file (no magic)");
+  std::error_code error;
+  const uint64_t file_size = std::filesystem::file_size(path, error);
   McapChunkLayout layout;
   char head[9];
-  while (in.read(head, sizeof head)) {
+  for (uint64_t at = sizeof kMagic; in.read(head, sizeof head); at += sizeof head) {
     const uint8_t op = static_cast<uint8_t>(head[0]);
     uint64_t length;
     std::memcpy(&length, head + 1, 8);
@@ -221,6 +231,8 @@ McapChunkLayout probe_chunk_layout(const std::string& path) {
       layout.message_indexes = op == 0x07;
       break;
     }
+    if (error || length > file_size - std::min(file_size, at + sizeof head)) break;  // cut or corrupt: no more layout
+    at += length;
     if (op == 0x0F) break;  // Data End before any chunk
     if (op != 0x06) {
       in.seekg(static_cast<std::streamoff>(length), std::ios::cur);
@@ -231,7 +243,7 @@ McapChunkLayout probe_chunk_layout(const std::string& path) {
     if (length < sizeof fixed || !in.read(fixed, sizeof fixed)) break;
     uint32_t name_length;
     std::memcpy(&name_length, fixed + 28, 4);
-    if (name_length > length - sizeof fixed) break;
+    if (name_length > length - sizeof fixed || name_length > 64) break;  // "zstd", "lz4", ""
     layout.compression.resize(name_length);
     if (!in.read(layout.compression.data(), name_length)) break;
     layout.chunked = true;

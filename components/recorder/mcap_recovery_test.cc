@@ -127,6 +127,8 @@ TEST(McapRecovery, ARecordLongerThanTheFileIsNotAllocated) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("record at byte 8: record cut short"), std::string::npos) << e.what();
   }
+  const McapChunkLayout layout = probe_chunk_layout(path);  // found by fuzzing: it resized to the claimed length
+  EXPECT_FALSE(layout.chunked);
   McapStream tolerant(path, channels, true);
   McapMessageView m;
   EXPECT_FALSE(tolerant.next(m));
