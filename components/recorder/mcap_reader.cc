@@ -115,7 +115,7 @@ bool McapStream::next(McapMessageView& m) {
     }
     if (ended_) return false;
     // The next record of the data section: <opcode><uint64 length><body>.
-    char head[9];
+    char head[9] = {};
     in_.read(head, sizeof head);
     if (in_.gcount() == 0) return false;  // the file ends between records (cut back, or no summary)
     const std::string what = path_ + ": record at byte " + std::to_string(offset_);
@@ -123,20 +123,19 @@ bool McapStream::next(McapMessageView& m) {
     uint64_t length = 0;
     std::memcpy(&op, head, 1);
     std::memcpy(&length, head + 1, 8);
-    // A length past the end of the file is a cut (or a corrupt) record: not allocated.
+    // A length past the end of the file is a cut (or a corrupt) record: never allocated.
     auto fits = [&] { return length <= file_size_ - std::min(file_size_, offset_ + sizeof head); };
-    if (in_.gcount() == sizeof head && !fits()) {
+    bool whole = in_.gcount() == sizeof head;
+    if (whole && !fits()) {
       std::error_code error;  // the file may have grown since it was opened
       file_size_ = std::filesystem::file_size(path_, error);
+      whole = fits();
     }
-    if (in_.gcount() == sizeof head && fits()) {
+    if (whole) {
       body_.resize(length);
-      if (length == 0 || in_.read(body_.data(), static_cast<std::streamsize>(length))) length = body_.size();
-      else length = UINT64_MAX;
-    } else {
-      length = UINT64_MAX;
+      whole = length == 0 || in_.read(body_.data(), static_cast<std::streamsize>(length));
     }
-    if (length == UINT64_MAX) {  // the file ends inside this record
+    if (!whole) {  // the file ends inside this record
       if (!tolerate_cut_tail_) throw std::runtime_error(what + ": record cut short");
       cut_tail_ = true;
       return false;
