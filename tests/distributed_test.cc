@@ -13,6 +13,7 @@
 #include "app/process_planner.h"
 #include "app/result_json.h"
 #include "app/result_merge.h"
+#include "recorder/mcap_reader.h"
 #include "test_support/deployments.h"
 #include "test_support/processes.h"
 
@@ -88,6 +89,41 @@ TEST(Distributed, TheMergedReportCountsTheProcessesStepsNotTheRecordingsRows) {
   const MergedRun short_run = merge_process_results(
       d, exits, {result("rig", 1000, -1), result("ecu", 700, -1), result("logger", 1000, 993)});
   EXPECT_EQ(short_run.report.outcome.steps_completed, 700);
+  std::filesystem::remove_all(dir);
+}
+
+// A recorder's process killed with SIGKILL leaves its MCAP recording cut back
+// to its last chunk, without a summary; the launcher gives the summary back
+// before it reports (docs/recordings.md, "sbw recover"), so Foxglove opens it.
+TEST(Distributed, TheLauncherGivesAKilledRecordersMcapFileItsSummaryBack) {
+  const std::string dir = testing::make_temp_dir("killed_recorder");
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"), "--out", dir + "/out", "--domain-id",
+       "37", "--duration", "3000", "--set", "components.recorder.params.format=mcap", "--quiet"},
+      dir + "/launch.log");
+  const std::string mcap = dir + "/out/recording.mcap";
+  testing::wait_for_file(mcap, 1'500'000, 60);  // a few chunks
+  const std::vector<pid_t> logger = testing::find_processes_not_forked({"process", "logger", "--out", dir + "/out"});
+  if (logger.size() != 1u) kill(launcher, SIGTERM);
+  ASSERT_EQ(logger.size(), 1u) << testing::read_file(dir + "/launch.log");
+  ASSERT_EQ(kill(logger[0], SIGKILL), 0);
+  const int status = testing::wait_process(launcher, 60);
+  const std::string log = testing::read_file(dir + "/launch.log");
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  EXPECT_EQ(WEXITSTATUS(status), 4) << log;
+  EXPECT_NE(log.find("was cut short (its recorder stopped before closing it); recovered with its summary"),
+            std::string::npos)
+      << log;
+  // Complete now: it reads strictly up to its Data End record, summary and footer after it.
+  std::map<uint16_t, McapChannelInfo> channels;
+  McapStream stream(mcap, channels);
+  McapMessageView m;
+  uint64_t messages = 0;
+  while (stream.next(m)) ++messages;
+  EXPECT_TRUE(stream.reached_data_end());
+  EXPECT_GT(messages, 10'000u);
+  EXPECT_GE(channels.size(), 9u);
+  EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir + "/out"}).empty());
   std::filesystem::remove_all(dir);
 }
 

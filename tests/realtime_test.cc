@@ -128,18 +128,6 @@ TEST(Realtime, BurstsOfSkippedSensorStepsThrowOutTheLoopThatReusesHeldMeasuremen
 // of ~1 KB each): every process is then past its first inputs, whatever the load.
 void wait_for_recording(const std::string& csv) { testing::wait_for_file(csv, 100'000, 30); }
 
-// The parent of process `pid` (field 4 of /proc/PID/stat), or -1.
-pid_t parent_of(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::size_t close = text.rfind(')');  // the command name may hold spaces
-  if (close == std::string::npos) return -1;
-  std::istringstream rest(text.substr(close + 2));
-  char state = 0;
-  pid_t parent = -1;
-  rest >> state >> parent;
-  return parent;
-}
 
 // dds.observers: live (the recorder's process on the network) or after_run
 // (it runs on the others' logs once they are done): either way the recording
@@ -155,10 +143,7 @@ void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain)
   if (observers == "live") wait_for_recording(dir + "/out/recording.csv");
   else testing::wait_for_file(dir + "/out/processes/ecu.outputs.mcap", 300'000, 30);  // ~0.3 s of its outputs
   // The ECU process, not the guard it forked for its log (recorder/row_boundary_guard.h): the same command line.
-  std::vector<pid_t> victims = testing::find_processes({"process", "ecu", "--out", dir + "/out"});
-  std::vector<pid_t> ecu;
-  for (pid_t v : victims)
-    if (std::find(victims.begin(), victims.end(), parent_of(v)) == victims.end()) ecu.push_back(v);
+  const std::vector<pid_t> ecu = testing::find_processes_not_forked({"process", "ecu", "--out", dir + "/out"});
   if (ecu.size() != 1u) kill(launcher, SIGTERM);
   ASSERT_EQ(ecu.size(), 1u) << "no ECU process to kill; launch log:\n" << testing::read_file(dir + "/launch.log");
   ASSERT_EQ(kill(ecu[0], SIGKILL), 0);

@@ -21,6 +21,7 @@
 #include "app/process_planner.h"
 #include "app/result_merge.h"
 #include "app/supervisor.h"
+#include "recorder/mcap_recovery.h"
 #include "runtime/atomic_file.h"
 
 namespace sbw {
@@ -30,6 +31,28 @@ using Clock = std::chrono::steady_clock;
 
 void write_json(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
+
+// A recorder whose process died (killed, crashed) leaves its MCAP recording
+// cut back to its last complete chunk, without the summary that indexed
+// readers (Foxglove) need: give it back now, or say how to later. A complete
+// file costs a look at its last 8 bytes.
+void recover_cut_recordings(const std::string& out_dir) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(out_dir, ec)) {
+    if (!entry.is_regular_file() || entry.path().extension() != ".mcap") continue;
+    const std::string path = entry.path().string();
+    try {
+      const McapRecovery r = recover_mcap(path, path);
+      if (!r.was_complete)
+        spdlog::warn("[launch] {} was cut short (its recorder stopped before closing it); recovered with its "
+                     "summary: {} messages",
+                     path, r.messages);
+    } catch (const std::exception& e) {
+      spdlog::warn("[launch] {} was cut short and could not be recovered now ({}); `sbw recover {}` later", path,
+                   e.what(), path);
+    }
+  }
+}
 }  // namespace
 
 LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,
@@ -150,6 +173,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
       }
   }
 
+  recover_cut_recordings(options.out_dir);
   MergedRun merged = merge_process_results(d, exits, result_files);
   LaunchReport report;
   report.run = merged.report;

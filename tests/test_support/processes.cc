@@ -72,6 +72,31 @@ std::vector<pid_t> find_processes(const std::vector<std::string>& parts) {
   return out;
 }
 
+namespace {
+
+// The parent of process `pid` (field 4 of /proc/PID/stat), or -1.
+pid_t parent_of(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t close = text.rfind(')');  // the command name may hold spaces
+  if (close == std::string::npos) return -1;
+  std::istringstream rest(text.substr(close + 2));
+  char state = 0;
+  pid_t parent = -1;
+  rest >> state >> parent;
+  return parent;
+}
+
+}  // namespace
+
+std::vector<pid_t> find_processes_not_forked(const std::vector<std::string>& parts) {
+  const std::vector<pid_t> all = find_processes(parts);
+  std::vector<pid_t> out;
+  for (pid_t p : all)
+    if (std::find(all.begin(), all.end(), parent_of(p)) == all.end()) out.push_back(p);
+  return out;
+}
+
 std::vector<std::string> dds_shm_port_files(int domain) {
   std::vector<std::string> out;
   if (!std::filesystem::exists("/dev/shm")) return out;
