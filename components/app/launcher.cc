@@ -31,7 +31,6 @@ using Clock = std::chrono::steady_clock;
 
 void write_json(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
-
 // A recorder whose process died (killed, crashed) leaves its MCAP recording
 // cut back to its last complete chunk, without the summary that indexed
 // readers (Foxglove) need: give it back now, or say how to later. A complete
@@ -53,6 +52,7 @@ void recover_cut_recordings(const std::string& out_dir) {
     }
   }
 }
+
 }  // namespace
 
 LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,

@@ -213,6 +213,14 @@ bool McapStream::record(uint8_t op, const char* body, uint64_t length, McapMessa
   }
 }
 
+bool mcap_file_is_complete(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in || in.tellg() < static_cast<std::streamoff>(2 * sizeof kMagic)) return false;
+  char tail[sizeof kMagic];
+  in.seekg(-static_cast<std::streamoff>(sizeof kMagic), std::ios::end);
+  return in.read(tail, sizeof tail) && std::memcmp(tail, kMagic, sizeof kMagic) == 0;
+}
+
 McapChunkLayout probe_chunk_layout(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char magic[sizeof kMagic];

@@ -77,6 +77,10 @@ class McapStream {
   bool cut_tail_ = false;     // a partial record at the end, not read
 };
 
+// A complete MCAP file ends with the magic it starts with (after its
+// footer); one cut short by a full disk or a kill does not.
+bool mcap_file_is_complete(const std::string& path);
+
 // How a file's first chunk was written: its compression ("" for none) and
 // whether message indexes follow it. Reads record headers only. chunked is
 // false for a file without a chunk.

@@ -1,30 +1,16 @@
 #include "recorder/mcap_recovery.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <stdexcept>
 
 #include "recorder/mcap_reader.h"
 #include "recorder/mcap_writer.h"
+#include "runtime/atomic_file.h"
 
 namespace sbw {
 namespace {
-
-// The new file's bytes on disk before it replaces anything.
-void sync_file(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  const bool ok = fd >= 0 && ::fsync(fd) == 0;
-  const int error = errno;
-  if (fd >= 0) ::close(fd);
-  if (!ok) throw std::runtime_error("cannot sync '" + path + "': " + std::strerror(error));
-}
 
 // The schemas and channels of `channels` declared in `writer` under the same
 // ids. McapWriter numbers them from 1 in call order, as it did when it wrote
@@ -41,21 +27,11 @@ void declare(McapWriter& writer, const std::map<uint16_t, McapChannelInfo>& chan
       throw std::runtime_error(path + ": its channel ids are not 1, 2, ...; cannot recover them unchanged");
 }
 
-// A complete MCAP file ends with the magic that it starts with (after its footer).
-bool ends_with_magic(const std::string& path) {
-  static constexpr char kMagic[] = {'\x89', 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in || in.tellg() < static_cast<std::streamoff>(2 * sizeof kMagic)) return false;
-  char tail[sizeof kMagic];
-  in.seekg(-static_cast<std::streamoff>(sizeof kMagic), std::ios::end);
-  return in.read(tail, sizeof tail) && std::memcmp(tail, kMagic, sizeof kMagic) == 0;
-}
-
 }  // namespace
 
 McapRecovery recover_mcap(const std::string& cut, const std::string& out) {
   McapRecovery report;
-  if (ends_with_magic(cut)) {
+  if (mcap_file_is_complete(cut)) {
     report.was_complete = true;
     return report;
   }
@@ -98,8 +74,7 @@ McapRecovery recover_mcap(const std::string& cut, const std::string& out) {
     const std::string error = writer->close();
     if (!error.empty()) throw std::runtime_error(error);
     writer.reset();
-    sync_file(temporary);
-    std::filesystem::rename(temporary, out);
+    commit_file(temporary, out);
   } catch (...) {
     writer.reset();
     std::error_code ignored;

@@ -10,31 +10,47 @@
 
 namespace sbw {
 
+namespace {
+
+[[noreturn]] void fail_writing(const std::string& path, const std::string& tmp, const char* what) {
+  const int e = errno;
+  ::unlink(tmp.c_str());
+  throw FileWriteError(fmt::format("cannot write {}: {} ({})", path, std::strerror(e), what));
+}
+
+}  // namespace
+
 void write_file_atomically(const std::string& path, const std::string& content) {
   const std::string tmp = fmt::format("{}.tmp.{}", path, getpid());
-  auto fail = [&](const char* what) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    throw FileWriteError(fmt::format("cannot write {}: {} ({})", path, std::strerror(e), what));
-  };
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) fail("create");
+  if (fd < 0) fail_writing(path, tmp, "create");
   for (std::size_t done = 0; done < content.size();) {
     const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       if (n == 0) errno = ENOSPC;
+      const int e = errno;
       ::close(fd);
-      fail("write");
+      errno = e;
+      fail_writing(path, tmp, "write");
     }
     done += static_cast<std::size_t>(n);
   }
+  if (::close(fd) != 0) fail_writing(path, tmp, "close");
+  commit_file(tmp, path);
+}
+
+void commit_file(const std::string& tmp, const std::string& path) {
+  const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail_writing(path, tmp, "open");
   if (::fsync(fd) != 0) {
+    const int e = errno;
     ::close(fd);
-    fail("fsync");
+    errno = e;
+    fail_writing(path, tmp, "fsync");
   }
-  if (::close(fd) != 0) fail("close");
-  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("rename");
+  ::close(fd);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail_writing(path, tmp, "rename");
   // The rename itself is durable once the directory is synced.
   std::string dir = std::filesystem::path(path).parent_path().string();
   if (dir.empty()) dir = ".";

@@ -18,4 +18,9 @@ class FileWriteError : public std::runtime_error {
 // Throws FileWriteError (the temporary file removed) on any failure.
 void write_file_atomically(const std::string& path, const std::string& content);
 
+// The second half of it, for a temporary file written by other means (a
+// recovered MCAP file): syncs `tmp`, renames it over `path`, syncs the
+// directory. Throws FileWriteError (`tmp` removed) on failure.
+void commit_file(const std::string& tmp, const std::string& path);
+
 }  // namespace sbw
