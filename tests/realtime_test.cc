@@ -122,6 +122,44 @@ TEST(Realtime, BurstsOfSkippedSensorStepsThrowOutTheLoopThatReusesHeldMeasuremen
   EXPECT_EQ(reused["verdict"], "diverged") << "the bursts no longer break the loop that reuses: the test shows nothing";
 }
 
+// A sensor without the plant's state of its step (components/sensor/sensor.h,
+// late_state): bursts of plant states lost on the way to the sensor, one
+// process, real time. Skipping the step (the default), the sensor publishes
+// nothing, and the observer and the controller predict the measurement they
+// hold; measuring the state it has, it stamps an old value as new, which they
+// use as current - the same bursts then throw the loop out (at 7.3 s here,
+// run after run: the drop schedule is the seed's, and in one process every
+// other input is in time).
+TEST(Realtime, ASensorThatSkipsAStepWithoutItsStateKeepsTheFunnelThatOneMeasuringAnOldStateLoses) {
+  auto run = [](const std::string& late_state) {
+    const Deployment d = testing::load_repo_deployment(
+        "paper.yaml",
+        {{"mode", "realtime"},
+         set_duration(10.0),
+         {"faults.lost_state",
+          "{kind: communication.drop, target: plant_state, consumers: [sensor], "
+          "schedule: {random: {rate: 10, mean_duration: 0.012, start: 1}}}"},
+         {"components.sensor.params.late_state", late_state}});
+    const std::string dir = testing::make_temp_dir("rt_late_state_" + late_state);
+    run_deployment(d, builtin_components(), RunOptions{dir, {}, nullptr});
+    auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
+    std::filesystem::remove_all(dir);
+    return summary;
+  };
+  const auto skipped = run("skip");
+  EXPECT_EQ(skipped["verdict"], "held");
+  EXPECT_EQ(skipped["steps_completed"], 10000);
+  const auto& sensor = skipped["realtime"]["sensor"];
+  // Every lost state is a skipped step, and nothing else is.
+  EXPECT_EQ(sensor["stale_skipped_steps"], skipped["faults"]["lost_state"]["delivery_events"]);
+  EXPECT_GT(sensor["stale_skipped_steps"].get<int64_t>(), 500);
+  EXPECT_EQ(sensor["deadline_misses"], 0) << "a state a fault held is not a late one";
+  EXPECT_EQ(skipped["realtime"]["plant"]["stale_skipped_steps"], 0);
+  const auto measured = run("measure");
+  EXPECT_EQ(measured["realtime"]["sensor"]["stale_skipped_steps"], 0);
+  EXPECT_EQ(measured["verdict"], "diverged") << "the bursts no longer break the loop fed old states: the test shows nothing";
+}
+
 // On the 3-process split (paper-hil.yaml, robust enough at 1 kHz on 2 cores,
 // see docs/distributed.md): the ECU process dies, the rig goes on.
 // Waits (30 s at most) until the recorder has written rows (1024-row chunks
@@ -388,6 +426,34 @@ TEST(Realtime, AReleaseOffsetDelaysTheProcessByThatMuch) {
   EXPECT_GT(p50_offset, 540.0) << "input age p50 with a 600 us offset: " << p50_offset << " us";
   EXPECT_GT(p50_offset, p50_plain) << p50_plain << " us without";
   EXPECT_LT(p50_offset, 1600.0) << "not a period late: " << p50_offset << " us";
+  std::filesystem::remove_all(dir);
+}
+
+// Over DDS, a plant late for 20 steps (timing.overrun, 3 ms a step) delivers
+// its states after the sensor's deadlines: the sensor skips those steps
+// (late_state: skip) rather than measure an old state. Each of its deadline
+// misses is such a skipped step, and no other process skips one.
+TEST(Realtime, ASensorInItsOwnProcessSkipsTheStepsWhoseStateCameLate) {
+  const std::string dir = testing::make_temp_dir("rt_late_state_launch");
+  const pid_t pid = testing::start_process(
+      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
+       "--domain-id", "42", "--duration", "3", "--quiet", "--set", "mode=realtime", "--set",
+       "dds.implementation=cyclonedds", "--set",
+       "faults.slow_plant={kind: timing.overrun, target: plant, schedule: {once: {start: 1.0, duration: 0.02}}, "
+       "params: {extra: 0.003}}"},
+      dir + "/launch.log");
+  const int status = testing::wait_process(pid, 60);
+  ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/out/summary.json"));
+  const auto& realtime = summary["realtime"];
+  EXPECT_EQ(realtime["plant"]["fault_delayed_steps"], 20);
+  const auto& sensor = realtime["sensor"];
+  EXPECT_EQ(sensor["steps"], 3000);
+  // 20 steps 2 ms past their period put the plant 40 ms behind.
+  EXPECT_GE(sensor["stale_skipped_steps"].get<int64_t>(), 20) << sensor.dump();
+  EXPECT_EQ(sensor["stale_skipped_steps"], sensor["deadline_misses"]) << sensor.dump();
+  for (const auto& [name, t] : realtime.items())
+    if (name != "sensor") EXPECT_EQ(t["stale_skipped_steps"], 0) << name;
   std::filesystem::remove_all(dir);
 }
 

@@ -121,6 +121,7 @@ Json timing_json(const TimingSummary& t) {
           {"overruns", t.overruns},
           {"stale_input_steps", t.stale_steps},
           {"skipped_steps", t.skipped_steps},
+          {"stale_skipped_steps", t.stale_skipped_steps},
           {"fault_delayed_steps", t.injected_steps},
           {"first_stale_input", t.first_stale_input},
           {"compute_us", percentiles_json(t.compute_us)},
@@ -134,6 +135,7 @@ TimingSummary timing_from(const Json& j) {
   t.overruns = j.at("overruns").get<int64_t>();
   t.stale_steps = j.at("stale_input_steps").get<int64_t>();
   t.skipped_steps = j.value("skipped_steps", int64_t{0});
+  t.stale_skipped_steps = j.value("stale_skipped_steps", int64_t{0});
   t.injected_steps = j.value("fault_delayed_steps", int64_t{0});
   t.first_stale_input = j.value("first_stale_input", "");
   t.compute_us = percentiles_from(j.at("compute_us"), t.steps);

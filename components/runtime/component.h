@@ -27,9 +27,14 @@ namespace sbw {
 // step k-1 (and a declared initial value at k = 0). Same-step edges must form
 // a DAG.
 enum class Delay { kSameStep, kDelayed };
-// Real-time mode: a stale input is held (its newest sample) or replaced by its
-// initial value, the fail-safe (zero torque, say).
-enum class WhenStale { kHold, kFailSafe };
+// Real-time mode: a stale input is held (its newest sample), replaced by its
+// initial value, the fail-safe (zero torque, say), or makes the component skip
+// the step. kSkipStep is for a component whose output states what the input
+// was at this step (the sensor measuring the plant's state): published from
+// an older sample, the output would be an old value stamped as new, which its
+// consumers cannot tell from a fresh one. Skipped, nothing is published, and
+// the consumers hold their last sample and know it is held.
+enum class WhenStale { kHold, kFailSafe, kSkipStep };
 // An optional input without a producer in the deployment keeps its initial value.
 enum class Wiring { kRequired, kOptional };
 
@@ -45,6 +50,7 @@ class InputPortBase {
   const TopicType& type() const { return type_; }
   Delay delay() const { return delay_; }
   bool has_fail_safe() const { return stale_ == WhenStale::kFailSafe; }
+  bool skips_step_when_stale() const { return stale_ == WhenStale::kSkipStep; }
   bool optional() const { return wiring_ == Wiring::kOptional; }
 
   // The current sample (type-erased; InputPort<T>::get() is the typed view).

@@ -45,6 +45,7 @@ struct ComponentTiming {
   int64_t overruns = 0;             // steps that finished after their deadline
   int64_t stale_steps = 0;          // steps that used a fail-safe input
   int64_t skipped_steps = 0;        // steps a timing fault skipped
+  int64_t stale_skipped_steps = 0;  // steps skipped because a WhenStale::kSkipStep input was not of this step
   int64_t injected_steps = 0;       // steps a timing fault added compute time to
   std::string first_stale;          // which input went stale first, from whom, at which step
 };

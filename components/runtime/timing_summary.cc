@@ -27,6 +27,7 @@ TimingSummary summarize(ComponentTiming& t) {
   s.overruns = t.overruns;
   s.stale_steps = t.stale_steps;
   s.skipped_steps = t.skipped_steps;
+  s.stale_skipped_steps = t.stale_skipped_steps;
   s.injected_steps = t.injected_steps;
   s.compute_us = percentiles(t.compute_us);
   s.input_age_us = percentiles(t.input_age_us);

@@ -17,6 +17,7 @@ Percentiles percentiles(std::vector<float>& values);
 struct TimingSummary {
   int64_t steps = 0, deadline_misses = 0, overruns = 0, stale_steps = 0;
   int64_t skipped_steps = 0, injected_steps = 0;  // timing faults
+  int64_t stale_skipped_steps = 0;                 // skipped: a WhenStale::kSkipStep input was late
   Percentiles compute_us, input_age_us;
   std::string first_stale_input;
 };

@@ -5,11 +5,24 @@
 // Ports
 // | port        | dir | topic       | type        | timing |
 // |-------------|-----|-------------|-------------|--------|
-// | plant_state | in  | plant_state | PlantState  | same step |
+// | plant_state | in  | plant_state | PlantState  | same step (late: see late_state) |
 // | measurement | out | measurement | Measurement | every step |
 //
 //   y(k) = q * round((delta_f(k) + sigma * n(k)) / q),  n(k) ~ N(0, 1) from
 //   the component's seed; sigma = noise_std, q = quantization (0 = none).
+//
+// late_state (real time; in lockstep the sensor waits for the state of step k,
+// and a delivery fault on plant_state there is measured as delivered):
+//   skip (default) - when the plant's state of step k has not arrived by the
+//     deadline, the sensor skips the step and publishes nothing: its consumers
+//     hold the last measurement, know it is held and predict it
+//     (runtime/held_inputs.h);
+//   measure - it measures the newest state it has and publishes that as step
+//     k's measurement (the behaviour before 2026-12-18): an old value stamped
+//     as new, which the consumers use as current. Measured, a 7-step run of
+//     those preceded a seven-process divergence (docs/distributed.md).
+
+#include <string>
 
 #include "runtime/component.h"
 #include "runtime/config.h"
@@ -23,11 +36,13 @@ class SensorComponent final : public Component {
   struct Params {
     double noise_std = 0.0;     // [rad]
     double quantization = 0.0;  // resolution [rad], 0 = none
+    std::string late_state = "skip";  // skip | measure (real time)
 
     template <class V>
     void visit(V& v) {
       v("noise_std", noise_std, non_negative());
       v("quantization", quantization, non_negative());
+      v("late_state", late_state, one_of({"skip", "measure"}));
     }
   };
 
@@ -39,7 +54,9 @@ class SensorComponent final : public Component {
   Params params_;
   uint64_t seed_;
   Rng rng_;
-  InputPort<msg::PlantState>& plant_state_ = declare_input<msg::PlantState>("plant_state", Delay::kSameStep);
+  InputPort<msg::PlantState>& plant_state_ = declare_input<msg::PlantState>(
+      "plant_state", Delay::kSameStep, msg::PlantState{},
+      params_.late_state == "skip" ? WhenStale::kSkipStep : WhenStale::kHold);
   OutputPort<msg::Measurement>& out_ = declare_output<msg::Measurement>("measurement");
 };
 

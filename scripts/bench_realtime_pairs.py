@@ -1,0 +1,106 @@
+#!/usr/bin/env python3
+"""Two settings of a real-time launch, compared in interleaved pairs.
+
+The machine's noise changes within minutes (docs/distributed.md), so two
+settings are only compared run against run: A, B, A, B, ... in one
+invocation, each pair back to back, with cyclictest (SCHED_OTHER, 1 kHz, 2
+threads) measured before the first and after the last pair. Per run: the
+outcome (held / diverged, and when), the plant's deadline misses, the
+end-to-end latency sensor -> torque p50 / p99, the worst |chi_1|/mu, and
+the sensor's skipped steps (`late_state: skip`).
+
+Usage: scripts/bench_realtime_pairs.py --a "sets" --b "sets" [--pairs 5]
+       [--seconds 30] [--deployment deployment/paper-distributed.yaml]
+       [--common "sets"] [--domain 78] [--json runs/bench_realtime_pairs.json]
+SETS: --set overrides separated by ';', e.g.
+  --a "components.sensor.params.late_state=skip"
+  --b "components.sensor.params.late_state=measure"
+  --common "dds.implementation=cyclonedds;dds.observers=after_run"
+"""
+import argparse
+import json
+import os
+import statistics
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_distributed import ROOT, cyclictest, launch  # noqa: E402
+
+
+def split_sets(text):
+    return [s.strip() for s in text.split(";") if s.strip()]
+
+
+def one_run(sbw, deployment, out, domain, seconds, sets):
+    summary = launch(sbw, deployment, out, domain, duration=seconds, sets=["mode=realtime"] + sets,
+                     must_complete=False)
+    plant = summary["realtime"]["plant"]
+    sensor = summary["realtime"].get("sensor", {})
+    latency = summary.get("end_to_end_latency_us") or {}
+    return {"outcome": summary["outcome"], "stopped_at_seconds": summary["simulated_seconds"],
+            "plant_miss_rate": plant["deadline_misses"] / max(1, plant["steps"]),
+            "latency_p50_us": latency.get("p50"), "latency_p99_us": latency.get("p99"),
+            "max_funnel_ratio": summary.get("max_funnel_ratio"),
+            "sensor_stale_skipped_steps": sensor.get("stale_skipped_steps", 0)}
+
+
+def describe(name, runs):
+    held = sum(1 for r in runs if r["outcome"] == "completed")
+    diverged_at = ["%.1f s" % r["stopped_at_seconds"] for r in runs if r["outcome"] != "completed"]
+    misses = ["%.2f %%" % (100 * r["plant_miss_rate"]) for r in runs]
+    p99 = ["%.0f" % (r["latency_p99_us"] or 0) for r in runs]
+    return ("%s: %d of %d completed%s; plant misses %s (median %.2f %%); latency p99 %s us; "
+            "sensor steps skipped %s" % (
+                name, held, len(runs), (", diverged at " + ", ".join(diverged_at)) if diverged_at else "",
+                " / ".join(misses), 100 * statistics.median(r["plant_miss_rate"] for r in runs), " / ".join(p99),
+                " / ".join(str(r["sensor_stale_skipped_steps"]) for r in runs)))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--deployment", default=os.path.join(ROOT, "deployment", "paper-distributed.yaml"))
+    ap.add_argument("--a", required=True, help="overrides of setting A, ';'-separated")
+    ap.add_argument("--b", required=True, help="overrides of setting B, ';'-separated")
+    ap.add_argument("--common", default="dds.implementation=cyclonedds", help="overrides of both")
+    ap.add_argument("--pairs", type=int, default=5)
+    ap.add_argument("--seconds", type=float, default=30.0)
+    ap.add_argument("--cyclictest-seconds", type=int, default=10)
+    ap.add_argument("--domain", type=int, default=78, help="never one the tests use (they take 17-59)")
+    ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_realtime_pairs.json"))
+    args = ap.parse_args()
+    sbw = os.path.join(args.build, "sbw")
+    if not os.path.exists(sbw):
+        sys.exit("no %s: build first (scripts/build.sh)" % sbw)
+    common = split_sets(args.common)
+    settings = {"A": common + split_sets(args.a), "B": common + split_sets(args.b)}
+    results = {"deployment": args.deployment, "seconds": args.seconds, "settings": settings,
+               "cyclictest_start": cyclictest(args.cyclictest_seconds, fifo=False), "runs": {"A": [], "B": []}}
+    with tempfile.TemporaryDirectory(prefix="sbw_rt_pairs_") as work:
+        for i in range(args.pairs):
+            for name in ("A", "B"):
+                print("pair %d of %d, %s" % (i + 1, args.pairs, name), flush=True)
+                r = one_run(sbw, args.deployment, os.path.join(work, "%s%d" % (name, i)), args.domain,
+                            args.seconds, settings[name])
+                print("    %s at %.1f s, plant misses %.2f %%, p99 %s us" % (
+                    r["outcome"], r["stopped_at_seconds"], 100 * r["plant_miss_rate"], r["latency_p99_us"]),
+                    flush=True)
+                results["runs"][name].append(r)
+    results["cyclictest_end"] = cyclictest(args.cyclictest_seconds, fifo=False)
+    os.makedirs(os.path.dirname(args.json), exist_ok=True)
+    with open(args.json, "w") as f:
+        json.dump(results, f, indent=1)
+    print()
+    for when in ("start", "end"):
+        c = results["cyclictest_" + when]
+        print("cyclictest SCHED_OTHER at the %s: %s" % (when, c.get("error") or "%.2f %% of wake-ups later than 500 us, "
+                                                        "max %s us" % (100 * c["later_than_500us"], c["max_us"])))
+    for name in ("A", "B"):
+        print("%s = %s" % (name, "; ".join(settings[name])))
+        print("  " + describe(name, results["runs"][name]))
+    print("(%s)" % args.json)
+
+
+if __name__ == "__main__":
+    main()
