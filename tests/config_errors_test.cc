@@ -209,5 +209,15 @@ TEST(ConfigErrors, AReleaseOffsetMustBeShorterThanThePeriod) {
             999);
 }
 
+TEST(ConfigErrors, AWaitForALateDelayedInputMustBeShorterThanThePeriod) {
+  EXPECT_EQ(error_of("components:\n  p: {type: plant, realtime: {delayed_wait_us: 1000}}\n"),
+            "deployment/t.yaml:2: components.p: realtime.delayed_wait_us: must be less than the period (1000 us), got "
+            "1000");
+  EXPECT_EQ(testing::parse_text("components:\n  p: {type: plant, realtime: {delayed_wait_us: 300}}\n")
+                .find("p")
+                ->realtime.delayed_wait_us,
+            300);
+}
+
 }  // namespace
 }  // namespace sbw

@@ -452,8 +452,10 @@ TEST(Realtime, ASensorInItsOwnProcessSkipsTheStepsWhoseStateCameLate) {
   // 20 steps 2 ms past their period put the plant 40 ms behind.
   EXPECT_GE(sensor["stale_skipped_steps"].get<int64_t>(), 20) << sensor.dump();
   EXPECT_EQ(sensor["stale_skipped_steps"], sensor["deadline_misses"]) << sensor.dump();
-  for (const auto& [name, t] : realtime.items())
-    if (name != "sensor") EXPECT_EQ(t["stale_skipped_steps"], 0) << name;
+  for (const auto& [name, t] : realtime.items()) {
+    if (name == "sensor") continue;
+    EXPECT_EQ(t["stale_skipped_steps"], 0) << name;
+  }
   std::filesystem::remove_all(dir);
 }
 

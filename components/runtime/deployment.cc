@@ -60,6 +60,7 @@ struct RealtimeSection {
   bool lock_memory = false;
   bool required = false;
   int64_t offset_us = 0;
+  int64_t delayed_wait_us = 0;
   template <class V>
   void visit(V& v) {
     v("overrun", overrun, one_of({"publish", "hold", "fail_safe", "abort"}));
@@ -71,6 +72,7 @@ struct RealtimeSection {
     if (!writing || lock_memory) v("lock_memory", lock_memory);
     if (!writing || required) v("required", required);
     if (!writing || offset_us != 0) v("offset_us", offset_us, int_between(0, 1000000));
+    if (!writing || delayed_wait_us != 0) v("delayed_wait_us", delayed_wait_us, int_between(0, 1000000));
   }
   static Check<std::vector<int64_t>> cpu_list() {
     return [](const std::vector<int64_t>& cpus) {
@@ -91,6 +93,7 @@ struct RealtimeSection {
     p.lock_memory = lock_memory;
     p.required = required;
     p.offset_us = offset_us;
+    p.delayed_wait_us = delayed_wait_us;
     return p;
   }
   static RealtimeSection of(const RealtimePolicy& p) {
@@ -105,6 +108,7 @@ struct RealtimeSection {
     s.lock_memory = p.lock_memory;
     s.required = p.required;
     s.offset_us = p.offset_us;
+    s.delayed_wait_us = p.delayed_wait_us;
     return s;
   }
 };
@@ -441,6 +445,10 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
     if (static_cast<double>(spec.realtime.offset_us) >= top.period * 1e6)
       throw_config_error(spec.where, fmt::format("realtime.offset_us: must be less than the period ({} us), got {}",
                                                  top.period * 1e6, spec.realtime.offset_us));
+    if (static_cast<double>(spec.realtime.delayed_wait_us) >= top.period * 1e6)
+      throw_config_error(spec.where,
+                         fmt::format("realtime.delayed_wait_us: must be less than the period ({} us), got {}",
+                                     top.period * 1e6, spec.realtime.delayed_wait_us));
     d.components.push_back(std::move(spec));
   }
 

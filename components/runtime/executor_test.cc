@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include "runtime/config.h"
 #include "runtime/local_transport.h"
 
@@ -221,6 +223,78 @@ TEST(ExecutorRealtime, AMissedFirstStepDoesNotDeadlockALoopClosedByADelayedEdge)
   EXPECT_EQ(controller[0], 2.5);
   EXPECT_EQ(controller[1], 5.0);
   EXPECT_EQ(timing["observer"].deadline_misses, 4) << "3 steps without a measurement, 1 without a command";
+}
+
+// A remote topic whose sample of step j arrives `lateness` after the release
+// of step j + 1 - the delayed input of the consumer at that step, a little
+// late, as the plant's torque is when the chain runs long. Its y is j.
+class LateByTransport final : public Transport {
+ public:
+  LateByTransport(SteadyClock::time_point start, std::chrono::nanoseconds period, std::chrono::nanoseconds lateness)
+      : late_(std::make_shared<LateChannel>(start, period, lateness)) {}
+  std::string name() const override { return "late-by"; }
+  std::shared_ptr<Channel> open_channel(const std::string& topic, const TopicType& type) override {
+    return topic == "torque" ? late_ : local_.open_channel(topic, type);
+  }
+
+ private:
+  class LateChannel final : public Channel {
+   public:
+    LateChannel(SteadyClock::time_point start, std::chrono::nanoseconds period, std::chrono::nanoseconds lateness)
+        : start_(start), period_(period), lateness_(lateness) {}
+    const TopicType& type() const override { return topic_type<msg::Measurement>(); }
+    bool publish(const void*) override { return false; }
+    const void* read(int64_t step) override { return read_newest(step, SteadyClock::time_point::max()); }
+    const void* read_newest(int64_t step, SteadyClock::time_point deadline) override {
+      if (arrival(step) <= deadline) std::this_thread::sleep_until(arrival(step));  // it comes in time
+      const auto now = SteadyClock::now();
+      int64_t newest = step;
+      while (newest >= 0 && arrival(newest) > now) --newest;
+      if (newest < 0) return nullptr;
+      sample_.header().step(newest);
+      sample_.y(static_cast<double>(newest));
+      return &sample_;
+    }
+
+   private:
+    SteadyClock::time_point arrival(int64_t j) const { return start_ + (j + 1) * period_ + lateness_; }
+    SteadyClock::time_point start_;
+    std::chrono::nanoseconds period_, lateness_;
+    msg::Measurement sample_;
+  };
+  LocalTransport local_;
+  std::shared_ptr<LateChannel> late_;
+};
+
+// realtime.delayed_wait_us: a plant whose torque of step k-1 comes 8 ms after
+// its release of step k (20 ms period) gets it when it waits 14 ms, and holds
+// the torque of k-2 - a deadline miss - when it does not wait.
+TEST(ExecutorRealtime, AComponentThatWaitsForALateDelayedInputGetsItInsteadOfTheOneBefore) {
+  using std::chrono::milliseconds;
+  auto run = [](int64_t wait_us, std::vector<double>& seen) {
+    std::vector<std::unique_ptr<Component>> cs;
+    cs.push_back(std::make_unique<Adder>("plant", "torque", Delay::kDelayed, "state"));
+    RealtimeOptions options;
+    options.start = SteadyClock::now() + milliseconds(5);
+    options.policies["plant"].delayed_wait_us = wait_us;
+    LateByTransport t(options.start, milliseconds(20), milliseconds(8));
+    Executor ex(chain(std::move(cs)), t, {0, 0, 20'000'000}, {{"torque", RemoteProducer{"fault_injector", 1}}});
+    std::map<std::string, ComponentTiming> timing;
+    EXPECT_TRUE(ex.run_realtime(10, options, timing).completed());
+    seen = static_cast<Adder*>(ex.find("plant"))->seen_;
+    return timing["plant"].deadline_misses;
+  };
+  std::vector<double> waited, not_waited;
+  EXPECT_EQ(run(14'000, waited), 0);
+  ASSERT_EQ(waited.size(), 10u);
+  for (int k = 1; k < 10; ++k) EXPECT_EQ(waited[k], k) << "step " << k << ": the torque of step k-1, plus 1";
+  // Without the wait each step holds the torque before (a process woken more
+  // than 8 ms late would find it there: only most steps are asserted).
+  const int64_t misses = run(0, not_waited);
+  EXPECT_GE(misses, 7);
+  int held = 0;
+  for (int k = 1; k < 10; ++k) held += not_waited[k] == k - 1 ? 1 : 0;
+  EXPECT_GE(held, 7);
 }
 
 }  // namespace

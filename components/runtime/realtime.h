@@ -29,6 +29,11 @@ struct RealtimePolicy {
   // once, when they are there, rather than at t0 + k T and then for each
   // sample. In one process (sbw run) every component shares one release.
   int64_t offset_us = 0;
+  // How long after its release the component waits for a delayed input's
+  // sample of the step before (the plant for the torque of step k-1), which
+  // the chain may deliver a little late; 0: not at all - the sample it has
+  // at the release is used, and a late one is held for a whole period.
+  int64_t delayed_wait_us = 0;
 };
 
 struct RealtimeOptions {

@@ -90,9 +90,10 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
   oldest_publish_ = 0;
   for (const WiredInput& in : node.inputs) {
     const int64_t want = in.wanted_step(k);
-    // Delayed inputs are due at release: never wait for them.
-    const SteadyClock::time_point wait_until =
-        in.port->delay() == Delay::kSameStep ? deadline_ : SteadyClock::now();
+    // Delayed inputs are due at release: waited for only realtime.delayed_wait_us.
+    const SteadyClock::time_point wait_until = in.port->delay() == Delay::kSameStep
+                                                   ? deadline_
+                                                   : release_ + std::chrono::microseconds(policy_.delayed_wait_us);
     const int64_t got = in.port->fetch_newest(want, wait_until);
     if (in.faults && got >= 0) in.port->deliver(in.faults->deliver(in.port->current(), got));
     if (got != want && want >= 0) late_ = true;
