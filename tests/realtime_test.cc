@@ -93,6 +93,14 @@ TEST(Realtime, TimingFaultsProduceTheOverrunsAndSkippedStepsTheyInject) {
   std::filesystem::remove_all(dir);
 }
 
+// paper.yaml for 10 s in real time in one process, with these overrides: its summary.json.
+nlohmann::json paper_realtime_summary(const std::string& tag, Overrides overrides) {
+  overrides.insert(overrides.begin(), {{"mode", "realtime"}, set_duration(10.0)});
+  testing::FinishedRun run = testing::run_to_files("paper.yaml", tag, overrides);
+  std::filesystem::remove_all(run.dir);
+  return run.summary;
+}
+
 // A late sensor in real time (docs/faults.md, "Held samples"): bursts of
 // skipped sensor steps leave the observer and the controller the measurement
 // they had. Predicted (held_inputs: predict, the default) the loop stays in
@@ -100,19 +108,12 @@ TEST(Realtime, TimingFaultsProduceTheOverrunsAndSkippedStepsTheyInject) {
 // here, run after run: the skip schedule is the seed's).
 TEST(Realtime, BurstsOfSkippedSensorStepsThrowOutTheLoopThatReusesHeldMeasurementsNotTheOneThatPredictsThem) {
   auto run = [](const std::string& held_inputs) {
-    const Deployment d = testing::load_repo_deployment(
-        "paper.yaml",
-        {{"mode", "realtime"},
-         set_duration(10.0),
-         {"faults.late_sensor",
+    return paper_realtime_summary(
+        "rt_held_" + held_inputs,
+        {{"faults.late_sensor",
           "{kind: timing.skip, target: sensor, schedule: {random: {rate: 10, mean_duration: 0.012, start: 1}}}"},
          {"components.observer.params.held_inputs", held_inputs},
          {"components.controller.params.held_inputs", held_inputs}});
-    const std::string dir = testing::make_temp_dir("rt_held_" + held_inputs);
-    run_deployment(d, builtin_components(), RunOptions{dir, {}, nullptr});
-    auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
-    std::filesystem::remove_all(dir);
-    return summary;
   };
   const auto predicted = run("predict");
   EXPECT_EQ(predicted["verdict"], "held");
@@ -132,19 +133,11 @@ TEST(Realtime, BurstsOfSkippedSensorStepsThrowOutTheLoopThatReusesHeldMeasuremen
 // other input is in time).
 TEST(Realtime, ASensorThatSkipsAStepWithoutItsStateKeepsTheFunnelThatOneMeasuringAnOldStateLoses) {
   auto run = [](const std::string& late_state) {
-    const Deployment d = testing::load_repo_deployment(
-        "paper.yaml",
-        {{"mode", "realtime"},
-         set_duration(10.0),
-         {"faults.lost_state",
-          "{kind: communication.drop, target: plant_state, consumers: [sensor], "
-          "schedule: {random: {rate: 10, mean_duration: 0.012, start: 1}}}"},
-         {"components.sensor.params.late_state", late_state}});
-    const std::string dir = testing::make_temp_dir("rt_late_state_" + late_state);
-    run_deployment(d, builtin_components(), RunOptions{dir, {}, nullptr});
-    auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
-    std::filesystem::remove_all(dir);
-    return summary;
+    return paper_realtime_summary("rt_late_state_" + late_state,
+                                  {{"faults.lost_state",
+                                    "{kind: communication.drop, target: plant_state, consumers: [sensor], "
+                                    "schedule: {random: {rate: 10, mean_duration: 0.012, start: 1}}}"},
+                                   {"components.sensor.params.late_state", late_state}});
   };
   const auto skipped = run("skip");
   EXPECT_EQ(skipped["verdict"], "held");

@@ -150,36 +150,41 @@ TEST(Executor, NonFiniteOutputStopsTheRunBeforeItIsPublished) {
 }
 
 
-// A remote topic whose first samples never arrive (a peer that starts late):
-// nothing for steps < first_step, then every step on time.
-class LateRemoteTransport final : public Transport {
+// A transport where one topic comes from a fake remote channel and every
+// other topic is local.
+class OneRemoteTopicTransport final : public Transport {
  public:
-  explicit LateRemoteTransport(int64_t first_step) : late_(std::make_shared<LateChannel>(first_step)) {}
-  std::string name() const override { return "late-remote"; }
+  OneRemoteTopicTransport(std::string topic, std::shared_ptr<Channel> remote)
+      : topic_(std::move(topic)), remote_(std::move(remote)) {}
+  std::string name() const override { return "one-remote-topic"; }
   std::shared_ptr<Channel> open_channel(const std::string& topic, const TopicType& type) override {
-    return topic == "measurement" ? late_ : local_.open_channel(topic, type);
+    return topic == topic_ ? remote_ : local_.open_channel(topic, type);
   }
 
  private:
-  class LateChannel final : public Channel {
-   public:
-    explicit LateChannel(int64_t first_step) : first_step_(first_step) {}
-    const TopicType& type() const override { return topic_type<msg::Measurement>(); }
-    bool publish(const void*) override { return false; }
-    const void* read(int64_t step) override { return read_newest(step, {}); }
-    const void* read_newest(int64_t step, std::chrono::steady_clock::time_point) override {
-      if (step < first_step_) return nullptr;
-      sample_.header().step(step);
-      sample_.y(0.5);
-      return &sample_;
-    }
-
-   private:
-    int64_t first_step_;
-    msg::Measurement sample_;
-  };
+  std::string topic_;
+  std::shared_ptr<Channel> remote_;
   LocalTransport local_;
-  std::shared_ptr<LateChannel> late_;
+};
+
+// A remote measurement whose first samples never arrive (a peer that starts
+// late): nothing for steps < first_step, then every step on time.
+class FirstStepsMissingChannel final : public Channel {
+ public:
+  explicit FirstStepsMissingChannel(int64_t first_step) : first_step_(first_step) {}
+  const TopicType& type() const override { return topic_type<msg::Measurement>(); }
+  bool publish(const void*) override { return false; }
+  const void* read(int64_t step) override { return read_newest(step, {}); }
+  const void* read_newest(int64_t step, std::chrono::steady_clock::time_point) override {
+    if (step < first_step_) return nullptr;
+    sample_.header().step(step);
+    sample_.y(0.5);
+    return &sample_;
+  }
+
+ private:
+  int64_t first_step_;
+  msg::Measurement sample_;
 };
 
 // out = measurement (same step, remote) + command (delayed) + 1.
@@ -210,7 +215,7 @@ TEST(ExecutorRealtime, AMissedFirstStepDoesNotDeadlockALoopClosedByADelayedEdge)
   std::vector<std::unique_ptr<Component>> cs;
   cs.push_back(std::make_unique<TwoInputObserver>());
   cs.push_back(std::make_unique<Adder>("controller", "observer_out", Delay::kSameStep, "controller_out"));
-  LateRemoteTransport t(3);
+  OneRemoteTopicTransport t("measurement", std::make_shared<FirstStepsMissingChannel>(3));
   Executor ex(chain(std::move(cs)), t, {}, {{"measurement", RemoteProducer{"sensor", 1}}});
   std::map<std::string, ComponentTiming> timing;
   RealtimeOptions options;
@@ -228,42 +233,29 @@ TEST(ExecutorRealtime, AMissedFirstStepDoesNotDeadlockALoopClosedByADelayedEdge)
 // A remote topic whose sample of step j arrives `lateness` after the release
 // of step j + 1 - the delayed input of the consumer at that step, a little
 // late, as the plant's torque is when the chain runs long. Its y is j.
-class LateByTransport final : public Transport {
+class LateByChannel final : public Channel {
  public:
-  LateByTransport(SteadyClock::time_point start, std::chrono::nanoseconds period, std::chrono::nanoseconds lateness)
-      : late_(std::make_shared<LateChannel>(start, period, lateness)) {}
-  std::string name() const override { return "late-by"; }
-  std::shared_ptr<Channel> open_channel(const std::string& topic, const TopicType& type) override {
-    return topic == "torque" ? late_ : local_.open_channel(topic, type);
+  LateByChannel(SteadyClock::time_point start, std::chrono::nanoseconds period, std::chrono::nanoseconds lateness)
+      : start_(start), period_(period), lateness_(lateness) {}
+  const TopicType& type() const override { return topic_type<msg::Measurement>(); }
+  bool publish(const void*) override { return false; }
+  const void* read(int64_t step) override { return read_newest(step, SteadyClock::time_point::max()); }
+  const void* read_newest(int64_t step, SteadyClock::time_point deadline) override {
+    if (arrival(step) <= deadline) std::this_thread::sleep_until(arrival(step));  // it comes in time
+    const auto now = SteadyClock::now();
+    int64_t newest = step;
+    while (newest >= 0 && arrival(newest) > now) --newest;
+    if (newest < 0) return nullptr;
+    sample_.header().step(newest);
+    sample_.y(static_cast<double>(newest));
+    return &sample_;
   }
 
  private:
-  class LateChannel final : public Channel {
-   public:
-    LateChannel(SteadyClock::time_point start, std::chrono::nanoseconds period, std::chrono::nanoseconds lateness)
-        : start_(start), period_(period), lateness_(lateness) {}
-    const TopicType& type() const override { return topic_type<msg::Measurement>(); }
-    bool publish(const void*) override { return false; }
-    const void* read(int64_t step) override { return read_newest(step, SteadyClock::time_point::max()); }
-    const void* read_newest(int64_t step, SteadyClock::time_point deadline) override {
-      if (arrival(step) <= deadline) std::this_thread::sleep_until(arrival(step));  // it comes in time
-      const auto now = SteadyClock::now();
-      int64_t newest = step;
-      while (newest >= 0 && arrival(newest) > now) --newest;
-      if (newest < 0) return nullptr;
-      sample_.header().step(newest);
-      sample_.y(static_cast<double>(newest));
-      return &sample_;
-    }
-
-   private:
-    SteadyClock::time_point arrival(int64_t j) const { return start_ + (j + 1) * period_ + lateness_; }
-    SteadyClock::time_point start_;
-    std::chrono::nanoseconds period_, lateness_;
-    msg::Measurement sample_;
-  };
-  LocalTransport local_;
-  std::shared_ptr<LateChannel> late_;
+  SteadyClock::time_point arrival(int64_t j) const { return start_ + (j + 1) * period_ + lateness_; }
+  SteadyClock::time_point start_;
+  std::chrono::nanoseconds period_, lateness_;
+  msg::Measurement sample_;
 };
 
 // realtime.delayed_wait_us: a plant whose torque of step k-1 comes 8 ms after
@@ -277,7 +269,7 @@ TEST(ExecutorRealtime, AComponentThatWaitsForALateDelayedInputGetsItInsteadOfThe
     RealtimeOptions options;
     options.start = SteadyClock::now() + milliseconds(5);
     options.policies["plant"].delayed_wait_us = wait_us;
-    LateByTransport t(options.start, milliseconds(20), milliseconds(8));
+    OneRemoteTopicTransport t("torque", std::make_shared<LateByChannel>(options.start, milliseconds(20), milliseconds(8)));
     Executor ex(chain(std::move(cs)), t, {0, 0, 20'000'000}, {{"torque", RemoteProducer{"fault_injector", 1}}});
     std::map<std::string, ComponentTiming> timing;
     EXPECT_TRUE(ex.run_realtime(10, options, timing).completed());
