@@ -15,8 +15,10 @@ run on the others' logs after the run), side by side in one table.
    bound "sequential hops per step x one-way latency" (5 hops: plant ->
    sensor -> observer -> controller -> fault_injector -> plant).
 3. Launch to step 0 of the full deployment (slowest process).
-4. A real-time run at 1 kHz (default 60 s): deadline-miss rate of the plant
-   and end-to-end latency sensor sample -> applied torque (p50/p99); again
+4. A real-time run at 1 kHz (default 60 s): deadline-miss rate of the plant,
+   end-to-end latency sensor sample -> applied torque (p50/p99), and the
+   share of torques applied a period or more late (what precedes a
+   divergence; over the run and its last 100 steps); again
    with real-time scheduling from the deployment (SCHED_FIFO priorities
    descending along the chain plant > sensor > observer > controller >
    fault_injector, memory locked; the loop threads only).
@@ -32,6 +34,7 @@ Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
        [--json runs/bench_distributed.json]
 """
 import argparse
+import csv
 import json
 import os
 import subprocess
@@ -133,12 +136,33 @@ def pipe_round_trip(build):
     return json.loads(out)
 
 
-def plant_realtime(summary):
+def late_torques(out, steps):
+    """What precedes a real-time divergence (docs/distributed.md): the share of steps whose applied
+    torque (tau_motor of step k) is not the fault injector's u of step k-1 - a torque applied one or
+    more periods late - over the run and over its last 100 steps. Exact with dds.observers: after_run
+    (every producer's own samples); a live recorder's rows can be its own held samples too. None
+    without a CSV recording."""
+    path = os.path.join(out, "recording.csv")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        iu, itau = header.index("u"), header.index("tau_motor")
+        rows = [(row[iu], row[itau]) for row in reader]
+    n = min(steps, len(rows))
+    late = [rows[k][1] != rows[k - 1][0] for k in range(1, n)]  # the same double prints the same text
+    tail = late[-100:]
+    return {"share": sum(late) / max(1, len(late)), "share_last_100_steps": sum(tail) / max(1, len(tail))}
+
+
+def plant_realtime(summary, out):
     plant = summary["realtime"]["plant"]
     return {"plant_steps": plant["steps"], "plant_deadline_misses": plant["deadline_misses"],
             "plant_miss_rate": plant["deadline_misses"] / max(1, plant["steps"]),
             "end_to_end_latency_us": summary.get("end_to_end_latency_us"), "outcome": summary["outcome"],
-            "stopped_at_seconds": summary["simulated_seconds"], "message": summary["message"]}
+            "stopped_at_seconds": summary["simulated_seconds"], "message": summary["message"],
+            "late_torques": late_torques(out, summary["steps_completed"])}
 
 
 def measure(sbw, work, implementation, args, domains):
@@ -173,11 +197,11 @@ def measure(sbw, work, implementation, args, domains):
     rt = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
                 os.path.join(work, "rt_" + slug), next(d), args.realtime_seconds,
                 ["mode=realtime"] + impl, must_complete=False)
-    r["realtime"] = plant_realtime(rt)
+    r["realtime"] = plant_realtime(rt, os.path.join(work, "rt_" + slug))
     r["realtime"]["per_component"] = rt["realtime"]
     rt3 = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "rt3_" + slug),
                  next(d), args.realtime_seconds, ["mode=realtime"] + impl, must_complete=False)
-    r["realtime_3_processes"] = plant_realtime(rt3)
+    r["realtime_3_processes"] = plant_realtime(rt3, os.path.join(work, "rt3_" + slug))
     if args.fifo:
         print("   [%s] 7 processes, with real-time scheduling from the deployment" % implementation)
         chain = [("plant", 50), ("sensor", 49), ("observer", 48), ("controller", 47), ("fault_injector", 46)]
@@ -186,7 +210,7 @@ def measure(sbw, work, implementation, args, domains):
         rts = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
                      os.path.join(work, "rtf_" + slug), next(d), args.realtime_seconds, sched,
                      must_complete=False)
-        r["realtime_scheduled"] = plant_realtime(rts)
+        r["realtime_scheduled"] = plant_realtime(rts, os.path.join(work, "rtf_" + slug))
     return r
 
 
@@ -240,6 +264,10 @@ def print_table(results, args):
             x[key]["outcome"], x[key]["stopped_at_seconds"]))
         row(label + ": latency sensor -> torque", lambda x: "p50 %.0f us, p99 %.0f us" % (
             (x[key]["end_to_end_latency_us"] or {}).get("p50", 0), (x[key]["end_to_end_latency_us"] or {}).get("p99", 0)))
+        row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
+            "%.1f %% / %.1f %%" % (100 * x[key]["late_torques"]["share"],
+                                   100 * x[key]["late_torques"]["share_last_100_steps"])
+            if x[key].get("late_torques") else "- (no CSV recording)"))
 
     rt("realtime", "real time 1 kHz, %.0f s, 7 processes" % args.realtime_seconds)
     rt("realtime_3_processes", "real time 1 kHz, %.0f s, 3 processes" % args.realtime_seconds)

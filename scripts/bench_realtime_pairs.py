@@ -7,7 +7,9 @@ invocation, each pair back to back, with cyclictest (SCHED_OTHER, 1 kHz, 2
 threads) measured before the first and after the last pair. Per run: the
 outcome (held / diverged, and when), the plant's deadline misses, the
 end-to-end latency sensor -> torque p50 / p99, the worst |chi_1|/mu, and
-the sensor's skipped steps (`late_state: skip`).
+the sensor's skipped steps (`late_state: skip`), and the share of torques
+the plant applied a period or more late (exact with dds.observers:
+after_run), over the run and its last 100 steps.
 
 Usage: scripts/bench_realtime_pairs.py --a "sets" --b "sets" [--pairs 5]
        [--seconds 30] [--deployment deployment/paper-distributed.yaml]
@@ -25,7 +27,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_distributed import ROOT, cyclictest, launch  # noqa: E402
+from bench_distributed import ROOT, cyclictest, late_torques, launch  # noqa: E402
 
 
 def split_sets(text):
@@ -42,7 +44,8 @@ def one_run(sbw, deployment, out, domain, seconds, sets):
             "plant_miss_rate": plant["deadline_misses"] / max(1, plant["steps"]),
             "latency_p50_us": latency.get("p50"), "latency_p99_us": latency.get("p99"),
             "max_funnel_ratio": summary.get("max_funnel_ratio"),
-            "sensor_stale_skipped_steps": sensor.get("stale_skipped_steps", 0)}
+            "sensor_stale_skipped_steps": sensor.get("stale_skipped_steps", 0),
+            "late_torques": late_torques(out, summary["steps_completed"])}
 
 
 def describe(name, runs):
@@ -50,11 +53,13 @@ def describe(name, runs):
     diverged_at = ["%.1f s" % r["stopped_at_seconds"] for r in runs if r["outcome"] != "completed"]
     misses = ["%.2f %%" % (100 * r["plant_miss_rate"]) for r in runs]
     p99 = ["%.0f" % (r["latency_p99_us"] or 0) for r in runs]
+    late = ["%.1f / %.1f %%" % (100 * r["late_torques"]["share"], 100 * r["late_torques"]["share_last_100_steps"])
+            if r["late_torques"] else "-" for r in runs]
     return ("%s: %d of %d completed%s; plant misses %s (median %.2f %%); latency p99 %s us; "
-            "sensor steps skipped %s" % (
+            "sensor steps skipped %s; torques applied late (run / last 100 steps) %s" % (
                 name, held, len(runs), (", diverged at " + ", ".join(diverged_at)) if diverged_at else "",
                 " / ".join(misses), 100 * statistics.median(r["plant_miss_rate"] for r in runs), " / ".join(p99),
-                " / ".join(str(r["sensor_stale_skipped_steps"]) for r in runs)))
+                " / ".join(str(r["sensor_stale_skipped_steps"]) for r in runs), "; ".join(late)))
 
 
 def main():
