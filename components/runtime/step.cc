@@ -111,23 +111,25 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
         t.first_stale = fmt::format("step {}: input '{}' from '{}' is {} steps old: using its fail-safe value", k,
                                     in.port->name(), in.producer, age);
     }
-    // The delivered sample's own step: a delivery fault may hold an older one.
-    if (in.port->skips_step_when_stale() && want >= 0 && in.port->type().header(in.port->current()).step() != want)
+    // Late (got != want: an older sample, or none yet - the initial value's step
+    // says nothing), or held by a delivery fault (the delivered sample's step).
+    if (in.port->skips_step_when_stale() && want >= 0 &&
+        (got != want || in.port->type().header(in.port->current()).step() != want))
       skip_stale = true;
     const int64_t published = in.port->current_publish_time_ns();
     if (published > 0 && (oldest_publish_ == 0 || published < oldest_publish_)) oldest_publish_ = published;
+  }
+  if (skip_stale) {  // nothing new to say at this step: publish nothing (WhenStale::kSkipStep)
+    ++t.steps;
+    t.deadline_misses += late_ ? 1 : 0;  // not when a delivery fault held the sample
+    ++t.stale_skipped_steps;
+    return Fetch::kSkip;
   }
   if (never_received && !stale_) {
     // An input has never delivered: running on default samples would be
     // garbage (mu = 0, ...). Skip the step; it counts as a deadline miss.
     ++t.steps;
     ++t.deadline_misses;
-    return Fetch::kSkip;
-  }
-  if (skip_stale) {  // nothing new to say at this step: publish nothing (WhenStale::kSkipStep)
-    ++t.steps;
-    t.deadline_misses += late_ ? 1 : 0;  // not when a delivery fault held the sample
-    ++t.stale_skipped_steps;
     return Fetch::kSkip;
   }
   return Fetch::kReady;
