@@ -442,13 +442,11 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
       if (other.process == spec.process && other.host != spec.host)
         throw_config_error(spec.where, fmt::format("process '{}' cannot span hosts: '{}' is on '{}', '{}' on '{}'",
                                                    spec.process, other.name, other.host, spec.name, spec.host));
-    if (static_cast<double>(spec.realtime.offset_us) >= top.period * 1e6)
-      throw_config_error(spec.where, fmt::format("realtime.offset_us: must be less than the period ({} us), got {}",
-                                                 top.period * 1e6, spec.realtime.offset_us));
-    if (static_cast<double>(spec.realtime.delayed_wait_us) >= top.period * 1e6)
-      throw_config_error(spec.where,
-                         fmt::format("realtime.delayed_wait_us: must be less than the period ({} us), got {}",
-                                     top.period * 1e6, spec.realtime.delayed_wait_us));
+    for (const auto& [key, us] : {std::pair<const char*, int64_t>{"offset_us", spec.realtime.offset_us},
+                                  {"delayed_wait_us", spec.realtime.delayed_wait_us}})
+      if (static_cast<double>(us) >= top.period * 1e6)
+        throw_config_error(spec.where, fmt::format("realtime.{}: must be less than the period ({} us), got {}", key,
+                                                   top.period * 1e6, us));
     d.components.push_back(std::move(spec));
   }
 
