@@ -45,15 +45,15 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HOPS_PER_STEP = 5
 
 
-def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=True):
-    """sbw launch; `sets` are --set overrides ("path=value")."""
+def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=True, preexec_fn=None):
+    """sbw launch; `sets` are --set overrides ("path=value"); preexec_fn e.g. CpuLimit.enter (cpu_limit.py)."""
     cmd = [sbw, "launch", deployment, "--out", out, "--domain-id", str(domain), "--quiet"]
     if duration is not None:
         cmd += ["--duration", str(duration)]
     for s in sets:
         cmd += ["--set", s]
     print("  $", " ".join(cmd), flush=True)
-    result = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    result = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, preexec_fn=preexec_fn)
     summary = json.load(open(os.path.join(out, "summary.json")))
     if result.returncode != 0 and must_complete:
         print(result.stdout)

@@ -14,12 +14,19 @@ after_run), over the run and its last 100 steps.
 Usage: scripts/bench_realtime_pairs.py --a "sets" --b "sets" [--pairs 5]
        [--seconds 30] [--deployment deployment/paper-distributed.yaml]
        [--common "sets"] [--domain 78] [--json runs/bench_realtime_pairs.json]
+       [--cpu-limit 0.95]
 SETS: --set overrides separated by ';', e.g.
   --a "components.sensor.params.late_state=skip"
   --b "components.sensor.params.late_state=measure"
   --common "dds.implementation=cyclonedds;dds.observers=after_run"
+--cpu-limit F runs every launch in a CPU cgroup allowed F of one CPU per
+20 ms (scripts/cpu_limit.py; root): a run that spends its quota early in a
+period is stopped until the period ends, all its processes at once - the
+stalls of a busy host, on purpose and the same for A and B. The share of
+periods throttled is printed per run.
 """
 import argparse
+import contextlib
 import json
 import os
 import statistics
@@ -28,15 +35,18 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_distributed import ROOT, cyclictest, late_torques, launch  # noqa: E402
+from cpu_limit import CpuLimit  # noqa: E402
 
 
 def split_sets(text):
     return [s.strip() for s in text.split(";") if s.strip()]
 
 
-def one_run(sbw, deployment, out, domain, seconds, sets):
+def one_run(sbw, deployment, out, domain, seconds, sets, cpu_limit=None):
+    before = cpu_limit.throttled() if cpu_limit else (0, 0)
     summary = launch(sbw, deployment, out, domain, duration=seconds, sets=["mode=realtime"] + sets,
-                     must_complete=False)
+                     must_complete=False, preexec_fn=cpu_limit.enter if cpu_limit else None)
+    after = cpu_limit.throttled() if cpu_limit else (0, 0)
     plant = summary["realtime"]["plant"]
     sensor = summary["realtime"].get("sensor", {})
     latency = summary.get("end_to_end_latency_us") or {}
@@ -45,7 +55,8 @@ def one_run(sbw, deployment, out, domain, seconds, sets):
             "latency_p50_us": latency.get("p50"), "latency_p99_us": latency.get("p99"),
             "max_funnel_ratio": summary.get("max_funnel_ratio"),
             "sensor_stale_skipped_steps": sensor.get("stale_skipped_steps", 0),
-            "late_torques": late_torques(out, summary["steps_completed"])}
+            "late_torques": late_torques(out, summary["steps_completed"]),
+            "throttled_periods": (after[1] - before[1]) / max(1, after[0] - before[0]) if cpu_limit else None}
 
 
 def describe(name, runs):
@@ -55,11 +66,13 @@ def describe(name, runs):
     p99 = ["%.0f" % (r["latency_p99_us"] or 0) for r in runs]
     late = ["%.1f / %.1f %%" % (100 * r["late_torques"]["share"], 100 * r["late_torques"]["share_last_100_steps"])
             if r["late_torques"] else "-" for r in runs]
+    throttled = ["%.0f %%" % (100 * r["throttled_periods"]) for r in runs if r.get("throttled_periods") is not None]
     return ("%s: %d of %d completed%s; plant misses %s (median %.2f %%); latency p99 %s us; "
-            "sensor steps skipped %s; torques applied late (run / last 100 steps) %s" % (
+            "sensor steps skipped %s; torques applied late (run / last 100 steps) %s%s" % (
                 name, held, len(runs), (", diverged at " + ", ".join(diverged_at)) if diverged_at else "",
                 " / ".join(misses), 100 * statistics.median(r["plant_miss_rate"] for r in runs), " / ".join(p99),
-                " / ".join(str(r["sensor_stale_skipped_steps"]) for r in runs), "; ".join(late)))
+                " / ".join(str(r["sensor_stale_skipped_steps"]) for r in runs), "; ".join(late),
+                ("; CPU limit's periods throttled " + " / ".join(throttled)) if throttled else ""))
 
 
 def main():
@@ -74,6 +87,8 @@ def main():
     ap.add_argument("--cyclictest-seconds", type=int, default=10)
     ap.add_argument("--domain", type=int, default=78, help="never one the tests use (they take 17-59)")
     ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_realtime_pairs.json"))
+    ap.add_argument("--cpu-limit", type=float, help="run the launches in a cgroup allowed this much of one CPU "
+                    "per 20 ms (root)")
     args = ap.parse_args()
     sbw = os.path.join(args.build, "sbw")
     if not os.path.exists(sbw):
@@ -81,16 +96,19 @@ def main():
     common = split_sets(args.common)
     settings = {"A": common + split_sets(args.a), "B": common + split_sets(args.b)}
     results = {"deployment": args.deployment, "seconds": args.seconds, "settings": settings,
+               "cpu_limit": args.cpu_limit,
                "cyclictest_start": cyclictest(args.cyclictest_seconds, fifo=False), "runs": {"A": [], "B": []}}
-    with tempfile.TemporaryDirectory(prefix="sbw_rt_pairs_") as work:
+    with tempfile.TemporaryDirectory(prefix="sbw_rt_pairs_") as work, \
+            (CpuLimit(args.cpu_limit) if args.cpu_limit else contextlib.nullcontext()) as limit:
         for i in range(args.pairs):
             for name in ("A", "B"):
                 print("pair %d of %d, %s" % (i + 1, args.pairs, name), flush=True)
                 r = one_run(sbw, args.deployment, os.path.join(work, "%s%d" % (name, i)), args.domain,
-                            args.seconds, settings[name])
-                print("    %s at %.1f s, plant misses %.2f %%, p99 %s us" % (
-                    r["outcome"], r["stopped_at_seconds"], 100 * r["plant_miss_rate"], r["latency_p99_us"]),
-                    flush=True)
+                            args.seconds, settings[name], limit)
+                print("    %s at %.1f s, plant misses %.2f %%, p99 %s us%s" % (
+                    r["outcome"], r["stopped_at_seconds"], 100 * r["plant_miss_rate"], r["latency_p99_us"],
+                    "" if limit is None else ", %.0f %% of the CPU limit's periods throttled"
+                    % (100 * r["throttled_periods"])), flush=True)
                 results["runs"][name].append(r)
     results["cyclictest_end"] = cyclictest(args.cyclictest_seconds, fifo=False)
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
