@@ -1,7 +1,12 @@
 # deployment/paper.yaml as a distributed run: every component in its own
-# process, connected by Fast DDS, in lockstep. Only `transport`, `dds` and
-# `hosts` differ from paper.yaml; the recording is byte-identical to the
-# one-process run (tests/distributed_test.cc).
+# process, connected by Fast DDS, in lockstep. Only `transport`, `dds`,
+# `hosts` and the DSC filter's `kappa` differ from paper.yaml: 0.1 s, the
+# paper's own, where paper.yaml has 0.02 s. In real time a torque that
+# reaches the plant late is applied a period late, and with 0.02 s one
+# period of delay throws the loop out of its funnel (tests
+# ActuationDelay.*, docs/distributed.md "Torques applied late"). The
+# recording is byte-identical to this deployment run in one process
+# (`--set transport=local`; tests/distributed_test.cc).
 #   sbw launch deployment/paper-distributed.yaml --out runs/paper-distributed
 # To place components on several machines, list the hosts and give each
 # component a `host:` (see docs/distributed.md).
@@ -62,7 +67,7 @@ components:
       fault_compensation: true
       observer_gains: [120.0, 3600.0]
       c: [10.0, 20.0]
-      kappa: [0.02]
+      kappa: [0.1]          # the paper's own; 0.02 (paper.yaml) diverges on one period of late torques
       k_psi: 0.05
 
   fault_injector:

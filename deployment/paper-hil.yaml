@@ -1,8 +1,11 @@
 # deployment/paper.yaml as a HIL-style split in three processes over Fast
 # DDS: the rig (plant and sensor), the ECU (reference, observer, controller,
-# fault injector) and the logger (recorder). Only `transport`, `dds`, `hosts`
-# and the `process:` keys differ from paper.yaml; in lockstep the recording
-# is byte-identical to the one-process run. Two hops per step instead of five.
+# fault injector) and the logger (recorder). Only `transport`, `dds`, `hosts`,
+# the `process:` keys and the DSC filter's `kappa` (0.1 s against 0.02 s, as
+# in paper-distributed.yaml: a period of margin for late torques in real
+# time) differ from paper.yaml; in lockstep the recording is byte-identical
+# to this deployment run in one process (`--set transport=local`). Two hops
+# per step instead of five.
 #   sbw launch deployment/paper-hil.yaml --out runs/paper-hil
 name: paper
 description: Section 5 scenario, working variant, three processes (rig, ecu, logger) over DDS
@@ -66,7 +69,7 @@ components:
       fault_compensation: true
       observer_gains: [120.0, 3600.0]
       c: [10.0, 20.0]
-      kappa: [0.02]
+      kappa: [0.1]          # the paper's own; 0.02 (paper.yaml) diverges on one period of late torques
       k_psi: 0.05
 
   fault_injector:

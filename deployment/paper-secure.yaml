@@ -2,8 +2,8 @@
 # every participant authenticates with a certificate of the deployment's CA,
 # may publish only its components' outputs and subscribe only to their inputs
 # (run control included), and data and discovery are encrypted (AES-GCM).
-# Only `dds.security` and the domain differ; the recording is byte-identical
-# to the one-process run (tests/security_test.cc).
+# Only `dds.security` and the domain differ (kappa = 0.1 as there); the
+# recording is byte-identical to the one-process run (tests/security_test.cc).
 #   sbw security init deployment/paper-secure.yaml     # CA, identities, signed documents
 #   sbw launch deployment/paper-secure.yaml --out runs/paper-secure
 name: paper
@@ -67,7 +67,7 @@ components:
       fault_compensation: true
       observer_gains: [120.0, 3600.0]
       c: [10.0, 20.0]
-      kappa: [0.02]
+      kappa: [0.1]          # the paper's own; 0.02 (paper.yaml) diverges on one period of late torques
       k_psi: 0.05
 
   fault_injector:

@@ -80,7 +80,7 @@ echo "host a exit $rc_a, host b exit $rc_b"
 [[ $rc_a -eq 0 && $rc_b -eq 0 ]] || { echo "FAIL: a launcher failed"; exit 1; }
 
 # The same run in one process.
-"$sbw" run "$src/deployment/paper.yaml" --out "$dir/local" --duration "$duration" --quiet > /dev/null
+"$sbw" run "$deployment" --set transport=local --out "$dir/local" --duration "$duration" --quiet > /dev/null
 if ! cmp "$dir/local/recording.csv" "$dir/b/recording.csv"; then
   echo "FAIL: the two-host recording differs from the one-process run"
   exit 1

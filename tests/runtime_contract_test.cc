@@ -87,11 +87,13 @@ TEST(Reset, ARunAfterResetGivesTheBitsOfAFreshProcess) {
 // --- identity ------------------------------------------------------------------
 
 TEST(ScenarioHash, IsTheSameInOneProcessAndOverDds) {
-  const Deployment one = testing::load_repo_deployment("paper.yaml");
+  const Deployment one = testing::load_repo_deployment("paper-distributed.yaml", {{"transport", "local"}});
   const Deployment seven = testing::load_repo_deployment("paper-distributed.yaml");
   const Deployment three = testing::load_repo_deployment("paper-hil.yaml");
   EXPECT_EQ(one.scenario_hash, seven.scenario_hash);
   EXPECT_EQ(one.scenario_hash, three.scenario_hash);
+  // paper.yaml's DSC filter is faster (kappa 0.02 against 0.1): another scenario.
+  EXPECT_NE(testing::load_repo_deployment("paper.yaml").scenario_hash, seven.scenario_hash);
   EXPECT_NE(one.hash, seven.hash) << "the deployment hash still covers transport and placement";
   // Another domain or placement: the same scenario.
   EXPECT_EQ(seven.scenario_hash,

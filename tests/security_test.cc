@@ -53,10 +53,11 @@ std::vector<std::string> launch_argv(const std::string& deployment, const std::s
   return a;
 }
 
+// paper-distributed.yaml (paper-secure.yaml without security) in one process.
 std::string one_process_recording(double duration) {
   const std::string dir = testing::make_temp_dir("secure_one_process");
-  const Exit e = run({SBW_BINARY, "run", testing::repo_deployment_path("paper.yaml"), "--out", dir, "--duration",
-                      std::to_string(duration), "--quiet"},
+  const Exit e = run({SBW_BINARY, "run", testing::repo_deployment_path("paper-distributed.yaml"), "--set",
+                      "transport=local", "--out", dir, "--duration", std::to_string(duration), "--quiet"},
                      dir + "/run.log");
   EXPECT_EQ(e.code, 0) << e.log;
   return testing::read_file(dir + "/recording.csv");
@@ -258,9 +259,9 @@ TEST(SecurityInit, PermissionsFollowTheWiringAndAnExistingCaIsKept) {
   EXPECT_EQ(publish, "<publish><topics><topic>sbw_plant_state</topic><topic>sbw_progress</topic></topics>");
   EXPECT_EQ(subscribe, "<subscribe><topics><topic>sbw_actuation</topic><topic>sbw_progress</topic></topics>");
   EXPECT_NE(plant.find("<subject_name>CN=plant,O=sbw</subject_name>"), std::string::npos);
-  // Security is transport, not scenario: the identity of what is simulated is paper.yaml's.
+  // Security is transport, not scenario: the identity of what is simulated is paper-distributed.yaml's.
   EXPECT_EQ(load_deployment(testing::repo_deployment_path("paper-secure.yaml"), builtin_components()).scenario_hash,
-            load_deployment(testing::repo_deployment_path("paper.yaml"), builtin_components()).scenario_hash);
+            load_deployment(testing::repo_deployment_path("paper-distributed.yaml"), builtin_components()).scenario_hash);
   // A second init does not replace the CA silently.
   const Exit again = run({SBW_BINARY, "security", "init", testing::repo_deployment_path("paper-secure.yaml"), "--set",
                           "dds.security.directory=" + sec},
