@@ -411,9 +411,18 @@ TEST(Realtime, AReleaseOffsetDelaysTheProcessByThatMuch) {
     EXPECT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/" + name + ".log");
     return nlohmann::json::parse(testing::read_file(dir + "/" + name + "/summary.json"))["realtime"]["recorder"];
   };
-  const auto plain = recorder_timing("plain", 0);
+  // The run without an offset is the baseline only if its recorder kept up
+  // (input age p50 under a period): on a host that takes the vCPUs away for
+  // milliseconds it once did not (p50 1,977 us, CI of 2026-12-18), and then
+  // the comparison says nothing about the offset. Up to three tries.
+  double p50_plain = 0;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    p50_plain = recorder_timing("plain" + std::to_string(attempt), 0)["input_age_us"]["p50"];
+    if (p50_plain < 1000.0) break;
+  }
+  ASSERT_LT(p50_plain, 1000.0) << "in three runs without an offset the recorder never kept up: no baseline";
   const auto offset = recorder_timing("offset", 600);
-  const double p50_plain = plain["input_age_us"]["p50"], p50_offset = offset["input_age_us"]["p50"];
+  const double p50_offset = offset["input_age_us"]["p50"];
   // Its oldest input (the reference's, published right at t0 + k T) is
   // used no earlier than the offset, and later than without one.
   EXPECT_GT(p50_offset, 540.0) << "input age p50 with a 600 us offset: " << p50_offset << " us";
