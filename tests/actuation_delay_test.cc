@@ -43,23 +43,26 @@ TEST(ActuationDelay, BothFilterTimeConstantsHoldTheFunnelWhenEveryTorqueIsOnTime
   expect_held(run_with_kappa(0.1, {}));
 }
 
-TEST(ActuationDelay, OnePeriodOfDelayThrowsTheFastFilterOutOfTheFunnelAndNotThePapersOwn) {
-  const Overrides one_period = {late_torques("communication.delay", "{steps: 1}")};
-  const nlohmann::json fast = run_with_kappa(0.02, one_period);
-  EXPECT_EQ(fast["verdict"], "diverged") << "kappa = 0.02 now survives a period of delay: the test shows nothing";
-  const nlohmann::json paper = run_with_kappa(0.1, one_period);
+// The fault with kappa = 0.02 and with 0.1: the first diverges, the second
+// holds; returns the second's summary.
+nlohmann::json expect_only_the_fast_filter_diverges(const Override& fault) {
+  const nlohmann::json fast = run_with_kappa(0.02, {fault});
+  EXPECT_EQ(fast["verdict"], "diverged") << "kappa = 0.02 now survives " << fault.value << ": the test shows nothing";
+  const nlohmann::json paper = run_with_kappa(0.1, {fault});
   expect_held(paper);
+  return paper;
+}
+
+TEST(ActuationDelay, OnePeriodOfDelayThrowsTheFastFilterOutOfTheFunnelAndNotThePapersOwn) {
+  const nlohmann::json paper = expect_only_the_fast_filter_diverges(late_torques("communication.delay", "{steps: 1}"));
   EXPECT_EQ(paper["faults"]["late_torque"]["active_steps"], 29000);
 }
 
 // Every other torque, at random, a period late: what a loaded real-time run
 // looks like before it diverges (docs/distributed.md).
 TEST(ActuationDelay, HalfTheTorquesAPeriodLateThrowTheFastFilterOutAndNotThePapersOwn) {
-  const Overrides half = {late_torques("communication.drop", "{probability: 0.5}")};
-  const nlohmann::json fast = run_with_kappa(0.02, half);
-  EXPECT_EQ(fast["verdict"], "diverged") << "kappa = 0.02 now survives it: the test shows nothing";
-  const nlohmann::json paper = run_with_kappa(0.1, half);
-  expect_held(paper);
+  const nlohmann::json paper =
+      expect_only_the_fast_filter_diverges(late_torques("communication.drop", "{probability: 0.5}"));
   EXPECT_GT(paper["faults"]["late_torque"]["delivery_events"].get<int64_t>(), 10000);
 }
 
