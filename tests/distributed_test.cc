@@ -43,13 +43,13 @@ Launch launch(const std::string& deployment, int domain, const std::vector<std::
   return l;
 }
 
-// The deployment run in one process (`transport: local`): what its launch
+// deployment/FILE run in one process (`transport: local`): what its launch
 // must give, bit for bit, in lockstep.
-std::string one_process_recording(const std::string& deployment, double duration, Overrides more = {}) {
+std::string one_process_recording(const std::string& file, double duration, Overrides more = {}) {
   const std::string dir = testing::make_temp_dir("one_process");
   Overrides o = {set_duration(duration), {"transport", "local"}};
   o.insert(o.end(), more.begin(), more.end());
-  run_deployment(load_deployment(deployment, builtin_components(), o), builtin_components(), RunOptions{dir, {}});
+  run_deployment(testing::load_repo_deployment(file, o), builtin_components(), RunOptions{dir, {}});
   std::string text = testing::read_file(dir + "/recording.csv");
   std::filesystem::remove_all(dir);
   return text;
@@ -138,7 +138,7 @@ TEST(Distributed, PaperScenarioOverDdsIsByteIdenticalToOneProcess) {
   EXPECT_EQ(l.summary["processes"].size(), 7u) << "one process per component";
   for (const auto& p : l.summary["processes"]) EXPECT_EQ(p["rejected_samples"], 0) << p.dump();
   const std::string distributed = testing::read_file(l.dir + "/recording.csv");
-  const std::string local = one_process_recording(testing::repo_deployment_path("paper-distributed.yaml"), 30.0);
+  const std::string local = one_process_recording("paper-distributed.yaml", 30.0);
   EXPECT_EQ(distributed.size(), local.size());
   EXPECT_TRUE(distributed == local) << "recordings differ";
   // Nothing left behind.
@@ -159,7 +159,7 @@ TEST(Distributed, ComponentsGroupedInThreeProcessesGiveTheSameBits) {
     }
   }
   EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") ==
-              one_process_recording(testing::repo_deployment_path("paper-hil.yaml"), 10.0));
+              one_process_recording("paper-hil.yaml", 10.0));
   std::filesystem::remove_all(l.dir);
 }
 
@@ -169,7 +169,7 @@ TEST(Distributed, ComponentsGroupedInThreeProcessesGiveTheSameBits) {
 // processes of paper-distributed.yaml and the three of paper-hil.yaml give
 // the bits of one process.
 TEST(Distributed, CycloneDdsGivesTheBitsOfOneProcess) {
-  const std::string local = one_process_recording(testing::repo_deployment_path("paper-distributed.yaml"), 10.0);
+  const std::string local = one_process_recording("paper-distributed.yaml", 10.0);
   for (const auto& [deployment, domain] : {std::pair{"paper-distributed.yaml", 50}, std::pair{"paper-hil.yaml", 51}}) {
     Launch l = launch(testing::repo_deployment_path(deployment), domain,
                       {"--duration", "10", "--set", "dds.implementation=cyclonedds"});
@@ -191,7 +191,7 @@ TEST(Distributed, ARunMixingFastDdsAndCycloneDdsGivesTheBitsOfOneProcess) {
     EXPECT_EQ(p["dds_implementation"], cyclone ? "cyclonedds" : "fastdds") << p.dump();
   }
   EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") ==
-              one_process_recording(testing::repo_deployment_path("paper-distributed.yaml"), 10.0))
+              one_process_recording("paper-distributed.yaml", 10.0))
       << "recordings differ";
   std::filesystem::remove_all(l.dir);
 }
@@ -214,7 +214,7 @@ TEST(Distributed, FaultsGiveTheSameBitsOverDdsAsInOneProcess) {
                     }());
   ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;
   const std::string distributed = testing::read_file(l.dir + "/recording.csv");
-  const std::string local = one_process_recording(testing::repo_deployment_path("paper-distributed.yaml"), 4.0, faults);
+  const std::string local = one_process_recording("paper-distributed.yaml", 4.0, faults);
   EXPECT_EQ(distributed.size(), local.size());
   EXPECT_TRUE(distributed == local) << "recordings differ";
   EXPECT_NE(local.find("measurement.delivered.y"), std::string::npos);
@@ -311,7 +311,7 @@ TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecord
   for (std::size_t i = 0; i < rec.rows.size(); ++i) ASSERT_NEAR(rec.row(i)[t], 0.001 * static_cast<double>(i), 1e-9);
   EXPECT_EQ(static_cast<int64_t>(rec.rows.size()), summary["rows_recorded"].get<int64_t>());
   // And it is the same as the one-process run up to there.
-  const std::string local = one_process_recording(testing::repo_deployment_path("paper-distributed.yaml"), 30.0);
+  const std::string local = one_process_recording("paper-distributed.yaml", 30.0);
   const std::string got = testing::read_file(dir + "/recording.csv");
   EXPECT_EQ(local.compare(0, got.size(), got), 0) << "prefix of the full run";
   // Nothing left running, no shared-memory files left.
@@ -433,7 +433,7 @@ TEST(Distributed, AStallShorterThanTheInputTimeoutCompletesWithTheSameBits) {
   const int status = testing::wait_process(launcher, 120);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << testing::read_file(dir + "/launch.log");
   EXPECT_TRUE(testing::read_file(dir + "/recording.csv") ==
-              one_process_recording(testing::repo_deployment_path("paper-distributed.yaml"), 8.0))
+              one_process_recording("paper-distributed.yaml", 8.0))
       << "recordings differ";
   std::filesystem::remove_all(dir);
 }
@@ -473,7 +473,7 @@ TEST(Distributed, DataSharingIsInUseWhenConfiguredAndGivesTheSameBits) {
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << testing::read_file(dir + "/launch.log");
   EXPECT_GT(during, before) << "no data-sharing segment in /dev/shm during the run";
   EXPECT_TRUE(testing::read_file(dir + "/recording.csv") ==
-              one_process_recording(testing::repo_deployment_path("paper-distributed.yaml"), 10.0))
+              one_process_recording("paper-distributed.yaml", 10.0))
       << "recordings differ";
   std::filesystem::remove_all(dir);
 }
@@ -485,7 +485,7 @@ TEST(Distributed, StepsRunOnTheReceiveThreadAndEitherWayGiveTheBitsOfOneProcess)
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   GTEST_SKIP() << "loop fibers are off under ASan/TSan (dds/loop_fiber.h)";
 #endif
-  const std::string local = one_process_recording(testing::repo_deployment_path("paper-distributed.yaml"), 10.0);
+  const std::string local = one_process_recording("paper-distributed.yaml", 10.0);
   for (const auto& [implementation, domain] : {std::pair{"cyclonedds", 56}, std::pair{"fastdds", 57}}) {
     Launch on = launch(testing::repo_deployment_path("paper-hil.yaml"), domain,
                        {"--duration", "10", "--set", std::string("dds.implementation=") + implementation});
@@ -580,7 +580,7 @@ TEST(Distributed, OnlyProcessesTheirInputsDoNotHoldBackWaitForPeerProgressAndThe
     EXPECT_EQ(plan.reports_progress, name == "controller" || name == "recorder") << name;
 
   // A lookahead of 1: the reference may lead the controller by one step only.
-  const std::string local = one_process_recording(testing::repo_deployment_path("paper-distributed.yaml"), 5.0);
+  const std::string local = one_process_recording("paper-distributed.yaml", 5.0);
   Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 43,
                     {"--duration", "5", "--set", "dds.implementation=cyclonedds", "--set", "dds.observers=after_run",
                      "--set", "dds.lookahead=1"});
@@ -593,7 +593,7 @@ TEST(Distributed, OnlyProcessesTheirInputsDoNotHoldBackWaitForPeerProgressAndThe
 // one process, with the recorder's process never on DDS, for seven processes
 // on Cyclone DDS and three on Fast DDS. The logs go once the recording has them.
 TEST(Distributed, ObserversRunAfterTheRunGiveTheBitsOfOneProcess) {
-  const std::string local = one_process_recording(testing::repo_deployment_path("paper-distributed.yaml"), 10.0);
+  const std::string local = one_process_recording("paper-distributed.yaml", 10.0);
   struct Case {
     const char* deployment;
     const char* implementation;
