@@ -37,6 +37,7 @@ import argparse
 import csv
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -46,15 +47,21 @@ HOPS_PER_STEP = 5
 
 
 def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=True, preexec_fn=None):
-    """sbw launch; `sets` are --set overrides ("path=value"); preexec_fn e.g. CpuLimit.enter (cpu_limit.py)."""
+    """sbw launch; `sets` are --set overrides ("path=value"); preexec_fn e.g. CpuLimit.enter (cpu_limit.py).
+
+    Returns the run's summary.json, with "cpu_seconds" added: the user + system
+    CPU of the launcher and every process it waited for (getrusage of children)."""
     cmd = [sbw, "launch", deployment, "--out", out, "--domain-id", str(domain), "--quiet"]
     if duration is not None:
         cmd += ["--duration", str(duration)]
     for s in sets:
         cmd += ["--set", s]
     print("  $", " ".join(cmd), flush=True)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     result = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, preexec_fn=preexec_fn)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     summary = json.load(open(os.path.join(out, "summary.json")))
+    summary["cpu_seconds"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if result.returncode != 0 and must_complete:
         print(result.stdout)
         sys.exit("benchmark run failed: %s" % summary.get("message"))

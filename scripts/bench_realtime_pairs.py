@@ -14,7 +14,7 @@ after_run), over the run and its last 100 steps.
 Usage: scripts/bench_realtime_pairs.py --a "sets" --b "sets" [--pairs 5]
        [--seconds 30] [--deployment deployment/paper-distributed.yaml]
        [--common "sets"] [--domain 78] [--json runs/bench_realtime_pairs.json]
-       [--cpu-limit 0.95]
+       [--cpu-limit 0.95] [--b-build DIR]
 SETS: --set overrides separated by ';', e.g.
   --a "components.sensor.params.late_state=skip"
   --b "components.sensor.params.late_state=measure"
@@ -24,6 +24,9 @@ SETS: --set overrides separated by ';', e.g.
 period is stopped until the period ends, all its processes at once - the
 stalls of a busy host, on purpose and the same for A and B. The share of
 periods throttled is printed per run.
+--b-build DIR runs B with DIR/sbw instead of --build's (a before / after
+comparison of two builds: give both the same --a and --b, e.g. ""). Each
+run reports its CPU (user + system of every process) per step.
 """
 import argparse
 import contextlib
@@ -55,6 +58,7 @@ def one_run(sbw, deployment, out, domain, seconds, sets, cpu_limit=None):
             "latency_p50_us": latency.get("p50"), "latency_p99_us": latency.get("p99"),
             "max_funnel_ratio": summary.get("max_funnel_ratio"),
             "sensor_stale_skipped_steps": sensor.get("stale_skipped_steps", 0),
+            "cpu_us_per_step": 1e6 * summary["cpu_seconds"] / max(1, summary["steps_completed"]),
             "late_torques": late_torques(out, summary["steps_completed"]),
             "throttled_periods": (after[1] - before[1]) / max(1, after[0] - before[0]) if cpu_limit else None}
 
@@ -67,10 +71,13 @@ def describe(name, runs):
     late = ["%.1f / %.1f %%" % (100 * r["late_torques"]["share"], 100 * r["late_torques"]["share_last_100_steps"])
             if r["late_torques"] else "-" for r in runs]
     throttled = ["%.0f %%" % (100 * r["throttled_periods"]) for r in runs if r.get("throttled_periods") is not None]
+    cpu = ["%.0f" % r["cpu_us_per_step"] for r in runs]
     return ("%s: %d of %d completed%s; plant misses %s (median %.2f %%); latency p99 %s us; "
+            "CPU per step %s us (median %.0f); "
             "sensor steps skipped %s; torques applied late (run / last 100 steps) %s%s" % (
                 name, held, len(runs), (", diverged at " + ", ".join(diverged_at)) if diverged_at else "",
                 " / ".join(misses), 100 * statistics.median(r["plant_miss_rate"] for r in runs), " / ".join(p99),
+                " / ".join(cpu), statistics.median(r["cpu_us_per_step"] for r in runs),
                 " / ".join(str(r["sensor_stale_skipped_steps"]) for r in runs), "; ".join(late),
                 ("; CPU limit's periods throttled " + " / ".join(throttled)) if throttled else ""))
 
@@ -87,15 +94,17 @@ def main():
     ap.add_argument("--cyclictest-seconds", type=int, default=10)
     ap.add_argument("--domain", type=int, default=78, help="never one the tests use (they take 17-59)")
     ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_realtime_pairs.json"))
+    ap.add_argument("--b-build", help="build directory whose sbw runs B (default: --build's)")
     ap.add_argument("--cpu-limit", type=float, help="run the launches in a cgroup allowed this much of one CPU "
                     "per 20 ms (root)")
     args = ap.parse_args()
-    sbw = os.path.join(args.build, "sbw")
-    if not os.path.exists(sbw):
-        sys.exit("no %s: build first (scripts/build.sh)" % sbw)
+    binaries = {"A": os.path.join(args.build, "sbw"), "B": os.path.join(args.b_build or args.build, "sbw")}
+    for sbw in binaries.values():
+        if not os.path.exists(sbw):
+            sys.exit("no %s: build first (scripts/build.sh)" % sbw)
     common = split_sets(args.common)
     settings = {"A": common + split_sets(args.a), "B": common + split_sets(args.b)}
-    results = {"deployment": args.deployment, "seconds": args.seconds, "settings": settings,
+    results = {"deployment": args.deployment, "seconds": args.seconds, "settings": settings, "binaries": binaries,
                "cpu_limit": args.cpu_limit,
                "cyclictest_start": cyclictest(args.cyclictest_seconds, fifo=False), "runs": {"A": [], "B": []}}
     with tempfile.TemporaryDirectory(prefix="sbw_rt_pairs_") as work, \
@@ -103,10 +112,11 @@ def main():
         for i in range(args.pairs):
             for name in ("A", "B"):
                 print("pair %d of %d, %s" % (i + 1, args.pairs, name), flush=True)
-                r = one_run(sbw, args.deployment, os.path.join(work, "%s%d" % (name, i)), args.domain,
+                r = one_run(binaries[name], args.deployment, os.path.join(work, "%s%d" % (name, i)), args.domain,
                             args.seconds, settings[name], limit)
-                print("    %s at %.1f s, plant misses %.2f %%, p99 %s us%s" % (
+                print("    %s at %.1f s, plant misses %.2f %%, p99 %s us, CPU %.0f us per step%s" % (
                     r["outcome"], r["stopped_at_seconds"], 100 * r["plant_miss_rate"], r["latency_p99_us"],
+                    r["cpu_us_per_step"],
                     "" if limit is None else ", %.0f %% of the CPU limit's periods throttled"
                     % (100 * r["throttled_periods"])), flush=True)
                 results["runs"][name].append(r)
@@ -120,7 +130,7 @@ def main():
         print("cyclictest SCHED_OTHER at the %s: %s" % (when, c.get("error") or "%.2f %% of wake-ups later than 500 us, "
                                                         "max %s us" % (100 * c["later_than_500us"], c["max_us"])))
     for name in ("A", "B"):
-        print("%s = %s" % (name, "; ".join(settings[name])))
+        print("%s = %s (%s)" % (name, "; ".join(settings[name]), binaries[name]))
         print("  " + describe(name, results["runs"][name]))
     print("(%s)" % args.json)
 

@@ -362,6 +362,13 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
     EXPECT_EQ(last["step"].get<int64_t>(), p["steps_completed"].get<int64_t>() - 1) << name;
     EXPECT_EQ(last["steps"], 12000) << name;
     EXPECT_GT(last["worst_input_age_us"].get<double>(), 0) << name;
+    // A step run on the receive thread ends with the loop sleeping until its
+    // next release, the time its input wait ended at: the loop thread sleeps
+    // until then already and is not woken to re-arm (it was, once or twice a
+    // step, when the wait's end was rounded through seconds).
+    if (p.contains("loop_resumes")) {
+      EXPECT_LE(p["loop_resumes"]["loop_thread_rearmed"].get<int64_t>(), 120) << name << ": " << p["loop_resumes"];
+    }
     // The timing distributions: one compute time per computed step, in 1-us bins.
     std::map<std::string, int64_t> computed;
     std::istringstream rows(testing::read_file(dir + "/out/processes/" + name + ".timing.csv"));

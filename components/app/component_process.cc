@@ -170,7 +170,8 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   if (!stats.middleware.empty()) j["dds_implementation"] = stats.middleware;
   if (stats.loop_resumes_on_receive >= 0) {
     j["loop_resumes"] = {{"on_receive_thread", stats.loop_resumes_on_receive},
-                         {"on_loop_thread", stats.loop_resumes_on_loop_thread}};
+                         {"on_loop_thread", stats.loop_resumes_on_loop_thread},
+                         {"loop_thread_rearmed", stats.loop_thread_rearmed}};
   }
   j["seconds_to_step0"] = step0_seconds;
   j["run_seconds"] = run_seconds;  // from step 0 to the last step, before the drain

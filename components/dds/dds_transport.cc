@@ -102,13 +102,17 @@ struct DdsTransport::Impl {
   // True if the calling code is the step loop running as a fiber (step_on_receive).
   bool in_fiber() const { return fiber != nullptr && fiber->in_loop(); }
 
-  // Returns when a sample may have arrived, or after `seconds`. In the loop
-  // (step_on_receive) it suspends the loop instead of blocking a thread.
-  void wait(MiddlewareReader& reader, double seconds) {
+  // Returns when a sample may have arrived, or at `until` (at the latest
+  // 50 ms from now). In the loop (step_on_receive) it suspends the loop
+  // instead of blocking a thread. Absolute, not seconds: the fiber's wake-up
+  // time must be the deadline to the nanosecond, or the next release looks
+  // sooner than what the driver is armed for and it is woken to re-arm.
+  void wait_until(MiddlewareReader& reader, Clock::time_point until) {
+    until = std::min(until, Clock::now() + std::chrono::milliseconds(50));
     if (in_fiber())
-      fiber->wait_for_samples(Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds)));
+      fiber->wait_for_samples(until);
     else
-      reader.wait(seconds);
+      reader.wait(seconds_until(until));
   }
 
   // A reader whose samples resume the loop.
@@ -214,7 +218,8 @@ class DdsChannel final : public Channel {
     failure_ = {};
     if (const void* s = find(step)) return s;
     if (reader_ == nullptr) return nullptr;
-    const auto deadline = Clock::now() + std::chrono::duration<double>(impl_.settings.input_timeout);
+    const auto deadline =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(impl_.settings.input_timeout));
     for (;;) {
       take_all();
       if (const void* s = find(step)) return s;
@@ -242,7 +247,7 @@ class DdsChannel final : public Channel {
                                        fmt::format("nothing arrived for {} s", impl_.settings.input_timeout), producer_);
         return nullptr;
       }
-      impl_.wait(*reader_, std::min(0.05, seconds_until(deadline)));
+      impl_.wait_until(*reader_, deadline);
     }
   }
 
@@ -254,7 +259,7 @@ class DdsChannel final : public Channel {
         if (find(step) != nullptr) break;
         const auto now = Clock::now();
         if (now >= deadline || impl_.stop_requested()) break;
-        impl_.wait(*reader_, std::min(0.05, seconds_until(deadline)));
+        impl_.wait_until(*reader_, deadline);
       }
     }
     auto it = cache_.upper_bound(step);  // first entry after `step`
@@ -465,7 +470,7 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
                                     behind);
       return false;
     }
-    m.wait(*m.progress_reader, 0.05);
+    m.wait_until(*m.progress_reader, Clock::now() + std::chrono::milliseconds(50));
   }
 }
 
@@ -518,6 +523,7 @@ TransportStats DdsTransport::stats() const {
     const LoopFiber::Resumes r = impl_->fiber->resumes();
     s.loop_resumes_on_receive = r.by_middleware;
     s.loop_resumes_on_loop_thread = r.by_driver;
+    s.loop_thread_rearmed = r.driver_rearmed;
   }
   return s;
 }

@@ -107,7 +107,12 @@ void LoopFiber::try_resume(bool driver) {
     run.unlock();
     if (!driver) {
       const int64_t armed = armed_ns_.load();
-      if (w == Wait::kDone || armed == kArming || until_ns_.load() < armed) wake_driver();
+      if (w == Wait::kDone) {
+        wake_driver();
+      } else if (armed == kArming || until_ns_.load() < armed) {
+        driver_rearmed_.fetch_add(1, std::memory_order_relaxed);
+        wake_driver();
+      }
     }
     // Samples that came while we ran found the loop busy: look for them now.
     if (w != Wait::kSamples || arrivals_.load() == seen_arrivals_.load()) return;

@@ -59,12 +59,17 @@ class LoopFiber {
   // Inside the loop: returns at `t`, on the driver thread.
   void sleep_until(SteadyClock::time_point t);
 
-  // How often the loop was resumed by the driver and by middleware threads.
+  // How often the loop was resumed by the driver and by middleware threads,
+  // and how often a middleware thread that ran it woke the driver to re-arm
+  // its timer sooner (each a wake-up of the driver thread: in real time it
+  // should be rare, the loop's next release being the time the driver
+  // already sleeps until).
   struct Resumes {
     int64_t by_driver = 0;
     int64_t by_middleware = 0;
+    int64_t driver_rearmed = 0;
   };
-  Resumes resumes() const { return {by_driver_.load(), by_middleware_.load()}; }
+  Resumes resumes() const { return {by_driver_.load(), by_middleware_.load(), driver_rearmed_.load()}; }
 
  private:
   enum class Wait : int { kIdle, kStart, kRunning, kSamples, kTime, kDone };
@@ -88,7 +93,7 @@ class LoopFiber {
   static constexpr int64_t kArming = INT64_MIN;
   std::atomic<int64_t> armed_ns_{kArming};
   std::exception_ptr error_;
-  std::atomic<int64_t> by_driver_{0}, by_middleware_{0};
+  std::atomic<int64_t> by_driver_{0}, by_middleware_{0}, driver_rearmed_{0};
 };
 
 // Whether this build can run loops as fibers (not under ASan/TSan, which

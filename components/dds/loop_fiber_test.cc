@@ -128,6 +128,44 @@ TEST(LoopFiber, NoArrivalIsLostUnderConcurrentDelivery) {
   EXPECT_LT(SteadyClock::now() - start, 5s) << "a wake-up was lost (" << waits << " waits)";
 }
 
+// A real-time step: the loop waits for its input until the next release,
+// the receive thread runs the step, and the loop sleeps until that release.
+// The driver already sleeps until then: it is not woken to re-arm. A sooner
+// wake-up time does wake it (once), and the loop returns on it at that time.
+void a_step_on_the_receive_thread_then_sleep(LoopFiber& fiber, std::chrono::milliseconds sleep_before_release) {
+  const std::thread::id driver = std::this_thread::get_id();
+  const auto release = SteadyClock::now() + 60ms;
+  std::atomic<bool> waiting{false};
+  std::thread arriving;
+  SteadyClock::time_point woke;
+  fiber.run([&] {
+    arriving = std::thread([&] {
+      while (!waiting.load()) std::this_thread::sleep_for(1ms);
+      std::this_thread::sleep_for(10ms);
+      fiber.samples_arrived();
+    });
+    waiting.store(true);
+    fiber.wait_for_samples(release);
+    EXPECT_NE(current_thread(), driver) << "the step ran on the receive thread";
+    fiber.sleep_until(release - sleep_before_release);
+    woke = SteadyClock::now();
+    EXPECT_EQ(current_thread(), driver);
+    return RunOutcome{};
+  });
+  arriving.join();
+  EXPECT_GE(woke, release - sleep_before_release);
+}
+
+TEST(LoopFiber, TheDriverIsWokenToReArmOnlyWhenTheLoopWantsItSooner) {
+  LoopFiber same;
+  a_step_on_the_receive_thread_then_sleep(same, 0ms);
+  EXPECT_EQ(same.resumes().by_middleware, 1);
+  EXPECT_EQ(same.resumes().driver_rearmed, 0) << "the loop sleeps until the time the driver sleeps until";
+  LoopFiber sooner;
+  a_step_on_the_receive_thread_then_sleep(sooner, 20ms);
+  EXPECT_EQ(sooner.resumes().driver_rearmed, 1);
+}
+
 TEST(LoopFiber, WhatTheLoopThrowsIsRethrownByRun) {
   LoopFiber fiber;
   EXPECT_THROW(fiber.run([]() -> RunOutcome { throw std::runtime_error("step failed"); }), std::runtime_error);

@@ -48,6 +48,8 @@ struct TransportStats {
   // that received a sample, and by the loop thread (-1: not a fiber).
   int64_t loop_resumes_on_receive = -1;
   int64_t loop_resumes_on_loop_thread = -1;
+  // ... and how often a receive thread that ran it woke the loop thread to re-arm its timer.
+  int64_t loop_thread_rearmed = -1;
 };
 
 class Transport {
