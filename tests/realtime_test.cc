@@ -259,39 +259,56 @@ int64_t locked_kb(pid_t pid) {  // VmLck of /proc/PID/status
 }
 
 // Scheduling from the deployment (issue 13): the controller's process gets
-// SCHED_FIFO 30 on CPU 1 with its memory locked - on its loop thread only,
-// its DDS threads stay SCHED_OTHER (priorities designed, not inherited) -
-// and a component without settings keeps the default. Needs root (CI is).
-TEST(Realtime, SchedulingSettingsAreAppliedToTheLoopThreadOnly) {
+// SCHED_FIFO 30 on CPU 1 with its memory locked - on the threads that run
+// its steps only: the loop thread and, with dds.step_on_receive (the
+// default), the receive threads that ran a step; its other DDS threads stay
+// SCHED_OTHER (priorities designed, not inherited) - and a component without
+// settings keeps the default. Both DDS implementations. Needs root (CI is).
+TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
   if (geteuid() != 0) GTEST_SKIP() << "needs CAP_SYS_NICE and CAP_IPC_LOCK (root)";
-  const std::string dir = testing::make_temp_dir("rt_sched");
-  const pid_t launcher = testing::start_process(
-      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
-       "--domain-id", "49", "--duration", "6", "--set", "mode=realtime", "--set",
-       "components.controller.realtime={priority: 30, cpus: [1], lock_memory: true, required: true}", "--quiet"},
-      dir + "/launch.log");
-  wait_for_recording(dir + "/out/recording.csv");
-  const auto controller = testing::find_processes({"process", "controller", "--out", dir + "/out"});
-  const auto observer = testing::find_processes({"process", "observer", "--out", dir + "/out"});
-  ASSERT_EQ(controller.size(), 1u) << testing::read_file(dir + "/launch.log");
-  ASSERT_EQ(observer.size(), 1u);
-  const ThreadView loop = view_of(controller[0]);  // the main thread steps the components
-  EXPECT_EQ(loop.policy, SCHED_FIFO);
-  EXPECT_EQ(loop.priority, 30);
-  EXPECT_EQ(loop.cpus, std::vector<int>{1});
-  EXPECT_GT(locked_kb(controller[0]), 1000) << "mlockall: the process's memory is locked";
-  int other_threads = 0;
-  for (pid_t tid : threads_of(controller[0])) {
-    if (tid == controller[0]) continue;
-    ++other_threads;
-    EXPECT_EQ(view_of(tid).policy, SCHED_OTHER) << "thread " << tid << " inherited the loop's policy";
+  for (const auto& [implementation, domain] : {std::pair{"fastdds", "49"}, std::pair{"cyclonedds", "13"}}) {
+    SCOPED_TRACE(implementation);
+    const std::string dir = testing::make_temp_dir("rt_sched");
+    const pid_t launcher = testing::start_process(
+        {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
+         "--domain-id", domain, "--duration", "6", "--set", "mode=realtime", "--set",
+         std::string("dds.implementation=") + implementation, "--set",
+         "components.controller.realtime={priority: 30, cpus: [1], lock_memory: true, required: true}", "--quiet"},
+        dir + "/launch.log");
+    wait_for_recording(dir + "/out/recording.csv");
+    const auto controller = testing::find_processes({"process", "controller", "--out", dir + "/out"});
+    const auto observer = testing::find_processes({"process", "observer", "--out", dir + "/out"});
+    ASSERT_EQ(controller.size(), 1u) << testing::read_file(dir + "/launch.log");
+    ASSERT_EQ(observer.size(), 1u);
+    const ThreadView loop = view_of(controller[0]);  // the main thread releases the steps
+    EXPECT_EQ(loop.policy, SCHED_FIFO);
+    EXPECT_EQ(loop.priority, 30);
+    EXPECT_EQ(loop.cpus, std::vector<int>{1});
+    EXPECT_GT(locked_kb(controller[0]), 1000) << "mlockall: the process's memory is locked";
+    int fifo_receive_threads = 0, other_threads = 0;
+    for (pid_t tid : threads_of(controller[0])) {
+      if (tid == controller[0]) continue;
+      const ThreadView t = view_of(tid);
+      if (t.policy == SCHED_FIFO) {
+        ++fifo_receive_threads;
+        EXPECT_EQ(t.priority, 30) << "thread " << tid;
+        EXPECT_EQ(t.cpus, std::vector<int>{1}) << "thread " << tid;
+      } else {
+        ++other_threads;
+        EXPECT_EQ(t.policy, SCHED_OTHER) << "thread " << tid;
+      }
+    }
+    EXPECT_GE(fifo_receive_threads, 1) << "the receive thread that runs the steps (step_on_receive)";
+    EXPECT_GT(other_threads, 2) << "the DDS threads that do not run steps keep the default";
+    EXPECT_EQ(view_of(observer[0]).policy, SCHED_OTHER) << "a component without settings keeps the default";
+    EXPECT_EQ(locked_kb(observer[0]), 0);
+    const int status = testing::wait_process(launcher, 60);
+    EXPECT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
+    // The threads given the scheduling are the ones the process says ran its steps.
+    const auto result = nlohmann::json::parse(testing::read_file(dir + "/out/processes/controller.json"));
+    EXPECT_GE(result["loop_resumes"]["receive_threads"].get<int>(), fifo_receive_threads) << result["loop_resumes"];
+    std::filesystem::remove_all(dir);
   }
-  EXPECT_GT(other_threads, 2) << "the DDS threads";
-  EXPECT_EQ(view_of(observer[0]).policy, SCHED_OTHER) << "a component without settings keeps the default";
-  EXPECT_EQ(locked_kb(observer[0]), 0);
-  const int status = testing::wait_process(launcher, 60);
-  EXPECT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
-  std::filesystem::remove_all(dir);
 }
 
 // required: a setting the kernel refuses ends the process before step 0,

@@ -107,12 +107,23 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
       executor.add_observer(status.get());
     }
     if (realtime) {  // the loop thread only: the transport's threads exist already
+      const ThreadScheduling scheduling = scheduling_of(d, self);
       try {
-        for (const std::string& w : apply_scheduling(scheduling_of(d, self), self))
+        for (const std::string& w : apply_scheduling(scheduling, self))
           spdlog::warn("[{}] real-time scheduling not applied: {}", self, w);
       } catch (const std::exception& e) {
         outcome = RunOutcome::failure(FailureKind::kStartup, -1, self, e.what());
       }
+      // And the threads that run steps besides it (dds.step_on_receive: the
+      // receive thread of the sample the loop waited for): a chain's priorities
+      // are where its steps run. Memory is locked for the process already.
+      ThreadScheduling per_thread = scheduling;
+      per_thread.lock_memory = per_thread.required = false;
+      if (per_thread.any())
+        transport->set_loop_thread_setup([per_thread, self] {
+          for (const std::string& w : apply_scheduling(per_thread, self))
+            spdlog::warn("[{}] real-time scheduling not applied to a receive thread: {}", self, w);
+        });
     }
     if (outcome.completed()) outcome = transport->connect();
     if (outcome.completed()) {
@@ -171,7 +182,8 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   if (stats.loop_resumes_on_receive >= 0) {
     j["loop_resumes"] = {{"on_receive_thread", stats.loop_resumes_on_receive},
                          {"on_loop_thread", stats.loop_resumes_on_loop_thread},
-                         {"loop_thread_rearmed", stats.loop_thread_rearmed}};
+                         {"loop_thread_rearmed", stats.loop_thread_rearmed},
+                         {"receive_threads", stats.loop_receive_threads}};
   }
   j["seconds_to_step0"] = step0_seconds;
   j["run_seconds"] = run_seconds;  // from step 0 to the last step, before the drain

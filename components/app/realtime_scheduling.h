@@ -1,9 +1,11 @@
 #pragma once
-// Real-time scheduling of a process's loop thread, from its components'
-// `realtime:` settings (runtime/realtime.h): SCHED_FIFO at `priority`, CPU
-// affinity `cpus`, and mlockall for `lock_memory`. Applied in mode realtime
-// after the transport and the components are built - so the threads they
-// started (DDS receive and event threads, the recorder's writer) keep the
+// Real-time scheduling of the threads that run a process's steps, from its
+// components' `realtime:` settings (runtime/realtime.h): SCHED_FIFO at
+// `priority`, CPU affinity `cpus`, and mlockall for `lock_memory`. Applied
+// in mode realtime after the transport and the components are built, to
+// the loop thread, and by each receive thread that runs a step
+// (dds.step_on_receive) the first time it does - so the other threads they
+// started (DDS event and discovery threads, the recorder's writer) keep the
 // default policy and do not inherit FIFO: priorities are designed per
 // thread, not inherited by every thread of the process (measured:
 // `chrt -f 50` on a whole launch made 1 kHz worse, docs/distributed.md).

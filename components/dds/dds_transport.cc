@@ -492,6 +492,10 @@ RunOutcome DdsTransport::drive(const std::function<RunOutcome()>& loop) {
   return impl_->fiber != nullptr ? impl_->fiber->run(loop) : loop();
 }
 
+void DdsTransport::set_loop_thread_setup(std::function<void()> setup) {
+  if (impl_->fiber != nullptr) impl_->fiber->set_thread_setup(std::move(setup));
+}
+
 void DdsTransport::sleep_until(SteadyClock::time_point t) {
   if (impl_->in_fiber())
     impl_->fiber->sleep_until(t);
@@ -524,6 +528,7 @@ TransportStats DdsTransport::stats() const {
     s.loop_resumes_on_receive = r.by_middleware;
     s.loop_resumes_on_loop_thread = r.by_driver;
     s.loop_thread_rearmed = r.driver_rearmed;
+    s.loop_receive_threads = r.middleware_threads;
   }
   return s;
 }

@@ -46,6 +46,7 @@ class DdsTransport final : public Transport {
   // middleware thread which received a sample resumes while the loop waits
   // for it; the calling thread resumes it for timeouts and release times.
   RunOutcome drive(const std::function<RunOutcome()>& loop) override;
+  void set_loop_thread_setup(std::function<void()> setup) override;
   void sleep_until(SteadyClock::time_point t) override;
   void finish(const RunOutcome& outcome) override;
   TransportStats stats() const override;

@@ -100,6 +100,7 @@ void LoopFiber::try_resume(bool driver) {
     if (!run.owns_lock() || !due(wait_.load(), driver)) return;
     wait_.store(Wait::kRunning);
     (driver ? by_driver_ : by_middleware_).fetch_add(1, std::memory_order_relaxed);
+    if (!driver) first_run_on_this_thread();
     runner_.store(std::this_thread::get_id());
     context_->loop = std::move(context_->loop).resume();  // runs the loop until it waits or ends
     runner_.store(std::thread::id{});
@@ -117,6 +118,15 @@ void LoopFiber::try_resume(bool driver) {
     // Samples that came while we ran found the loop busy: look for them now.
     if (w != Wait::kSamples || arrivals_.load() == seen_arrivals_.load()) return;
   }
+}
+
+void LoopFiber::first_run_on_this_thread() {
+  // Which fiber this thread last set itself up for (a process has one; tests have many).
+  thread_local const LoopFiber* set_up_for = nullptr;
+  if (set_up_for == this) return;
+  set_up_for = this;
+  middleware_threads_.fetch_add(1, std::memory_order_relaxed);
+  if (thread_setup_) thread_setup_();
 }
 
 void LoopFiber::suspend(Wait w, SteadyClock::time_point until) {

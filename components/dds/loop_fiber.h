@@ -48,6 +48,10 @@ class LoopFiber {
   // what it threw. The calling thread is the driver.
   RunOutcome run(const std::function<RunOutcome()>& loop);
 
+  // Run once by each middleware thread before it first runs the loop (the
+  // loop thread's scheduling for the threads that step). Before run().
+  void set_thread_setup(std::function<void()> setup) { thread_setup_ = std::move(setup); }
+
   // From a middleware thread: samples arrived (they can be taken now).
   void samples_arrived();
 
@@ -68,13 +72,17 @@ class LoopFiber {
     int64_t by_driver = 0;
     int64_t by_middleware = 0;
     int64_t driver_rearmed = 0;
+    int64_t middleware_threads = 0;  // distinct middleware threads that ran the loop
   };
-  Resumes resumes() const { return {by_driver_.load(), by_middleware_.load(), driver_rearmed_.load()}; }
+  Resumes resumes() const {
+    return {by_driver_.load(), by_middleware_.load(), driver_rearmed_.load(), middleware_threads_.load()};
+  }
 
  private:
   enum class Wait : int { kIdle, kStart, kRunning, kSamples, kTime, kDone };
   bool due(Wait w, bool driver) const;
   void try_resume(bool driver);
+  void first_run_on_this_thread();
   void suspend(Wait w, SteadyClock::time_point until);
   void wake_driver();
 
@@ -93,7 +101,8 @@ class LoopFiber {
   static constexpr int64_t kArming = INT64_MIN;
   std::atomic<int64_t> armed_ns_{kArming};
   std::exception_ptr error_;
-  std::atomic<int64_t> by_driver_{0}, by_middleware_{0}, driver_rearmed_{0};
+  std::atomic<int64_t> by_driver_{0}, by_middleware_{0}, driver_rearmed_{0}, middleware_threads_{0};
+  std::function<void()> thread_setup_;
 };
 
 // Whether this build can run loops as fibers (not under ASan/TSan, which

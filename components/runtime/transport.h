@@ -50,6 +50,8 @@ struct TransportStats {
   int64_t loop_resumes_on_loop_thread = -1;
   // ... and how often a receive thread that ran it woke the loop thread to re-arm its timer.
   int64_t loop_thread_rearmed = -1;
+  // ... and how many threads other than the loop thread ran it.
+  int64_t loop_receive_threads = -1;
 };
 
 class Transport {
@@ -77,6 +79,10 @@ class Transport {
   // sample the loop waits for), one at a time, switching only while the
   // loop waits inside the transport or in sleep_until().
   virtual RunOutcome drive(const std::function<RunOutcome()>& loop) { return loop(); }
+  // `setup` is run once by each thread other than drive()'s caller, before it
+  // first runs the loop (dds.step_on_receive: a receive thread): the loop
+  // thread's real-time scheduling then applies to every thread that steps.
+  virtual void set_loop_thread_setup(std::function<void()> setup) {}
   // Real time, in the loop: returns at `t` (the release of a step).
   virtual void sleep_until(SteadyClock::time_point t) { std::this_thread::sleep_until(t); }
   // Announces how this process ended and waits (bounded) until its samples are delivered.
