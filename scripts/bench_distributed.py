@@ -21,7 +21,7 @@ run on the others' logs after the run), side by side in one table.
    divergence; over the run and its last 100 steps); again
    with real-time scheduling from the deployment (SCHED_FIFO priorities
    descending along the chain plant > sensor > observer > controller >
-   fault_injector, memory locked; the loop threads only).
+   fault_injector, memory locked; the threads that run steps).
 0. First, the machine's own limit: cyclictest (Debian rt-tests) at 1 kHz,
    2 threads, with and without SCHED_FIFO: p99 and max wake-up latency, so
    the loop's figures can be told from the machine's noise; again without

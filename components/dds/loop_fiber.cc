@@ -34,7 +34,11 @@ bool loop_fibers_supported() {
 #endif
 }
 
-LoopFiber::LoopFiber() : context_(std::make_unique<Context>()) {}
+namespace {
+std::atomic<uint64_t> next_fiber_id{1};
+}  // namespace
+
+LoopFiber::LoopFiber() : context_(std::make_unique<Context>()), id_(next_fiber_id.fetch_add(1)) {}
 LoopFiber::~LoopFiber() = default;
 
 // Out of line and never inlined: see "thread's identity" in the header.
@@ -121,10 +125,11 @@ void LoopFiber::try_resume(bool driver) {
 }
 
 void LoopFiber::first_run_on_this_thread() {
-  // Which fiber this thread last set itself up for (a process has one; tests have many).
-  thread_local const LoopFiber* set_up_for = nullptr;
-  if (set_up_for == this) return;
-  set_up_for = this;
+  // Which fiber this thread last set itself up for (a process has one; tests
+  // have many, and a new one may take the address of one destroyed before).
+  thread_local uint64_t set_up_for = 0;
+  if (set_up_for == id_) return;
+  set_up_for = id_;
   middleware_threads_.fetch_add(1, std::memory_order_relaxed);
   if (thread_setup_) thread_setup_();
 }

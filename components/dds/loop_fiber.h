@@ -88,6 +88,7 @@ class LoopFiber {
 
   struct Context;                    // the fiber and the context that resumed it (Boost.Context)
   std::unique_ptr<Context> context_;
+  const uint64_t id_;                // unique per fiber of the process (first_run_on_this_thread)
   std::mutex run_mutex_;             // held by the thread running the loop
   std::atomic<std::thread::id> runner_{};
   std::atomic<Wait> wait_{Wait::kIdle};

@@ -5,6 +5,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
+#include <set>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -134,14 +136,14 @@ TEST(LoopFiber, NoArrivalIsLostUnderConcurrentDelivery) {
 // wake-up time does wake it (once), and the loop returns on it at that time.
 void a_step_on_the_receive_thread_then_sleep(LoopFiber& fiber, std::chrono::milliseconds sleep_before_release) {
   const std::thread::id driver = std::this_thread::get_id();
-  const auto release = SteadyClock::now() + 60ms;
+  const auto release = SteadyClock::now() + 300ms;
   std::atomic<bool> waiting{false};
   std::thread arriving;
   SteadyClock::time_point woke;
   fiber.run([&] {
     arriving = std::thread([&] {
       while (!waiting.load()) std::this_thread::sleep_for(1ms);
-      std::this_thread::sleep_for(10ms);
+      std::this_thread::sleep_for(20ms);  // the loop is suspended by now
       fiber.samples_arrived();
     });
     waiting.store(true);
@@ -162,8 +164,58 @@ TEST(LoopFiber, TheDriverIsWokenToReArmOnlyWhenTheLoopWantsItSooner) {
   EXPECT_EQ(same.resumes().by_middleware, 1);
   EXPECT_EQ(same.resumes().driver_rearmed, 0) << "the loop sleeps until the time the driver sleeps until";
   LoopFiber sooner;
-  a_step_on_the_receive_thread_then_sleep(sooner, 20ms);
+  a_step_on_the_receive_thread_then_sleep(sooner, 150ms);
   EXPECT_EQ(sooner.resumes().driver_rearmed, 1);
+}
+
+// The setup (the process's real-time scheduling) runs once on each thread
+// that resumes the loop from the middleware, before its first step there,
+// and never on the driver, which has it already.
+TEST(LoopFiber, EachMiddlewareThreadRunsTheThreadSetupOnceBeforeItFirstRunsTheLoop) {
+  LoopFiber fiber;
+  std::mutex m;
+  std::vector<std::thread::id> set_up;
+  fiber.set_thread_setup([&] {
+    std::lock_guard<std::mutex> lock(m);
+    set_up.push_back(current_thread());
+  });
+  constexpr int kWaits = 6;
+  std::atomic<int> waits{0};
+  std::vector<std::thread::id> ran_on;
+  std::vector<std::thread> arriving;
+  std::vector<std::thread::id> arriving_ids;
+  fiber.run([&] {
+    // Two threads deliver in turn; each resumes the loop three times.
+    for (int t = 0; t < 2; ++t) {
+      arriving.emplace_back([&, t] {
+        for (int i = t; i < kWaits; i += 2) {
+          while (waits.load() != i + 1) std::this_thread::sleep_for(1ms);
+          std::this_thread::sleep_for(10ms);  // the loop is suspended by now
+          fiber.samples_arrived();
+        }
+      });
+      arriving_ids.push_back(arriving.back().get_id());
+    }
+    for (int i = 0; i < kWaits; ++i) {
+      waits.store(i + 1);
+      fiber.wait_for_samples(SteadyClock::now() + 10s);
+      ran_on.push_back(current_thread());
+    }
+    return RunOutcome{};
+  });
+  for (std::thread& t : arriving) t.join();
+  ASSERT_EQ(ran_on.size(), static_cast<std::size_t>(kWaits));
+  // Normally both threads ran it (an arrival before the loop suspended lets
+  // it go on on the driver instead: then fewer, which the rule still covers).
+  std::set<std::thread::id> ran_elsewhere;
+  for (const std::thread::id& id : ran_on)
+    if (id != std::this_thread::get_id()) ran_elsewhere.insert(id);
+  EXPECT_GE(ran_elsewhere.size(), 1u);
+  EXPECT_EQ(fiber.resumes().middleware_threads, static_cast<int64_t>(ran_elsewhere.size()));
+  EXPECT_EQ(set_up.size(), ran_elsewhere.size()) << "once per thread, never on the driver";
+  EXPECT_EQ(std::set<std::thread::id>(set_up.begin(), set_up.end()), ran_elsewhere);
+  for (const std::thread::id& id : ran_elsewhere)
+    EXPECT_TRUE(id == arriving_ids[0] || id == arriving_ids[1]);
 }
 
 TEST(LoopFiber, WhatTheLoopThrowsIsRethrownByRun) {
