@@ -106,7 +106,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
       status = std::make_unique<LiveStatusWriter>(options.out_dir + "/" + kProcessDir + "/" + self + ".status", timing);
       executor.add_observer(status.get());
     }
-    if (realtime) {  // the loop thread only: the transport's threads exist already
+    if (realtime) {  // this (the loop) thread now: the transport's threads exist already
       const ThreadScheduling scheduling = scheduling_of(d, self);
       try {
         for (const std::string& w : apply_scheduling(scheduling, self))
