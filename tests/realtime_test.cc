@@ -382,9 +382,12 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
     // A step run on the receive thread ends with the loop sleeping until its
     // next release, the time its input wait ended at: the loop thread sleeps
     // until then already and is not woken to re-arm (it was, once or twice a
-    // step, when the wait's end was rounded through seconds).
+    // step, when the wait's end was rounded through seconds). A late step can
+    // still need one (the loop thread's timer went off while the receive
+    // thread ran it), so: at most 1 % of the steps plus one per deadline miss.
     if (p.contains("loop_resumes")) {
-      EXPECT_LE(p["loop_resumes"]["loop_thread_rearmed"].get<int64_t>(), 120) << name << ": " << p["loop_resumes"];
+      EXPECT_LE(p["loop_resumes"]["loop_thread_rearmed"].get<int64_t>(), 120 + misses)
+          << name << ": " << p["loop_resumes"];
     }
     // The timing distributions: one compute time per computed step, in 1-us bins.
     std::map<std::string, int64_t> computed;
