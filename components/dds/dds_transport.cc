@@ -218,8 +218,7 @@ class DdsChannel final : public Channel {
     failure_ = {};
     if (const void* s = find(step)) return s;
     if (reader_ == nullptr) return nullptr;
-    const auto deadline =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(impl_.settings.input_timeout));
+    const auto deadline = Clock::now() + steady_seconds(impl_.settings.input_timeout);
     for (;;) {
       take_all();
       if (const void* s = find(step)) return s;

@@ -18,6 +18,12 @@ namespace sbw {
 
 using SteadyClock = std::chrono::steady_clock;
 
+// `seconds` as the steady clock's own duration (integral): a time point built
+// from it compares exactly with another built the same way.
+inline SteadyClock::duration steady_seconds(double seconds) {
+  return std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));
+}
+
 // One topic's samples, type-erased (the ports cast to the topic's type; the
 // executor has checked that producer and consumers agree on it).
 class Channel {
@@ -68,7 +74,7 @@ class Transport {
   virtual RunOutcome connect() { return {}; }
   // Real time: the release time of step 0, the same instant for every process.
   virtual SteadyClock::time_point agree_start_time(double delay_s) {
-    return SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(delay_s));
+    return SteadyClock::now() + steady_seconds(delay_s);
   }
   // Around each step of this process: bound the lookahead, notice failed
   // peers. A false return stops the run with `failure`.
