@@ -110,6 +110,7 @@ add_library(sbw_distributed STATIC
   app/builtin_transports.cc
   app/component_process.cc
   app/domain_lock.cc
+  app/host_cpu.cc
   app/launcher.cc
   app/live_status.cc
   app/participant_ports.cc

@@ -13,7 +13,9 @@ run on the others' logs after the run), side by side in one table.
 2. The paper scenario in lockstep, one process per component
    (deployment/paper-distributed.yaml): per-step time, compared with the
    bound "sequential hops per step x one-way latency" (5 hops: plant ->
-   sensor -> observer -> controller -> fault_injector -> plant).
+   sensor -> observer -> controller -> fault_injector -> plant), and with a
+   second floor: the CPU a step costs (every process's user + system time)
+   over the machine's CPUs.
 3. Launch to step 0 of the full deployment (slowest process).
 4. A real-time run at 1 kHz (default 60 s): deadline-miss rate of the plant,
    end-to-end latency sensor sample -> applied torque (p50/p99), and the
@@ -22,6 +24,9 @@ run on the others' logs after the run), side by side in one table.
    with real-time scheduling from the deployment (SCHED_FIFO priorities
    descending along the chain plant > sensor > observer > controller >
    fault_injector, memory locked; the threads that run steps).
+   Every run also reports the share of this host's CPU time its hypervisor
+   stole while it ran (summary.json "host_cpu"): a vCPU that is not running
+   misses its deadlines whatever the loop does.
 0. First, the machine's own limit: cyclictest (Debian rt-tests) at 1 kHz,
    2 threads, with and without SCHED_FIFO: p99 and max wake-up latency, so
    the loop's figures can be told from the machine's noise; again without
@@ -126,6 +131,13 @@ def ddsperf_round_trip(seconds):
     return {"p50_us": value("50%"), "mean_us": value("mean"), "p99_us": value("99%")}
 
 
+def host_steal_percent(summary):
+    """The share of this host's CPU time its hypervisor took while the run's processes ran (summary.json
+    "host_cpu", app/host_cpu.h): a real-time deadline can be missed because the vCPU was not running at all.
+    None where the launcher could not read /proc/stat."""
+    return (summary.get("host_cpu") or {}).get("steal_percent")
+
+
 def run_seconds(summary):
     """Time from step 0 to the last step: the slowest process on the network."""
     return max(p["run_seconds"] for p in summary["processes"] if not p.get("after_run"))
@@ -169,7 +181,8 @@ def plant_realtime(summary, out):
             "plant_miss_rate": plant["deadline_misses"] / max(1, plant["steps"]),
             "end_to_end_latency_us": summary.get("end_to_end_latency_us"), "outcome": summary["outcome"],
             "stopped_at_seconds": summary["simulated_seconds"], "message": summary["message"],
-            "late_torques": late_torques(out, summary["steps_completed"])}
+            "late_torques": late_torques(out, summary["steps_completed"]),
+            "host_steal_percent": host_steal_percent(summary)}
 
 
 def measure(sbw, work, implementation, args, domains):
@@ -189,9 +202,15 @@ def measure(sbw, work, implementation, args, domains):
                 os.path.join(work, "ls_" + slug), next(d), args.lockstep_seconds, impl)
     step_us = run_seconds(ls) / ls["steps_completed"] * 1e6
     bound_us = HOPS_PER_STEP * rt_us / 2
+    # A second floor: the CPU the step costs, spread over every CPU of the machine (the launcher's
+    # and an after-run recorder's CPU included, so slightly high). A step shorter than that is
+    # impossible however the hops overlap.
+    cpus = (ls.get("host_cpu") or {}).get("cpus") or os.cpu_count()
+    cpu_us = ls["cpu_seconds"] / ls["steps_completed"] * 1e6
     r["lockstep"] = {"steps": ls["steps_completed"], "step_us": step_us, "steps_per_second": 1e6 / step_us,
                      "bound_us": bound_us, "fraction_of_bound": bound_us / step_us,
-                     "after_run_seconds": after_run_seconds(ls)}
+                     "cpu_us_per_step": cpu_us, "cpus": cpus, "cpu_bound_us": cpu_us / cpus,
+                     "host_steal_percent": host_steal_percent(ls), "after_run_seconds": after_run_seconds(ls)}
     print("3/4 [%s] launch to step 0; lockstep grouped in 3 processes (paper-hil.yaml, 2 hops per step)" % implementation)
     r["launch_to_step0_seconds"] = ls["launch_to_step0_seconds"]
     hil = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "hil_" + slug),
@@ -246,6 +265,9 @@ def print_table(results, args):
         [("not run: %s" % dp["error"]) if "error" in dp else "p50 %.1f us, mean %.1f us, p99 %.1f us" % (
             dp["p50_us"], dp["mean_us"], dp["p99_us"])] * len(impls)))
 
+    def steal_text(run):
+        return "-" if run.get("host_steal_percent") is None else "%.1f %%" % run["host_steal_percent"]
+
     def row(label, fmt):
         print("| %s | %s |" % (label, " | ".join(fmt(r[i]) for i in impls)))
 
@@ -258,6 +280,11 @@ def print_table(results, args):
         if x["lockstep"].get("after_run_seconds") else "- (live)"))
     row("lockstep step vs bound (5 hops x one way)", lambda x: "%.0f us bound: %.0f %% (target >= 70 %%)" % (
         x["lockstep"]["bound_us"], 100 * x["lockstep"]["fraction_of_bound"]))
+    row("lockstep, 7 processes: CPU per step, and that over the CPUs (a floor of the step)", lambda x: (
+        "%.0f us of CPU over %d CPUs = %.0f us: the step is %.0f %% of this floor" % (
+            x["lockstep"]["cpu_us_per_step"], x["lockstep"]["cpus"], x["lockstep"]["cpu_bound_us"],
+            100 * x["lockstep"]["cpu_bound_us"] / x["lockstep"]["step_us"])))
+    row("lockstep, 7 processes: host CPU stolen by the hypervisor", lambda x: steal_text(x["lockstep"]))
     row("lockstep, 3 processes", lambda x: "%.0f us/step, %.0f steps/s; %.0f %% of its bound" % (
         x["lockstep_3_processes"]["step_us"], x["lockstep_3_processes"]["steps_per_second"],
         100 * x["lockstep_3_processes"]["fraction_of_bound"]))
@@ -271,6 +298,7 @@ def print_table(results, args):
             x[key]["outcome"], x[key]["stopped_at_seconds"]))
         row(label + ": latency sensor -> torque", lambda x: "p50 %.0f us, p99 %.0f us" % (
             (x[key]["end_to_end_latency_us"] or {}).get("p50", 0), (x[key]["end_to_end_latency_us"] or {}).get("p99", 0)))
+        row(label + ": host CPU stolen by the hypervisor", lambda x: steal_text(x[key]))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
             "%.1f %% / %.1f %%" % (100 * x[key]["late_torques"]["share"],
                                    100 * x[key]["late_torques"]["share_last_100_steps"])

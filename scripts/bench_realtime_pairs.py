@@ -37,7 +37,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_distributed import ROOT, cyclictest, late_torques, launch  # noqa: E402
+from bench_distributed import ROOT, cyclictest, host_steal_percent, late_torques, launch  # noqa: E402
 from cpu_limit import CpuLimit  # noqa: E402
 
 
@@ -59,6 +59,7 @@ def one_run(sbw, deployment, out, domain, seconds, sets, cpu_limit=None):
             "max_funnel_ratio": summary.get("max_funnel_ratio"),
             "sensor_stale_skipped_steps": sensor.get("stale_skipped_steps", 0),
             "cpu_us_per_step": 1e6 * summary["cpu_seconds"] / max(1, summary["steps_completed"]),
+            "host_steal_percent": host_steal_percent(summary),
             "late_torques": late_torques(out, summary["steps_completed"]),
             "throttled_periods": (after[1] - before[1]) / max(1, after[0] - before[0]) if cpu_limit else None}
 
@@ -72,12 +73,13 @@ def describe(name, runs):
             if r["late_torques"] else "-" for r in runs]
     throttled = ["%.0f %%" % (100 * r["throttled_periods"]) for r in runs if r.get("throttled_periods") is not None]
     cpu = ["%.0f" % r["cpu_us_per_step"] for r in runs]
+    steal = ["-" if r.get("host_steal_percent") is None else "%.1f" % r["host_steal_percent"] for r in runs]
     return ("%s: %d of %d completed%s; plant misses %s (median %.2f %%); latency p99 %s us; "
-            "CPU per step %s us (median %.0f); "
+            "CPU per step %s us (median %.0f); host CPU stolen by the hypervisor %s %%; "
             "sensor steps skipped %s; torques applied late (run / last 100 steps) %s%s" % (
                 name, held, len(runs), (", diverged at " + ", ".join(diverged_at)) if diverged_at else "",
                 " / ".join(misses), 100 * statistics.median(r["plant_miss_rate"] for r in runs), " / ".join(p99),
-                " / ".join(cpu), statistics.median(r["cpu_us_per_step"] for r in runs),
+                " / ".join(cpu), statistics.median(r["cpu_us_per_step"] for r in runs), " / ".join(steal),
                 " / ".join(str(r["sensor_stale_skipped_steps"]) for r in runs), "; ".join(late),
                 ("; CPU limit's periods throttled " + " / ".join(throttled)) if throttled else ""))
 
@@ -114,9 +116,11 @@ def main():
                 print("pair %d of %d, %s" % (i + 1, args.pairs, name), flush=True)
                 r = one_run(binaries[name], args.deployment, os.path.join(work, "%s%d" % (name, i)), args.domain,
                             args.seconds, settings[name], limit)
-                print("    %s at %.1f s, plant misses %.2f %%, p99 %s us, CPU %.0f us per step%s" % (
+                print("    %s at %.1f s, plant misses %.2f %%, p99 %s us, CPU %.0f us per step, "
+                      "host CPU stolen %s %%%s" % (
                     r["outcome"], r["stopped_at_seconds"], 100 * r["plant_miss_rate"], r["latency_p99_us"],
-                    r["cpu_us_per_step"],
+                    r["cpu_us_per_step"], "-" if r["host_steal_percent"] is None else
+                    "%.1f" % r["host_steal_percent"],
                     "" if limit is None else ", %.0f %% of the CPU limit's periods throttled"
                     % (100 * r["throttled_periods"])), flush=True)
                 results["runs"][name].append(r)

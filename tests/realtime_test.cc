@@ -6,6 +6,7 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -369,7 +370,17 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
   EXPECT_GT(steps.front(), 1000) << log;
   EXPECT_LE(steps.back(), 12000) << log;
   EXPECT_NE(log.find("/12000: deadline misses "), std::string::npos) << log;
+  EXPECT_NE(log.find(", host CPU stolen "), std::string::npos) << log;
   const auto summary = nlohmann::json::parse(testing::read_file(dir + "/out/summary.json"));
+  // This host's CPUs over the run (app/host_cpu.h): the three shares sum to
+  // 100, and three processes stepping at 1 kHz kept them busy part of it.
+  const auto& cpu = summary["host_cpu"];
+  EXPECT_EQ(cpu["cpus"].get<int>(), sysconf(_SC_NPROCESSORS_ONLN)) << cpu;
+  EXPECT_NEAR(cpu["busy_percent"].get<double>() + cpu["idle_percent"].get<double>() +
+                  cpu["steal_percent"].get<double>(), 100.0, 1e-6) << cpu;
+  EXPECT_GT(cpu["busy_percent"].get<double>(), 1.0) << cpu;
+  EXPECT_GE(cpu["steal_percent"].get<double>(), 0.0) << cpu;
+  EXPECT_NE(log.find("CPUs during the run: busy "), std::string::npos) << log;
   for (const auto& p : summary["processes"]) {
     const std::string name = p["process"];
     const auto last = nlohmann::json::parse(testing::read_file(dir + "/out/processes/" + name + ".status"));

@@ -149,7 +149,9 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   for (const ChildSpec& c : children) local_processes.push_back(c.name);
   LiveStatusPrinter status(options.out_dir + "/" + kProcessDir, local_processes, 1.0);
   if (d.mode == "realtime" && options.status_line) policy.on_tick = [&status] { status.tick(); };
+  const std::optional<HostCpuTicks> cpu_before = read_host_cpu();
   std::vector<ChildExit> exits = supervise(children, policy);
+  const std::optional<HostCpuShares> host_cpu = host_cpu_between(cpu_before, read_host_cpu());
   status.finish();
   if (transport.cleanup) transport.cleanup(d, options.host.empty());
   if (!after_children.empty()) {
@@ -180,10 +182,16 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   report.run.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   report.run.real_time_factor = report.run.wall_seconds > 0 ? report.run.simulated_seconds / report.run.wall_seconds : 0;
   report.launch_to_step0_seconds = merged.launch_to_step0_seconds;
+  report.host_cpu = host_cpu;
   Json extra;
   extra["transport"] = d.transport;
   extra["launch_to_step0_seconds"] = report.launch_to_step0_seconds;
   extra["processes"] = merged.processes;
+  if (host_cpu)
+    extra["host_cpu"] = {{"cpus", host_cpu->cpus},
+                         {"busy_percent", host_cpu->busy_percent},
+                         {"idle_percent", host_cpu->idle_percent},
+                         {"steal_percent", host_cpu->steal_percent}};
   write_json(options.out_dir + "/" + kSummaryFile, summary_json(d, report.run, extra));
   out.complete();
   report.exit_code = exit_code_of(report.run.verdict());

@@ -7,8 +7,10 @@
 // the recorder writes DIR/recording.csv.
 
 #include <atomic>
+#include <optional>
 #include <string>
 
+#include "app/host_cpu.h"
 #include "app/run.h"
 #include "runtime/deployment.h"
 #include "runtime/registry.h"
@@ -38,6 +40,9 @@ struct LaunchReport {
   RunReport run;
   int exit_code = 0;
   double launch_to_step0_seconds = -1;  // slowest process, from launch to starting step 0
+  // This host's CPUs while the processes on the network ran (busy, idle,
+  // stolen by the hypervisor); nullopt without /proc/stat.
+  std::optional<HostCpuShares> host_cpu;
 };
 
 LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,

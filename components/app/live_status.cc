@@ -113,7 +113,8 @@ LiveStatusPrinter::LiveStatusPrinter(std::string processes_dir, std::vector<std:
       period_s_(period_s),
       terminal_(::isatty(STDERR_FILENO) == 1),
       next_(std::chrono::steady_clock::now() +
-            std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s))) {}
+            std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s))),
+      cpu_at_last_line_(read_host_cpu()) {}
 
 std::string LiveStatusPrinter::line() const {
   int64_t slowest = -1, steps = 0, misses = 0;
@@ -146,8 +147,12 @@ void LiveStatusPrinter::tick() {
   next_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s_));
   ++ticks_;
   if (!terminal_ && ticks_ % 5 != 0) return;  // a log file gets a line every 5 periods
-  const std::string text = line();
+  std::string text = line();
   if (text.empty()) return;
+  const std::optional<HostCpuTicks> cpu = read_host_cpu();
+  if (const auto shares = host_cpu_between(cpu_at_last_line_, cpu))
+    text += fmt::format(", host CPU stolen {:.1f} %", shares->steal_percent);
+  cpu_at_last_line_ = cpu;
   if (terminal_) {
     std::fprintf(stderr, "\r%s\033[K", text.c_str());
     printed_in_place_ = true;

@@ -14,10 +14,12 @@
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "app/host_cpu.h"
 #include "runtime/realtime.h"
 #include "runtime/run_observer.h"
 
@@ -59,7 +61,9 @@ class LiveStatusWriter final : public RunObserver {
   std::thread thread_;
 };
 
-// The launcher's side: one line for the whole run from every process's status file.
+// The launcher's side: one line for the whole run from every process's status
+// file, and the share of this host's CPU time the hypervisor took since the
+// line before (app/host_cpu.h).
 class LiveStatusPrinter {
  public:
   LiveStatusPrinter(std::string processes_dir, std::vector<std::string> processes, double period_s);
@@ -79,6 +83,7 @@ class LiveStatusPrinter {
   std::chrono::steady_clock::time_point next_;
   int ticks_ = 0;
   bool printed_in_place_ = false;
+  std::optional<HostCpuTicks> cpu_at_last_line_;
 };
 
 // Reads one status file; false if it is missing or not (yet) whole.

@@ -159,6 +159,9 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
                                                       !a.quiet, a.golden, a.save_trajectory});
   fmt::print("{}", sbw::summary_text(d, r.run));
   fmt::print("  launch to step 0: {:.3f} s\n", r.launch_to_step0_seconds);
+  if (r.host_cpu)
+    fmt::print("  this host's {} CPUs during the run: busy {:.1f} %, idle {:.1f} %, stolen by the hypervisor {:.1f} %\n",
+               r.host_cpu->cpus, r.host_cpu->busy_percent, r.host_cpu->idle_percent, r.host_cpu->steal_percent);
   print_result_files(a.out_dir, r.run);
   return r.exit_code;
 }

@@ -1,0 +1,47 @@
+#include "app/host_cpu.h"
+
+#include <fstream>
+#include <sstream>
+
+namespace sbw {
+
+std::optional<HostCpuTicks> parse_proc_stat(const std::string& text) {
+  std::istringstream lines(text);
+  std::optional<HostCpuTicks> total;
+  int cpus = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("cpu", 0) != 0) continue;
+    if (line.size() > 3 && line[3] != ' ') {  // "cpu0 ...": one CPU
+      ++cpus;
+      continue;
+    }
+    std::istringstream fields(line.substr(3));
+    int64_t user, nice, system, idle, iowait, irq, softirq, steal;
+    if (!(fields >> user >> nice >> system >> idle >> iowait >> irq >> softirq >> steal)) return std::nullopt;
+    total = HostCpuTicks{user + nice + system + irq + softirq, idle + iowait, steal, 0};
+  }
+  if (total) total->cpus = cpus;
+  return total;
+}
+
+std::optional<HostCpuTicks> read_host_cpu(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_proc_stat(text.str());
+}
+
+std::optional<HostCpuShares> host_cpu_between(const std::optional<HostCpuTicks>& before,
+                                              const std::optional<HostCpuTicks>& after) {
+  if (!before || !after) return std::nullopt;
+  const int64_t busy = after->busy - before->busy, idle = after->idle - before->idle,
+                steal = after->steal - before->steal;
+  const int64_t total = busy + idle + steal;
+  // Counters only grow; a negative difference is two different machines' (or a wrap): no figure.
+  if (total <= 0 || busy < 0 || idle < 0 || steal < 0) return std::nullopt;
+  const double to_percent = 100.0 / static_cast<double>(total);
+  return HostCpuShares{busy * to_percent, idle * to_percent, steal * to_percent, after->cpus};
+}
+
+}  // namespace sbw

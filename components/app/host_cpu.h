@@ -1,0 +1,38 @@
+#pragma once
+// What this machine's CPUs did while a run ran, from the kernel's counters
+// (/proc/stat, the "cpu" line, in USER_HZ ticks): the share busy, idle, and
+// stolen - time a virtual CPU was ready to run but its hypervisor ran
+// something else. A real-time run's deadline misses can be the run's own or
+// the host's; the steal share tells them apart (docs/distributed.md, "The
+// host's share"). Zero steal on bare metal.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace sbw {
+
+// Cumulative ticks since boot, summed over the CPUs.
+struct HostCpuTicks {
+  int64_t busy = 0;   // user + nice + system + irq + softirq (guest time is inside user)
+  int64_t idle = 0;   // idle + iowait
+  int64_t steal = 0;
+  int cpus = 0;       // the "cpuN" lines
+};
+
+// The counters in the text of /proc/stat; nullopt if it has no "cpu" line
+// with at least the eight fields up to steal.
+std::optional<HostCpuTicks> parse_proc_stat(const std::string& text);
+// The counters now (nullopt where /proc/stat cannot be read: not Linux).
+std::optional<HostCpuTicks> read_host_cpu(const std::string& path = "/proc/stat");
+
+// Shares of the CPU time between two readings, in percent (sum 100).
+struct HostCpuShares {
+  double busy_percent = 0, idle_percent = 0, steal_percent = 0;
+  int cpus = 0;
+};
+// nullopt if either reading is missing or no tick passed between them.
+std::optional<HostCpuShares> host_cpu_between(const std::optional<HostCpuTicks>& before,
+                                              const std::optional<HostCpuTicks>& after);
+
+}  // namespace sbw
