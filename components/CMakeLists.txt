@@ -111,6 +111,7 @@ add_library(sbw_distributed STATIC
   app/component_process.cc
   app/domain_lock.cc
   app/host_cpu.cc
+  app/host_cpu_timeline.cc
   app/launcher.cc
   app/live_status.cc
   app/participant_ports.cc

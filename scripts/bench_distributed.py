@@ -138,6 +138,32 @@ def host_steal_percent(summary):
     return (summary.get("host_cpu") or {}).get("steal_percent")
 
 
+STOLEN = 2.0  # percent: a second in which the hypervisor took more than this of the CPU time is "stolen"
+
+
+def misses_where_stolen(out):
+    """From a real-time launch's host_cpu.csv (app/host_cpu_timeline.h): how many of the deadline misses
+    (every component's) fell in the seconds in which the hypervisor stole more than STOLEN % of this
+    host's CPU time, and how many seconds those were. The misses come from status files up to a second
+    old, so a miss can land in the second after its own. None without the file."""
+    path = os.path.join(out, "host_cpu.csv")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        rows = [(float(r["steal_percent"]), int(r["deadline_misses"])) for r in csv.DictReader(f)]
+    seconds = stolen = misses = misses_stolen = 0
+    before = 0
+    for steal, so_far in rows:
+        new = so_far - before
+        before = so_far
+        seconds += 1
+        misses += new
+        if steal > STOLEN:
+            stolen += 1
+            misses_stolen += new
+    return {"seconds": seconds, "stolen_seconds": stolen, "misses": misses, "misses_in_stolen_seconds": misses_stolen}
+
+
 def run_seconds(summary):
     """Time from step 0 to the last step: the slowest process on the network."""
     return max(p["run_seconds"] for p in summary["processes"] if not p.get("after_run"))
@@ -182,7 +208,7 @@ def plant_realtime(summary, out):
             "end_to_end_latency_us": summary.get("end_to_end_latency_us"), "outcome": summary["outcome"],
             "stopped_at_seconds": summary["simulated_seconds"], "message": summary["message"],
             "late_torques": late_torques(out, summary["steps_completed"]),
-            "host_steal_percent": host_steal_percent(summary)}
+            "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out)}
 
 
 def measure(sbw, work, implementation, args, domains):
@@ -268,6 +294,13 @@ def print_table(results, args):
     def steal_text(run):
         return "-" if run.get("host_steal_percent") is None else "%.1f %%" % run["host_steal_percent"]
 
+    def where_stolen_text(w):
+        if not w or not w["seconds"]:
+            return "- (no host_cpu.csv)"
+        return "%d of %d misses (%.0f %%) in %d of %d seconds (%.0f %%)" % (
+            w["misses_in_stolen_seconds"], w["misses"], 100 * w["misses_in_stolen_seconds"] / max(1, w["misses"]),
+            w["stolen_seconds"], w["seconds"], 100 * w["stolen_seconds"] / w["seconds"])
+
     def row(label, fmt):
         print("| %s | %s |" % (label, " | ".join(fmt(r[i]) for i in impls)))
 
@@ -299,6 +332,8 @@ def print_table(results, args):
         row(label + ": latency sensor -> torque", lambda x: "p50 %.0f us, p99 %.0f us" % (
             (x[key]["end_to_end_latency_us"] or {}).get("p50", 0), (x[key]["end_to_end_latency_us"] or {}).get("p99", 0)))
         row(label + ": host CPU stolen by the hypervisor", lambda x: steal_text(x[key]))
+        row(label + ": deadline misses (all components) in the seconds with more than %.0f %% stolen" % STOLEN,
+            lambda x: where_stolen_text(x[key].get("misses_where_stolen")))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
             "%.1f %% / %.1f %%" % (100 * x[key]["late_torques"]["share"],
                                    100 * x[key]["late_torques"]["share_last_100_steps"])

@@ -37,7 +37,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_distributed import ROOT, cyclictest, host_steal_percent, late_torques, launch  # noqa: E402
+from bench_distributed import ROOT, cyclictest, host_steal_percent, late_torques, launch, misses_where_stolen  # noqa: E402,E501
 from cpu_limit import CpuLimit  # noqa: E402
 
 
@@ -59,7 +59,7 @@ def one_run(sbw, deployment, out, domain, seconds, sets, cpu_limit=None):
             "max_funnel_ratio": summary.get("max_funnel_ratio"),
             "sensor_stale_skipped_steps": sensor.get("stale_skipped_steps", 0),
             "cpu_us_per_step": 1e6 * summary["cpu_seconds"] / max(1, summary["steps_completed"]),
-            "host_steal_percent": host_steal_percent(summary),
+            "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out),
             "late_torques": late_torques(out, summary["steps_completed"]),
             "throttled_periods": (after[1] - before[1]) / max(1, after[0] - before[0]) if cpu_limit else None}
 

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -381,6 +382,32 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
   EXPECT_GT(cpu["busy_percent"].get<double>(), 1.0) << cpu;
   EXPECT_GE(cpu["steal_percent"].get<double>(), 0.0) << cpu;
   EXPECT_NE(log.find("CPUs during the run: busy "), std::string::npos) << log;
+  // ... and second by second beside the misses so far (app/host_cpu_timeline.h).
+  {
+    std::istringstream rows(testing::read_file(dir + "/out/host_cpu.csv"));
+    std::string row;
+    std::getline(rows, row);
+    EXPECT_EQ(row, "seconds,busy_percent,idle_percent,steal_percent,deadline_misses");
+    int n = 0;
+    double last_t = 0;
+    int64_t last_misses = 0;
+    while (std::getline(rows, row)) {
+      double t, busy, idle, steal;
+      long long misses;
+      ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%lld", &t, &busy, &idle, &steal, &misses), 5) << row;
+      EXPECT_GT(t, last_t) << row;
+      EXPECT_NEAR(busy + idle + steal, 100.0, 0.05) << row;
+      EXPECT_GE(misses, last_misses) << row;
+      last_t = t;
+      last_misses = misses;
+      ++n;
+    }
+    EXPECT_GE(n, 10) << "a 12 s run, a row a second";
+    int64_t all_misses = 0;
+    for (const auto& p : summary["processes"])
+      for (const auto& [component, t] : p["timing"].items()) all_misses += t["deadline_misses"].get<int64_t>();
+    EXPECT_LE(last_misses, all_misses);
+  }
   for (const auto& p : summary["processes"]) {
     const std::string name = p["process"];
     const auto last = nlohmann::json::parse(testing::read_file(dir + "/out/processes/" + name + ".status"));

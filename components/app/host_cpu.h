@@ -5,6 +5,12 @@
 // something else. A real-time run's deadline misses can be the run's own or
 // the host's; the steal share tells them apart (docs/distributed.md, "The
 // host's share"). Zero steal on bare metal.
+//
+// How exact: the kernel adds the hypervisor's own steal clock to "steal"
+// (PARAVIRT_TIME_ACCOUNTING), but splits the rest between busy and idle by
+// sampling at its tick (250 Hz here), so busy/idle of a loop that wakes in
+// step with the tick are estimates; the CPU time of the run's processes is
+// their own (getrusage).
 
 #include <cstdint>
 #include <optional>

@@ -14,6 +14,7 @@
 
 #include "app/component_process.h"
 #include "app/domain_lock.h"
+#include "app/host_cpu_timeline.h"
 #include "app/live_status.h"
 #include "app/exit_codes.h"
 #include "app/output_directory.h"
@@ -148,7 +149,14 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   std::vector<std::string> local_processes;
   for (const ChildSpec& c : children) local_processes.push_back(c.name);
   LiveStatusPrinter status(options.out_dir + "/" + kProcessDir, local_processes, 1.0);
-  if (d.mode == "realtime" && options.status_line) policy.on_tick = [&status] { status.tick(); };
+  std::optional<HostCpuTimeline> host_timeline;
+  if (d.mode == "realtime") {
+    host_timeline.emplace(options.out_dir + "/" + kHostCpuTimelineFile);
+    policy.on_tick = [&status, &host_timeline, print = options.status_line] {
+      if (print) status.tick();
+      host_timeline->tick([&status] { return status.deadline_misses(); });
+    };
+  }
   const std::optional<HostCpuTicks> cpu_before = read_host_cpu();
   std::vector<ChildExit> exits = supervise(children, policy);
   const std::optional<HostCpuShares> host_cpu = host_cpu_between(cpu_before, read_host_cpu());

@@ -141,6 +141,15 @@ std::string LiveStatusPrinter::line() const {
                      worst_component.empty() ? "" : " (" + worst_component + ")");
 }
 
+int64_t LiveStatusPrinter::deadline_misses() const {
+  int64_t misses = 0;
+  for (const std::string& p : processes_) {
+    ProcessStatus s;
+    if (read_process_status(dir_ + "/" + p + ".status", s)) misses += s.deadline_misses;
+  }
+  return misses;
+}
+
 void LiveStatusPrinter::tick() {
   const auto now = std::chrono::steady_clock::now();
   if (now < next_) return;

@@ -74,6 +74,8 @@ class LiveStatusPrinter {
   void finish();
   // The line for the status files as they are now ("" before any exists).
   std::string line() const;
+  // Every process's deadline misses so far, from the same files.
+  int64_t deadline_misses() const;
 
  private:
   const std::string dir_;

@@ -57,5 +57,7 @@ std::string summary_text(const Deployment& d, const RunReport& r);
 // Names of the files a run writes into its output directory.
 inline constexpr const char* kResolvedDeploymentFile = "deployment.resolved.yaml";
 inline constexpr const char* kSummaryFile = "summary.json";
+// A real-time launch: this host's CPU shares, second by second (app/host_cpu_timeline.h).
+inline constexpr const char* kHostCpuTimelineFile = "host_cpu.csv";
 
 }  // namespace sbw

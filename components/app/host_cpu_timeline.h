@@ -1,0 +1,38 @@
+#pragma once
+// A real-time launch's record, second by second, of this host's CPU shares
+// (app/host_cpu.h) beside the run's deadline misses so far:
+// DIR/host_cpu.csv, "seconds,busy_percent,idle_percent,steal_percent,deadline_misses"
+// (seconds since the launch; the shares over the second before; the misses
+// of every component in the processes' status files, app/live_status.h,
+// which are up to a second old). With it a reader can tell whether the
+// misses fell in the seconds the hypervisor took the CPUs
+// (scripts/bench_distributed.py). Each row is flushed: a killed launch keeps
+// the rows up to then.
+
+#include <chrono>
+#include <cstdint>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "app/host_cpu.h"
+
+namespace sbw {
+
+class HostCpuTimeline {
+ public:
+  // Creates (truncates) `path` and writes the header; throws if it cannot.
+  explicit HostCpuTimeline(const std::string& path);
+  // Call often; when a second has passed since the last row, writes one,
+  // with the misses `misses_so_far` returns then (called only then).
+  void tick(const std::function<int64_t()>& misses_so_far);
+
+ private:
+  std::ofstream out_;
+  const std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point next_;
+  std::optional<HostCpuTicks> last_;
+};
+
+}  // namespace sbw
