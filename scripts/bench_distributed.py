@@ -141,27 +141,32 @@ def host_steal_percent(summary):
 STOLEN = 2.0  # percent: a second in which the hypervisor took more than this of the CPU time is "stolen"
 
 
-def misses_where_stolen(out):
-    """From a real-time launch's host_cpu.csv (app/host_cpu_timeline.h): how many of the deadline misses
-    (every component's) fell in the seconds in which the hypervisor stole more than STOLEN % of this
-    host's CPU time, and how many seconds those were. The misses come from status files up to a second
-    old, so a miss can land in the second after its own. None without the file."""
+def misses_where_stolen(out, summary):
+    """From a real-time launch's host_cpu.csv (app/host_cpu_timeline.h): the deadline misses (every
+    component's) in the seconds in which the hypervisor stole more than STOLEN % of this host's CPU time,
+    and in the others - up to the second after the run's last step (a diverged run's survivors go on
+    missing deadlines on held inputs until the end; those seconds say nothing). The misses come from
+    status files up to a second old, so a miss can land in the second after its own. None without the
+    file."""
     path = os.path.join(out, "host_cpu.csv")
     if not os.path.exists(path):
         return None
+    last = summary.get("launch_to_step0_seconds", 0) + summary["simulated_seconds"] + 1.0
     with open(path) as f:
-        rows = [(float(r["steal_percent"]), int(r["deadline_misses"])) for r in csv.DictReader(f)]
-    seconds = stolen = misses = misses_stolen = 0
+        rows = [(float(r["seconds"]), float(r["steal_percent"]), int(r["deadline_misses"]))
+                for r in csv.DictReader(f)]
+    w = {"seconds": 0, "stolen_seconds": 0, "misses": 0, "misses_in_stolen_seconds": 0}
     before = 0
-    for steal, so_far in rows:
-        new = so_far - before
-        before = so_far
-        seconds += 1
-        misses += new
+    for t, steal, so_far in rows:
+        new, before = so_far - before, so_far
+        if t > last:
+            break
+        w["seconds"] += 1
+        w["misses"] += new
         if steal > STOLEN:
-            stolen += 1
-            misses_stolen += new
-    return {"seconds": seconds, "stolen_seconds": stolen, "misses": misses, "misses_in_stolen_seconds": misses_stolen}
+            w["stolen_seconds"] += 1
+            w["misses_in_stolen_seconds"] += new
+    return w
 
 
 def run_seconds(summary):
@@ -208,7 +213,7 @@ def plant_realtime(summary, out):
             "end_to_end_latency_us": summary.get("end_to_end_latency_us"), "outcome": summary["outcome"],
             "stopped_at_seconds": summary["simulated_seconds"], "message": summary["message"],
             "late_torques": late_torques(out, summary["steps_completed"]),
-            "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out)}
+            "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out, summary)}
 
 
 def measure(sbw, work, implementation, args, domains):
@@ -297,9 +302,11 @@ def print_table(results, args):
     def where_stolen_text(w):
         if not w or not w["seconds"]:
             return "- (no host_cpu.csv)"
-        return "%d of %d misses (%.0f %%) in %d of %d seconds (%.0f %%)" % (
-            w["misses_in_stolen_seconds"], w["misses"], 100 * w["misses_in_stolen_seconds"] / max(1, w["misses"]),
-            w["stolen_seconds"], w["seconds"], 100 * w["stolen_seconds"] / w["seconds"])
+        stolen, calm = w["stolen_seconds"], w["seconds"] - w["stolen_seconds"]
+        rate = lambda misses, seconds: ("%.0f misses/s" % (misses / seconds)) if seconds else "-"
+        return "in the %d s with more stolen: %s; in the other %d s: %s" % (
+            stolen, rate(w["misses_in_stolen_seconds"], stolen), calm,
+            rate(w["misses"] - w["misses_in_stolen_seconds"], calm))
 
     def row(label, fmt):
         print("| %s | %s |" % (label, " | ".join(fmt(r[i]) for i in impls)))
@@ -332,7 +339,7 @@ def print_table(results, args):
         row(label + ": latency sensor -> torque", lambda x: "p50 %.0f us, p99 %.0f us" % (
             (x[key]["end_to_end_latency_us"] or {}).get("p50", 0), (x[key]["end_to_end_latency_us"] or {}).get("p99", 0)))
         row(label + ": host CPU stolen by the hypervisor", lambda x: steal_text(x[key]))
-        row(label + ": deadline misses (all components) in the seconds with more than %.0f %% stolen" % STOLEN,
+        row(label + ": deadline misses (all components) by the seconds' steal, more than %.0f %% or not" % STOLEN,
             lambda x: where_stolen_text(x[key].get("misses_where_stolen")))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
             "%.1f %% / %.1f %%" % (100 * x[key]["late_torques"]["share"],

@@ -59,7 +59,7 @@ def one_run(sbw, deployment, out, domain, seconds, sets, cpu_limit=None):
             "max_funnel_ratio": summary.get("max_funnel_ratio"),
             "sensor_stale_skipped_steps": sensor.get("stale_skipped_steps", 0),
             "cpu_us_per_step": 1e6 * summary["cpu_seconds"] / max(1, summary["steps_completed"]),
-            "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out),
+            "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out, summary),
             "late_torques": late_torques(out, summary["steps_completed"]),
             "throttled_periods": (after[1] - before[1]) / max(1, after[0] - before[0]) if cpu_limit else None}
 

@@ -592,6 +592,13 @@ TransportType dds_transport_type() {
     return std::make_unique<DdsTransport>(d.dds, plan);
   };
   t.cleanup = [](const Deployment& d, bool whole_run) {
+    // Only Fast DDS leaves shared memory behind (Cyclone DDS runs over UDP
+    // here); a run without it need not start the `fastdds` tool (a Python
+    // script, a third of a second).
+    const std::vector<std::string> processes = d.processes();
+    if (std::none_of(processes.begin(), processes.end(),
+                     [&d](const std::string& p) { return d.dds.implementation_of(p) == "fastdds"; }))
+      return;
     // Shared-memory segments of killed processes stay behind otherwise
     // (`fastdds shm clean` removes only segments no living process holds).
     if (std::system("fastdds shm clean > /dev/null 2>&1") != 0) spdlog::warn("'fastdds shm clean' failed");
