@@ -110,10 +110,9 @@ bool read_process_status(const std::string& path, ProcessStatus& out) {
 LiveStatusPrinter::LiveStatusPrinter(std::string processes_dir, std::vector<std::string> processes, double period_s)
     : dir_(std::move(processes_dir)),
       processes_(std::move(processes)),
-      period_s_(period_s),
+      period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s))),
       terminal_(::isatty(STDERR_FILENO) == 1),
-      next_(std::chrono::steady_clock::now() +
-            std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s))),
+      next_(std::chrono::steady_clock::now() + period_),
       cpu_at_last_line_(read_host_cpu()) {}
 
 std::string LiveStatusPrinter::line() const {
@@ -153,7 +152,7 @@ int64_t LiveStatusPrinter::deadline_misses() const {
 void LiveStatusPrinter::tick() {
   const auto now = std::chrono::steady_clock::now();
   if (now < next_) return;
-  next_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s_));
+  next_ = now + period_;
   ++ticks_;
   if (!terminal_ && ticks_ % 5 != 0) return;  // a log file gets a line every 5 periods
   std::string text = line();

@@ -80,7 +80,7 @@ class LiveStatusPrinter {
  private:
   const std::string dir_;
   const std::vector<std::string> processes_;
-  const double period_s_;
+  const std::chrono::steady_clock::duration period_;
   const bool terminal_;
   std::chrono::steady_clock::time_point next_;
   int ticks_ = 0;
