@@ -84,7 +84,8 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   const DomainLock domain(d.dds.domain_id, options.host, options.out_dir);
   check_participant_ports_free(d, options.host);
   OutputDirectory out(options.out_dir, "sbw launch " + d.file);
-  std::filesystem::remove_all(options.out_dir + "/" + kProcessDir);
+  std::filesystem::remove_all(options.out_dir + "/" + kProcessDir);  // an earlier run's: never side by side
+  std::filesystem::remove(options.out_dir + "/" + kHostCpuTimelineFile);
   std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
   const std::string resolved = options.out_dir + "/" + kResolvedDeploymentFile;
   write_file_atomically(resolved, d.resolved_yaml);
