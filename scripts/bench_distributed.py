@@ -174,6 +174,13 @@ def run_seconds(summary):
     return max(p["run_seconds"] for p in summary["processes"] if not p.get("after_run"))
 
 
+def run_cpu_seconds(summary):
+    """User + system CPU of the processes on the network over their steps (each process's
+    run_cpu_seconds); the launcher's, the start-up's and an after-run recorder's are not in it."""
+    return sum(p["run_cpu_seconds"]["user"] + p["run_cpu_seconds"]["system"]
+               for p in summary["processes"] if not p.get("after_run"))
+
+
 def after_run_seconds(summary):
     """dds.observers: after_run: the wall time of the processes run on the logs, after the run."""
     return sum(p["wall_seconds"] for p in summary["processes"] if p.get("after_run"))
@@ -233,11 +240,11 @@ def measure(sbw, work, implementation, args, domains):
                 os.path.join(work, "ls_" + slug), next(d), args.lockstep_seconds, impl)
     step_us = run_seconds(ls) / ls["steps_completed"] * 1e6
     bound_us = HOPS_PER_STEP * rt_us / 2
-    # A second floor: the CPU the step costs, spread over every CPU of the machine (the launcher's
-    # and an after-run recorder's CPU included, so slightly high). A step shorter than that is
+    # A second floor: the CPU the step costs (every process on the network, from its step 0 to its
+    # last step: run_cpu_seconds), spread over every CPU of the machine. A step shorter than that is
     # impossible however the hops overlap.
     cpus = (ls.get("host_cpu") or {}).get("cpus") or os.cpu_count()
-    cpu_us = ls["cpu_seconds"] / ls["steps_completed"] * 1e6
+    cpu_us = run_cpu_seconds(ls) / ls["steps_completed"] * 1e6
     r["lockstep"] = {"steps": ls["steps_completed"], "step_us": step_us, "steps_per_second": 1e6 / step_us,
                      "bound_us": bound_us, "fraction_of_bound": bound_us / step_us,
                      "cpu_us_per_step": cpu_us, "cpus": cpus, "cpu_bound_us": cpu_us / cpus,

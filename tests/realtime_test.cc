@@ -417,6 +417,11 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
     EXPECT_EQ(last["step"].get<int64_t>(), p["steps_completed"].get<int64_t>() - 1) << name;
     EXPECT_EQ(last["steps"], 12000) << name;
     EXPECT_GT(last["worst_input_age_us"].get<double>(), 0) << name;
+    // The process's own CPU over its steps (every thread's; app/host_cpu.h):
+    // some, and no more than all CPUs for the whole time.
+    const double cpu = p["run_cpu_seconds"]["user"].get<double>() + p["run_cpu_seconds"]["system"].get<double>();
+    EXPECT_GT(cpu, 0.0) << name;
+    EXPECT_LT(cpu, p["run_seconds"].get<double>() * sysconf(_SC_NPROCESSORS_ONLN) + 0.1) << name;
     // A step run on the receive thread ends with the loop sleeping until its
     // next release, the time its input wait ended at: the loop thread sleeps
     // until then already and is not woken to re-arm (it was, once or twice a

@@ -11,6 +11,7 @@
 
 #include "app/exit_codes.h"
 #include "app/graph_builder.h"
+#include "app/host_cpu.h"
 #include "app/live_status.h"
 #include "app/output_log.h"
 #include "app/process_planner.h"
@@ -55,6 +56,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   RunResults results;
   double step0_seconds = -1;
   double run_seconds = 0;
+  ProcessCpu run_cpu;  // user and system CPU of the whole process over run_seconds
   TransportStats stats;
   std::map<std::string, ComponentTiming> timing;
   // dds.observers: after_run: this process runs now, on the others' logs, as
@@ -129,6 +131,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
     if (outcome.completed()) {
       step0_seconds = std::chrono::duration<double>(Clock::now() - started).count();
       const auto run_start = Clock::now();
+      const ProcessCpu cpu_at_start = process_cpu_now();
       try {
         if (d.mode == "realtime") {
           RealtimeOptions rt;
@@ -153,6 +156,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
         executor.run(0);  // finish(): close files
       }
       run_seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
+      run_cpu = process_cpu_now() - cpu_at_start;
     } else {
       executor.run(0);  // finish(): close files
     }
@@ -187,6 +191,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   }
   j["seconds_to_step0"] = step0_seconds;
   j["run_seconds"] = run_seconds;  // from step 0 to the last step, before the drain
+  j["run_cpu_seconds"] = {{"user", run_cpu.user_seconds}, {"system", run_cpu.system_seconds}};  // every thread's
   j["wall_seconds"] = std::chrono::duration<double>(Clock::now() - started).count();
   j["results"] = results_json(results);
   // In real time a failed peer does not stop the run; say so in the result.

@@ -1,5 +1,7 @@
 #include "app/host_cpu.h"
 
+#include <sys/resource.h>
+
 #include <fstream>
 #include <sstream>
 
@@ -42,6 +44,15 @@ std::optional<HostCpuShares> host_cpu_between(const std::optional<HostCpuTicks>&
   if (total <= 0 || busy < 0 || idle < 0 || steal < 0) return std::nullopt;
   const double to_percent = 100.0 / static_cast<double>(total);
   return HostCpuShares{busy * to_percent, idle * to_percent, steal * to_percent, after->cpus};
+}
+
+ProcessCpu process_cpu_now() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const auto seconds = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  return {seconds(u.ru_utime), seconds(u.ru_stime)};
 }
 
 }  // namespace sbw

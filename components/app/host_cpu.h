@@ -9,8 +9,8 @@
 // How exact: the kernel adds the hypervisor's own steal clock to "steal"
 // (PARAVIRT_TIME_ACCOUNTING), but splits the rest between busy and idle by
 // sampling at its tick (250 Hz here), so busy/idle of a loop that wakes in
-// step with the tick are estimates; the CPU time of the run's processes is
-// their own (getrusage).
+// step with the tick are estimates; the CPU time of a process is exact
+// (process_cpu_now below).
 
 #include <cstdint>
 #include <optional>
@@ -40,5 +40,15 @@ struct HostCpuShares {
 // nullopt if either reading is missing or no tick passed between them.
 std::optional<HostCpuShares> host_cpu_between(const std::optional<HostCpuTicks>& before,
                                               const std::optional<HostCpuTicks>& after);
+
+// This process's own CPU time so far, every thread's (getrusage): exact,
+// and without the time the hypervisor stole.
+struct ProcessCpu {
+  double user_seconds = 0, system_seconds = 0;
+  ProcessCpu operator-(const ProcessCpu& earlier) const {
+    return {user_seconds - earlier.user_seconds, system_seconds - earlier.system_seconds};
+  }
+};
+ProcessCpu process_cpu_now();
 
 }  // namespace sbw

@@ -52,5 +52,14 @@ TEST(HostCpu, ReadsThisMachine) {
   EXPECT_FALSE(read_host_cpu("/nonexistent/stat").has_value());
 }
 
+TEST(HostCpu, ProcessCpuCountsWorkDone) {
+  const ProcessCpu before = process_cpu_now();
+  volatile double x = 0;
+  for (int i = 0; i < 20000000; ++i) x = x + 1e-9 * i;
+  const ProcessCpu used = process_cpu_now() - before;
+  EXPECT_GT(used.user_seconds + used.system_seconds, 0.001) << "20 million additions";
+  EXPECT_GE(used.system_seconds, 0.0);
+}
+
 }  // namespace
 }  // namespace sbw
