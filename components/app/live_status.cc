@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "runtime/transport.h"  // steady_seconds
+
 namespace sbw {
 namespace {
 
@@ -110,22 +112,29 @@ bool read_process_status(const std::string& path, ProcessStatus& out) {
 LiveStatusPrinter::LiveStatusPrinter(std::string processes_dir, std::vector<std::string> processes, double period_s)
     : dir_(std::move(processes_dir)),
       processes_(std::move(processes)),
-      period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s))),
+      period_(steady_seconds(period_s)),
       terminal_(::isatty(STDERR_FILENO) == 1),
       next_(std::chrono::steady_clock::now() + period_),
       cpu_at_last_line_(read_host_cpu()) {}
 
+std::vector<std::pair<std::string, ProcessStatus>> LiveStatusPrinter::read_statuses() const {
+  std::vector<std::pair<std::string, ProcessStatus>> statuses;
+  for (const std::string& p : processes_) {
+    ProcessStatus s;
+    if (read_process_status(dir_ + "/" + p + ".status", s)) statuses.emplace_back(p, s);
+  }
+  return statuses;
+}
+
 std::string LiveStatusPrinter::line() const {
-  int64_t slowest = -1, steps = 0, misses = 0;
+  const auto statuses = read_statuses();
+  if (statuses.empty()) return "";
+  int64_t slowest = statuses.front().second.step, steps = 0, misses = 0;
   double worst = 0;
   std::string worst_component;
   std::vector<std::string> missing_by;
-  bool any = false;
-  for (const std::string& p : processes_) {
-    ProcessStatus s;
-    if (!read_process_status(dir_ + "/" + p + ".status", s)) continue;
-    slowest = any ? std::min(slowest, s.step) : s.step;
-    any = true;
+  for (const auto& [p, s] : statuses) {
+    slowest = std::min(slowest, s.step);
     steps = std::max(steps, s.steps);
     misses += s.deadline_misses;
     if (s.deadline_misses > 0) missing_by.push_back(fmt::format("{} {}", p, s.deadline_misses));
@@ -134,7 +143,6 @@ std::string LiveStatusPrinter::line() const {
       worst_component = s.worst_component;
     }
   }
-  if (!any) return "";
   return fmt::format("[live] step {}/{}: deadline misses {}{}, worst input age {:.0f} us{}", slowest + 1, steps,
                      misses, missing_by.empty() ? "" : fmt::format(" ({})", fmt::join(missing_by, ", ")), worst,
                      worst_component.empty() ? "" : " (" + worst_component + ")");
@@ -142,10 +150,7 @@ std::string LiveStatusPrinter::line() const {
 
 int64_t LiveStatusPrinter::deadline_misses() const {
   int64_t misses = 0;
-  for (const std::string& p : processes_) {
-    ProcessStatus s;
-    if (read_process_status(dir_ + "/" + p + ".status", s)) misses += s.deadline_misses;
-  }
+  for (const auto& [p, s] : read_statuses()) misses += s.deadline_misses;
   return misses;
 }
 

@@ -17,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "app/host_cpu.h"
@@ -78,6 +79,9 @@ class LiveStatusPrinter {
   int64_t deadline_misses() const;
 
  private:
+  // The status of each process whose file is there and whole, in process order.
+  std::vector<std::pair<std::string, ProcessStatus>> read_statuses() const;
+
   const std::string dir_;
   const std::vector<std::string> processes_;
   const std::chrono::steady_clock::duration period_;
