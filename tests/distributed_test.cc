@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -510,6 +511,43 @@ TEST(Distributed, StepsRunOnTheReceiveThreadAndEitherWayGiveTheBitsOfOneProcess)
   }
 }
 
+
+// With dds.step_on_receive a step - and its writes - runs on the receive
+// thread, the thread that also processes the readers' acknowledgments. A
+// Cyclone DDS writer blocks once its unacknowledged bytes pass its high-water
+// mark, and then waits for acknowledgments only it could have processed:
+// with Cyclone's default marks (30 kB growing to 500 kB) 3 of 30 ping-pongs
+// beside a CPU-heavy run stalled for the input timeout and failed (2026-12-18).
+// Busy threads here (three per CPU) take the CPUs from the ping-pong's
+// processes, so that acknowledgments are late; no write may block, and every
+// run completes. With Cyclone's default marks this test failed 3 of 6 times,
+// with ours (dds/cyclonedds_middleware.cc) 0 of 14.
+TEST(Distributed, CycloneWritesOnTheReceiveThreadNeverWaitForAcknowledgmentsUnderLoad) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "loop fibers are off under ASan/TSan (dds/loop_fiber.h)";
+#endif
+  std::atomic<bool> busy{true};
+  std::vector<std::thread> spinners;
+  for (unsigned i = 0; i < 3 * std::max(1u, std::thread::hardware_concurrency()); ++i)
+    spinners.emplace_back([&busy] {
+      volatile uint64_t n = 0;
+      while (busy.load(std::memory_order_relaxed)) n = n + 1;
+    });
+  for (int run = 0; run < 3; ++run) {
+    Launch l = launch(testing::repo_deployment_path("pingpong-dds.yaml"), 15,
+                      {"--duration", "20", "--set", "dds.implementation=cyclonedds"});
+    EXPECT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << "run " << run << "\n" << l.log;
+    ASSERT_EQ(l.summary["processes"].size(), 2u) << l.log;
+    for (const auto& p : l.summary["processes"]) {
+      ASSERT_TRUE(p.contains("writes_throttled")) << p.dump();
+      EXPECT_EQ(p["writes_throttled"]["writes"], 0) << "run " << run << ": " << p.dump();
+      EXPECT_GT(p["loop_resumes"]["on_receive_thread"], 10000) << "the steps ran on the receive thread: " << p.dump();
+    }
+    std::filesystem::remove_all(l.dir);
+  }
+  busy = false;
+  for (std::thread& t : spinners) t.join();
+}
 
 // dds.observers: after_run. The processes no other process reads from (the
 // recorder's) are planned off the network: nobody's peer or reader; their

@@ -189,6 +189,8 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
                          {"loop_thread_rearmed", stats.loop_thread_rearmed},
                          {"receive_threads", stats.loop_receive_threads}};
   }
+  if (stats.writes_throttled >= 0)
+    j["writes_throttled"] = {{"writes", stats.writes_throttled}, {"seconds", stats.seconds_throttled}};
   j["seconds_to_step0"] = step0_seconds;
   j["run_seconds"] = run_seconds;  // from step 0 to the last step, before the drain
   j["run_cpu_seconds"] = {{"user", run_cpu.user_seconds}, {"system", run_cpu.system_seconds}};  // every thread's

@@ -1,6 +1,7 @@
 #include "dds/cyclonedds_middleware.h"
 
 #include <dds/dds.h>
+#include <dds/ddsc/dds_statistics.h>
 #include <dds/ddsi/ddsi_cdrstream.h>
 #include <fastcdr/Cdr.h>
 #include <fastcdr/FastBuffer.h>
@@ -70,6 +71,19 @@ class CycloneWriter final : public MiddlewareWriter {
     return static_cast<int>(st.current_count);
   }
   void wait_for_acknowledgments(double s) override { dds_wait_for_acks(writer_, nanoseconds(s)); }
+  Throttling throttling() override {
+    struct dds_statistics* stats = dds_create_statistics(writer_);
+    if (stats == nullptr) return {};
+    Throttling t;
+    const dds_stat_keyvalue* count = dds_lookup_statistic(stats, "throttle_count");
+    const dds_stat_keyvalue* time = dds_lookup_statistic(stats, "time_throttle");
+    if (count != nullptr && time != nullptr) {
+      t.writes = count->u.u32;
+      t.seconds = static_cast<double>(time->u.u64) * 1e-9;
+    }
+    dds_delete_statistics(stats);
+    return t;
+  }
 
  private:
   dds_entity_t writer_;  // deleted with the participant
@@ -140,8 +154,22 @@ class CycloneReader final : public MiddlewareReader {
   std::function<void()> callback_;
 };
 
+// A writer whose unacknowledged bytes pass WhcHigh blocks in dds_write until
+// the readers acknowledge. With dds.step_on_receive the write runs on the
+// receive thread, the thread that would process those acknowledgments: it
+// blocks until the input timeout and the run fails. With Cyclone's defaults
+// (30 kB, growing to 500 kB only while writes overflow it) 3 of 30 ten
+// thousand-step ping-pongs beside a CPU-heavy run failed so (2026-12-18).
+// The writer asks for acknowledgments once half of WhcHigh is unacknowledged;
+// a fixed 512 kB leaves 256 kB - thousands of our samples of at most 300
+// bytes - for the answer to come back. Larger costs step time: at 4 MB the
+// seven-process lockstep step took 276 us of CPU against 189 (the samples
+// held churn memory); 256 kB and 512 kB cost what the defaults did.
+constexpr const char* kWhcLowBytes = "1kB";
+constexpr const char* kWhcHighBytes = "512kB";
+
 // Cyclone's configuration of one process: its interface and participant
-// index, the run's peers, unicast only, our lease.
+// index, the run's peers, unicast only, our lease, the writers' limit above.
 std::string cyclone_config(const DdsSettings& s, const ProcessPlan& plan) {
   std::string peers;
   for (const ProcessPeer& peer : plan.peers)
@@ -154,9 +182,11 @@ std::string cyclone_config(const DdsSettings& s, const ProcessPlan& plan) {
       "</General>"
       "<Discovery><ParticipantIndex>{}</ParticipantIndex><Peers>{}</Peers>"
       "<SPDPInterval>{}ms</SPDPInterval><LeaseDuration>{}ms</LeaseDuration></Discovery>"
+      "<Internal><Watermarks><WhcLow>{}</WhcLow><WhcHigh>{}</WhcHigh><WhcHighInit>{}</WhcHighInit>"
+      "<WhcAdaptive>false</WhcAdaptive></Watermarks></Internal>"
       "</Domain></CycloneDDS>",
       plan.address, plan.index, peers, static_cast<int64_t>(std::min(500.0, lease * 250.0)),
-      static_cast<int64_t>(lease * 1000.0));
+      static_cast<int64_t>(lease * 1000.0), kWhcLowBytes, kWhcHighBytes, kWhcHighBytes);
 }
 
 class CycloneMiddleware final : public Middleware {

@@ -529,6 +529,13 @@ TransportStats DdsTransport::stats() const {
     s.loop_thread_rearmed = r.driver_rearmed;
     s.loop_receive_threads = r.middleware_threads;
   }
+  for (const Impl::Endpoint& e : impl_->endpoints) {
+    if (e.writer == nullptr) continue;
+    const MiddlewareWriter::Throttling t = e.writer->throttling();
+    if (t.writes < 0) continue;
+    s.writes_throttled = std::max<int64_t>(s.writes_throttled, 0) + t.writes;
+    s.seconds_throttled += t.seconds;
+  }
   return s;
 }
 

@@ -33,6 +33,15 @@ class MiddlewareWriter {
   virtual int matched_readers() = 0;
   // Until every matched reader has acknowledged every sample, at most `seconds`.
   virtual void wait_for_acknowledgments(double seconds) = 0;
+  // How often a write blocked waiting for acknowledgments, and for how long
+  // in all ({-1, 0}: the implementation does not say). A write that blocks
+  // on a receive thread (dds.step_on_receive) blocks the very thread that
+  // would process the acknowledgments.
+  struct Throttling {
+    int64_t writes = -1;
+    double seconds = 0;
+  };
+  virtual Throttling throttling() { return {}; }
 };
 
 struct WriterMatch {

@@ -58,6 +58,10 @@ struct TransportStats {
   int64_t loop_thread_rearmed = -1;
   // ... and how many threads other than the loop thread ran it.
   int64_t loop_receive_threads = -1;
+  // Writes that blocked until readers acknowledged, over all data writers,
+  // and the time they blocked (-1: the middleware does not count them).
+  int64_t writes_throttled = -1;
+  double seconds_throttled = 0;
 };
 
 class Transport {
