@@ -26,7 +26,8 @@ run on the others' logs after the run), side by side in one table.
    fault_injector, memory locked; the threads that run steps).
    Every run also reports the share of this host's CPU time its hypervisor
    stole while it ran (summary.json "host_cpu"): a vCPU that is not running
-   misses its deadlines whatever the loop does.
+   misses its deadlines whatever the loop does. And the writes that blocked
+   until readers acknowledged (Cyclone DDS counts them: writes_throttled).
 0. First, the machine's own limit: cyclictest (Debian rt-tests) at 1 kHz,
    2 threads, with and without SCHED_FIFO: p99 and max wake-up latency, so
    the loop's figures can be told from the machine's noise; again without
@@ -181,6 +182,15 @@ def run_cpu_seconds(summary):
                for p in summary["processes"] if not p.get("after_run"))
 
 
+def writes_throttled(summary):
+    """Writes that blocked until readers acknowledged, over the processes that count them (Cyclone
+    DDS: processes/NAME.json writes_throttled), and the seconds they blocked; None if none counts."""
+    counted = [p["writes_throttled"] for p in summary["processes"] if "writes_throttled" in p]
+    if not counted:
+        return None
+    return {"writes": sum(w["writes"] for w in counted), "seconds": sum(w["seconds"] for w in counted)}
+
+
 def after_run_seconds(summary):
     """dds.observers: after_run: the wall time of the processes run on the logs, after the run."""
     return sum(p["wall_seconds"] for p in summary["processes"] if p.get("after_run"))
@@ -220,7 +230,8 @@ def plant_realtime(summary, out):
             "end_to_end_latency_us": summary.get("end_to_end_latency_us"), "outcome": summary["outcome"],
             "stopped_at_seconds": summary["simulated_seconds"], "message": summary["message"],
             "late_torques": late_torques(out, summary["steps_completed"]),
-            "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out, summary)}
+            "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out, summary),
+            "writes_throttled": writes_throttled(summary)}
 
 
 def measure(sbw, work, implementation, args, domains):
@@ -248,7 +259,8 @@ def measure(sbw, work, implementation, args, domains):
     r["lockstep"] = {"steps": ls["steps_completed"], "step_us": step_us, "steps_per_second": 1e6 / step_us,
                      "bound_us": bound_us, "fraction_of_bound": bound_us / step_us,
                      "cpu_us_per_step": cpu_us, "cpus": cpus, "cpu_bound_us": cpu_us / cpus,
-                     "host_steal_percent": host_steal_percent(ls), "after_run_seconds": after_run_seconds(ls)}
+                     "host_steal_percent": host_steal_percent(ls), "after_run_seconds": after_run_seconds(ls),
+                     "writes_throttled": writes_throttled(ls)}
     print("3/4 [%s] launch to step 0; lockstep grouped in 3 processes (paper-hil.yaml, 2 hops per step)" % implementation)
     r["launch_to_step0_seconds"] = ls["launch_to_step0_seconds"]
     hil = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "hil_" + slug),
@@ -315,6 +327,10 @@ def print_table(results, args):
             stolen, rate(w["misses_in_stolen_seconds"], stolen), calm,
             rate(w["misses"] - w["misses_in_stolen_seconds"], calm))
 
+    def throttled_text(run):
+        w = run.get("writes_throttled")
+        return "- (not counted)" if w is None else "%d (%.3f s)" % (w["writes"], w["seconds"])
+
     def row(label, fmt):
         print("| %s | %s |" % (label, " | ".join(fmt(r[i]) for i in impls)))
 
@@ -332,6 +348,7 @@ def print_table(results, args):
             x["lockstep"]["cpu_us_per_step"], x["lockstep"]["cpus"], x["lockstep"]["cpu_bound_us"],
             100 * x["lockstep"]["cpu_bound_us"] / x["lockstep"]["step_us"])))
     row("lockstep, 7 processes: host CPU stolen by the hypervisor", lambda x: steal_text(x["lockstep"]))
+    row("lockstep, 7 processes: writes blocked for acknowledgments", lambda x: throttled_text(x["lockstep"]))
     row("lockstep, 3 processes", lambda x: "%.0f us/step, %.0f steps/s; %.0f %% of its bound" % (
         x["lockstep_3_processes"]["step_us"], x["lockstep_3_processes"]["steps_per_second"],
         100 * x["lockstep_3_processes"]["fraction_of_bound"]))
@@ -346,6 +363,7 @@ def print_table(results, args):
         row(label + ": latency sensor -> torque", lambda x: "p50 %.0f us, p99 %.0f us" % (
             (x[key]["end_to_end_latency_us"] or {}).get("p50", 0), (x[key]["end_to_end_latency_us"] or {}).get("p99", 0)))
         row(label + ": host CPU stolen by the hypervisor", lambda x: steal_text(x[key]))
+        row(label + ": writes blocked for acknowledgments", lambda x: throttled_text(x[key]))
         row(label + ": deadline misses (all components) by the seconds' steal, more than %.0f %% or not" % STOLEN,
             lambda x: where_stolen_text(x[key].get("misses_where_stolen")))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
