@@ -186,6 +186,8 @@ SecurityInitResult init_security(const Deployment& d, const ComponentRegistry& r
     std::vector<std::string> sub(subscribe[process].begin(), subscribe[process].end());
     pub.push_back("sbw_progress");
     sub.push_back("sbw_progress");
+    pub.push_back("sbw_" + steps_topic(process));  // its own step reports; any peer's may be waited for
+    sub.push_back("sbw_" + steps_topic("*"));
     const std::string src = dir + "/" + process + ".permissions.xml";
     write_file(src, permissions_xml(name, pub, sub, not_before, not_after));
     openssl({"smime", "-sign", "-text", "-in", src, "-out", f.permissions, "-signer", ca.ca_certificate, "-inkey",

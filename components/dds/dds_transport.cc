@@ -67,9 +67,16 @@ struct DdsTransport::Impl {
   std::unique_ptr<LoopFiber> fiber;
   std::unique_ptr<Middleware> middleware;  // declared before the endpoints: destroyed after every one
 
-  // Run control.
+  // Run control: ready, end and failure on `progress`, which every process
+  // reads. The running step reports of lockstep go on a topic of their own
+  // per reporter, `steps_<process>` (steps_topic), read only by the peers
+  // that wait for it: on `progress` every report woke every peer (measured
+  // 2026-12-18, seven processes: 0.6 of the 9.8 datagrams of a step, for one
+  // reader in five that wanted them).
   std::unique_ptr<MiddlewareWriter> progress_writer;
   std::unique_ptr<MiddlewareReader> progress_reader;
+  std::unique_ptr<MiddlewareWriter> steps_writer;  // if a peer waits for us (plan.reports_progress)
+  std::map<std::string, std::unique_ptr<MiddlewareReader>> steps_readers;  // of plan.lookahead_peers
   struct PeerState {
     int64_t step = -2;  // -2: not heard of yet; -1: ready
     uint8_t state = kRunning;
@@ -136,6 +143,16 @@ struct DdsTransport::Impl {
   // Takes every progress sample waiting; remembers the first peer failure.
   void poll_progress() {
     msg::StepProgress p;
+    for (auto& [peer, reader] : steps_readers)
+      while (reader->take(&p)) {
+        if (!valid_header(p.header(), steps_topic(peer))) continue;
+        if (p.header().producer().to_string() != peer) {
+          reject(fmt::format("topic '{}': step report from '{}'", steps_topic(peer), p.header().producer().to_string()));
+          continue;
+        }
+        PeerState& st = peer_states[peer];
+        st.step = std::max(st.step, p.header().step());
+      }
     while (progress_reader->take(&p)) {
       if (!valid_header(p.header(), "progress")) continue;
       const std::string peer = p.header().producer().to_string();
@@ -171,6 +188,16 @@ struct DdsTransport::Impl {
   }
 
   void publish_progress(int64_t step, uint8_t state, const std::string& message) {
+    const msg::StepProgress p = progress_sample(step, state, message);
+    if (!progress_writer->write(&p)) ++progress_write_failures;
+  }
+
+  void publish_step(int64_t step) {
+    const msg::StepProgress p = progress_sample(step, kRunning, "");
+    if (!steps_writer->write(&p)) ++progress_write_failures;
+  }
+
+  msg::StepProgress progress_sample(int64_t step, uint8_t state, const std::string& message) const {
     msg::StepProgress p;
     p.header().run_id(plan.run_id);
     p.header().deployment_hash(plan.deployment_hash);
@@ -178,7 +205,7 @@ struct DdsTransport::Impl {
     p.header().step(step);
     p.state(state);
     p.message(message.substr(0, 255));
-    if (!progress_writer->write(&p)) ++progress_write_failures;
+    return p;
   }
 };
 
@@ -325,6 +352,12 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
   m.progress_writer = m.middleware->create_writer("progress", progress, TopicKind::kProgress);
   m.progress_reader = m.watched(m.middleware->create_reader("progress", progress, TopicKind::kProgress));
   for (const ProcessPeer& peer : plan.peers) m.peer_states[peer.process] = {};
+  if (!plan.realtime) {  // a paced process waits for no one and reports no steps
+    if (plan.reports_progress)
+      m.steps_writer = m.middleware->create_writer(steps_topic(plan.self), progress, TopicKind::kProgress);
+    for (const std::string& peer : plan.lookahead_peers)
+      m.steps_readers[peer] = m.watched(m.middleware->create_reader(steps_topic(peer), progress, TopicKind::kProgress));
+  }
 
   for (const TopicRoute& r : plan.routes) {
     Impl::Endpoint e;
@@ -349,6 +382,8 @@ DdsTransport::~DdsTransport() {
   // Channels hold the endpoints' writers and readers; the middleware outlives both.
   impl_->channels.clear();
   impl_->endpoints.clear();
+  impl_->steps_readers.clear();
+  impl_->steps_writer.reset();
   impl_->progress_reader.reset();
   impl_->progress_writer.reset();
 }
@@ -389,6 +424,9 @@ RunOutcome DdsTransport::connect() {
         if (e.reader->matched_writers().current < 1) missing.push_back(fmt::format("topic '{}': no writer ({})", e.topic, e.producer));
       }
     }
+    for (const auto& [peer, reader] : m.steps_readers)
+      if (reader->matched_writers().current < 1)
+        missing.push_back(fmt::format("topic '{}': no writer ({})", steps_topic(peer), peer));
     // A reader outside the run can match our writer before it has discovered
     // the writer itself, and then drops what arrives meanwhile (measured: a
     // Cyclone reader lost the first 50-90 steps). So once every reader is
@@ -469,7 +507,7 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
                                     behind);
       return false;
     }
-    m.wait_until(*m.progress_reader, Clock::now() + std::chrono::milliseconds(50));
+    m.wait_until(*m.steps_readers.at(behind), Clock::now() + std::chrono::milliseconds(50));
   }
 }
 
@@ -484,7 +522,7 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
 void DdsTransport::after_step(int64_t step) {
   if (!impl_->plan.reports_progress || impl_->plan.realtime) return;
   const int64_t every = std::max<int64_t>(1, impl_->settings.lookahead / 2);
-  if (step % every == 0) impl_->publish_progress(step, kRunning, "");
+  if (step % every == 0) impl_->publish_step(step);
 }
 
 RunOutcome DdsTransport::drive(const std::function<RunOutcome()>& loop) {

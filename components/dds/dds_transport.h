@@ -8,10 +8,11 @@
 // - Channels: every sample published is kept for local readers; a sample
 //   from another process is taken from its reader, checked (run id,
 //   deployment hash, finite fields) and kept by step.
-// - Run control: each process publishes StepProgress. Before step k a
-//   process waits until every peer has completed step k - lookahead (so a
-//   source cannot run away); a peer that fails or disappears stops the run
-//   with a message naming it and the step.
+// - Run control: each process publishes StepProgress (ready, end, failure)
+//   on `progress`. Before step k a process waits until the peers of its
+//   lookahead gates have completed step k - lookahead (so a source cannot
+//   run away), from their step reports on `steps_<process>`; a peer that
+//   fails or disappears stops the run with a message naming it and the step.
 // - Start: connect() is a barrier (every endpoint matched, every peer
 //   ready); agree_start_time() the real-time release of step 0.
 

@@ -38,12 +38,16 @@ struct ProcessPlan {
   // (those its inputs do not hold back already), and whether any peer waits
   // for this one's running progress reports (app/lookahead_gates.h).
   std::vector<std::string> lookahead_peers;
-  bool reports_progress = true;
+  bool reports_progress = true;  // on steps_topic(self)
   std::vector<TopicRoute> routes;
   uint64_t run_id = 0;
   uint64_t deployment_hash = 0;
   bool realtime = false;                    // paced: no lookahead waits; a failed peer does not stop us
   const std::atomic<bool>* stop = nullptr;  // waits give up when it becomes true
 };
+
+// The topic of `process`'s running step reports in lockstep (dds/dds_transport.cc),
+// which only the peers that wait for it read. On the wire: sbw_steps_<process>.
+inline std::string steps_topic(const std::string& process) { return "steps_" + process; }
 
 }  // namespace sbw
