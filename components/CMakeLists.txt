@@ -112,6 +112,7 @@ add_library(sbw_distributed STATIC
   app/domain_lock.cc
   app/host_cpu.cc
   app/host_cpu_timeline.cc
+  app/kernel_threads.cc
   app/launcher.cc
   app/live_status.cc
   app/participant_ports.cc

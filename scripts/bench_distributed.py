@@ -27,7 +27,10 @@ run on the others' logs after the run), side by side in one table.
    Every run also reports the share of this host's CPU time its hypervisor
    stole while it ran (summary.json "host_cpu"): a vCPU that is not running
    misses its deadlines whatever the loop does. And the writes that blocked
-   until readers acknowledged (Cyclone DDS counts them: writes_throttled).
+   until readers acknowledged (Cyclone DDS counts them: writes_throttled),
+   and the CPU the kernel's own threads took (summary.json kernel_threads:
+   a kernel thread on a kernel without preemption holds its CPU against
+   every user thread, SCHED_FIFO ones too).
 0. First, the machine's own limit: cyclictest (Debian rt-tests) at 1 kHz,
    2 threads, with and without SCHED_FIFO: p99 and max wake-up latency, so
    the loop's figures can be told from the machine's noise; again without
@@ -191,6 +194,17 @@ def writes_throttled(summary):
     return {"writes": sum(w["writes"] for w in counted), "seconds": sum(w["seconds"] for w in counted)}
 
 
+def kernel_threads(summary):
+    """The kernel's own threads' CPU over the run (summary.json kernel_threads, app/kernel_threads.h):
+    milliseconds per second, and the thread that ran most; None if not reported."""
+    k = summary.get("kernel_threads")
+    if not k or not k.get("over_seconds"):
+        return None
+    top = k["top"][0] if k["top"] else {"name": "-", "seconds": 0}
+    return {"ms_per_second": 1e3 * k["seconds"] / k["over_seconds"], "top": top["name"],
+            "top_ms_per_second": 1e3 * top["seconds"] / k["over_seconds"]}
+
+
 def after_run_seconds(summary):
     """dds.observers: after_run: the wall time of the processes run on the logs, after the run."""
     return sum(p["wall_seconds"] for p in summary["processes"] if p.get("after_run"))
@@ -231,7 +245,7 @@ def plant_realtime(summary, out):
             "stopped_at_seconds": summary["simulated_seconds"], "message": summary["message"],
             "late_torques": late_torques(out, summary["steps_completed"]),
             "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out, summary),
-            "writes_throttled": writes_throttled(summary)}
+            "writes_throttled": writes_throttled(summary), "kernel_threads": kernel_threads(summary)}
 
 
 def measure(sbw, work, implementation, args, domains):
@@ -331,6 +345,11 @@ def print_table(results, args):
         w = run.get("writes_throttled")
         return "- (not counted)" if w is None else "%d (%.3f s)" % (w["writes"], w["seconds"])
 
+    def kernel_text(run):
+        k = run.get("kernel_threads")
+        return "-" if k is None else "%.1f ms/s (most: %s, %.1f ms/s)" % (
+            k["ms_per_second"], k["top"], k["top_ms_per_second"])
+
     def row(label, fmt):
         print("| %s | %s |" % (label, " | ".join(fmt(r[i]) for i in impls)))
 
@@ -364,6 +383,7 @@ def print_table(results, args):
             (x[key]["end_to_end_latency_us"] or {}).get("p50", 0), (x[key]["end_to_end_latency_us"] or {}).get("p99", 0)))
         row(label + ": host CPU stolen by the hypervisor", lambda x: steal_text(x[key]))
         row(label + ": writes blocked for acknowledgments", lambda x: throttled_text(x[key]))
+        row(label + ": CPU of the kernel's own threads", lambda x: kernel_text(x[key]))
         row(label + ": deadline misses (all components) by the seconds' steal, more than %.0f %% or not" % STOLEN,
             lambda x: where_stolen_text(x[key].get("misses_where_stolen")))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (

@@ -382,6 +382,21 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
   EXPECT_GT(cpu["busy_percent"].get<double>(), 1.0) << cpu;
   EXPECT_GE(cpu["steal_percent"].get<double>(), 0.0) << cpu;
   EXPECT_NE(log.find("CPUs during the run: busy "), std::string::npos) << log;
+  // The kernel's own threads over the same span (app/kernel_threads.h): the
+  // top ones, most first, within the total; at most every CPU for the span.
+  const auto& kernel = summary["kernel_threads"];
+  ASSERT_TRUE(kernel.is_object()) << summary.dump();
+  EXPECT_GT(kernel["over_seconds"].get<double>(), 12.0) << kernel;
+  EXPECT_LE(kernel["seconds"].get<double>(), kernel["over_seconds"].get<double>() * cpu["cpus"].get<int>()) << kernel;
+  double listed = 0, previous = 1e9;
+  for (const auto& t : kernel["top"]) {
+    EXPECT_FALSE(t["name"].get<std::string>().empty()) << kernel;
+    EXPECT_LE(t["seconds"].get<double>(), previous) << kernel;
+    previous = t["seconds"].get<double>();
+    listed += previous;
+  }
+  EXPECT_LE(listed, kernel["seconds"].get<double>() + 1e-9) << kernel;
+  EXPECT_NE(log.find("kernel threads ran "), std::string::npos) << log;
   // ... and second by second beside the misses so far (app/host_cpu_timeline.h).
   {
     std::istringstream rows(testing::read_file(dir + "/out/host_cpu.csv"));

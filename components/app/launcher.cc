@@ -159,8 +159,13 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
     };
   }
   const std::optional<HostCpuTicks> cpu_before = read_host_cpu();
+  const std::map<int, KernelThreadTime> kernel_before = read_kernel_threads();
+  const auto supervised_from = Clock::now();
   std::vector<ChildExit> exits = supervise(children, policy);
+  const double supervised_seconds = std::chrono::duration<double>(Clock::now() - supervised_from).count();
   const std::optional<HostCpuShares> host_cpu = host_cpu_between(cpu_before, read_host_cpu());
+  std::optional<KernelThreadsCpu> kernel_threads;
+  if (!kernel_before.empty()) kernel_threads = kernel_threads_between(kernel_before, read_kernel_threads());
   status.finish();
   if (transport.cleanup) transport.cleanup(d, options.host.empty());
   if (!after_children.empty()) {
@@ -192,6 +197,8 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   report.run.real_time_factor = report.run.wall_seconds > 0 ? report.run.simulated_seconds / report.run.wall_seconds : 0;
   report.launch_to_step0_seconds = merged.launch_to_step0_seconds;
   report.host_cpu = host_cpu;
+  report.kernel_threads = kernel_threads;
+  report.supervised_seconds = supervised_seconds;
   Json extra;
   extra["transport"] = d.transport;
   extra["launch_to_step0_seconds"] = report.launch_to_step0_seconds;
@@ -201,6 +208,12 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
                          {"busy_percent", host_cpu->busy_percent},
                          {"idle_percent", host_cpu->idle_percent},
                          {"steal_percent", host_cpu->steal_percent}};
+  if (kernel_threads) {
+    Json top = Json::array();
+    for (std::size_t i = 0; i < std::min<std::size_t>(5, kernel_threads->by_name.size()); ++i)
+      top.push_back({{"name", kernel_threads->by_name[i].first}, {"seconds", kernel_threads->by_name[i].second}});
+    extra["kernel_threads"] = {{"seconds", kernel_threads->seconds}, {"over_seconds", supervised_seconds}, {"top", top}};
+  }
   write_json(options.out_dir + "/" + kSummaryFile, summary_json(d, report.run, extra));
   out.complete();
   report.exit_code = exit_code_of(report.run.verdict());

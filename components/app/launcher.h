@@ -11,6 +11,7 @@
 #include <string>
 
 #include "app/host_cpu.h"
+#include "app/kernel_threads.h"
 #include "app/run.h"
 #include "runtime/deployment.h"
 #include "runtime/registry.h"
@@ -43,6 +44,10 @@ struct LaunchReport {
   // This host's CPUs while the processes on the network ran (busy, idle,
   // stolen by the hypervisor); nullopt without /proc/stat.
   std::optional<HostCpuShares> host_cpu;
+  // ... the kernel's own threads' CPU time over the same span (app/kernel_threads.h),
+  // and that span; nullopt without /proc.
+  std::optional<KernelThreadsCpu> kernel_threads;
+  double supervised_seconds = 0;
 };
 
 LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,

@@ -162,6 +162,7 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
   if (r.host_cpu)
     fmt::print("  this host's {} CPUs during the run: busy {:.1f} %, idle {:.1f} %, stolen by the hypervisor {:.1f} %\n",
                r.host_cpu->cpus, r.host_cpu->busy_percent, r.host_cpu->idle_percent, r.host_cpu->steal_percent);
+  if (r.kernel_threads) fmt::print("  {}\n", sbw::kernel_threads_line(*r.kernel_threads, r.supervised_seconds));
   print_result_files(a.out_dir, r.run);
   return r.exit_code;
 }
