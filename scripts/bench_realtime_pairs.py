@@ -27,6 +27,11 @@ periods throttled is printed per run.
 --b-build DIR runs B with DIR/sbw instead of --build's (a before / after
 comparison of two builds: give both the same --a and --b, e.g. ""). Each
 run reports its CPU (user + system of every process) per step.
+--b-kdamond-off runs B with the host's DAMON threads switched off and on
+again after each B run (scripts/kdamond.py; root): how much of the misses
+the kernel's kdamond bursts cause. Each run reports the CPU the kernel's
+own threads took (summary.json kernel_threads), and cyclictest runs once
+more with them off at the end.
 """
 import argparse
 import contextlib
@@ -37,8 +42,10 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_distributed import ROOT, cyclictest, host_steal_percent, late_torques, launch, misses_where_stolen  # noqa: E402,E501
+from bench_distributed import (ROOT, cyclictest, host_steal_percent, kernel_threads, late_torques, launch,  # noqa: E402
+                               misses_where_stolen)
 from cpu_limit import CpuLimit  # noqa: E402
+from kdamond import KdamondsPaused, kdamond_states  # noqa: E402
 
 
 def split_sets(text):
@@ -61,6 +68,7 @@ def one_run(sbw, deployment, out, domain, seconds, sets, cpu_limit=None):
             "cpu_us_per_step": 1e6 * summary["cpu_seconds"] / max(1, summary["steps_completed"]),
             "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out, summary),
             "late_torques": late_torques(out, summary["steps_completed"]),
+            "kernel_threads": kernel_threads(summary),
             "throttled_periods": (after[1] - before[1]) / max(1, after[0] - before[0]) if cpu_limit else None}
 
 
@@ -74,12 +82,15 @@ def describe(name, runs):
     throttled = ["%.0f %%" % (100 * r["throttled_periods"]) for r in runs if r.get("throttled_periods") is not None]
     cpu = ["%.0f" % r["cpu_us_per_step"] for r in runs]
     steal = ["-" if r.get("host_steal_percent") is None else "%.1f" % r["host_steal_percent"] for r in runs]
+    kernel = ["-" if not r.get("kernel_threads") else "%.1f" % r["kernel_threads"]["ms_per_second"] for r in runs]
     return ("%s: %d of %d completed%s; plant misses %s (median %.2f %%); latency p99 %s us; "
             "CPU per step %s us (median %.0f); host CPU stolen by the hypervisor %s %%; "
+            "kernel threads %s ms/s; "
             "sensor steps skipped %s; torques applied late (run / last 100 steps) %s%s" % (
                 name, held, len(runs), (", diverged at " + ", ".join(diverged_at)) if diverged_at else "",
                 " / ".join(misses), 100 * statistics.median(r["plant_miss_rate"] for r in runs), " / ".join(p99),
                 " / ".join(cpu), statistics.median(r["cpu_us_per_step"] for r in runs), " / ".join(steal),
+                " / ".join(kernel),
                 " / ".join(str(r["sensor_stale_skipped_steps"]) for r in runs), "; ".join(late),
                 ("; CPU limit's periods throttled " + " / ".join(throttled)) if throttled else ""))
 
@@ -97,6 +108,7 @@ def main():
     ap.add_argument("--domain", type=int, default=78, help="never one the tests use (they take 17-59)")
     ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_realtime_pairs.json"))
     ap.add_argument("--b-build", help="build directory whose sbw runs B (default: --build's)")
+    ap.add_argument("--b-kdamond-off", action="store_true", help="run B with DAMON's kdamonds off (root)")
     ap.add_argument("--cpu-limit", type=float, help="run the launches in a cgroup allowed this much of one CPU "
                     "per 20 ms (root)")
     args = ap.parse_args()
@@ -104,18 +116,22 @@ def main():
     for sbw in binaries.values():
         if not os.path.exists(sbw):
             sys.exit("no %s: build first (scripts/build.sh)" % sbw)
+    if args.b_kdamond_off and "on" not in kdamond_states().values():
+        sys.exit("--b-kdamond-off: no kdamond is on here (%s)" % (kdamond_states() or "no DAMON sysfs interface"))
     common = split_sets(args.common)
     settings = {"A": common + split_sets(args.a), "B": common + split_sets(args.b)}
     results = {"deployment": args.deployment, "seconds": args.seconds, "settings": settings, "binaries": binaries,
-               "cpu_limit": args.cpu_limit,
+               "cpu_limit": args.cpu_limit, "b_kdamond_off": args.b_kdamond_off,
                "cyclictest_start": cyclictest(args.cyclictest_seconds, fifo=False), "runs": {"A": [], "B": []}}
     with tempfile.TemporaryDirectory(prefix="sbw_rt_pairs_") as work, \
             (CpuLimit(args.cpu_limit) if args.cpu_limit else contextlib.nullcontext()) as limit:
         for i in range(args.pairs):
             for name in ("A", "B"):
                 print("pair %d of %d, %s" % (i + 1, args.pairs, name), flush=True)
-                r = one_run(binaries[name], args.deployment, os.path.join(work, "%s%d" % (name, i)), args.domain,
-                            args.seconds, settings[name], limit)
+                paused = KdamondsPaused() if name == "B" and args.b_kdamond_off else contextlib.nullcontext()
+                with paused:
+                    r = one_run(binaries[name], args.deployment, os.path.join(work, "%s%d" % (name, i)), args.domain,
+                                args.seconds, settings[name], limit)
                 print("    %s at %.1f s, plant misses %.2f %%, p99 %s us, CPU %.0f us per step, "
                       "host CPU stolen %s %%%s" % (
                     r["outcome"], r["stopped_at_seconds"], 100 * r["plant_miss_rate"], r["latency_p99_us"],
@@ -125,16 +141,22 @@ def main():
                     % (100 * r["throttled_periods"])), flush=True)
                 results["runs"][name].append(r)
     results["cyclictest_end"] = cyclictest(args.cyclictest_seconds, fifo=False)
+    if args.b_kdamond_off:
+        with KdamondsPaused():
+            results["cyclictest_end_kdamond_off"] = cyclictest(args.cyclictest_seconds, fifo=False)
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:
         json.dump(results, f, indent=1)
     print()
-    for when in ("start", "end"):
-        c = results["cyclictest_" + when]
+    for key, when in (("start", "start"), ("end", "end"), ("end_kdamond_off", "end, kdamonds off")):
+        if "cyclictest_" + key not in results:
+            continue
+        c = results["cyclictest_" + key]
         print("cyclictest SCHED_OTHER at the %s: %s" % (when, c.get("error") or "%.2f %% of wake-ups later than 500 us, "
                                                         "max %s us" % (100 * c["later_than_500us"], c["max_us"])))
     for name in ("A", "B"):
-        print("%s = %s (%s)" % (name, "; ".join(settings[name]), binaries[name]))
+        print("%s = %s (%s%s)" % (name, "; ".join(settings[name]), binaries[name],
+                                  ", kdamonds off" if name == "B" and args.b_kdamond_off else ""))
         print("  " + describe(name, results["runs"][name]))
     print("(%s)" % args.json)
 

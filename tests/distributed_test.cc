@@ -521,7 +521,7 @@ TEST(Distributed, StepsRunOnTheReceiveThreadAndEitherWayGiveTheBitsOfOneProcess)
 // Busy threads here (three per CPU) take the CPUs from the ping-pong's
 // processes, so that acknowledgments are late; no write may block, and every
 // run completes. With Cyclone's default marks this test failed 3 of 6 times,
-// with ours (dds/cyclonedds_middleware.cc) 0 of 14.
+// with ours (dds/cyclonedds_middleware.cc: 512 kB) 0 of 10.
 TEST(Distributed, CycloneWritesOnTheReceiveThreadNeverWaitForAcknowledgmentsUnderLoad) {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   GTEST_SKIP() << "loop fibers are off under ASan/TSan (dds/loop_fiber.h)";
