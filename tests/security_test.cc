@@ -256,8 +256,13 @@ TEST(SecurityInit, PermissionsFollowTheWiringAndAnExistingCaIsKept) {
   const std::string publish = plant.substr(plant.find("<publish>"), plant.find("</publish>") - plant.find("<publish>"));
   const std::string subscribe =
       plant.substr(plant.find("<subscribe>"), plant.find("</subscribe>") - plant.find("<subscribe>"));
-  EXPECT_EQ(publish, "<publish><topics><topic>sbw_plant_state</topic><topic>sbw_progress</topic></topics>");
-  EXPECT_EQ(subscribe, "<subscribe><topics><topic>sbw_actuation</topic><topic>sbw_progress</topic></topics>");
+  // Its own step reports (runtime/process_plan.h steps_topic) to publish; any peer's to read.
+  EXPECT_EQ(publish,
+            "<publish><topics><topic>sbw_plant_state</topic><topic>sbw_progress</topic>"
+            "<topic>sbw_steps_plant</topic></topics>");
+  EXPECT_EQ(subscribe,
+            "<subscribe><topics><topic>sbw_actuation</topic><topic>sbw_progress</topic>"
+            "<topic>sbw_steps_*</topic></topics>");
   EXPECT_NE(plant.find("<subject_name>CN=plant,O=sbw</subject_name>"), std::string::npos);
   // Security is transport, not scenario: the identity of what is simulated is paper-distributed.yaml's.
   EXPECT_EQ(load_deployment(testing::repo_deployment_path("paper-secure.yaml"), builtin_components()).scenario_hash,
