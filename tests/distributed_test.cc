@@ -522,7 +522,7 @@ TEST(Distributed, StepsRunOnTheReceiveThreadAndEitherWayGiveTheBitsOfOneProcess)
 // processes, so that acknowledgments are late; no write may block, and every
 // run completes. With Cyclone's default marks this test failed 3 of 6 times,
 // with ours (dds/cyclonedds_middleware.cc: 512 kB) 0 of 10.
-TEST(Distributed, CycloneWritesOnTheReceiveThreadNeverWaitForAcknowledgmentsUnderLoad) {
+TEST(Distributed, WritesOnTheReceiveThreadNeverWaitForAcknowledgmentsUnderLoad) {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   GTEST_SKIP() << "loop fibers are off under ASan/TSan (dds/loop_fiber.h)";
 #endif
@@ -533,15 +533,21 @@ TEST(Distributed, CycloneWritesOnTheReceiveThreadNeverWaitForAcknowledgmentsUnde
       volatile uint64_t n = 0;
       while (busy.load(std::memory_order_relaxed)) n = n + 1;
     });
-  for (int run = 0; run < 3; ++run) {
+  // Cyclone DDS three times (it counts blocked writes); Fast DDS, whose
+  // writers block only on a full history of 4,096 samples, once.
+  for (const char* implementation : {"cyclonedds", "cyclonedds", "cyclonedds", "fastdds"}) {
     Launch l = launch(testing::repo_deployment_path("pingpong-dds.yaml"), 15,
-                      {"--duration", "20", "--set", "dds.implementation=cyclonedds"});
-    EXPECT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << "run " << run << "\n" << l.log;
+                      {"--duration", "20", "--set", std::string("dds.implementation=") + implementation});
+    EXPECT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << implementation << "\n" << l.log;
     ASSERT_EQ(l.summary["processes"].size(), 2u) << l.log;
     for (const auto& p : l.summary["processes"]) {
-      ASSERT_TRUE(p.contains("writes_throttled")) << p.dump();
-      EXPECT_EQ(p["writes_throttled"]["writes"], 0) << "run " << run << ": " << p.dump();
       EXPECT_GT(p["loop_resumes"]["on_receive_thread"], 10000) << "the steps ran on the receive thread: " << p.dump();
+      if (std::string(implementation) == "fastdds") {
+        EXPECT_FALSE(p.contains("writes_throttled")) << "Fast DDS does not count them: " << p.dump();
+        continue;
+      }
+      ASSERT_TRUE(p.contains("writes_throttled")) << p.dump();
+      EXPECT_EQ(p["writes_throttled"]["writes"], 0) << p.dump();
     }
     std::filesystem::remove_all(l.dir);
   }
