@@ -143,34 +143,47 @@ def host_steal_percent(summary):
 
 
 STOLEN = 2.0  # percent: a second in which the hypervisor took more than this of the CPU time is "stolen"
+KERNEL_BUSY_MS = 3.0  # a second in which the kernel's own threads ran more than this (ms) is "kernel-busy"
 
 
-def misses_where_stolen(out, summary):
+def misses_split(out, summary, column, threshold):
     """From a real-time launch's host_cpu.csv (app/host_cpu_timeline.h): the deadline misses (every
-    component's) in the seconds in which the hypervisor stole more than STOLEN % of this host's CPU time,
-    and in the others - up to the second after the run's last step (a diverged run's survivors go on
-    missing deadlines on held inputs until the end; those seconds say nothing). The misses come from
-    status files up to a second old, so a miss can land in the second after its own. None without the
-    file."""
+    component's) in the seconds whose `column` is above `threshold`, and in the others - up to the
+    second after the run's last step (a diverged run's survivors go on missing deadlines on held
+    inputs until the end; those seconds say nothing). The misses come from status files up to a
+    second old, so a miss can land in the second after its own. None without the file or column."""
     path = os.path.join(out, "host_cpu.csv")
     if not os.path.exists(path):
         return None
     last = summary.get("launch_to_step0_seconds", 0) + summary["simulated_seconds"] + 1.0
     with open(path) as f:
-        rows = [(float(r["seconds"]), float(r["steal_percent"]), int(r["deadline_misses"]))
-                for r in csv.DictReader(f)]
+        reader = csv.DictReader(f)
+        if column not in (reader.fieldnames or []):
+            return None
+        rows = [(float(r["seconds"]), float(r[column]), int(r["deadline_misses"])) for r in reader]
     w = {"seconds": 0, "stolen_seconds": 0, "misses": 0, "misses_in_stolen_seconds": 0}
     before = 0
-    for t, steal, so_far in rows:
+    for t, value, so_far in rows:
         new, before = so_far - before, so_far
         if t > last:
             break
         w["seconds"] += 1
         w["misses"] += new
-        if steal > STOLEN:
+        if value > threshold:
             w["stolen_seconds"] += 1
             w["misses_in_stolen_seconds"] += new
     return w
+
+
+def misses_where_stolen(out, summary):
+    """The misses in the seconds with more than STOLEN % of the CPU time stolen, and in the others."""
+    return misses_split(out, summary, "steal_percent", STOLEN)
+
+
+def misses_where_kernel_busy(out, summary):
+    """The misses in the seconds in which the kernel's threads ran more than KERNEL_BUSY_MS, and in
+    the others ("stolen_seconds" counts the busy ones)."""
+    return misses_split(out, summary, "kernel_threads_ms", KERNEL_BUSY_MS)
 
 
 def run_seconds(summary):
@@ -245,6 +258,7 @@ def plant_realtime(summary, out):
             "stopped_at_seconds": summary["simulated_seconds"], "message": summary["message"],
             "late_torques": late_torques(out, summary["steps_completed"]),
             "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out, summary),
+            "misses_where_kernel_busy": misses_where_kernel_busy(out, summary),
             "writes_throttled": writes_throttled(summary), "kernel_threads": kernel_threads(summary)}
 
 
@@ -332,12 +346,12 @@ def print_table(results, args):
     def steal_text(run):
         return "-" if run.get("host_steal_percent") is None else "%.1f %%" % run["host_steal_percent"]
 
-    def where_stolen_text(w):
+    def where_stolen_text(w):  # misses_split: the seconds above its threshold and the others
         if not w or not w["seconds"]:
             return "- (no host_cpu.csv)"
         stolen, calm = w["stolen_seconds"], w["seconds"] - w["stolen_seconds"]
         rate = lambda misses, seconds: ("%.0f misses/s" % (misses / seconds)) if seconds else "-"
-        return "in the %d s with more stolen: %s; in the other %d s: %s" % (
+        return "in the %d s above it: %s; in the other %d s: %s" % (
             stolen, rate(w["misses_in_stolen_seconds"], stolen), calm,
             rate(w["misses"] - w["misses_in_stolen_seconds"], calm))
 
@@ -386,6 +400,8 @@ def print_table(results, args):
         row(label + ": CPU of the kernel's own threads", lambda x: kernel_text(x[key]))
         row(label + ": deadline misses (all components) by the seconds' steal, more than %.0f %% or not" % STOLEN,
             lambda x: where_stolen_text(x[key].get("misses_where_stolen")))
+        row(label + ": deadline misses (all components) by the seconds' kernel threads, more than %.0f ms or not"
+            % KERNEL_BUSY_MS, lambda x: where_stolen_text(x[key].get("misses_where_kernel_busy")))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
             "%.1f %% / %.1f %%" % (100 * x[key]["late_torques"]["share"],
                                    100 * x[key]["late_torques"]["share_last_100_steps"])

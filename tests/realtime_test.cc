@@ -402,22 +402,29 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
     std::istringstream rows(testing::read_file(dir + "/out/host_cpu.csv"));
     std::string row;
     std::getline(rows, row);
-    EXPECT_EQ(row, "seconds,busy_percent,idle_percent,steal_percent,deadline_misses");
+    EXPECT_EQ(row, "seconds,busy_percent,idle_percent,steal_percent,deadline_misses,kernel_threads_ms");
     int n = 0;
-    double last_t = 0;
+    double last_t = 0, kernel_ms_sum = 0;
     int64_t last_misses = 0;
     while (std::getline(rows, row)) {
-      double t, busy, idle, steal;
+      double t, busy, idle, steal, kernel_ms;
       long long misses;
-      ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%lld", &t, &busy, &idle, &steal, &misses), 5) << row;
+      ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%lld,%lf", &t, &busy, &idle, &steal, &misses, &kernel_ms), 6)
+          << row;
       EXPECT_GT(t, last_t) << row;
       EXPECT_NEAR(busy + idle + steal, 100.0, 0.05) << row;
       EXPECT_GE(misses, last_misses) << row;
+      // The kernel threads' CPU over the second before: at most every CPU's second.
+      EXPECT_GE(kernel_ms, 0.0) << row;
+      EXPECT_LE(kernel_ms, 1000.0 * 1.5 * cpu["cpus"].get<int>()) << row;
+      kernel_ms_sum += kernel_ms;
       last_t = t;
       last_misses = misses;
       ++n;
     }
     EXPECT_GE(n, 10) << "a 12 s run, a row a second";
+    // Its seconds are within the launch's span, whose total the summary has.
+    EXPECT_LE(kernel_ms_sum, 1e3 * kernel["seconds"].get<double>() + 1000.0) << kernel;
     int64_t all_misses = 0;
     for (const auto& p : summary["processes"])
       for (const auto& [component, t] : p["timing"].items()) all_misses += t["deadline_misses"].get<int64_t>();

@@ -1,10 +1,12 @@
 #pragma once
 // A real-time launch's record, second by second, of this host's CPU shares
 // (app/host_cpu.h) beside the run's deadline misses so far:
-// DIR/host_cpu.csv, "seconds,busy_percent,idle_percent,steal_percent,deadline_misses"
+// DIR/host_cpu.csv,
+// "seconds,busy_percent,idle_percent,steal_percent,deadline_misses,kernel_threads_ms"
 // (seconds since the launch; the shares over the second before; the misses
 // of every component in the processes' status files, app/live_status.h,
-// which are up to a second old). With it a reader can tell whether the
+// which are up to a second old; the CPU milliseconds the kernel's own
+// threads took over the second before, app/kernel_threads.h). With it a reader can tell whether the
 // misses fell in the seconds the hypervisor took the CPUs
 // (scripts/bench_distributed.py). Each row is flushed: a killed launch keeps
 // the rows up to then.
@@ -13,10 +15,12 @@
 #include <cstdint>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 
 #include "app/host_cpu.h"
+#include "app/kernel_threads.h"
 
 namespace sbw {
 
@@ -33,6 +37,7 @@ class HostCpuTimeline {
   const std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point next_;
   std::optional<HostCpuTicks> last_;
+  std::map<int, KernelThreadTime> last_kernel_threads_;
 };
 
 }  // namespace sbw
