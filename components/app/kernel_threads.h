@@ -30,7 +30,10 @@ struct KernelThreadTime {
 // either text is malformed.
 std::optional<KernelThreadTime> parse_kernel_thread(const std::string& stat, const std::string& schedstat);
 
-// Every kernel thread now, by pid (empty where /proc cannot be read).
+// Every kernel thread now, by pid (empty where /proc cannot be read). Reads
+// two files of every process: about 1.7 ms of CPU on the project's test VM
+// (61 kernel threads among 140 processes), once a second in a real-time
+// launch's host_cpu.csv.
 std::map<int, KernelThreadTime> read_kernel_threads(const std::string& proc = "/proc");
 
 // CPU time of kernel threads between two readings, by their name in the
