@@ -32,7 +32,7 @@ std::optional<KernelThreadTime> parse_kernel_thread(const std::string& stat, con
 
 // Every kernel thread now, by pid (empty where /proc cannot be read). Reads
 // two files of every process: about 1.7 ms of CPU on the project's test VM
-// (61 kernel threads among 140 processes), once a second in a real-time
+// (61 kernel threads among about 80 processes), once a second in a real-time
 // launch's host_cpu.csv.
 std::map<int, KernelThreadTime> read_kernel_threads(const std::string& proc = "/proc");
 
