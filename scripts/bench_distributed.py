@@ -346,7 +346,7 @@ def print_table(results, args):
     def steal_text(run):
         return "-" if run.get("host_steal_percent") is None else "%.1f %%" % run["host_steal_percent"]
 
-    def where_stolen_text(w):  # misses_split: the seconds above its threshold and the others
+    def split_text(w):  # a misses_split: the seconds above its threshold, and the others
         if not w or not w["seconds"]:
             return "- (no host_cpu.csv)"
         stolen, calm = w["stolen_seconds"], w["seconds"] - w["stolen_seconds"]
@@ -399,9 +399,9 @@ def print_table(results, args):
         row(label + ": writes blocked for acknowledgments", lambda x: throttled_text(x[key]))
         row(label + ": CPU of the kernel's own threads", lambda x: kernel_text(x[key]))
         row(label + ": deadline misses (all components) by the seconds' steal, more than %.0f %% or not" % STOLEN,
-            lambda x: where_stolen_text(x[key].get("misses_where_stolen")))
+            lambda x: split_text(x[key].get("misses_where_stolen")))
         row(label + ": deadline misses (all components) by the seconds' kernel threads, more than %.0f ms or not"
-            % KERNEL_BUSY_MS, lambda x: where_stolen_text(x[key].get("misses_where_kernel_busy")))
+            % KERNEL_BUSY_MS, lambda x: split_text(x[key].get("misses_where_kernel_busy")))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
             "%.1f %% / %.1f %%" % (100 * x[key]["late_torques"]["share"],
                                    100 * x[key]["late_torques"]["share_last_100_steps"])
