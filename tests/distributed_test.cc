@@ -181,6 +181,38 @@ TEST(Distributed, CycloneDdsGivesTheBitsOfOneProcess) {
   }
 }
 
+// dds.batch_writes (Cyclone DDS): a process's samples leave when it next
+// waits. In lockstep the reference waits only at its lookahead gate (a report
+// of the controller every lookahead/2 = 8 steps), so its steps leave in
+// batches; every process of the loop waits for its input each step and sends
+// each sample as it did without batching. The bits stay those of one process.
+TEST(Distributed, AProcessAheadOfTheLoopSendsItsStepsInBatchesAndTheBitsStay) {
+  Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 14,
+                    {"--duration", "10", "--set", "dds.implementation=cyclonedds"});
+  ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;
+  for (const auto& p : l.summary["processes"]) {
+    const std::string name = p["process"];
+    ASSERT_TRUE(p.contains("batched_writes")) << p.dump();
+    const int64_t samples = p["batched_writes"]["samples"], sends = p["batched_writes"]["sends"];
+    if (name == "recorder") {  // it reads only
+      EXPECT_EQ(samples, 0) << name;
+      continue;
+    }
+    EXPECT_GE(samples, 10000) << name << ": a sample a step at least";
+    EXPECT_GE(sends, 1) << name;
+    EXPECT_LE(sends, samples) << name;
+    if (name == "reference") {
+      EXPECT_LE(sends * 4, samples) << name << ": it runs ahead; its steps should leave several at a time";
+    } else {
+      // A process waits for its next input only after it sent what that input needs.
+      EXPECT_GE(sends * 10, samples * 9) << name << ": it waits each step; nearly every sample leaves alone";
+    }
+  }
+  EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") == one_process_recording("paper-distributed.yaml", 10.0))
+      << "recordings differ";
+  std::filesystem::remove_all(l.dir);
+}
+
 // Both implementations in one run: they put the same bytes on the wire.
 TEST(Distributed, ARunMixingFastDdsAndCycloneDdsGivesTheBitsOfOneProcess) {
   Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 52,

@@ -454,6 +454,10 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
       EXPECT_LE(p["loop_resumes"]["loop_thread_rearmed"].get<int64_t>(), 120 + misses)
           << name << ": " << p["loop_resumes"];
     }
+    // dds.batch_writes: in real time every step ends waiting for the next
+    // release, so every sample leaves alone, as without batching.
+    ASSERT_TRUE(p.contains("batched_writes")) << name << ": " << p.dump();
+    EXPECT_EQ(p["batched_writes"]["sends"], p["batched_writes"]["samples"]) << name << ": " << p["batched_writes"];
     // The timing distributions: one compute time per computed step, in 1-us bins.
     std::map<std::string, int64_t> computed;
     std::istringstream rows(testing::read_file(dir + "/out/processes/" + name + ".timing.csv"));

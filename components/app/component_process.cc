@@ -191,6 +191,8 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   }
   if (stats.writes_throttled >= 0)
     j["writes_throttled"] = {{"writes", stats.writes_throttled}, {"seconds", stats.seconds_throttled}};
+  if (stats.batched_samples >= 0)
+    j["batched_writes"] = {{"samples", stats.batched_samples}, {"sends", stats.batch_sends}};
   j["seconds_to_step0"] = step0_seconds;
   j["run_seconds"] = run_seconds;  // from step 0 to the last step, before the drain
   j["run_cpu_seconds"] = {{"user", run_cpu.user_seconds}, {"system", run_cpu.system_seconds}};  // every thread's

@@ -51,10 +51,16 @@ class CSample {
   std::vector<char> bytes_;
 };
 
+// With Internal/WriteBatch (dds.batch_writes) every writer of the process
+// holds its samples until dds_write_flush: a data writer until the transport
+// flushes it, a progress writer (the start barrier, step reports, the end)
+// after each write.
+enum class Batching { kOff, kHeldUntilFlush, kFlushedEachWrite };
+
 class CycloneWriter final : public MiddlewareWriter {
  public:
-  CycloneWriter(dds_entity_t writer, const TopicType& type, const dds_topic_descriptor_t& d)
-      : writer_(writer), type_(type), desc_(d), c_sample_(d) {}
+  CycloneWriter(dds_entity_t writer, const TopicType& type, const dds_topic_descriptor_t& d, Batching batching)
+      : writer_(writer), type_(type), desc_(d), c_sample_(d), batching_(batching) {}
   bool write(const void* sample) override {
     // Our sample -> its CDR bytes (the payload after the 4-byte encapsulation)
     // -> the C sample -> Cyclone, which writes the same CDR bytes again.
@@ -63,14 +69,22 @@ class CycloneWriter final : public MiddlewareWriter {
     dds_istream_init(&in, static_cast<uint32_t>(size - 4), bytes + 4, kXcdr1);
     dds_stream_read(&in, static_cast<char*>(c_sample_.get()), desc_.m_ops);
     dds_istream_fini(&in);
-    return dds_write(writer_, c_sample_.get()) == DDS_RETCODE_OK;
+    const bool written = dds_write(writer_, c_sample_.get()) == DDS_RETCODE_OK;
+    if (batching_ == Batching::kFlushedEachWrite) dds_write_flush(writer_);
+    return written;
+  }
+  void flush() override {
+    if (batching_ == Batching::kHeldUntilFlush) dds_write_flush(writer_);
   }
   int matched_readers() override {
     dds_publication_matched_status_t st{};
     dds_get_publication_matched_status(writer_, &st);
     return static_cast<int>(st.current_count);
   }
-  void wait_for_acknowledgments(double s) override { dds_wait_for_acks(writer_, nanoseconds(s)); }
+  void wait_for_acknowledgments(double s) override {
+    flush();  // a held sample is never acknowledged
+    dds_wait_for_acks(writer_, nanoseconds(s));
+  }
   Throttling throttling() override {
     struct dds_statistics* stats = dds_create_statistics(writer_);
     if (stats == nullptr) return {};
@@ -91,6 +105,7 @@ class CycloneWriter final : public MiddlewareWriter {
   const dds_topic_descriptor_t& desc_;
   CdrEncoder encoder_;
   CSample c_sample_;
+  const Batching batching_;
 };
 
 class CycloneReader final : public MiddlewareReader {
@@ -169,7 +184,8 @@ constexpr const char* kWhcLowBytes = "1kB";
 constexpr const char* kWhcHighBytes = "512kB";
 
 // Cyclone's configuration of one process: its interface and participant
-// index, the run's peers, unicast only, our lease, the writers' limit above.
+// index, the run's peers, unicast only, our lease, the writers' limit above,
+// and whether writes are batched (dds.batch_writes; flushed by the transport).
 std::string cyclone_config(const DdsSettings& s, const ProcessPlan& plan) {
   std::string peers;
   for (const ProcessPeer& peer : plan.peers)
@@ -183,10 +199,10 @@ std::string cyclone_config(const DdsSettings& s, const ProcessPlan& plan) {
       "<Discovery><ParticipantIndex>{}</ParticipantIndex><Peers>{}</Peers>"
       "<SPDPInterval>{}ms</SPDPInterval><LeaseDuration>{}ms</LeaseDuration></Discovery>"
       "<Internal><Watermarks><WhcLow>{}</WhcLow><WhcHigh>{}</WhcHigh><WhcHighInit>{}</WhcHighInit>"
-      "<WhcAdaptive>false</WhcAdaptive></Watermarks></Internal>"
+      "<WhcAdaptive>false</WhcAdaptive></Watermarks><WriteBatch>{}</WriteBatch></Internal>"
       "</Domain></CycloneDDS>",
       plan.address, plan.index, peers, static_cast<int64_t>(std::min(500.0, lease * 250.0)),
-      static_cast<int64_t>(lease * 1000.0), kWhcLowBytes, kWhcHighBytes, kWhcHighBytes);
+      static_cast<int64_t>(lease * 1000.0), kWhcLowBytes, kWhcHighBytes, kWhcHighBytes, s.batch_writes);
 }
 
 class CycloneMiddleware final : public Middleware {
@@ -213,11 +229,15 @@ class CycloneMiddleware final : public Middleware {
   ~CycloneMiddleware() override { dds_delete(domain_); }  // and everything in it
 
   std::string name() const override { return "cyclonedds"; }
+  bool batches_writes() const override { return settings_.batch_writes; }
 
   std::unique_ptr<MiddlewareWriter> create_writer(const std::string& topic_name, const TopicType& type,
                                                   TopicKind kind) override {
     const dds_topic_descriptor_t& d = descriptor_of(type);
-    return std::make_unique<CycloneWriter>(endpoint(topic_name, d, kind, true), type, d);
+    const Batching batching = !settings_.batch_writes      ? Batching::kOff
+                              : kind == TopicKind::kProgress ? Batching::kFlushedEachWrite
+                                                             : Batching::kHeldUntilFlush;
+    return std::make_unique<CycloneWriter>(endpoint(topic_name, d, kind, true), type, d, batching);
   }
 
   std::unique_ptr<MiddlewareReader> create_reader(const std::string& topic_name, const TopicType& type,

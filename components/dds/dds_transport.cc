@@ -98,6 +98,11 @@ struct DdsTransport::Impl {
   std::vector<Endpoint> endpoints;
   std::map<std::string, std::shared_ptr<Channel>> channels;
 
+  // Data writers written since the process last waited (dds.batch_writes:
+  // their samples may still be held; middleware.h).
+  std::vector<MiddlewareWriter*> unflushed;
+  int64_t batched_samples = 0, batch_sends = 0;
+
   int64_t rejected = 0;
   std::string first_rejection;
   int64_t progress_write_failures = 0;
@@ -115,11 +120,24 @@ struct DdsTransport::Impl {
   // time must be the deadline to the nanosecond, or the next release looks
   // sooner than what the driver is armed for and it is woken to re-arm.
   void wait_until(MiddlewareReader& reader, Clock::time_point until) {
+    flush_writes();
     until = std::min(until, Clock::now() + std::chrono::milliseconds(50));
     if (in_fiber())
       fiber->wait_for_samples(until);
     else
       reader.wait(seconds_until(until));
+  }
+
+  void wrote(MiddlewareWriter* writer) {
+    ++batched_samples;
+    if (std::find(unflushed.begin(), unflushed.end(), writer) == unflushed.end()) unflushed.push_back(writer);
+  }
+  // Before every wait: what this process wrote leaves now. A peer may be
+  // waiting for it, and while we wait nothing else would send it.
+  void flush_writes() {
+    for (MiddlewareWriter* w : unflushed) w->flush();
+    batch_sends += static_cast<int64_t>(unflushed.size());
+    unflushed.clear();
   }
 
   // A reader whose samples resume the loop.
@@ -233,7 +251,9 @@ class DdsChannel final : public Channel {
     void* copy = type_.create();
     type_.copy(sample, copy);
     store(step, OwnedSample(type_, copy));
-    if (writer_ == nullptr || writer_->write(sample)) return true;
+    if (writer_ == nullptr) return true;
+    impl_.wrote(writer_);
+    if (writer_->write(sample)) return true;
     failure_ = RunOutcome::failure(
         FailureKind::kPublishFailed, step, impl_.plan.self,
         fmt::format("DDS write of step {} failed or timed out after {} s (history full, readers not acknowledging)",
@@ -534,6 +554,7 @@ void DdsTransport::set_loop_thread_setup(std::function<void()> setup) {
 }
 
 void DdsTransport::sleep_until(SteadyClock::time_point t) {
+  impl_->flush_writes();
   if (impl_->in_fiber())
     impl_->fiber->sleep_until(t);
   else
@@ -545,6 +566,7 @@ void DdsTransport::finish(const RunOutcome& outcome) {
   const uint8_t state = outcome.code == RunOutcome::Code::kCompleted  ? kCompleted
                         : outcome.code == RunOutcome::Code::kDiverged ? kDiverged
                                                                        : kFailed;
+  m.flush_writes();  // the data first: a peer that reads our end may stop waiting for it
   m.publish_progress(outcome.steps_completed - 1, state, outcome.message);
   // Drain: every reader must have what we wrote (the recorder needs the last
   // step). One deadline for all writers; a dead reader is unmatched after the lease.
@@ -573,6 +595,10 @@ TransportStats DdsTransport::stats() const {
     if (t.writes < 0) continue;
     s.writes_throttled = std::max<int64_t>(s.writes_throttled, 0) + t.writes;
     s.seconds_throttled += t.seconds;
+  }
+  if (impl_->middleware->batches_writes()) {
+    s.batched_samples = impl_->batched_samples;
+    s.batch_sends = impl_->batch_sends;
   }
   return s;
 }

@@ -30,6 +30,10 @@ class MiddlewareWriter {
   // False if the sample could not be sent (history full and the readers not
   // acknowledging within the input timeout).
   virtual bool write(const void* sample) = 0;
+  // Sends what write() held back (dds.batch_writes, data topics): the
+  // transport calls it before the process waits for anything. Progress
+  // samples are never held back.
+  virtual void flush() {}
   virtual int matched_readers() = 0;
   // Until every matched reader has acknowledged every sample, at most `seconds`.
   virtual void wait_for_acknowledgments(double seconds) = 0;
@@ -68,6 +72,8 @@ class Middleware {
  public:
   virtual ~Middleware() = default;
   virtual std::string name() const = 0;  // "fastdds" | "cyclonedds"
+  // Whether data writers hold their samples until flush() (dds.batch_writes).
+  virtual bool batches_writes() const { return false; }
   // Topic `sbw_<topic>`. Throw std::runtime_error naming the topic (and, under
   // DDS Security, the permission that is missing).
   virtual std::unique_ptr<MiddlewareWriter> create_writer(const std::string& topic, const TopicType& type,

@@ -49,6 +49,13 @@ struct DdsSettings {
   // Steps run on the middleware thread that received the sample the loop
   // waits for (dds/loop_fiber.h): one wake-up per hop instead of two.
   bool step_on_receive = true;
+  // A process's data samples wait in their writer until it next waits for
+  // anything (an input, a peer, a release) or ends, then leave together: a
+  // process that runs several steps without waiting - in lockstep the
+  // reference, ahead of the loop - sends one datagram per writer for them
+  // instead of one per step. Cyclone DDS only (Internal/WriteBatch); a
+  // process that waits every step sends exactly as without it.
+  bool batch_writes = true;
   // "live": every process runs during the run. "after_run": processes that no
   // other process reads from (the recorder's, typically) are not on the
   // network; the others log what those read, and the launcher runs them on
@@ -93,6 +100,7 @@ struct DdsSettings {
       if (!wait_for_readers.empty()) v("wait_for_readers", wait_for_readers);
       if (data_sharing) v("data_sharing", data_sharing);
       if (!step_on_receive) v("step_on_receive", step_on_receive);
+      if (!batch_writes) v("batch_writes", batch_writes);
       if (observers != "live") v("observers", observers);
       if (implementation != "fastdds") v("implementation", implementation);
       if (!fastdds_processes.empty()) v("fastdds_processes", fastdds_processes);
@@ -103,6 +111,7 @@ struct DdsSettings {
       v("wait_for_readers", wait_for_readers);
       v("data_sharing", data_sharing);
       v("step_on_receive", step_on_receive);
+      v("batch_writes", batch_writes);
       v("observers", observers, one_of({"live", "after_run"}));
       v("implementation", implementation, one_of({"fastdds", "cyclonedds"}));
       v("fastdds_processes", fastdds_processes);

@@ -62,6 +62,11 @@ struct TransportStats {
   // and the time they blocked (-1: the middleware does not count them).
   int64_t writes_throttled = -1;
   double seconds_throttled = 0;
+  // dds.batch_writes: the samples the data writers wrote and the sends that
+  // carried them - a writer flushed while it held samples, one datagram per
+  // reader (-1: the middleware does not hold writes back).
+  int64_t batched_samples = -1;
+  int64_t batch_sends = -1;
 };
 
 class Transport {
