@@ -62,6 +62,8 @@ def one_run(sbw, deployment, out, domain, seconds, sets, cpu_limit=None):
     latency = summary.get("end_to_end_latency_us") or {}
     return {"outcome": summary["outcome"], "stopped_at_seconds": summary["simulated_seconds"],
             "plant_miss_rate": plant["deadline_misses"] / max(1, plant["steps"]),
+            # realtime.delayed_wait_us: torques that came after the release and were waited for (misses without it)
+            "plant_waited_rate": plant.get("delayed_inputs_waited", 0) / max(1, plant["steps"]),
             "latency_p50_us": latency.get("p50"), "latency_p99_us": latency.get("p99"),
             "max_funnel_ratio": summary.get("max_funnel_ratio"),
             "sensor_stale_skipped_steps": sensor.get("stale_skipped_steps", 0),
@@ -76,6 +78,7 @@ def describe(name, runs):
     held = sum(1 for r in runs if r["outcome"] == "completed")
     diverged_at = ["%.1f s" % r["stopped_at_seconds"] for r in runs if r["outcome"] != "completed"]
     misses = ["%.2f %%" % (100 * r["plant_miss_rate"]) for r in runs]
+    waited = ["%.2f %%" % (100 * r.get("plant_waited_rate", 0)) for r in runs]
     p99 = ["%.0f" % (r["latency_p99_us"] or 0) for r in runs]
     late = ["%.1f / %.1f %%" % (100 * r["late_torques"]["share"], 100 * r["late_torques"]["share_last_100_steps"])
             if r["late_torques"] else "-" for r in runs]
@@ -83,12 +86,14 @@ def describe(name, runs):
     cpu = ["%.0f" % r["cpu_us_per_step"] for r in runs]
     steal = ["-" if r.get("host_steal_percent") is None else "%.1f" % r["host_steal_percent"] for r in runs]
     kernel = ["-" if not r.get("kernel_threads") else "%.1f" % r["kernel_threads"]["ms_per_second"] for r in runs]
-    return ("%s: %d of %d completed%s; plant misses %s (median %.2f %%); latency p99 %s us; "
+    return ("%s: %d of %d completed%s; plant misses %s (median %.2f %%); "
+            "plant torques after the release, waited for (realtime.delayed_wait_us) %s; latency p99 %s us; "
             "CPU per step %s us (median %.0f); host CPU stolen by the hypervisor %s %%; "
             "kernel threads %s ms/s; "
             "sensor steps skipped %s; torques applied late (run / last 100 steps) %s%s" % (
                 name, held, len(runs), (", diverged at " + ", ".join(diverged_at)) if diverged_at else "",
-                " / ".join(misses), 100 * statistics.median(r["plant_miss_rate"] for r in runs), " / ".join(p99),
+                " / ".join(misses), 100 * statistics.median(r["plant_miss_rate"] for r in runs), " / ".join(waited),
+                " / ".join(p99),
                 " / ".join(cpu), statistics.median(r["cpu_us_per_step"] for r in runs), " / ".join(steal),
                 " / ".join(kernel),
                 " / ".join(str(r["sensor_stale_skipped_steps"]) for r in runs), "; ".join(late),

@@ -142,9 +142,13 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
   }
   for (const auto& [name, t] : r.timing)
     s += fmt::format("  {:15} misses {:5} overruns {:4} stale {:5}  compute p50/p99/max {:.0f}/{:.0f}/{:.0f} us  "
-                     "input age p50/p99/max {:.0f}/{:.0f}/{:.0f} us\n",
+                     "input age p50/p99/max {:.0f}/{:.0f}/{:.0f} us{}\n",
                      name, t.deadline_misses, t.overruns, t.stale_steps, t.compute_us.p50, t.compute_us.p99,
-                     t.compute_us.max, t.input_age_us.p50, t.input_age_us.p99, t.input_age_us.max);
+                     t.compute_us.max, t.input_age_us.p50, t.input_age_us.p99, t.input_age_us.max,
+                     // What realtime.delayed_wait_us turned from misses into on-time steps.
+                     t.delayed_inputs_waited > 0
+                         ? fmt::format("  (delayed input after the release, waited for: {})", t.delayed_inputs_waited)
+                         : "");
   return s;
 }
 

@@ -247,6 +247,9 @@ class LateByChannel final : public Channel {
     while (newest >= 0 && arrival(newest) > now) --newest;
     if (newest < 0) return nullptr;
     sample_.header().step(newest);
+    // Published as it arrives (the clock of the real-time input ages).
+    sample_.header().publish_time_ns(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(arrival(newest).time_since_epoch()).count());
     sample_.y(static_cast<double>(newest));
     return &sample_;
   }
@@ -260,10 +263,12 @@ class LateByChannel final : public Channel {
 
 // realtime.delayed_wait_us: a plant whose torque of step k-1 comes 8 ms after
 // its release of step k (20 ms period) gets it when it waits 14 ms, and holds
-// the torque of k-2 - a deadline miss - when it does not wait.
+// the torque of k-2 - a deadline miss - when it does not wait. The steps that
+// got it by waiting are counted (delayed_inputs_waited): what the wait hides.
 TEST(ExecutorRealtime, AComponentThatWaitsForALateDelayedInputGetsItInsteadOfTheOneBefore) {
   using std::chrono::milliseconds;
-  auto run = [](int64_t wait_us, std::vector<double>& seen) {
+  int64_t waited_steps = -1;
+  auto run = [&waited_steps](int64_t wait_us, std::vector<double>& seen) {
     std::vector<std::unique_ptr<Component>> cs;
     cs.push_back(std::make_unique<Adder>("plant", "torque", Delay::kDelayed, "state"));
     RealtimeOptions options;
@@ -274,16 +279,19 @@ TEST(ExecutorRealtime, AComponentThatWaitsForALateDelayedInputGetsItInsteadOfThe
     std::map<std::string, ComponentTiming> timing;
     EXPECT_TRUE(ex.run_realtime(10, options, timing).completed());
     seen = static_cast<Adder*>(ex.find("plant"))->seen_;
+    waited_steps = timing["plant"].delayed_inputs_waited;
     return timing["plant"].deadline_misses;
   };
   std::vector<double> waited, not_waited;
   EXPECT_EQ(run(14'000, waited), 0);
+  EXPECT_EQ(waited_steps, 9) << "steps 1-9 each got the torque of the step before 8 ms after their release";
   ASSERT_EQ(waited.size(), 10u);
   for (int k = 1; k < 10; ++k) EXPECT_EQ(waited[k], k) << "step " << k << ": the torque of step k-1, plus 1";
   // Without the wait each step holds the torque before (a process woken more
   // than 8 ms late would find it there: only most steps are asserted).
   const int64_t misses = run(0, not_waited);
   EXPECT_GE(misses, 7);
+  EXPECT_EQ(waited_steps, 0) << "without the wait no step uses a torque published after its release";
   int held = 0;
   for (int k = 1; k < 10; ++k) held += not_waited[k] == k - 1 ? 1 : 0;
   EXPECT_GE(held, 7);

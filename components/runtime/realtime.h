@@ -52,6 +52,10 @@ struct ComponentTiming {
   int64_t skipped_steps = 0;        // steps a timing fault skipped
   int64_t stale_skipped_steps = 0;  // steps skipped because a WhenStale::kSkipStep input was not of this step
   int64_t injected_steps = 0;       // steps a timing fault added compute time to
+  // Steps whose delayed input of the step was published after the release and
+  // still used: it came within realtime.delayed_wait_us (or before a late
+  // start of the step). Without the wait each would have been a deadline miss.
+  int64_t delayed_inputs_waited = 0;
   std::string first_stale;          // which input went stale first, from whom, at which step
 };
 

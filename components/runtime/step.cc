@@ -86,7 +86,7 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
   }
   deadline_ = release_ + node.scheduled.every * period_;
   late_ = stale_ = false;
-  bool never_received = false, skip_stale = false;
+  bool never_received = false, skip_stale = false, waited_for_delayed = false;
   oldest_publish_ = 0;
   for (const WiredInput& in : node.inputs) {
     const int64_t want = in.wanted_step(k);
@@ -97,6 +97,9 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
     const int64_t got = in.port->fetch_newest(want, wait_until);
     if (in.faults && got >= 0) in.port->deliver(in.faults->deliver(in.port->current(), got));
     if (got != want && want >= 0) late_ = true;
+    if (got == want && want >= 0 && in.port->delay() != Delay::kSameStep &&
+        in.port->current_publish_time_ns() > ns_since_epoch(release_))
+      waited_for_delayed = true;
     // A same-step input that has never delivered blocks the step. A delayed one
     // keeps its declared initial value until its first sample, as at k = 0:
     // blocking on it would deadlock a loop whose first step was missed
@@ -119,6 +122,7 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
     const int64_t published = in.port->current_publish_time_ns();
     if (published > 0 && (oldest_publish_ == 0 || published < oldest_publish_)) oldest_publish_ = published;
   }
+  t.delayed_inputs_waited += waited_for_delayed ? 1 : 0;
   if (skip_stale) {  // nothing new to say at this step: publish nothing (WhenStale::kSkipStep)
     ++t.steps;
     t.deadline_misses += late_ ? 1 : 0;  // not when a delivery fault held the sample

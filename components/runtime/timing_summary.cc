@@ -29,6 +29,7 @@ TimingSummary summarize(ComponentTiming& t) {
   s.skipped_steps = t.skipped_steps;
   s.stale_skipped_steps = t.stale_skipped_steps;
   s.injected_steps = t.injected_steps;
+  s.delayed_inputs_waited = t.delayed_inputs_waited;
   s.compute_us = percentiles(t.compute_us);
   s.input_age_us = percentiles(t.input_age_us);
   s.first_stale_input = t.first_stale;
