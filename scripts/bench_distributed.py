@@ -35,7 +35,10 @@ run on the others' logs after the run), side by side in one table.
    2 threads, with and without SCHED_FIFO: p99 and max wake-up latency, so
    the loop's figures can be told from the machine's noise; again without
    SCHED_FIFO at the end, since a shared host's noise changes within an
-   invocation.
+   invocation. And a floor of the loop's own shape: a chain of 5 processes
+   passing a byte over pipes, released at 1 kHz (tests/bench/pipe_chain.cc),
+   whose periods missed (the byte not back by the next release) are what a
+   chain of wake-ups costs on this machine without any middleware.
 
 Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
        [--lockstep-seconds 10] [--cyclictest-seconds 20] [--no-fifo]
@@ -230,6 +233,16 @@ def pipe_round_trip(build):
     return json.loads(out)
 
 
+def pipe_chain(build, seconds, hops=5):
+    """The machine's floor for a chain: a byte through a ring of `hops` processes over pipes, released
+    at 1 kHz like the loop (tests/bench/pipe_chain.cc); a period whose byte is not back by the next
+    release is a miss. cyclictest wakes one thread by its own CPU's timer; a chain wakes other
+    processes, often on the other CPU."""
+    out = subprocess.run([os.path.join(build, "bench_pipe_chain"), str(int(seconds * 1000)), str(hops)],
+                         stdout=subprocess.PIPE, text=True, check=True).stdout
+    return json.loads(out)
+
+
 def late_torques(out, steps):
     """What precedes a real-time divergence (docs/distributed.md): the share of steps whose applied
     torque (tau_motor of step k) is not the fault injector's u of step k-1 - a torque applied one or
@@ -337,6 +350,12 @@ def print_table(results, args):
     pipe = r["pipe"]
     print("| machine: pipe round trip, 2 processes | %s |" % " | ".join(
         ["p50 %.1f us, mean %.1f us, p99 %.1f us" % (pipe["p50_us"], pipe["mean_us"], pipe["p99_us"])] * len(impls)))
+    for key, when in (("pipe_chain", ""), ("pipe_chain_at_end", ", at the end of the invocation")):
+        if key in r:
+            pc = r[key]
+            print("| machine: a chain of %d processes over pipes at 1 kHz%s | %s |" % (pc["hops"], when, " | ".join(
+                ["latency p50 %.0f us, p99 %.0f us, max %.0f us; %.2f %% of periods missed (back after the next "
+                 "release)" % (pc["p50_us"], pc["p99_us"], pc["max_us"], 100 * pc["miss_rate"])] * len(impls))))
 
     dp = r["ddsperf"]
     print("| Cyclone DDS alone: ddsperf ping-pong round trip | %s |" % " | ".join(
@@ -445,19 +464,23 @@ def main():
     work = tempfile.mkdtemp(prefix="sbw_bench_")
     results = {}
 
-    print("0/4 the machine: cyclictest at 1 kHz, %d s, without and with SCHED_FIFO; a pipe round trip"
+    print("0/4 the machine: cyclictest at 1 kHz, %d s, without and with SCHED_FIFO; a pipe round trip; "
+          "a chain of 5 processes over pipes at 1 kHz"
           % args.cyclictest_seconds)
     results["cyclictest"] = {"other": cyclictest(args.cyclictest_seconds, False),
                              "fifo": cyclictest(args.cyclictest_seconds, True)}
     results["pipe"] = pipe_round_trip(args.build)
+    results["pipe_chain"] = pipe_chain(args.build, args.cyclictest_seconds)
     results["ddsperf"] = ddsperf_round_trip(5)
     for i, variant in enumerate(VARIANTS):  # domains 90-99, 80-89, ...: never run beside the tests
         results[variant] = measure(sbw, work, variant, args, range(90 - 10 * i, 100 - 10 * i))
     # The machine once more at the end: a shared host's noise changes within
     # the invocation (2026-12-18: 7 % of wake-ups later than 500 us at the
     # start, 0.6 % ten minutes later), so the loop's rows are bracketed.
-    print("5/4 the machine again: cyclictest at 1 kHz, %d s, without SCHED_FIFO" % args.cyclictest_seconds)
+    print("5/4 the machine again: cyclictest at 1 kHz, %d s, without SCHED_FIFO; the pipe chain"
+          % args.cyclictest_seconds)
     results["cyclictest"]["other_at_end"] = cyclictest(args.cyclictest_seconds, False)
+    results["pipe_chain_at_end"] = pipe_chain(args.build, args.cyclictest_seconds)
     print_table(results, args)
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:

@@ -83,6 +83,8 @@ endif()
 # The machine's round-trip floor beside the DDS ping-pongs (scripts/bench_distributed.py).
 add_executable(bench_pipe_pingpong bench/pipe_pingpong.cc)
 set_target_properties(bench_pipe_pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_executable(bench_pipe_chain bench/pipe_chain.cc)
+set_target_properties(bench_pipe_chain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # Two hosts as network namespaces (needs root; skipped otherwise): byte-identical, unicast only.
 add_test(NAME MultiHost.TwoNetworkNamespacesByteIdentical
