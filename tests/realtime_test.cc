@@ -374,12 +374,21 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
   EXPECT_NE(log.find(", host CPU stolen "), std::string::npos) << log;
   const auto summary = nlohmann::json::parse(testing::read_file(dir + "/out/summary.json"));
   // This host's CPUs over the run (app/host_cpu.h): the three shares sum to
-  // 100, and three processes stepping at 1 kHz kept them busy part of it.
+  // 100, and the busy share holds at least the CPU the run's own processes
+  // took (each measured its own, run_cpu_seconds) - a fixed share would not
+  // do: on a KVM guest three processes at 1 kHz took under 1 % of two CPUs.
   const auto& cpu = summary["host_cpu"];
   EXPECT_EQ(cpu["cpus"].get<int>(), sysconf(_SC_NPROCESSORS_ONLN)) << cpu;
   EXPECT_NEAR(cpu["busy_percent"].get<double>() + cpu["idle_percent"].get<double>() +
                   cpu["steal_percent"].get<double>(), 100.0, 1e-6) << cpu;
-  EXPECT_GT(cpu["busy_percent"].get<double>(), 1.0) << cpu;
+  double processes_cpu = 0;
+  for (const auto& p : summary["processes"])
+    processes_cpu += p["run_cpu_seconds"]["user"].get<double>() + p["run_cpu_seconds"]["system"].get<double>();
+  EXPECT_GT(processes_cpu, 0.0);
+  const double busy_cpu_seconds = cpu["busy_percent"].get<double>() / 100.0 * cpu["cpus"].get<int>() *
+                                  summary.value("kernel_threads", nlohmann::json::object()).value("over_seconds", 0.0);
+  // (Before the busy share came from the wall clock it read 0.19 CPU-s for 1.64: app/host_cpu.h.)
+  EXPECT_GE(busy_cpu_seconds, 0.7 * processes_cpu) << cpu << "; the processes took " << processes_cpu << " s of CPU";
   EXPECT_GE(cpu["steal_percent"].get<double>(), 0.0) << cpu;
   EXPECT_NE(log.find("CPUs during the run: busy "), std::string::npos) << log;
   // The kernel's own threads over the same span (app/kernel_threads.h): the

@@ -1,6 +1,10 @@
 #include "app/host_cpu.h"
 
 #include <sys/resource.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
 
 #include <fstream>
 #include <sstream>
@@ -31,18 +35,29 @@ std::optional<HostCpuTicks> read_host_cpu(const std::string& path) {
   if (!in) return std::nullopt;
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_proc_stat(text.str());
+  std::optional<HostCpuTicks> ticks = parse_proc_stat(text.str());
+  timespec now{};
+  if (ticks && clock_gettime(CLOCK_BOOTTIME, &now) == 0)
+    ticks->read_at_seconds = static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+  return ticks;
 }
 
 std::optional<HostCpuShares> host_cpu_between(const std::optional<HostCpuTicks>& before,
                                               const std::optional<HostCpuTicks>& after) {
   if (!before || !after) return std::nullopt;
-  const int64_t busy = after->busy - before->busy, idle = after->idle - before->idle,
+  const int64_t sampled_busy = after->busy - before->busy, idle = after->idle - before->idle,
                 steal = after->steal - before->steal;
-  const int64_t total = busy + idle + steal;
   // Counters only grow; a negative difference is two different machines' (or a wrap): no figure.
-  if (total <= 0 || busy < 0 || idle < 0 || steal < 0) return std::nullopt;
-  const double to_percent = 100.0 / static_cast<double>(total);
+  if (sampled_busy + idle + steal <= 0 || sampled_busy < 0 || idle < 0 || steal < 0) return std::nullopt;
+  double busy = static_cast<double>(sampled_busy), total = busy + static_cast<double>(idle + steal);
+  if (before->read_at_seconds > 0 && after->read_at_seconds > before->read_at_seconds && after->cpus > 0) {
+    // The tick misses a loop in step with it; idle and steal are exact (header).
+    const double elapsed = (after->read_at_seconds - before->read_at_seconds) *
+                           static_cast<double>(sysconf(_SC_CLK_TCK)) * after->cpus;
+    total = std::max(elapsed, static_cast<double>(idle + steal));
+    busy = total - static_cast<double>(idle + steal);
+  }
+  const double to_percent = 100.0 / total;
   return HostCpuShares{busy * to_percent, idle * to_percent, steal * to_percent, after->cpus};
 }
 

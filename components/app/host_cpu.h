@@ -7,10 +7,13 @@
 // host's share"). Zero steal on bare metal.
 //
 // How exact: the kernel adds the hypervisor's own steal clock to "steal"
-// (PARAVIRT_TIME_ACCOUNTING), but splits the rest between busy and idle by
-// sampling at its tick (250 Hz here), so busy/idle of a loop that wakes in
-// step with the tick are estimates; the CPU time of a process is exact
-// (process_cpu_now below).
+// (PARAVIRT_TIME_ACCOUNTING) and, with a tickless idle (NO_HZ), measures
+// "idle" exactly too; but it counts user and system time by sampling at its
+// tick (250 Hz here), and a loop that wakes in step with the tick escapes
+// the samples: measured on a KVM guest, a 10 s three-process run at 1 kHz
+// sampled as 0.19 CPU-seconds busy while its processes took 1.64. So the
+// busy share is what the wall clock leaves: CPUs x elapsed - idle - steal.
+// The CPU time of a process is exact (process_cpu_now below).
 
 #include <cstdint>
 #include <optional>
@@ -24,6 +27,7 @@ struct HostCpuTicks {
   int64_t idle = 0;   // idle + iowait
   int64_t steal = 0;
   int cpus = 0;       // the "cpuN" lines
+  double read_at_seconds = 0;  // CLOCK_BOOTTIME of the reading (0: unknown, e.g. parsed text)
 };
 
 // The counters in the text of /proc/stat; nullopt if it has no "cpu" line
@@ -32,7 +36,9 @@ std::optional<HostCpuTicks> parse_proc_stat(const std::string& text);
 // The counters now (nullopt where /proc/stat cannot be read: not Linux).
 std::optional<HostCpuTicks> read_host_cpu(const std::string& path = "/proc/stat");
 
-// Shares of the CPU time between two readings, in percent (sum 100).
+// Shares of the CPU time between two readings, in percent (sum 100): busy is
+// the elapsed time of every CPU less idle and steal when both readings have
+// their time, else the sampled busy ticks.
 struct HostCpuShares {
   double busy_percent = 0, idle_percent = 0, steal_percent = 0;
   int cpus = 0;

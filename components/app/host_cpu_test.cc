@@ -44,6 +44,26 @@ TEST(HostCpu, SharesBetweenTwoReadingsSumToOneHundred) {
   EXPECT_FALSE(host_cpu_between(std::nullopt, b).has_value());
 }
 
+// The tick samples user and system time and misses a loop that wakes in step
+// with it; idle and steal are exact. With the readings' times, busy is what
+// the wall clock leaves: 1 s of 2 CPUs is 2 x USER_HZ ticks.
+TEST(HostCpu, BusyIsTheElapsedTimeLessIdleAndStealWhenTheReadingsHaveTheirTimes) {
+  const int64_t hz = sysconf(_SC_CLK_TCK);
+  const HostCpuTicks a{1000, 5000, 100, 2, 10.0};
+  const HostCpuTicks b{1001, 5000 + hz * 3 / 2, 100 + hz / 10, 2, 11.0};  // the tick saw 1 busy tick
+  const auto s = host_cpu_between(a, b);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_NEAR(s->idle_percent, 75.0, 1e-9);
+  EXPECT_NEAR(s->steal_percent, 5.0, 1e-9);
+  EXPECT_NEAR(s->busy_percent, 20.0, 1e-9) << "not the 1 sampled tick's 0.6 %";
+  // Idle and steal beyond the elapsed time (rounding of the tick counters): busy 0, never negative.
+  const HostCpuTicks c{1001, 5000 + 3 * hz, 100, 2, 11.0};
+  const auto t = host_cpu_between(a, c);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_DOUBLE_EQ(t->busy_percent, 0.0);
+  EXPECT_NEAR(t->idle_percent + t->steal_percent, 100.0, 1e-9);
+}
+
 TEST(HostCpu, ReadsThisMachine) {
   const auto t = read_host_cpu();
   ASSERT_TRUE(t.has_value()) << "/proc/stat";
