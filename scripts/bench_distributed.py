@@ -164,7 +164,7 @@ def misses_split(out, summary, column, threshold):
         if column not in (reader.fieldnames or []):
             return None
         rows = [(float(r["seconds"]), float(r[column]), int(r["deadline_misses"])) for r in reader]
-    w = {"seconds": 0, "stolen_seconds": 0, "misses": 0, "misses_in_stolen_seconds": 0}
+    w = {"seconds": 0, "seconds_above": 0, "misses": 0, "misses_in_seconds_above": 0}
     before = 0
     for t, value, so_far in rows:
         new, before = so_far - before, so_far
@@ -173,8 +173,8 @@ def misses_split(out, summary, column, threshold):
         w["seconds"] += 1
         w["misses"] += new
         if value > threshold:
-            w["stolen_seconds"] += 1
-            w["misses_in_stolen_seconds"] += new
+            w["seconds_above"] += 1
+            w["misses_in_seconds_above"] += new
     return w
 
 
@@ -185,7 +185,7 @@ def misses_where_stolen(out, summary):
 
 def misses_where_kernel_busy(out, summary):
     """The misses in the seconds in which the kernel's threads ran more than KERNEL_BUSY_MS, and in
-    the others ("stolen_seconds" counts the busy ones)."""
+    the others."""
     return misses_split(out, summary, "kernel_threads_ms", KERNEL_BUSY_MS)
 
 
@@ -368,11 +368,11 @@ def print_table(results, args):
     def split_text(w):  # a misses_split: the seconds above its threshold, and the others
         if not w or not w["seconds"]:
             return "- (no host_cpu.csv)"
-        stolen, calm = w["stolen_seconds"], w["seconds"] - w["stolen_seconds"]
+        above, calm = w["seconds_above"], w["seconds"] - w["seconds_above"]
         rate = lambda misses, seconds: ("%.0f misses/s" % (misses / seconds)) if seconds else "-"
         return "in the %d s above it: %s; in the other %d s: %s" % (
-            stolen, rate(w["misses_in_stolen_seconds"], stolen), calm,
-            rate(w["misses"] - w["misses_in_stolen_seconds"], calm))
+            above, rate(w["misses_in_seconds_above"], above), calm,
+            rate(w["misses"] - w["misses_in_seconds_above"], calm))
 
     def throttled_text(run):
         w = run.get("writes_throttled")
