@@ -1,12 +1,13 @@
 #include "app/host_cpu.h"
 
+#include "app/text_file.h"
+
 #include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
 
-#include <fstream>
 #include <sstream>
 
 namespace sbw {
@@ -31,11 +32,9 @@ std::optional<HostCpuTicks> parse_proc_stat(const std::string& text) {
 }
 
 std::optional<HostCpuTicks> read_host_cpu(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return std::nullopt;
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::optional<HostCpuTicks> ticks = parse_proc_stat(text.str());
+  const std::optional<std::string> text = read_text_file(path);
+  if (!text) return std::nullopt;
+  std::optional<HostCpuTicks> ticks = parse_proc_stat(*text);
   timespec now{};
   if (ticks && clock_gettime(CLOCK_BOOTTIME, &now) == 0)
     ticks->read_at_seconds = static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);

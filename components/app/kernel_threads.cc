@@ -5,20 +5,16 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
+
+#include "app/text_file.h"
 
 namespace sbw {
 namespace {
 
 constexpr int kKthreadd = 2;
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  if (in) text << in.rdbuf();
-  return text.str();
-}
+std::string read_text(const std::string& path) { return read_text_file(path).value_or(""); }
 
 }  // namespace
 

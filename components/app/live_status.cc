@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "app/text_file.h"
 #include "runtime/transport.h"  // steady_seconds
 
 namespace sbw {
@@ -95,11 +96,9 @@ void LiveStatusWriter::write_loop() {
 }
 
 bool read_process_status(const std::string& path, ProcessStatus& out) {
-  std::ifstream in(path);
-  if (!in) return false;
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  const std::optional<std::string> text = read_text_file(path);
+  if (!text) return false;
+  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) return false;
   out.step = j.value("step", int64_t{-1});
   out.steps = j.value("steps", int64_t{0});
