@@ -62,7 +62,8 @@ def one_run(sbw, deployment, out, domain, seconds, sets, cpu_limit=None):
     latency = summary.get("end_to_end_latency_us") or {}
     return {"outcome": summary["outcome"], "stopped_at_seconds": summary["simulated_seconds"],
             "plant_miss_rate": plant["deadline_misses"] / max(1, plant["steps"]),
-            # realtime.delayed_wait_us: torques that came after the release and were waited for (misses without it)
+            # torques used though published after the release: waited for (realtime.delayed_wait_us), or found by a
+            # plant that itself started late
             "plant_waited_rate": plant.get("delayed_inputs_waited", 0) / max(1, plant["steps"]),
             "latency_p50_us": latency.get("p50"), "latency_p99_us": latency.get("p99"),
             "max_funnel_ratio": summary.get("max_funnel_ratio"),
@@ -87,7 +88,7 @@ def describe(name, runs):
     steal = ["-" if r.get("host_steal_percent") is None else "%.1f" % r["host_steal_percent"] for r in runs]
     kernel = ["-" if not r.get("kernel_threads") else "%.1f" % r["kernel_threads"]["ms_per_second"] for r in runs]
     return ("%s: %d of %d completed%s; plant misses %s (median %.2f %%); "
-            "plant torques after the release, waited for (realtime.delayed_wait_us) %s; latency p99 %s us; "
+"plant torques used though published after the release (delayed_inputs_waited) %s; latency p99 %s us; "
             "CPU per step %s us (median %.0f); host CPU stolen by the hypervisor %s %%; "
             "kernel threads %s ms/s; "
             "sensor steps skipped %s; torques applied late (run / last 100 steps) %s%s" % (

@@ -147,7 +147,7 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
                      t.compute_us.max, t.input_age_us.p50, t.input_age_us.p99, t.input_age_us.max,
                      // What realtime.delayed_wait_us turned from misses into on-time steps.
                      t.delayed_inputs_waited > 0
-                         ? fmt::format("  (delayed input after the release, waited for: {})", t.delayed_inputs_waited)
+                         ? fmt::format("  (delayed input used though published after the release: {})", t.delayed_inputs_waited)
                          : "");
   return s;
 }

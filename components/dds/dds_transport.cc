@@ -99,7 +99,9 @@ struct DdsTransport::Impl {
   std::map<std::string, std::shared_ptr<Channel>> channels;
 
   // Data writers written since the process last waited (dds.batch_writes:
-  // their samples may still be held; middleware.h).
+  // their samples may still be held; middleware.h). Only kept where the
+  // middleware holds writes back: elsewhere a write has left already.
+  bool batches_writes = false;
   std::vector<MiddlewareWriter*> unflushed;
   int64_t batched_samples = 0, batch_sends = 0;
 
@@ -129,6 +131,7 @@ struct DdsTransport::Impl {
   }
 
   void wrote(MiddlewareWriter* writer) {
+    if (!batches_writes) return;
     ++batched_samples;
     if (std::find(unflushed.begin(), unflushed.end(), writer) == unflushed.end()) unflushed.push_back(writer);
   }
@@ -365,6 +368,7 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
   const DdsSettings& s = settings;
   if (s.step_on_receive && loop_fibers_supported()) m.fiber = std::make_unique<LoopFiber>();
   m.middleware = create_middleware(s, plan);
+  m.batches_writes = m.middleware->batches_writes();
 
   // Progress is state, not a stream: the newest sample of each peer is what
   // counts, and a peer that matches late must still get it (transient local).
@@ -596,7 +600,7 @@ TransportStats DdsTransport::stats() const {
     s.writes_throttled = std::max<int64_t>(s.writes_throttled, 0) + t.writes;
     s.seconds_throttled += t.seconds;
   }
-  if (impl_->middleware->batches_writes()) {
+  if (impl_->batches_writes) {
     s.batched_samples = impl_->batched_samples;
     s.batch_sends = impl_->batch_sends;
   }
