@@ -454,14 +454,25 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
     EXPECT_GT(cpu, 0.0) << name;
     EXPECT_LT(cpu, p["run_seconds"].get<double>() * sysconf(_SC_NPROCESSORS_ONLN) + 0.1) << name;
     // A step run on the receive thread ends with the loop sleeping until its
-    // next release, the time its input wait ended at: the loop thread sleeps
-    // until then already and is not woken to re-arm (it was, once or twice a
-    // step, when the wait's end was rounded through seconds). A late step can
-    // still need one (the loop thread's timer went off while the receive
-    // thread ran it), so: at most 1 % of the steps plus one per deadline miss.
+    // next release, or (realtime.wake: input) waiting for the next step's
+    // input until the next deadline; the loop thread's timer is moved there
+    // in place (dds/loop_fiber.h). Its timer rarely has to come sooner (it
+    // had to once or twice a step when the wait's end was rounded through
+    // seconds), and it never goes off to find the loop still waiting (it did
+    // once a step in every process the inputs wake, before the timerfd). A
+    // late step can still cause one of each (the timer went off while the
+    // receive thread ran it), so: at most 1 % of the steps plus one per miss.
     if (p.contains("loop_resumes")) {
       EXPECT_LE(p["loop_resumes"]["loop_thread_rearmed"].get<int64_t>(), 120 + misses)
           << name << ": " << p["loop_resumes"];
+      EXPECT_LE(p["loop_resumes"]["loop_thread_idle_wakeups"].get<int64_t>(), 120 + misses)
+          << name << ": " << p["loop_resumes"];
+    }
+    // The logger's first component (metrics) waits for the samples of the
+    // step from the rig and the ECU anyway: its loop thread does not wake for
+    // the releases (realtime.wake: input), only for a deadline an input missed.
+    if (name == "logger") {
+      EXPECT_LE(p["loop_resumes"]["on_loop_thread"].get<int64_t>(), 120 + misses) << p["loop_resumes"];
     }
     // dds.batch_writes: in real time every step ends waiting for the next
     // release, so every sample leaves alone, as without batching.

@@ -187,6 +187,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
     j["loop_resumes"] = {{"on_receive_thread", stats.loop_resumes_on_receive},
                          {"on_loop_thread", stats.loop_resumes_on_loop_thread},
                          {"loop_thread_rearmed", stats.loop_thread_rearmed},
+                         {"loop_thread_idle_wakeups", stats.loop_thread_idle_wakeups},
                          {"receive_threads", stats.loop_receive_threads}};
   }
   if (stats.writes_throttled >= 0)

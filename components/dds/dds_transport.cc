@@ -591,6 +591,7 @@ TransportStats DdsTransport::stats() const {
     s.loop_resumes_on_receive = r.by_middleware;
     s.loop_resumes_on_loop_thread = r.by_driver;
     s.loop_thread_rearmed = r.driver_rearmed;
+    s.loop_thread_idle_wakeups = r.driver_idle_wakeups;
     s.loop_receive_threads = r.middleware_threads;
   }
   for (const Impl::Endpoint& e : impl_->endpoints) {

@@ -1,7 +1,15 @@
 #include "dds/loop_fiber.h"
 
+#include <sys/timerfd.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <boost/context/fiber.hpp>
 #include <boost/context/protected_fixedsize_stack.hpp>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace sbw {
 
@@ -17,11 +25,12 @@ namespace {
 // The loop's stack: as large as a thread's (8 MiB, committed as used), with a guard page.
 constexpr std::size_t kStackBytes = std::size_t{8} << 20;
 
+// A timer armed sooner than the loop's next time is moved later only within
+// this of going off (resume_locked).
+constexpr int64_t kLaterRearmHorizonNs = 10'000'000;
+
 int64_t to_ns(SteadyClock::time_point t) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
-}
-SteadyClock::time_point from_ns(int64_t ns) {
-  return SteadyClock::time_point(std::chrono::duration_cast<SteadyClock::duration>(std::chrono::nanoseconds(ns)));
 }
 
 }  // namespace
@@ -38,8 +47,12 @@ namespace {
 std::atomic<uint64_t> next_fiber_id{1};
 }  // namespace
 
-LoopFiber::LoopFiber() : context_(std::make_unique<Context>()), id_(next_fiber_id.fetch_add(1)) {}
-LoopFiber::~LoopFiber() = default;
+LoopFiber::LoopFiber() : context_(std::make_unique<Context>()), id_(next_fiber_id.fetch_add(1)) {
+  // steady_clock is CLOCK_MONOTONIC (libstdc++ on Linux): the loop's times arm the timer as they are.
+  timer_fd_ = timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC);
+  if (timer_fd_ < 0) throw std::runtime_error(std::string("timerfd_create: ") + std::strerror(errno));
+}
+LoopFiber::~LoopFiber() { close(timer_fd_); }
 
 // Out of line and never inlined: see "thread's identity" in the header.
 __attribute__((noinline)) bool LoopFiber::in_loop() const { return runner_.load() == std::this_thread::get_id(); }
@@ -63,24 +76,33 @@ RunOutcome LoopFiber::run(const std::function<RunOutcome()>& loop) {
   seen_arrivals_.store(arrivals_.load());
   until_ns_.store(0);
   wait_.store(Wait::kStart);
+  bool woken = false;
   for (;;) {
-    try_resume(true);
-    std::unique_lock<std::mutex> lock(driver_mutex_);
-    // kArming first: a loop that changes its wake-up time meanwhile wakes us (wake_driver).
-    armed_ns_.store(kArming);
-    // Another thread runs the loop: it wakes us if the loop then wants us sooner.
-    const int64_t until = wait_.load() == Wait::kRunning ? to_ns(SteadyClock::now() + std::chrono::seconds(1))
-                                                         : until_ns_.load();
-    armed_ns_.store(until);
-    if (wait_.load() == Wait::kDone) break;
-    if (!due(wait_.load(), true))
-      driver_cv_.wait_until(lock, from_ns(until), [this] { return driver_woken_; });
-    driver_woken_ = false;
+    {
+      // Blocks only while a middleware thread runs the loop (the timer went
+      // off meanwhile): that thread sets the timer anew when the loop waits.
+      std::unique_lock<std::mutex> run(run_mutex_);
+      if (woken) {
+        woken = false;
+        armed_ns_ = kUnarmed;  // the expiry we slept for is spent; a time set since is set again
+        if (wait_.load() != Wait::kDone && !due(wait_.load(), true))
+          driver_idle_wakeups_.fetch_add(1, std::memory_order_relaxed);
+      }
+      if (wait_.load() == Wait::kDone) break;
+      if (due(wait_.load(), true)) {
+        if (resume_locked(true) == Wait::kDone) break;
+        continue;  // samples may have come while it ran: look again
+      }
+      if (armed_ns_ != until_ns_.load()) arm_driver(until_ns_.load());
+    }
+    uint64_t expirations = 0;
+    while (read(timer_fd_, &expirations, sizeof expirations) < 0 && errno == EINTR) {
+    }
+    woken = true;
   }
   // The loop may have ended on another thread that is still letting go of it.
-  { std::lock_guard<std::mutex> ended(run_mutex_); }
+  { std::lock_guard<std::mutex> ended(run_mutex_); arm_driver(kUnarmed); }
   wait_.store(Wait::kIdle);
-  armed_ns_.store(kArming);
   if (error_) std::rethrow_exception(error_);
   return result;
 }
@@ -102,26 +124,48 @@ void LoopFiber::try_resume(bool driver) {
   for (;;) {
     std::unique_lock<std::mutex> run(run_mutex_, std::try_to_lock);
     if (!run.owns_lock() || !due(wait_.load(), driver)) return;
-    wait_.store(Wait::kRunning);
-    (driver ? by_driver_ : by_middleware_).fetch_add(1, std::memory_order_relaxed);
-    if (!driver) first_run_on_this_thread();
-    runner_.store(std::this_thread::get_id());
-    context_->loop = std::move(context_->loop).resume();  // runs the loop until it waits or ends
-    runner_.store(std::thread::id{});
-    const Wait w = wait_.load();
+    const Wait w = resume_locked(driver);
     run.unlock();
-    if (!driver) {
-      const int64_t armed = armed_ns_.load();
-      if (w == Wait::kDone) {
-        wake_driver();
-      } else if (armed == kArming || until_ns_.load() < armed) {
-        driver_rearmed_.fetch_add(1, std::memory_order_relaxed);
-        wake_driver();
-      }
-    }
     // Samples that came while we ran found the loop busy: look for them now.
     if (w != Wait::kSamples || arrivals_.load() == seen_arrivals_.load()) return;
   }
+}
+
+LoopFiber::Wait LoopFiber::resume_locked(bool driver) {
+  wait_.store(Wait::kRunning);
+  (driver ? by_driver_ : by_middleware_).fetch_add(1, std::memory_order_relaxed);
+  if (!driver) first_run_on_this_thread();
+  runner_.store(std::this_thread::get_id());
+  context_->loop = std::move(context_->loop).resume();  // runs the loop until it waits or ends
+  runner_.store(std::thread::id{});
+  const Wait w = wait_.load();
+  // The driver's next look: at the loop's time, or now if it ended (run()
+  // returns). Set here, under run_mutex_, so a later runner's time is never
+  // overwritten by an earlier one's.
+  // A later time than the armed one is set only when the armed one is near:
+  // a lockstep wait's time (now + 50 ms, moving on every step) would
+  // otherwise cost a system call a step; a real-time one (the next deadline,
+  // 1 ms on) replaces a wake-up.
+  const int64_t at = w == Wait::kDone ? 0 : until_ns_.load();
+  if (armed_ns_ == kUnarmed || at < armed_ns_) {
+    if (!driver && armed_ns_ != kUnarmed) driver_rearmed_.fetch_add(1, std::memory_order_relaxed);
+    arm_driver(at);
+  } else if (at > armed_ns_ && armed_ns_ - to_ns(SteadyClock::now()) < kLaterRearmHorizonNs) {
+    arm_driver(at);
+  }
+  return w;
+}
+
+void LoopFiber::arm_driver(int64_t ns) {
+  itimerspec spec{};
+  if (ns != kUnarmed) {
+    // A zero it_value disarms: a time at or before 1 ns goes off at once.
+    const int64_t at = std::max<int64_t>(ns, 1);
+    spec.it_value.tv_sec = static_cast<time_t>(at / 1'000'000'000);
+    spec.it_value.tv_nsec = static_cast<long>(at % 1'000'000'000);
+  }
+  timerfd_settime(timer_fd_, TFD_TIMER_ABSTIME, &spec, nullptr);
+  armed_ns_ = ns;
 }
 
 void LoopFiber::first_run_on_this_thread() {
@@ -153,14 +197,6 @@ void LoopFiber::sleep_until(SteadyClock::time_point t) {
 void LoopFiber::samples_arrived() {
   arrivals_.fetch_add(1);
   try_resume(false);
-}
-
-void LoopFiber::wake_driver() {
-  {
-    std::lock_guard<std::mutex> lock(driver_mutex_);
-    driver_woken_ = true;
-  }
-  driver_cv_.notify_one();
 }
 
 }  // namespace sbw

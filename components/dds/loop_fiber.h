@@ -17,6 +17,14 @@
 // if another thread runs the loop, it only counts the arrival and that
 // thread looks again before it lets go.
 //
+// The driver sleeps on a timerfd, which whoever ran the loop last sets to
+// the loop's next time (a deadline, a release). A condition variable
+// cannot be moved later without waking its sleeper: a receive thread that
+// ran step k and left the loop waiting for the inputs of k+1 would have
+// the driver wake at step k's deadline only to sleep again - a wake-up per
+// step for nothing, in every process whose steps the inputs start
+// (realtime.wake: input). The timerfd is set later or sooner in place.
+//
 // The loop's code does not know which thread it is on; nothing in it may
 // keep a thread's identity across a wait. The compiler may: glibc declares
 // pthread_self() and errno's address const, so a function that asks before
@@ -24,7 +32,6 @@
 // inlined in_loop() did). in_loop() is therefore out of line.
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <exception>
 #include <functional>
@@ -63,28 +70,33 @@ class LoopFiber {
   // Inside the loop: returns at `t`, on the driver thread.
   void sleep_until(SteadyClock::time_point t);
 
-  // How often the loop was resumed by the driver and by middleware threads,
-  // and how often a middleware thread that ran it woke the driver to re-arm
-  // its timer sooner (each a wake-up of the driver thread: in real time it
-  // should be rare, the loop's next release being the time the driver
-  // already sleeps until).
+  // How often the loop was resumed by the driver and by middleware threads;
+  // how often a middleware thread that ran it moved the driver's timer
+  // sooner (a system call, no wake-up); and how often the driver woke and
+  // found nothing to do (the loop still waiting, or run by another thread):
+  // the wake-ups of the loop thread that are spent for nothing.
   struct Resumes {
     int64_t by_driver = 0;
     int64_t by_middleware = 0;
     int64_t driver_rearmed = 0;
+    int64_t driver_idle_wakeups = 0;
     int64_t middleware_threads = 0;  // distinct middleware threads that ran the loop
   };
   Resumes resumes() const {
-    return {by_driver_.load(), by_middleware_.load(), driver_rearmed_.load(), middleware_threads_.load()};
+    return {by_driver_.load(), by_middleware_.load(), driver_rearmed_.load(), driver_idle_wakeups_.load(),
+            middleware_threads_.load()};
   }
 
  private:
   enum class Wait : int { kIdle, kStart, kRunning, kSamples, kTime, kDone };
   bool due(Wait w, bool driver) const;
   void try_resume(bool driver);
+  // With run_mutex_ held: the loop until it waits or ends; then the driver's
+  // timer to the loop's next time. Returns how the loop waits.
+  Wait resume_locked(bool driver);
+  void arm_driver(int64_t ns);
   void first_run_on_this_thread();
   void suspend(Wait w, SteadyClock::time_point until);
-  void wake_driver();
 
   struct Context;                    // the fiber and the context that resumed it (Boost.Context)
   std::unique_ptr<Context> context_;
@@ -95,14 +107,14 @@ class LoopFiber {
   std::atomic<int64_t> until_ns_{0};        // when the loop wants to run again at the latest
   std::atomic<uint64_t> arrivals_{0};       // samples_arrived() calls
   std::atomic<uint64_t> seen_arrivals_{0};  // arrivals_ when the loop last looked
-  // The driver's sleep: until armed_ns_ or a wake_driver().
-  std::mutex driver_mutex_;
-  std::condition_variable driver_cv_;
-  bool driver_woken_ = false;
-  static constexpr int64_t kArming = INT64_MIN;
-  std::atomic<int64_t> armed_ns_{kArming};
+  // The driver's sleep: a timerfd (CLOCK_MONOTONIC, absolute) set to
+  // armed_ns_, both changed only with run_mutex_ held.
+  int timer_fd_ = -1;
+  static constexpr int64_t kUnarmed = INT64_MIN;
+  int64_t armed_ns_ = kUnarmed;
   std::exception_ptr error_;
-  std::atomic<int64_t> by_driver_{0}, by_middleware_{0}, driver_rearmed_{0}, middleware_threads_{0};
+  std::atomic<int64_t> by_driver_{0}, by_middleware_{0}, driver_rearmed_{0}, driver_idle_wakeups_{0},
+      middleware_threads_{0};
   std::function<void()> thread_setup_;
 };
 

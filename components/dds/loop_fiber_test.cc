@@ -158,14 +158,53 @@ void a_step_on_the_receive_thread_then_sleep(LoopFiber& fiber, std::chrono::mill
   EXPECT_GE(woke, release - sleep_before_release);
 }
 
-TEST(LoopFiber, TheDriverIsWokenToReArmOnlyWhenTheLoopWantsItSooner) {
+TEST(LoopFiber, TheDriversTimerIsMovedSoonerInPlaceWithoutWakingIt) {
   LoopFiber same;
   a_step_on_the_receive_thread_then_sleep(same, 0ms);
   EXPECT_EQ(same.resumes().by_middleware, 1);
   EXPECT_EQ(same.resumes().driver_rearmed, 0) << "the loop sleeps until the time the driver sleeps until";
+  EXPECT_EQ(same.resumes().driver_idle_wakeups, 0);
   LoopFiber sooner;
   a_step_on_the_receive_thread_then_sleep(sooner, 150ms);
   EXPECT_EQ(sooner.resumes().driver_rearmed, 1);
+  EXPECT_EQ(sooner.resumes().driver_idle_wakeups, 0) << "the driver woke once, at the sooner time, and ran the loop";
+}
+
+// realtime.wake: input - the receive thread runs step k mid-period and the
+// loop waits for the input of k+1 until the next deadline, 2 ms on, never
+// sleeping until a release. The driver's timer, armed at step k's deadline,
+// is moved to the next one in place: the driver is not woken every period
+// only to sleep again (with a condition variable it was: once a step).
+TEST(LoopFiber, ALoopThatMovesItsDeadlineOnWhileTheReceiveThreadRunsItDoesNotWakeTheDriver) {
+  constexpr int kSteps = 25;
+  constexpr auto kPeriod = 2ms;
+  LoopFiber fiber;
+  const auto start = SteadyClock::now() + 5ms;
+  std::atomic<int> waiting_for{-1};
+  std::thread arriving;
+  int on_receive_thread = 0;
+  const std::thread::id driver = std::this_thread::get_id();
+  fiber.run([&] {
+    arriving = std::thread([&] {
+      for (int k = 0; k < kSteps; ++k) {
+        while (waiting_for.load() < k) std::this_thread::sleep_for(50us);
+        std::this_thread::sleep_until(start + k * kPeriod + kPeriod / 2);  // mid-period
+        fiber.samples_arrived();
+      }
+    });
+    for (int k = 0; k < kSteps; ++k) {
+      waiting_for.store(k);
+      fiber.wait_for_samples(start + (k + 1) * kPeriod);  // the step's deadline
+      on_receive_thread += current_thread() != driver ? 1 : 0;
+    }
+    return RunOutcome{};
+  });
+  arriving.join();
+  const LoopFiber::Resumes r = fiber.resumes();
+  // A sample delayed past its deadline (a loaded machine) is taken by the
+  // driver at the deadline instead: that is a resume, not an idle wake-up.
+  EXPECT_GE(on_receive_thread, kSteps / 2) << "the steps ran on the arriving thread";
+  EXPECT_LE(r.driver_idle_wakeups, 2) << "the driver was woken at deadlines the loop had moved on from";
 }
 
 // The setup (the process's real-time scheduling) runs once on each thread

@@ -61,6 +61,7 @@ struct RealtimeSection {
   bool required = false;
   int64_t offset_us = 0;
   int64_t delayed_wait_us = 0;
+  std::string wake = "input";
   template <class V>
   void visit(V& v) {
     v("overrun", overrun, one_of({"publish", "hold", "fail_safe", "abort"}));
@@ -73,6 +74,7 @@ struct RealtimeSection {
     if (!writing || required) v("required", required);
     if (!writing || offset_us != 0) v("offset_us", offset_us, int_between(0, 1000000));
     if (!writing || delayed_wait_us != 0) v("delayed_wait_us", delayed_wait_us, int_between(0, 1000000));
+    if (!writing || wake != "input") v("wake", wake, one_of({"input", "release"}));
   }
   static Check<std::vector<int64_t>> cpu_list() {
     return [](const std::vector<int64_t>& cpus) {
@@ -94,6 +96,7 @@ struct RealtimeSection {
     p.required = required;
     p.offset_us = offset_us;
     p.delayed_wait_us = delayed_wait_us;
+    p.wake = wake == "release" ? RealtimePolicy::Wake::kRelease : RealtimePolicy::Wake::kInput;
     return p;
   }
   static RealtimeSection of(const RealtimePolicy& p) {
@@ -109,6 +112,7 @@ struct RealtimeSection {
     s.required = p.required;
     s.offset_us = p.offset_us;
     s.delayed_wait_us = p.delayed_wait_us;
+    s.wake = p.wake == RealtimePolicy::Wake::kRelease ? "release" : "input";
     return s;
   }
 };

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include <thread>
 
 #include "runtime/step.h"
@@ -73,15 +75,34 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
     t.input_age_us.reserve(static_cast<std::size_t>(steps / node.scheduled.every + 1));
   }
   RealtimeMode mode(options, identity_.period_ns, timing);
+  const bool woken_by_input = first_node_waits_for_a_remote_input(options);
   return transport_.drive([&] {
     return run_steps(
         steps, mode,
         [&](int64_t k) {
           mode.release(k);
-          transport_.sleep_until(mode.release_time());  // absolute: no drift
+          if (!woken_by_input) transport_.sleep_until(mode.release_time());  // absolute: no drift
         },
         stop);
   });
+}
+
+bool Executor::first_node_waits_for_a_remote_input(const RealtimeOptions& options) const {
+  if (nodes_.empty() || nodes_.front().scheduled.every != 1) return false;
+  const GraphNode& first = nodes_.front();
+  const auto policy = options.policies.find(first.component().name());
+  const RealtimePolicy p = policy == options.policies.end() ? RealtimePolicy{} : policy->second;
+  if (p.wake != RealtimePolicy::Wake::kInput || p.offset_us != 0) return false;
+  // Same step, every step (a slower producer's sample of an earlier step would
+  // be there already: the step would run before its release), from another
+  // process (a producer here runs after the release, in this loop).
+  for (const WiredInput& in : first.inputs) {
+    if (in.port->delay() != Delay::kSameStep || in.producer_every != 1) continue;
+    const bool here = std::any_of(nodes_.begin(), nodes_.end(),
+                                  [&](const GraphNode& n) { return n.component().name() == in.producer; });
+    if (!here) return true;
+  }
+  return false;
 }
 
 bool Executor::attach_delivery_fault(const std::string& component, const std::string& port, const std::string& fault,

@@ -44,7 +44,9 @@ class Executor {
   // monotonic clock (absolute deadlines, no drift). Delayed inputs never wait
   // (the newest sample is held); same-step inputs wait until the component's
   // deadline at most. Late inputs, overruns and stale inputs are counted in
-  // `timing` and handled by each component's RealtimePolicy.
+  // `timing` and handled by each component's RealtimePolicy. A process whose
+  // first component waits for a same-step sample of another process skips
+  // the sleep until the release (RealtimePolicy::wake).
   RunOutcome run_realtime(int64_t steps, const RealtimeOptions& options,
                           std::map<std::string, ComponentTiming>& timing, const std::atomic<bool>* stop = nullptr);
 
@@ -67,6 +69,8 @@ class Executor {
  private:
   template <class Mode, class Release>
   RunOutcome run_steps(int64_t steps, Mode& mode, const Release& release, const std::atomic<bool>* stop);
+  // realtime.wake: input applies: the step's first wait is for another process's sample of the step.
+  bool first_node_waits_for_a_remote_input(const RealtimeOptions& options) const;
 
   std::vector<GraphNode> nodes_;  // in execution order
   RunIdentity identity_;

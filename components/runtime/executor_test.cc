@@ -160,6 +160,11 @@ class OneRemoteTopicTransport final : public Transport {
   std::shared_ptr<Channel> open_channel(const std::string& topic, const TopicType& type) override {
     return topic == topic_ ? remote_ : local_.open_channel(topic, type);
   }
+  void sleep_until(SteadyClock::time_point t) override {
+    ++sleeps;
+    Transport::sleep_until(t);
+  }
+  int64_t sleeps = 0;  // the loop's sleeps until a release
 
  private:
   std::string topic_;
@@ -228,6 +233,34 @@ TEST(ExecutorRealtime, AMissedFirstStepDoesNotDeadlockALoopClosedByADelayedEdge)
   EXPECT_EQ(controller[0], 2.5);
   EXPECT_EQ(controller[1], 5.0);
   EXPECT_EQ(timing["observer"].deadline_misses, 4) << "3 steps without a measurement, 1 without a command";
+}
+
+// realtime.wake: a process whose first component waits for another
+// process's sample of the step anyway goes straight to that wait (input, the
+// default); with wake: release, a release offset, or only a delayed input
+// (the plant: nothing else would pace it) it sleeps until each release.
+TEST(ExecutorRealtime, AProcessWokenByItsFirstInputDoesNotSleepUntilItsReleases) {
+  auto sleeps = [](Delay delay, RealtimePolicy policy) {
+    std::vector<std::unique_ptr<Component>> cs;
+    cs.push_back(std::make_unique<Adder>("sensor", "state", delay, "measurement"));
+    cs.push_back(std::make_unique<Adder>("observer", "measurement", Delay::kSameStep, "estimate"));
+    RealtimeOptions options;
+    options.start = SteadyClock::now();
+    options.policies["sensor"] = policy;
+    OneRemoteTopicTransport t("state", std::make_shared<FirstStepsMissingChannel>(0));
+    Executor ex(chain(std::move(cs)), t, {0, 0, 1'000'000}, {{"state", RemoteProducer{"plant", 1}}});
+    std::map<std::string, ComponentTiming> timing;
+    EXPECT_TRUE(ex.run_realtime(10, options, timing).completed());
+    EXPECT_EQ(static_cast<Adder*>(ex.find("observer"))->seen_.size(), 10u);
+    return t.sleeps;
+  };
+  RealtimePolicy by_input, by_release, offset;
+  by_release.wake = RealtimePolicy::Wake::kRelease;
+  offset.offset_us = 100;
+  EXPECT_EQ(sleeps(Delay::kSameStep, by_input), 0) << "the wait for the state paces each step";
+  EXPECT_EQ(sleeps(Delay::kSameStep, by_release), 10);
+  EXPECT_EQ(sleeps(Delay::kSameStep, offset), 10) << "an offset asks for the release";
+  EXPECT_EQ(sleeps(Delay::kDelayed, by_input), 10) << "a delayed input does not wait: the release paces the step";
 }
 
 // A remote topic whose sample of step j arrives `lateness` after the release

@@ -34,6 +34,16 @@ struct RealtimePolicy {
   // the chain may deliver a little late; 0: not at all - the sample it has
   // at the release is used, and a late one is held for a whole period.
   int64_t delayed_wait_us = 0;
+  // What wakes the process for a step (sbw launch; the first component of
+  // the process in execution order decides). input: when that component
+  // waits for a same-step input of the step from another process anyway -
+  // every step, from a producer at the same rate - the process goes
+  // straight to that wait instead of sleeping until its release first: the
+  // sample cannot come before the producer's release, which is ours, so
+  // nothing runs sooner, and the process is not woken at its release only
+  // to wait again. release: always sleep until the release (t0 + k T +
+  // offset). A non-zero offset_us keeps the release.
+  enum class Wake { kRelease, kInput } wake = Wake::kInput;
 };
 
 struct RealtimeOptions {

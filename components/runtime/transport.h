@@ -54,8 +54,10 @@ struct TransportStats {
   // that received a sample, and by the loop thread (-1: not a fiber).
   int64_t loop_resumes_on_receive = -1;
   int64_t loop_resumes_on_loop_thread = -1;
-  // ... and how often a receive thread that ran it woke the loop thread to re-arm its timer.
+  // ... how often a receive thread that ran it moved the loop thread's timer sooner (no wake-up),
   int64_t loop_thread_rearmed = -1;
+  // ... and how often the loop thread woke to find nothing to do (a wake-up spent for nothing).
+  int64_t loop_thread_idle_wakeups = -1;
   // ... and how many threads other than the loop thread ran it.
   int64_t loop_receive_threads = -1;
   // Writes that blocked until readers acknowledged, over all data writers,
