@@ -246,9 +246,12 @@ def pipe_chain(build, seconds, hops=5):
 def late_torques(out, steps):
     """What precedes a real-time divergence (docs/distributed.md): the share of steps whose applied
     torque (tau_motor of step k) is not the fault injector's u of step k-1 - a torque applied one or
-    more periods late - over the run and over its last 100 steps. Exact with dds.observers: after_run
-    (every producer's own samples); a live recorder's rows can be its own held samples too. None
-    without a CSV recording."""
+    more periods late - over the run and over its last 100 steps. With dds.observers: after_run (every
+    producer's own samples) a lower bound: a late torque equal to the one before it (the fault
+    injector held a late command, so its u of k-1 repeats its u of k-2) reads as on time; the
+    plant's deadline_misses is the exact count (docs/distributed.md, "The loop thread's wake-up at
+    each release"). A live recorder's rows can be its own held samples too. None without a CSV
+    recording."""
     path = os.path.join(out, "recording.csv")
     if not os.path.exists(path):
         return None
