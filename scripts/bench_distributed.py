@@ -35,10 +35,12 @@ run on the others' logs after the run), side by side in one table.
    2 threads, with and without SCHED_FIFO: p99 and max wake-up latency, so
    the loop's figures can be told from the machine's noise; again without
    SCHED_FIFO at the end, since a shared host's noise changes within an
-   invocation. And a floor of the loop's own shape: a chain of 5 processes
-   passing a byte over pipes, released at 1 kHz (tests/bench/pipe_chain.cc),
-   whose periods missed (the byte not back by the next release) are what a
-   chain of wake-ups costs on this machine without any middleware.
+   invocation. And floors of the loops' own shapes: a chain of 5 processes
+   (the seven-process loop's hops) and one of 2 (paper-hil.yaml's: rig ->
+   ecu -> rig) passing a byte over pipes, released at 1 kHz
+   (tests/bench/pipe_chain.cc), whose periods missed (the byte not back by
+   the next release) are what a chain of wake-ups costs on this machine
+   without any middleware.
 
 Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
        [--lockstep-seconds 10] [--cyclictest-seconds 20] [--no-fifo]
@@ -353,7 +355,10 @@ def print_table(results, args):
     pipe = r["pipe"]
     print("| machine: pipe round trip, 2 processes | %s |" % " | ".join(
         ["p50 %.1f us, mean %.1f us, p99 %.1f us" % (pipe["p50_us"], pipe["mean_us"], pipe["p99_us"])] * len(impls)))
-    for key, when in (("pipe_chain", ""), ("pipe_chain_at_end", ", at the end of the invocation")):
+    for key, when in (("pipe_chain", " (the seven-process loop's 5 hops)"),
+                      ("pipe_chain_at_end", " (5 hops), at the end of the invocation"),
+                      ("pipe_chain_2", " (the three-process loop's 2 hops: rig -> ecu -> rig)"),
+                      ("pipe_chain_2_at_end", " (2 hops), at the end of the invocation")):
         if key in r:
             pc = r[key]
             print("| machine: a chain of %d processes over pipes at 1 kHz%s | %s |" % (pc["hops"], when, " | ".join(
@@ -468,22 +473,24 @@ def main():
     results = {}
 
     print("0/4 the machine: cyclictest at 1 kHz, %d s, without and with SCHED_FIFO; a pipe round trip; "
-          "a chain of 5 processes over pipes at 1 kHz"
+          "chains of 5 and 2 processes over pipes at 1 kHz"
           % args.cyclictest_seconds)
     results["cyclictest"] = {"other": cyclictest(args.cyclictest_seconds, False),
                              "fifo": cyclictest(args.cyclictest_seconds, True)}
     results["pipe"] = pipe_round_trip(args.build)
     results["pipe_chain"] = pipe_chain(args.build, args.cyclictest_seconds)
+    results["pipe_chain_2"] = pipe_chain(args.build, args.cyclictest_seconds, hops=2)
     results["ddsperf"] = ddsperf_round_trip(5)
     for i, variant in enumerate(VARIANTS):  # domains 90-99, 80-89, ...: never run beside the tests
         results[variant] = measure(sbw, work, variant, args, range(90 - 10 * i, 100 - 10 * i))
     # The machine once more at the end: a shared host's noise changes within
     # the invocation (2026-12-18: 7 % of wake-ups later than 500 us at the
     # start, 0.6 % ten minutes later), so the loop's rows are bracketed.
-    print("5/4 the machine again: cyclictest at 1 kHz, %d s, without SCHED_FIFO; the pipe chain"
+    print("5/4 the machine again: cyclictest at 1 kHz, %d s, without SCHED_FIFO; the pipe chains"
           % args.cyclictest_seconds)
     results["cyclictest"]["other_at_end"] = cyclictest(args.cyclictest_seconds, False)
     results["pipe_chain_at_end"] = pipe_chain(args.build, args.cyclictest_seconds)
+    results["pipe_chain_2_at_end"] = pipe_chain(args.build, args.cyclictest_seconds, hops=2)
     print_table(results, args)
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:

@@ -146,6 +146,8 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
             offset_us = std::min(offset_us, c->realtime.offset_us);
           }
           if (!after_run) rt.start += std::chrono::microseconds(offset_us);
+          for (const TopicRoute& r : assignment.plan.routes)
+            if (r.local_producer && !r.remote_readers.empty()) rt.topics_read_elsewhere.insert(r.topic);
           outcome = executor.run_realtime(steps, rt, timing, options.stop);
           if (after_run) timing.clear();  // the replay's own timing says nothing about the run
         } else {

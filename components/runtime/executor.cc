@@ -27,7 +27,8 @@ Component* Executor::find(const std::string& name) const {
 }
 
 template <class Mode, class Release>
-RunOutcome Executor::run_steps(int64_t steps, Mode& mode, const Release& release, const std::atomic<bool>* stop) {
+RunOutcome Executor::run_steps(int64_t steps, const std::vector<GraphNode*>& order, Mode& mode, const Release& release,
+                               const std::atomic<bool>* stop) {
   for (RunObserver* o : observers_) o->run_started(steps);
   RunOutcome outcome;
   for (int64_t k = 0; k < steps; ++k) {
@@ -43,8 +44,8 @@ RunOutcome Executor::run_steps(int64_t steps, Mode& mode, const Release& release
     }
     release(k);
     bool ok = true;
-    for (GraphNode& node : nodes_)
-      if (!(ok = step_once(node, k, identity_.period_ns, mode, outcome))) break;
+    for (GraphNode* node : order)
+      if (!(ok = step_once(*node, k, identity_.period_ns, mode, outcome))) break;
     if (!ok) break;
     outcome.steps_completed = k + 1;
     transport_.after_step(k);
@@ -63,7 +64,9 @@ RunOutcome Executor::run_steps(int64_t steps, Mode& mode, const Release& release
 
 RunOutcome Executor::run(int64_t steps, const std::atomic<bool>* stop) {
   LockstepMode mode;
-  return transport_.drive([&] { return run_steps(steps, mode, [](int64_t) {}, stop); });
+  std::vector<GraphNode*> order;
+  for (GraphNode& node : nodes_) order.push_back(&node);
+  return transport_.drive([&] { return run_steps(steps, order, mode, [](int64_t) {}, stop); });
 }
 
 RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
@@ -75,10 +78,11 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
     t.input_age_us.reserve(static_cast<std::size_t>(steps / node.scheduled.every + 1));
   }
   RealtimeMode mode(options, identity_.period_ns, timing);
-  const bool woken_by_input = first_node_waits_for_a_remote_input(options);
+  const std::vector<GraphNode*> order = realtime_order(options);
+  const bool woken_by_input = !order.empty() && waits_for_a_remote_input(*order.front(), options);
   return transport_.drive([&] {
     return run_steps(
-        steps, mode,
+        steps, order, mode,
         [&](int64_t k) {
           mode.release(k);
           if (!woken_by_input) transport_.sleep_until(mode.release_time());  // absolute: no drift
@@ -87,22 +91,65 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
   });
 }
 
-bool Executor::first_node_waits_for_a_remote_input(const RealtimeOptions& options) const {
-  if (nodes_.empty() || nodes_.front().scheduled.every != 1) return false;
-  const GraphNode& first = nodes_.front();
-  const auto policy = options.policies.find(first.component().name());
-  const RealtimePolicy p = policy == options.policies.end() ? RealtimePolicy{} : policy->second;
-  if (p.wake != RealtimePolicy::Wake::kInput || p.offset_us != 0) return false;
+namespace {
+
+RealtimePolicy policy_of(const GraphNode& node, const RealtimeOptions& options) {
+  const auto p = options.policies.find(node.component().name());
+  return p == options.policies.end() ? RealtimePolicy{} : p->second;
+}
+
+bool wakes_by_input(const GraphNode& node, const RealtimeOptions& options) {
+  const RealtimePolicy p = policy_of(node, options);
+  return p.wake == RealtimePolicy::Wake::kInput && p.offset_us == 0;
+}
+
+bool reads_from(const GraphNode& reader, const GraphNode& producer) {
+  return std::any_of(reader.inputs.begin(), reader.inputs.end(),
+                     [&](const WiredInput& in) { return in.producer == producer.component().name(); });
+}
+
+bool read_elsewhere(const GraphNode& node, const RealtimeOptions& options) {
+  const std::vector<OutputPortBase*>& outs = node.component().outputs();
+  return std::any_of(outs.begin(), outs.end(),
+                     [&](const OutputPortBase* out) { return options.topics_read_elsewhere.count(out->topic()) > 0; });
+}
+
+}  // namespace
+
+bool Executor::waits_for_a_remote_input(const GraphNode& node, const RealtimeOptions& options) const {
+  if (node.scheduled.every != 1 || !wakes_by_input(node, options)) return false;
   // Same step, every step (a slower producer's sample of an earlier step would
   // be there already: the step would run before its release), from another
   // process (a producer here runs after the release, in this loop).
-  for (const WiredInput& in : first.inputs) {
+  for (const WiredInput& in : node.inputs) {
     if (in.port->delay() != Delay::kSameStep || in.producer_every != 1) continue;
     const bool here = std::any_of(nodes_.begin(), nodes_.end(),
                                   [&](const GraphNode& n) { return n.component().name() == in.producer; });
     if (!here) return true;
   }
   return false;
+}
+
+std::vector<GraphNode*> Executor::realtime_order(const RealtimeOptions& options) {
+  std::vector<GraphNode*> order;
+  for (GraphNode& node : nodes_) order.push_back(&node);
+  // The first component that waits for another process's sample of the step
+  // may go first if it reads nothing from the ones ahead of it and they are
+  // free to step later in the period: they wake by input too, and no live
+  // process elsewhere reads them (one that did could be the sample's own
+  // producer, waiting for them: a deadlock until the timeout). Their inputs
+  // and outputs are the same in any order; only when in the period they run
+  // changes. The ECU of paper-hil.yaml (reference, observer, ...) is then
+  // woken by the measurement instead of at each release for the reference.
+  for (std::size_t j = 0; j < order.size(); ++j) {
+    if (!waits_for_a_remote_input(*order[j], options)) continue;
+    for (std::size_t i = 0; i < j; ++i)
+      if (reads_from(*order[j], *order[i]) || !wakes_by_input(*order[i], options) || read_elsewhere(*order[i], options))
+        return order;
+    std::rotate(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(j), order.begin() + static_cast<std::ptrdiff_t>(j) + 1);
+    break;
+  }
+  return order;
 }
 
 bool Executor::attach_delivery_fault(const std::string& component, const std::string& port, const std::string& fault,

@@ -46,7 +46,8 @@ class Executor {
   // deadline at most. Late inputs, overruns and stale inputs are counted in
   // `timing` and handled by each component's RealtimePolicy. A process whose
   // first component waits for a same-step sample of another process skips
-  // the sleep until the release (RealtimePolicy::wake).
+  // the sleep until the release (RealtimePolicy::wake); such a component
+  // goes first when the ones ahead of it allow (realtime_order).
   RunOutcome run_realtime(int64_t steps, const RealtimeOptions& options,
                           std::map<std::string, ComponentTiming>& timing, const std::atomic<bool>* stop = nullptr);
 
@@ -68,9 +69,14 @@ class Executor {
 
  private:
   template <class Mode, class Release>
-  RunOutcome run_steps(int64_t steps, Mode& mode, const Release& release, const std::atomic<bool>* stop);
-  // realtime.wake: input applies: the step's first wait is for another process's sample of the step.
-  bool first_node_waits_for_a_remote_input(const RealtimeOptions& options) const;
+  RunOutcome run_steps(int64_t steps, const std::vector<GraphNode*>& order, Mode& mode, const Release& release,
+                       const std::atomic<bool>* stop);
+  // realtime.wake: input applies to `node`: its step waits for another process's sample of the step.
+  bool waits_for_a_remote_input(const GraphNode& node, const RealtimeOptions& options) const;
+  // The order steps run in, in real time: execution order, or with the first
+  // component that waits for another process's sample moved ahead of those it
+  // does not depend on (realtime.wake: input).
+  std::vector<GraphNode*> realtime_order(const RealtimeOptions& options);
 
   std::vector<GraphNode> nodes_;  // in execution order
   RunIdentity identity_;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
 #include <thread>
 
 #include "runtime/config.h"
@@ -261,6 +262,87 @@ TEST(ExecutorRealtime, AProcessWokenByItsFirstInputDoesNotSleepUntilItsReleases)
   EXPECT_EQ(sleeps(Delay::kSameStep, by_release), 10);
   EXPECT_EQ(sleeps(Delay::kSameStep, offset), 10) << "an offset asks for the release";
   EXPECT_EQ(sleeps(Delay::kDelayed, by_input), 10) << "a delayed input does not wait: the release paces the step";
+}
+
+// out = the sum of its inputs (same step) + 1, or 100 k + 1 without inputs;
+// writes its name to `log` at each step.
+class LoggingSum final : public Component {
+ public:
+  LoggingSum(std::string name, const std::vector<std::string>& in_topics, const std::string& out_topic,
+             std::vector<std::string>* log)
+      : Component(std::move(name)), log_(log) {
+    for (std::size_t i = 0; i < in_topics.size(); ++i) {
+      ins_.push_back(&declare_input<msg::Measurement>("in" + std::to_string(i), Delay::kSameStep));
+      ins_.back()->set_topic(in_topics[i]);
+    }
+    out_.set_topic(out_topic);
+  }
+  StepStatus step(const StepContext& ctx) override {
+    double y = ins_.empty() ? 100.0 * static_cast<double>(ctx.step) : 0.0;
+    for (InputPort<msg::Measurement>* in : ins_) y += in->get().y();
+    out_.sample().y(y + 1.0);
+    seen_.push_back(y + 1.0);
+    log_->push_back(name());
+    return StepStatus::ok();
+  }
+  void reset() override { seen_.clear(); }
+  std::vector<double> seen_;
+
+ private:
+  std::vector<std::string>* log_;
+  std::vector<InputPort<msg::Measurement>*> ins_;
+  OutputPort<msg::Measurement>& out_ = declare_output<msg::Measurement>("out");
+};
+
+// The ECU of paper-hil.yaml: reference (no inputs), observer (waits for the
+// remote measurement), controller (both). In real time the observer steps
+// first, so the process is woken by the measurement rather than at each
+// release for the reference - unless the observer reads the reference, or
+// another process does (it could be the measurement's own producer).
+TEST(ExecutorRealtime, AComponentThatWaitsForAnotherProcessStepsFirstWhenThoseAheadOfItAllow) {
+  struct Result {
+    int64_t sleeps = 0;
+    std::vector<std::string> step_0;
+    std::vector<double> controller;
+  };
+  auto run = [](bool observer_reads_reference, const std::set<std::string>& read_elsewhere) {
+    std::vector<std::string> log;
+    std::vector<std::unique_ptr<Component>> cs;
+    cs.push_back(std::make_unique<LoggingSum>("reference", std::vector<std::string>{}, "y_d", &log));
+    cs.push_back(std::make_unique<LoggingSum>(
+        "observer", observer_reads_reference ? std::vector<std::string>{"state", "y_d"} : std::vector<std::string>{"state"},
+        "estimate", &log));
+    cs.push_back(std::make_unique<LoggingSum>("controller", std::vector<std::string>{"y_d", "estimate"}, "u", &log));
+    OneRemoteTopicTransport t("state", std::make_shared<FirstStepsMissingChannel>(0));
+    Executor ex(chain(std::move(cs)), t, {0, 0, 1'000'000}, {{"state", RemoteProducer{"rig", 1}}});
+    EXPECT_EQ(ex.order(), (std::vector<std::string>{"reference", "observer", "controller"})) << "execution order";
+    RealtimeOptions options;
+    options.start = SteadyClock::now();
+    options.topics_read_elsewhere = read_elsewhere;
+    std::map<std::string, ComponentTiming> timing;
+    EXPECT_TRUE(ex.run_realtime(10, options, timing).completed());
+    EXPECT_EQ(timing["controller"].deadline_misses, 0);
+    Result r;
+    r.sleeps = t.sleeps;
+    r.step_0.assign(log.begin(), log.begin() + std::min<std::ptrdiff_t>(3, static_cast<std::ptrdiff_t>(log.size())));
+    r.controller = static_cast<LoggingSum*>(ex.find("controller"))->seen_;
+    return r;
+  };
+  const Result moved = run(false, {});
+  EXPECT_EQ(moved.sleeps, 0) << "woken by the measurement";
+  EXPECT_EQ(moved.step_0, (std::vector<std::string>{"observer", "reference", "controller"}));
+  ASSERT_EQ(moved.controller.size(), 10u);
+  for (std::size_t k = 0; k < 10; ++k)  // y_d + estimate + 1 = (100 k + 1) + (0.5 + 1) + 1
+    EXPECT_EQ(moved.controller[k], 100.0 * static_cast<double>(k) + 3.5) << "step " << k;
+
+  const Result read_by_another_process = run(false, {"y_d"});
+  EXPECT_EQ(read_by_another_process.sleeps, 10);
+  EXPECT_EQ(read_by_another_process.step_0, (std::vector<std::string>{"reference", "observer", "controller"}));
+  EXPECT_EQ(read_by_another_process.controller, moved.controller) << "the same values in either order";
+
+  const Result dependent = run(true, {});
+  EXPECT_EQ(dependent.sleeps, 10) << "the observer needs the reference's step first";
+  EXPECT_EQ(dependent.step_0, (std::vector<std::string>{"reference", "observer", "controller"}));
 }
 
 // A remote topic whose sample of step j arrives `lateness` after the release

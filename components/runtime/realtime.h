@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -42,13 +43,18 @@ struct RealtimePolicy {
   // sample cannot come before the producer's release, which is ours, so
   // nothing runs sooner, and the process is not woken at its release only
   // to wait again. release: always sleep until the release (t0 + k T +
-  // offset). A non-zero offset_us keeps the release.
+  // offset). A non-zero offset_us keeps the release. The first component
+  // that waits so steps first when those ahead of it allow
+  // (Executor::realtime_order): the ECU's observer before its reference.
   enum class Wake { kRelease, kInput } wake = Wake::kInput;
 };
 
 struct RealtimeOptions {
   std::chrono::steady_clock::time_point start;      // release time of step 0
   std::map<std::string, RealtimePolicy> policies;   // by component name (absent: defaults)
+  // This process's topics that a live process elsewhere reads (sbw launch):
+  // their producers step at their place in the order (Executor::realtime_order).
+  std::set<std::string> topics_read_elsewhere;
 };
 
 // Per-component real-time measurements.
