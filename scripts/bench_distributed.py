@@ -4,7 +4,9 @@
 Sections 1-4 run once per variant (VARIANTS: Fast DDS, Cyclone DDS -
 dds.implementation -, Cyclone DDS with dds.step_on_receive off, and Cyclone
 DDS with dds.observers: after_run - the recorder's process off the network,
-run on the others' logs after the run), side by side in one table.
+run on the others' logs after the run -, and that again with the plant's
+realtime.cpu_dma_latency_us: 0, which keeps the host's idle CPUs polling
+while it runs), side by side in one table.
 
 1. DDS ping-pong between two processes (deployment/pingpong-dds.yaml): one
    lockstep step = one round trip = 2 hops, so one-way latency = step / 2;
@@ -33,7 +35,10 @@ run on the others' logs after the run), side by side in one table.
    every user thread, SCHED_FIFO ones too).
 0. First, the machine's own limit: cyclictest (Debian rt-tests) at 1 kHz,
    2 threads, with and without SCHED_FIFO: p99 and max wake-up latency, so
-   the loop's figures can be told from the machine's noise; again without
+   the loop's figures can be told from the machine's noise - under the
+   host's own idle policy (--laptop), as the loop runs, and once with idle
+   CPUs polling (cyclictest's default; a pipe round trip too), the machine
+   the last variant asks for; again without
    SCHED_FIFO at the end, since a shared host's noise changes within an
    invocation. And floors of the loops' own shapes: a chain of 5 processes
    (the seven-process loop's hops) and one of 2 (paper-hil.yaml's: rig ->
@@ -52,6 +57,7 @@ import csv
 import json
 import os
 import resource
+import struct
 import subprocess
 import sys
 import tempfile
@@ -82,10 +88,17 @@ def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=T
     return summary
 
 
-def cyclictest(seconds, fifo):
-    """Wake-up latency at 1 kHz (2 threads): p99 and max in us, from cyclictest's histogram."""
+def cyclictest(seconds, fifo, idle_polls=False):
+    """Wake-up latency at 1 kHz (2 threads): p99 and max in us, from cyclictest's histogram.
+
+    cyclictest by default holds /dev/cpu_dma_latency at 0 while it runs (an idle CPU polls instead of
+    halting, where the cpuidle driver honours the request); --laptop leaves the host's idle policy, the
+    one the loop runs under unless its deployment asks (realtime.cpu_dma_latency_us). idle_polls: the
+    default, for the row beside the loop's variant that asks."""
     cmd = ["cyclictest", "-q", "-m", "-t2", "-i1000", "-D%d" % seconds, "-h2000"]
     cmd += ["-p80"] if fifo else ["-p0"]
+    if not idle_polls:
+        cmd += ["--laptop"]
     print("  $", " ".join(cmd), flush=True)
     try:
         out = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, check=True).stdout
@@ -228,11 +241,38 @@ def after_run_seconds(summary):
     return sum(p["wall_seconds"] for p in summary["processes"] if p.get("after_run"))
 
 
-def pipe_round_trip(build):
-    """The machine's floor: a pipe round trip between two processes (tests/bench/pipe_pingpong.cc)."""
-    out = subprocess.run([os.path.join(build, "bench_pipe_pingpong"), "20000"], stdout=subprocess.PIPE, text=True,
-                         check=True).stdout
-    return json.loads(out)
+class IdleCpusPoll:
+    """A PM QoS request of 0 us on /dev/cpu_dma_latency, held inside the `with` (what
+    realtime.cpu_dma_latency_us: 0 asks for a run; root). Whether it changes anything is the cpuidle
+    driver's: haltpoll honours it, no driver ("none": the idle loop halts) does not."""
+
+    def __enter__(self):
+        self.fd = os.open("/dev/cpu_dma_latency", os.O_WRONLY)
+        os.write(self.fd, struct.pack("i", 0))
+        return self
+
+    def __exit__(self, *exc):
+        os.close(self.fd)
+
+
+def cpuidle():
+    """The kernel's cpuidle driver and governor ("none" without a driver)."""
+    read = lambda name: open("/sys/devices/system/cpu/cpuidle/" + name).read().strip() \
+        if os.path.exists("/sys/devices/system/cpu/cpuidle/" + name) else "none"
+    return {"driver": read("current_driver"), "governor": read("current_governor")}
+
+
+def pipe_round_trip(build, idle_polls=False):
+    """The machine's floor: a pipe round trip between two processes (tests/bench/pipe_pingpong.cc);
+    idle_polls: with IdleCpusPoll held."""
+    cmd = [os.path.join(build, "bench_pipe_pingpong"), "20000"]
+    if not idle_polls:
+        return json.loads(subprocess.run(cmd, stdout=subprocess.PIPE, text=True, check=True).stdout)
+    try:
+        with IdleCpusPoll():
+            return json.loads(subprocess.run(cmd, stdout=subprocess.PIPE, text=True, check=True).stdout)
+    except OSError as e:
+        return {"error": str(e)}
 
 
 def pipe_chain(build, seconds, hops=5):
@@ -327,8 +367,8 @@ def measure(sbw, work, implementation, args, domains):
     if args.fifo:
         print("   [%s] 7 processes, with real-time scheduling from the deployment" % implementation)
         chain = [("plant", 50), ("sensor", 49), ("observer", 48), ("controller", 47), ("fault_injector", 46)]
-        sched = ["mode=realtime"] + impl + ["components.%s.realtime={priority: %d, lock_memory: true}" % c
-                                            for c in chain]
+        sched = ["mode=realtime"] + impl + [s for c, p in chain for s in (
+            "components.%s.realtime.priority=%d" % (c, p), "components.%s.realtime.lock_memory=true" % c)]
         rts = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
                      os.path.join(work, "rtf_" + slug), next(d), args.realtime_seconds, sched,
                      must_complete=False)
@@ -342,7 +382,11 @@ def print_table(results, args):
     print()
     print("| measurement | " + " | ".join(impls) + " |")
     print("|---|" + "---|" * len(impls))
+    idle = r.get("cpuidle", {})
+    print("| machine: cpuidle driver, governor | %s |" % " | ".join(
+        ["%s, %s" % (idle.get("driver"), idle.get("governor"))] * len(impls)))
     for name, label in (("other", "SCHED_OTHER"), ("fifo", "SCHED_FIFO 80"),
+                        ("other_idle_polls", "SCHED_OTHER, idle CPUs poll (cyclictest's default)"),
                         ("other_at_end", "SCHED_OTHER, at the end of the invocation")):
         if name not in r["cyclictest"]:
             continue
@@ -352,9 +396,11 @@ def print_table(results, args):
                 "> 2000" if c["p99_us"] is None else c["p99_us"], c["max_us"], 100 * c["later_than_500us"],
                 100 * c["later_than_1ms"], " (more than 1 % beyond the 2 ms histogram)" if c["note"] else ""))
         print("| machine: cyclictest 1 kHz, %s, 2 threads | %s |" % (label, " | ".join([text] * len(impls))))
-    pipe = r["pipe"]
-    print("| machine: pipe round trip, 2 processes | %s |" % " | ".join(
-        ["p50 %.1f us, mean %.1f us, p99 %.1f us" % (pipe["p50_us"], pipe["mean_us"], pipe["p99_us"])] * len(impls)))
+    for key, when in (("pipe", ""), ("pipe_idle_polls", ", idle CPUs poll")):
+        pipe = r[key]
+        text = ("not run: %s" % pipe["error"]) if "error" in pipe else \
+            "p50 %.1f us, mean %.1f us, p99 %.1f us" % (pipe["p50_us"], pipe["mean_us"], pipe["p99_us"])
+        print("| machine: pipe round trip, 2 processes%s | %s |" % (when, " | ".join([text] * len(impls))))
     for key, when in (("pipe_chain", " (the seven-process loop's 5 hops)"),
                       ("pipe_chain_at_end", " (5 hops), at the end of the invocation"),
                       ("pipe_chain_2", " (the three-process loop's 2 hops: rig -> ecu -> rig)"),
@@ -447,6 +493,9 @@ VARIANTS = {
     "cyclonedds": ["dds.implementation=cyclonedds"],
     "cyclonedds, step_on_receive off": ["dds.implementation=cyclonedds", "dds.step_on_receive=false"],
     "cyclonedds, observers after run": ["dds.implementation=cyclonedds", "dds.observers=after_run"],
+    # PM QoS is host-wide: one process's request (the plant's) holds every CPU out of a halt.
+    "cyclonedds, observers after run, idle CPUs poll": ["dds.implementation=cyclonedds", "dds.observers=after_run",
+                                                        "components.plant.realtime.cpu_dma_latency_us=0"],
 }
 
 
@@ -475,9 +524,12 @@ def main():
     print("0/4 the machine: cyclictest at 1 kHz, %d s, without and with SCHED_FIFO; a pipe round trip; "
           "chains of 5 and 2 processes over pipes at 1 kHz"
           % args.cyclictest_seconds)
+    results["cpuidle"] = cpuidle()
     results["cyclictest"] = {"other": cyclictest(args.cyclictest_seconds, False),
-                             "fifo": cyclictest(args.cyclictest_seconds, True)}
+                             "fifo": cyclictest(args.cyclictest_seconds, True),
+                             "other_idle_polls": cyclictest(args.cyclictest_seconds, False, idle_polls=True)}
     results["pipe"] = pipe_round_trip(args.build)
+    results["pipe_idle_polls"] = pipe_round_trip(args.build, idle_polls=True)
     results["pipe_chain"] = pipe_chain(args.build, args.cyclictest_seconds)
     results["pipe_chain_2"] = pipe_chain(args.build, args.cyclictest_seconds, hops=2)
     results["ddsperf"] = ddsperf_round_trip(5)

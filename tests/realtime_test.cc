@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -259,13 +260,29 @@ int64_t locked_kb(pid_t pid) {  // VmLck of /proc/PID/status
     if (line.rfind("VmLck:", 0) == 0) return std::stoll(line.substr(6));
   return -1;
 }
+bool holds_open(pid_t pid, const std::string& file) {  // a link in /proc/PID/fd points to `file`
+  std::error_code ec;
+  for (const auto& fd : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
+    std::error_code link_ec;
+    if (std::filesystem::read_symlink(fd.path(), link_ec) == file) return true;
+  }
+  return false;
+}
+int32_t host_cpu_latency_us() {  // the PM QoS value in force: the smallest request on the host
+  std::ifstream in("/dev/cpu_dma_latency", std::ios::binary);
+  int32_t value = -1;
+  in.read(reinterpret_cast<char*>(&value), sizeof value);
+  return in ? value : -1;
+}
 
 // Scheduling from the deployment (issue 13): the controller's process gets
 // SCHED_FIFO 30 on CPU 1 with its memory locked - on the threads that run
 // its steps only: the loop thread and, with dds.step_on_receive (the
 // default), the receive threads that ran a step; its other DDS threads stay
 // SCHED_OTHER (priorities designed, not inherited) - and a component without
-// settings keeps the default. Both DDS implementations. Needs root (CI is).
+// settings keeps the default. The controller's cpu_dma_latency_us: 0 is a
+// PM QoS request its process holds open for the run (and reports), the
+// observer's holds none. Both DDS implementations. Needs root (CI is).
 TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
   if (geteuid() != 0) GTEST_SKIP() << "needs CAP_SYS_NICE and CAP_IPC_LOCK (root)";
   for (const auto& [implementation, domain] : {std::pair{"fastdds", "49"}, std::pair{"cyclonedds", "13"}}) {
@@ -275,7 +292,9 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
         {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
          "--domain-id", domain, "--duration", "6", "--set", "mode=realtime", "--set",
          std::string("dds.implementation=") + implementation, "--set",
-         "components.controller.realtime={priority: 30, cpus: [1], lock_memory: true, required: true}", "--quiet"},
+         "components.controller.realtime={priority: 30, cpus: [1], lock_memory: true, cpu_dma_latency_us: 0, "
+         "required: true}",
+         "--quiet"},
         dir + "/launch.log");
     wait_for_recording(dir + "/out/recording.csv");
     const auto controller = testing::find_processes({"process", "controller", "--out", dir + "/out"});
@@ -304,11 +323,17 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
     EXPECT_GT(other_threads, 2) << "the DDS threads that do not run steps keep the default";
     EXPECT_EQ(view_of(observer[0]).policy, SCHED_OTHER) << "a component without settings keeps the default";
     EXPECT_EQ(locked_kb(observer[0]), 0);
+    EXPECT_TRUE(holds_open(controller[0], "/dev/cpu_dma_latency")) << "the PM QoS request is held";
+    EXPECT_FALSE(holds_open(observer[0], "/dev/cpu_dma_latency"));
+    EXPECT_EQ(host_cpu_latency_us(), 0) << "the request in force on the host";
     const int status = testing::wait_process(launcher, 60);
     EXPECT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
     // The threads given the scheduling are the ones the process says ran its steps.
     const auto result = nlohmann::json::parse(testing::read_file(dir + "/out/processes/controller.json"));
     EXPECT_GE(result["loop_resumes"]["receive_threads"].get<int>(), fifo_receive_threads) << result["loop_resumes"];
+    EXPECT_EQ(result.value("cpu_dma_latency_us", -1), 0);
+    EXPECT_FALSE(nlohmann::json::parse(testing::read_file(dir + "/out/processes/observer.json"))
+                     .contains("cpu_dma_latency_us"));
     std::filesystem::remove_all(dir);
   }
 }

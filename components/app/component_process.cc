@@ -58,6 +58,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   double run_seconds = 0;
   ProcessCpu run_cpu;  // user and system CPU of the whole process over run_seconds
   TransportStats stats;
+  int held_cpu_latency_us = -1;  // realtime.cpu_dma_latency_us, if the request was held
   std::map<std::string, ComponentTiming> timing;
   // dds.observers: after_run: this process runs now, on the others' logs, as
   // fast as it goes; or it is on the network and logs what the after-run ones read.
@@ -108,11 +109,15 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
       status = std::make_unique<LiveStatusWriter>(options.out_dir + "/" + kProcessDir + "/" + self + ".status", timing);
       executor.add_observer(status.get());
     }
+    CpuLatencyRequest cpu_latency;  // held through the run: the host's CPUs' exit from idle
     if (realtime) {  // this (the loop) thread now: the transport's threads exist already
       const ThreadScheduling scheduling = scheduling_of(d, self);
       try {
         for (const std::string& w : apply_scheduling(scheduling, self))
           spdlog::warn("[{}] real-time scheduling not applied: {}", self, w);
+        const std::string refused = cpu_latency.hold(scheduling, self);
+        if (!refused.empty()) spdlog::warn("[{}] real-time scheduling not applied: {}", self, refused);
+        if (cpu_latency.held()) held_cpu_latency_us = scheduling.cpu_dma_latency_us;
       } catch (const std::exception& e) {
         outcome = RunOutcome::failure(FailureKind::kStartup, -1, self, e.what());
       }
@@ -180,6 +185,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   j["process"] = self;
   j["components"] = assignment.components;
   if (after_run) j["after_run"] = true;
+  if (held_cpu_latency_us >= 0) j["cpu_dma_latency_us"] = held_cpu_latency_us;
   write_outcome(j, outcome);
   j["steps_completed"] = outcome.steps_completed;
   j["rejected_samples"] = stats.rejected_samples;

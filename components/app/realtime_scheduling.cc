@@ -1,12 +1,15 @@
 #include "app/realtime_scheduling.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
@@ -22,6 +25,8 @@ ThreadScheduling scheduling_of(const Deployment& d, const std::string& process) 
         s.cpus.push_back(static_cast<int>(cpu));
     s.lock_memory |= c.realtime.lock_memory;
     s.required |= c.realtime.required;
+    const int latency = static_cast<int>(c.realtime.cpu_dma_latency_us);
+    if (latency >= 0 && (s.cpu_dma_latency_us < 0 || latency < s.cpu_dma_latency_us)) s.cpu_dma_latency_us = latency;
   }
   std::sort(s.cpus.begin(), s.cpus.end());
   return s;
@@ -49,6 +54,34 @@ std::vector<std::string> apply_scheduling(const ThreadScheduling& s, const std::
   }
   if (s.lock_memory) check(mlockall(MCL_CURRENT | MCL_FUTURE) == 0 ? 0 : errno, "mlockall");
   return refused;
+}
+
+CpuLatencyRequest::~CpuLatencyRequest() {
+  if (fd_ >= 0) close(fd_);
+}
+
+std::string CpuLatencyRequest::hold(const ThreadScheduling& s, const std::string& process) {
+  if (s.cpu_dma_latency_us < 0 || fd_ >= 0) return "";
+  const char* path = "/dev/cpu_dma_latency";
+  int error = 0;
+  const int fd = open(path, O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    error = errno;
+  } else {
+    // The kernel takes a binary 32-bit value (microseconds).
+    const int32_t value = s.cpu_dma_latency_us;
+    if (write(fd, &value, sizeof value) != static_cast<ssize_t>(sizeof value)) {
+      error = errno != 0 ? errno : EIO;
+      close(fd);
+    } else {
+      fd_ = fd;
+    }
+  }
+  if (error == 0) return "";
+  const std::string line = fmt::format("'{}': cpu_dma_latency_us {} ({}): {}{}", process, s.cpu_dma_latency_us, path,
+                                       std::strerror(error), error == EACCES || error == EPERM ? " (needs root)" : "");
+  if (s.required) throw std::runtime_error("real-time scheduling refused: " + line);
+  return line;
 }
 
 }  // namespace sbw

@@ -13,6 +13,12 @@
 // Needs CAP_SYS_NICE (FIFO, affinity outside the allowed set) and
 // CAP_IPC_LOCK or a large RLIMIT_MEMLOCK (mlockall); root has both. Without
 // the privilege: a warning, or an error if `required`.
+//
+// And for the whole host while the process runs: `cpu_dma_latency_us`, a
+// PM QoS request (CpuLatencyRequest) - the kernel keeps every CPU's exit
+// from idle within it; 0 makes an idle CPU poll rather than halt. Measured
+// on a KVM guest here: a pipe round trip 61 us without, 7 us with it
+// (docs/distributed.md, "Halted vCPUs").
 
 #include <string>
 #include <vector>
@@ -26,6 +32,7 @@ struct ThreadScheduling {
   std::vector<int> cpus;     // empty: leave the affinity alone
   bool lock_memory = false;
   bool required = false;
+  int cpu_dma_latency_us = -1;  // -1: no request; else the smallest of the process's components
   bool any() const { return priority > 0 || !cpus.empty() || lock_memory; }
 };
 
@@ -37,5 +44,22 @@ ThreadScheduling scheduling_of(const Deployment& d, const std::string& process);
 // one line per setting refused (for a warning); throws std::runtime_error
 // naming the process, the setting and the errno text if `s.required`.
 std::vector<std::string> apply_scheduling(const ThreadScheduling& s, const std::string& process);
+
+// A PM QoS request on /dev/cpu_dma_latency: held while the file is open, so
+// the kernel drops it when the object goes or the process dies, however.
+class CpuLatencyRequest {
+ public:
+  CpuLatencyRequest() = default;
+  ~CpuLatencyRequest();
+  CpuLatencyRequest(const CpuLatencyRequest&) = delete;
+  CpuLatencyRequest& operator=(const CpuLatencyRequest&) = delete;
+  // Requests s.cpu_dma_latency_us (nothing if -1). Returns "" or why it was
+  // refused (for a warning); throws std::runtime_error if s.required.
+  std::string hold(const ThreadScheduling& s, const std::string& process);
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
 
 }  // namespace sbw

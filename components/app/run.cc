@@ -55,11 +55,15 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
 
   const auto start = std::chrono::steady_clock::now();
   bool scheduled = true;
+  CpuLatencyRequest cpu_latency;  // held through the run: the host's CPUs' exit from idle
   if (d.mode == "realtime") {
     // The loop thread only (the recorder's writer thread exists already).
     try {
-      for (const std::string& w : apply_scheduling(scheduling_of(d, ""), "run"))
+      const ThreadScheduling scheduling = scheduling_of(d, "");
+      for (const std::string& w : apply_scheduling(scheduling, "run"))
         spdlog::warn("real-time scheduling not applied: {}", w);
+      const std::string refused = cpu_latency.hold(scheduling, "run");
+      if (!refused.empty()) spdlog::warn("real-time scheduling not applied: {}", refused);
     } catch (const std::exception& e) {
       report.outcome = RunOutcome::failure(FailureKind::kStartup, -1, "run", e.what());
       executor.run(0);  // finish(): close files

@@ -62,6 +62,7 @@ struct RealtimeSection {
   int64_t offset_us = 0;
   int64_t delayed_wait_us = 0;
   std::string wake = "input";
+  int64_t cpu_dma_latency_us = -1;
   template <class V>
   void visit(V& v) {
     v("overrun", overrun, one_of({"publish", "hold", "fail_safe", "abort"}));
@@ -75,6 +76,8 @@ struct RealtimeSection {
     if (!writing || offset_us != 0) v("offset_us", offset_us, int_between(0, 1000000));
     if (!writing || delayed_wait_us != 0) v("delayed_wait_us", delayed_wait_us, int_between(0, 1000000));
     if (!writing || wake != "input") v("wake", wake, one_of({"input", "release"}));
+    if (!writing || cpu_dma_latency_us != -1)
+      v("cpu_dma_latency_us", cpu_dma_latency_us, int_between(-1, 2000000000));
   }
   static Check<std::vector<int64_t>> cpu_list() {
     return [](const std::vector<int64_t>& cpus) {
@@ -97,6 +100,7 @@ struct RealtimeSection {
     p.offset_us = offset_us;
     p.delayed_wait_us = delayed_wait_us;
     p.wake = wake == "release" ? RealtimePolicy::Wake::kRelease : RealtimePolicy::Wake::kInput;
+    p.cpu_dma_latency_us = cpu_dma_latency_us;
     return p;
   }
   static RealtimeSection of(const RealtimePolicy& p) {
@@ -113,6 +117,7 @@ struct RealtimeSection {
     s.offset_us = p.offset_us;
     s.delayed_wait_us = p.delayed_wait_us;
     s.wake = p.wake == RealtimePolicy::Wake::kRelease ? "release" : "input";
+    s.cpu_dma_latency_us = p.cpu_dma_latency_us;
     return s;
   }
 };

@@ -47,6 +47,13 @@ struct RealtimePolicy {
   // that waits so steps first when those ahead of it allow
   // (Executor::realtime_order): the ECU's observer before its reference.
   enum class Wake { kRelease, kInput } wake = Wake::kInput;
+  // The longest the host's CPUs may take to leave their idle state, held
+  // for the process's run (a PM QoS request on /dev/cpu_dma_latency, the
+  // smallest of all requests on the host applies to every CPU; root). 0:
+  // an idle CPU polls instead of halting, so a thread woken on it runs at
+  // once - what cyclictest asks for by default. -1: no request (the
+  // host's idle policy; a halted vCPU can take tens of microseconds).
+  int64_t cpu_dma_latency_us = -1;
 };
 
 struct RealtimeOptions {
