@@ -80,6 +80,9 @@ def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=T
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     result = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, preexec_fn=preexec_fn)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if not os.path.exists(os.path.join(out, "summary.json")):  # refused before it ran (a wrong --set, say)
+        print(result.stdout)
+        sys.exit("benchmark run failed: %s wrote no summary.json" % out)
     summary = json.load(open(os.path.join(out, "summary.json")))
     summary["cpu_seconds"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if result.returncode != 0 and must_complete:
@@ -323,6 +326,7 @@ def plant_realtime(summary, out):
 def measure(sbw, work, implementation, args, domains):
     """Sections 1-4 with every process on one DDS implementation (a variant of VARIANTS)."""
     impl = VARIANTS[implementation]
+    rt_sets = REALTIME_SETS.get(implementation, [])
     slug = implementation.replace(", ", "_").replace(" ", "_")
     d = iter(domains)
     r = {}
@@ -358,16 +362,16 @@ def measure(sbw, work, implementation, args, domains):
     print("4/4 [%s] real-time run at 1 kHz, %.0f s, 7 and 3 processes" % (implementation, args.realtime_seconds))
     rt = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
                 os.path.join(work, "rt_" + slug), next(d), args.realtime_seconds,
-                ["mode=realtime"] + impl, must_complete=False)
+                ["mode=realtime"] + impl + rt_sets, must_complete=False)
     r["realtime"] = plant_realtime(rt, os.path.join(work, "rt_" + slug))
     r["realtime"]["per_component"] = rt["realtime"]
     rt3 = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "rt3_" + slug),
-                 next(d), args.realtime_seconds, ["mode=realtime"] + impl, must_complete=False)
+                 next(d), args.realtime_seconds, ["mode=realtime"] + impl + rt_sets, must_complete=False)
     r["realtime_3_processes"] = plant_realtime(rt3, os.path.join(work, "rt3_" + slug))
     if args.fifo:
         print("   [%s] 7 processes, with real-time scheduling from the deployment" % implementation)
         chain = [("plant", 50), ("sensor", 49), ("observer", 48), ("controller", 47), ("fault_injector", 46)]
-        sched = ["mode=realtime"] + impl + [s for c, p in chain for s in (
+        sched = ["mode=realtime"] + impl + rt_sets + [s for c, p in chain for s in (
             "components.%s.realtime.priority=%d" % (c, p), "components.%s.realtime.lock_memory=true" % c)]
         rts = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
                      os.path.join(work, "rtf_" + slug), next(d), args.realtime_seconds, sched,
@@ -493,10 +497,11 @@ VARIANTS = {
     "cyclonedds": ["dds.implementation=cyclonedds"],
     "cyclonedds, step_on_receive off": ["dds.implementation=cyclonedds", "dds.step_on_receive=false"],
     "cyclonedds, observers after run": ["dds.implementation=cyclonedds", "dds.observers=after_run"],
-    # PM QoS is host-wide: one process's request (the plant's) holds every CPU out of a halt.
-    "cyclonedds, observers after run, idle CPUs poll": ["dds.implementation=cyclonedds", "dds.observers=after_run",
-                                                        "components.plant.realtime.cpu_dma_latency_us=0"],
+    "cyclonedds, observers after run, idle CPUs poll": ["dds.implementation=cyclonedds", "dds.observers=after_run"],
 }
+# Overrides of a variant's real-time runs only (the paper deployments; the ping-pong has no plant).
+# PM QoS is host-wide: one process's request (the plant's) holds every CPU out of a halt.
+REALTIME_SETS = {"cyclonedds, observers after run, idle CPUs poll": ["components.plant.realtime.cpu_dma_latency_us=0"]}
 
 
 def main():
@@ -533,8 +538,16 @@ def main():
     results["pipe_chain"] = pipe_chain(args.build, args.cyclictest_seconds)
     results["pipe_chain_2"] = pipe_chain(args.build, args.cyclictest_seconds, hops=2)
     results["ddsperf"] = ddsperf_round_trip(5)
-    for i, variant in enumerate(VARIANTS):  # domains 90-99, 80-89, ...: never run beside the tests
-        results[variant] = measure(sbw, work, variant, args, range(90 - 10 * i, 100 - 10 * i))
+    os.makedirs(os.path.dirname(args.json), exist_ok=True)
+
+    def save():  # after every part: a failure later loses nothing measured before it
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=2)
+
+    save()
+    for i, variant in enumerate(VARIANTS):  # 6 domains each from 94-99 down, above the tests' 10-59
+        results[variant] = measure(sbw, work, variant, args, range(94 - 6 * i, 100 - 6 * i))
+        save()
     # The machine once more at the end: a shared host's noise changes within
     # the invocation (2026-12-18: 7 % of wake-ups later than 500 us at the
     # start, 0.6 % ten minutes later), so the loop's rows are bracketed.
@@ -543,10 +556,8 @@ def main():
     results["cyclictest"]["other_at_end"] = cyclictest(args.cyclictest_seconds, False)
     results["pipe_chain_at_end"] = pipe_chain(args.build, args.cyclictest_seconds)
     results["pipe_chain_2_at_end"] = pipe_chain(args.build, args.cyclictest_seconds, hops=2)
+    save()
     print_table(results, args)
-    os.makedirs(os.path.dirname(args.json), exist_ok=True)
-    with open(args.json, "w") as f:
-        json.dump(results, f, indent=2)
     print("\nresults: %s" % args.json)
 
 
