@@ -113,6 +113,7 @@ add_library(sbw_distributed STATIC
   app/host_cpu.cc
   app/host_cpu_timeline.cc
   app/kernel_threads.cc
+  app/wakeup_probe.cc
   app/launcher.cc
   app/live_status.cc
   app/participant_ports.cc

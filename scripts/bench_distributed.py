@@ -26,6 +26,10 @@ while it runs), side by side in one table.
    with real-time scheduling from the deployment (SCHED_FIFO priorities
    descending along the chain plant > sensor > observer > controller >
    fault_injector, memory locked; the threads that run steps).
+   Each real-time launch measures the machine's own wake-ups beside it
+   (sbw launch --wakeup-probe: a launcher thread at 1 kHz, like cyclictest
+   in the same seconds; --no-wakeup-probe leaves it out), and the misses
+   are split by the seconds in which it woke late or not.
    Every run also reports the share of this host's CPU time its hypervisor
    stole while it ran (summary.json "host_cpu"): a vCPU that is not running
    misses its deadlines whatever the loop does. And the writes that blocked
@@ -48,7 +52,7 @@ while it runs), side by side in one table.
    without any middleware.
 
 Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
-       [--lockstep-seconds 10] [--cyclictest-seconds 20] [--no-fifo]
+       [--lockstep-seconds 10] [--cyclictest-seconds 20] [--no-fifo] [--no-wakeup-probe]
        [--variants "cyclonedds;cyclonedds, observers after run"]
        [--json runs/bench_distributed.json]
 """
@@ -66,7 +70,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HOPS_PER_STEP = 5
 
 
-def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=True, preexec_fn=None):
+def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=True, preexec_fn=None, probe=False):
     """sbw launch; `sets` are --set overrides ("path=value"); preexec_fn e.g. CpuLimit.enter (cpu_limit.py).
 
     Returns the run's summary.json, with "cpu_seconds" added: the user + system
@@ -76,6 +80,8 @@ def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=T
         cmd += ["--duration", str(duration)]
     for s in sets:
         cmd += ["--set", s]
+    if probe:  # the machine's own wake-ups in the same seconds (app/wakeup_probe.h)
+        cmd += ["--wakeup-probe"]
     print("  $", " ".join(cmd), flush=True)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     result = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, preexec_fn=preexec_fn)
@@ -207,6 +213,21 @@ def misses_where_kernel_busy(out, summary):
     return misses_split(out, summary, "kernel_threads_ms", KERNEL_BUSY_MS)
 
 
+def misses_where_machine_late(out, summary):
+    """The misses in the seconds in which the launcher's wakeup probe woke later than 500 us at least
+    once (the machine itself was late then), and in the others."""
+    return misses_split(out, summary, "probe_late_wakeups", 0)
+
+
+def wakeup_probe(summary):
+    """The launch's wakeup probe: its share of wake-ups later than 500 us, and the latest (us)."""
+    w = summary.get("wakeup_probe")
+    if not w:
+        return None
+    return {"wakeups": w["wakeups"], "later_than_500us": w["later_than_500us"] / max(1, w["wakeups"]),
+            "max_us": w["max_late_us"]}
+
+
 def run_seconds(summary):
     """Time from step 0 to the last step: the slowest process on the network."""
     return max(p["run_seconds"] for p in summary["processes"] if not p.get("after_run"))
@@ -320,6 +341,7 @@ def plant_realtime(summary, out):
             "late_torques": late_torques(out, summary["steps_completed"]),
             "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out, summary),
             "misses_where_kernel_busy": misses_where_kernel_busy(out, summary),
+            "wakeup_probe": wakeup_probe(summary), "misses_where_machine_late": misses_where_machine_late(out, summary),
             "writes_throttled": writes_throttled(summary), "kernel_threads": kernel_threads(summary)}
 
 
@@ -362,11 +384,12 @@ def measure(sbw, work, implementation, args, domains):
     print("4/4 [%s] real-time run at 1 kHz, %.0f s, 7 and 3 processes" % (implementation, args.realtime_seconds))
     rt = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
                 os.path.join(work, "rt_" + slug), next(d), args.realtime_seconds,
-                ["mode=realtime"] + impl + rt_sets, must_complete=False)
+                ["mode=realtime"] + impl + rt_sets, must_complete=False, probe=args.wakeup_probe)
     r["realtime"] = plant_realtime(rt, os.path.join(work, "rt_" + slug))
     r["realtime"]["per_component"] = rt["realtime"]
     rt3 = launch(sbw, os.path.join(ROOT, "deployment", "paper-hil.yaml"), os.path.join(work, "rt3_" + slug),
-                 next(d), args.realtime_seconds, ["mode=realtime"] + impl + rt_sets, must_complete=False)
+                 next(d), args.realtime_seconds, ["mode=realtime"] + impl + rt_sets, must_complete=False,
+                 probe=args.wakeup_probe)
     r["realtime_3_processes"] = plant_realtime(rt3, os.path.join(work, "rt3_" + slug))
     if args.fifo:
         print("   [%s] 7 processes, with real-time scheduling from the deployment" % implementation)
@@ -375,7 +398,7 @@ def measure(sbw, work, implementation, args, domains):
             "components.%s.realtime.priority=%d" % (c, p), "components.%s.realtime.lock_memory=true" % c)]
         rts = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
                      os.path.join(work, "rtf_" + slug), next(d), args.realtime_seconds, sched,
-                     must_complete=False)
+                     must_complete=False, probe=args.wakeup_probe)
         r["realtime_scheduled"] = plant_realtime(rts, os.path.join(work, "rtf_" + slug))
     return r
 
@@ -479,6 +502,12 @@ def print_table(results, args):
             lambda x: split_text(x[key].get("misses_where_stolen")))
         row(label + ": deadline misses (all components) by the seconds' kernel threads, more than %.0f ms or not"
             % KERNEL_BUSY_MS, lambda x: split_text(x[key].get("misses_where_kernel_busy")))
+        row(label + ": the machine's own wake-ups beside it at 1 kHz (--wakeup-probe): later than 500 us",
+            lambda x: "- (no probe)" if not x[key].get("wakeup_probe") else "%.2f %% of %d, latest %.0f us" % (
+                100 * x[key]["wakeup_probe"]["later_than_500us"], x[key]["wakeup_probe"]["wakeups"],
+                x[key]["wakeup_probe"]["max_us"]))
+        row(label + ": deadline misses (all components) by the seconds in which the probe woke late or not",
+            lambda x: split_text(x[key].get("misses_where_machine_late")))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
             "%.1f %% / %.1f %%" % (100 * x[key]["late_torques"]["share"],
                                    100 * x[key]["late_torques"]["share_last_100_steps"])
@@ -511,6 +540,8 @@ def main():
     ap.add_argument("--realtime-seconds", type=float, default=60.0)
     ap.add_argument("--cyclictest-seconds", type=int, default=20)
     ap.add_argument("--no-fifo", dest="fifo", action="store_false", help="skip the SCHED_FIFO runs")
+    ap.add_argument("--no-wakeup-probe", dest="wakeup_probe", action="store_false",
+                    help="real-time runs without sbw launch --wakeup-probe (a wake-up a millisecond less)")
     ap.add_argument("--variants", default=";".join(VARIANTS),
                     help="the columns to measure, separated by ';' (default: all of %s)" % "; ".join(VARIANTS))
     ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_distributed.json"))

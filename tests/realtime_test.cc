@@ -602,5 +602,60 @@ TEST(Realtime, ASensorInItsOwnProcessSkipsTheStepsWhoseStateCameLate) {
   std::filesystem::remove_all(dir);
 }
 
+// --wakeup-probe (app/wakeup_probe.h): the launcher measures the machine's
+// own wake-ups at 1 kHz in the same seconds as the loop - host_cpu.csv's
+// probe columns, row by row, add up to summary.json's wakeup_probe, which
+// counts about a wake-up a millisecond of the launch, and the launch prints it.
+TEST(Realtime, AWakeupProbeCountsTheMachinesWakeUpsBesideTheRun) {
+  const std::string dir = testing::make_temp_dir("rt_probe");
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"), "--out", dir + "/out", "--domain-id",
+       "58", "--duration", "4", "--set", "mode=realtime", "--set", "dds.implementation=cyclonedds", "--wakeup-probe"},
+      dir + "/launch.log");
+  const int status = testing::wait_process(launcher, 90);
+  const std::string log = testing::read_file(dir + "/launch.log");
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/out/summary.json"));
+  const auto& probe = summary["wakeup_probe"];
+  ASSERT_TRUE(probe.is_object()) << summary.dump();
+  const int64_t wakeups = probe["wakeups"].get<int64_t>(), late = probe["later_than_500us"].get<int64_t>();
+  const double over_ms = 1e3 * summary["kernel_threads"]["over_seconds"].get<double>();  // the supervised span
+  EXPECT_LE(wakeups, over_ms + 2) << probe;
+  EXPECT_GE(wakeups, 0.8 * over_ms) << probe << " over " << over_ms << " ms";
+  EXPECT_LE(late, wakeups);
+  EXPECT_GE(probe["max_late_us"].get<double>(), 0.0);
+  EXPECT_NE(log.find("the machine's own wake-ups (--wakeup-probe, 1 kHz): " + std::to_string(late) + " of " +
+                     std::to_string(wakeups) + " later than 500 us"),
+            std::string::npos)
+      << log;
+  std::istringstream rows(testing::read_file(dir + "/out/host_cpu.csv"));
+  std::string row;
+  std::getline(rows, row);
+  EXPECT_EQ(row,
+            "seconds,busy_percent,idle_percent,steal_percent,deadline_misses,kernel_threads_ms,probe_wakeups,"
+            "probe_late_wakeups,probe_max_late_us");
+  int64_t row_wakeups = 0, row_late = 0;
+  int n = 0;
+  while (std::getline(rows, row)) {
+    double t, busy, idle, steal, kernel_ms, max_late_us;
+    long long misses, w, l;
+    ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%lld,%lf,%lld,%lld,%lf", &t, &busy, &idle, &steal, &misses,
+                          &kernel_ms, &w, &l, &max_late_us),
+              9)
+        << row;
+    EXPECT_GT(w, 500) << "a row covers about a second: " << row;
+    EXPECT_LE(l, w) << row;
+    EXPECT_LE(max_late_us, 1e-3 * 1e9) << row;
+    row_wakeups += w;
+    row_late += l;
+    ++n;
+  }
+  EXPECT_GE(n, 3) << "a 4 s run, a row a second";
+  EXPECT_LE(row_wakeups, wakeups + 2) << "the rows are within the run's span (from a moment before it)";
+  EXPECT_GE(row_wakeups, wakeups - 2000) << "... and cover it but its last second";
+  EXPECT_LE(row_late, late + 2);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace sbw

@@ -150,9 +150,11 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   std::vector<std::string> local_processes;
   for (const ChildSpec& c : children) local_processes.push_back(c.name);
   LiveStatusPrinter status(options.out_dir + "/" + kProcessDir, local_processes, 1.0);
+  std::optional<WakeupProbe> probe;  // the machine's wake-ups in the same seconds as the loop
   std::optional<HostCpuTimeline> host_timeline;
   if (d.mode == "realtime") {
-    host_timeline.emplace(options.out_dir + "/" + kHostCpuTimelineFile);
+    if (options.wakeup_probe) probe.emplace();
+    host_timeline.emplace(options.out_dir + "/" + kHostCpuTimelineFile, probe ? &*probe : nullptr);
     policy.on_tick = [&status, &host_timeline, print = options.status_line] {
       if (print) status.tick();
       host_timeline->tick([&status] { return status.deadline_misses(); });
@@ -161,7 +163,15 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   const std::optional<HostCpuTicks> cpu_before = read_host_cpu();
   const std::map<int, KernelThreadTime> kernel_before = read_kernel_threads();
   const auto supervised_from = Clock::now();
+  const WakeupCounts wakeups_before = probe ? probe->total() : WakeupCounts{};
+  std::optional<WakeupCounts> wakeups;
   std::vector<ChildExit> exits = supervise(children, policy);
+  if (probe) {
+    const WakeupCounts after = probe->total();
+    wakeups = WakeupCounts{after.wakeups - wakeups_before.wakeups, after.late - wakeups_before.late,
+                                  after.max_late_ns};
+    probe.reset();  // its thread no longer wakes beside the after-run observers
+  }
   const double supervised_seconds = std::chrono::duration<double>(Clock::now() - supervised_from).count();
   const std::optional<HostCpuShares> host_cpu = host_cpu_between(cpu_before, read_host_cpu());
   std::optional<KernelThreadsCpu> kernel_threads;
@@ -199,6 +209,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   report.host_cpu = host_cpu;
   report.kernel_threads = kernel_threads;
   report.supervised_seconds = supervised_seconds;
+  report.wakeups = wakeups;
   Json extra;
   extra["transport"] = d.transport;
   extra["launch_to_step0_seconds"] = report.launch_to_step0_seconds;
@@ -208,6 +219,10 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
                          {"busy_percent", host_cpu->busy_percent},
                          {"idle_percent", host_cpu->idle_percent},
                          {"steal_percent", host_cpu->steal_percent}};
+  if (report.wakeups)
+    extra["wakeup_probe"] = {{"wakeups", report.wakeups->wakeups},
+                             {"later_than_500us", report.wakeups->late},
+                             {"max_late_us", 1e-3 * static_cast<double>(report.wakeups->max_late_ns)}};
   if (kernel_threads) {
     Json top = Json::array();
     for (std::size_t i = 0; i < std::min<std::size_t>(5, kernel_threads->by_name.size()); ++i)

@@ -13,6 +13,7 @@
 #include "app/host_cpu.h"
 #include "app/kernel_threads.h"
 #include "app/run.h"
+#include "app/wakeup_probe.h"
 #include "runtime/deployment.h"
 #include "runtime/registry.h"
 #include "runtime/transport_registry.h"
@@ -35,6 +36,9 @@ struct LaunchOptions {
   // The metrics component's trajectory files (--golden, --save-trajectory),
   // given to every process: the one that holds run_metrics uses them.
   std::string golden, save_trajectory;
+  // A real-time run measures the machine's own wake-ups beside the loop
+  // (app/wakeup_probe.h): host_cpu.csv's probe columns, summary.json's wakeup_probe.
+  bool wakeup_probe = false;
 };
 
 struct LaunchReport {
@@ -48,6 +52,8 @@ struct LaunchReport {
   // and that span; nullopt without /proc.
   std::optional<KernelThreadsCpu> kernel_threads;
   double supervised_seconds = 0;
+  std::optional<WakeupCounts> wakeups;  // the wakeup probe's, over the same span
+
 };
 
 LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,

@@ -2,6 +2,7 @@
 //
 //   sbw run DEPLOYMENT --out DIR [--seed N] [--duration S] [--set PATH=VALUE ...] [--quiet]
 //   sbw launch DEPLOYMENT --out DIR [--host NAME] [--domain-id N] [--seed N] [--duration S] [--set ...]
+//              [--wakeup-probe]
 //   sbw component NAME --deployment F --out DIR [--domain-id N] [--set ...] [--quiet]
 //   sbw process NAME --deployment F --out DIR [--domain-id N] [--set ...] [--quiet]
 //   sbw validate DEPLOYMENT [--set ...]
@@ -19,6 +20,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <climits>
 #include <filesystem>
@@ -69,6 +71,7 @@ struct RunArgs {
   uint64_t run_nonce = 0;  // launch/process/component: mixed into the run id (0: none / random per launch)
   std::string live;        // --live [ADDRESS:]PORT: the recorder serves a Foxglove live view
   std::string golden, save_trajectory;  // the metrics component's trajectory files (campaigns)
+  bool wakeup_probe = false;            // launch: the machine's wake-ups beside a real-time run
 };
 
 // --golden and --save-trajectory on run, launch, component and process: the
@@ -156,13 +159,17 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
                  d.dds.domain_id, a.out_dir);
   const sbw::LaunchReport r = sbw::launch_deployment(d, sbw::builtin_components(), sbw::builtin_transports(),
                                                      {a.out_dir, a.host, self_executable(), &g_stop, a.run_nonce, a.live,
-                                                      !a.quiet, a.golden, a.save_trajectory});
+                                                      !a.quiet, a.golden, a.save_trajectory, a.wakeup_probe});
   fmt::print("{}", sbw::summary_text(d, r.run));
   fmt::print("  launch to step 0: {:.3f} s\n", r.launch_to_step0_seconds);
   if (r.host_cpu)
     fmt::print("  this host's {} CPUs during the run: busy {:.1f} %, idle {:.1f} %, stolen by the hypervisor {:.1f} %\n",
                r.host_cpu->cpus, r.host_cpu->busy_percent, r.host_cpu->idle_percent, r.host_cpu->steal_percent);
   if (r.kernel_threads) fmt::print("  {}\n", sbw::kernel_threads_line(*r.kernel_threads, r.supervised_seconds));
+  if (r.wakeups)
+    fmt::print("  the machine's own wake-ups (--wakeup-probe, 1 kHz): {} of {} later than 500 us ({:.3f} %), latest {:.0f} us\n",
+               r.wakeups->late, r.wakeups->wakeups, 100.0 * static_cast<double>(r.wakeups->late) /
+               static_cast<double>(std::max<int64_t>(1, r.wakeups->wakeups)), 1e-3 * static_cast<double>(r.wakeups->max_late_ns));
   print_result_files(a.out_dir, r.run);
   return r.exit_code;
 }
@@ -352,6 +359,9 @@ int main(int argc, char** argv) {
   add_run_overrides(*launch, launch_args);
   add_live_option(*launch, launch_args);
   add_trajectory_options(*launch, launch_args);
+  launch->add_flag("--wakeup-probe", launch_args.wakeup_probe,
+                   "Real time: a launcher thread measures the machine's own wake-ups at 1 kHz beside the run "
+                   "(host_cpu.csv's probe columns, summary.json's wakeup_probe); it costs a wake-up a millisecond");
 
   RunArgs component_args;
   CLI::App* component = app.add_subcommand(
