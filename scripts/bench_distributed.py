@@ -27,8 +27,9 @@ while it runs), side by side in one table.
    descending along the chain plant > sensor > observer > controller >
    fault_injector, memory locked; the threads that run steps).
    Each real-time launch measures the machine's own wake-ups beside it
-   (sbw launch --wakeup-probe: a launcher thread at 1 kHz, like cyclictest
-   in the same seconds; --no-wakeup-probe leaves it out), and the misses
+   (sbw launch --wakeup-probe: a launcher thread at 1 kHz and SCHED_FIFO 99,
+   like cyclictest in the same seconds, which the loop's own threads cannot
+   delay; --no-wakeup-probe leaves it out), and the misses
    are split by the seconds in which it woke late or not.
    Every run also reports the share of this host's CPU time its hypervisor
    stole while it ran (summary.json "host_cpu"): a vCPU that is not running
@@ -224,8 +225,8 @@ def wakeup_probe(summary):
     w = summary.get("wakeup_probe")
     if not w:
         return None
-    return {"wakeups": w["wakeups"], "later_than_500us": w["later_than_500us"] / max(1, w["wakeups"]),
-            "max_us": w["max_late_us"]}
+    return {"policy": w.get("policy"), "wakeups": w["wakeups"],
+            "later_than_500us": w["later_than_500us"] / max(1, w["wakeups"]), "max_us": w["max_late_us"]}
 
 
 def run_seconds(summary):
@@ -503,9 +504,9 @@ def print_table(results, args):
         row(label + ": deadline misses (all components) by the seconds' kernel threads, more than %.0f ms or not"
             % KERNEL_BUSY_MS, lambda x: split_text(x[key].get("misses_where_kernel_busy")))
         row(label + ": the machine's own wake-ups beside it at 1 kHz (--wakeup-probe): later than 500 us",
-            lambda x: "- (no probe)" if not x[key].get("wakeup_probe") else "%.2f %% of %d, latest %.0f us" % (
+            lambda x: "- (no probe)" if not x[key].get("wakeup_probe") else "%.2f %% of %d, latest %.0f us (%s)" % (
                 100 * x[key]["wakeup_probe"]["later_than_500us"], x[key]["wakeup_probe"]["wakeups"],
-                x[key]["wakeup_probe"]["max_us"]))
+                x[key]["wakeup_probe"]["max_us"], x[key]["wakeup_probe"]["policy"]))
         row(label + ": deadline misses (all components) by the seconds in which the probe woke late or not",
             lambda x: split_text(x[key].get("misses_where_machine_late")))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (

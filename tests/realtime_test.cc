@@ -603,7 +603,7 @@ TEST(Realtime, ASensorInItsOwnProcessSkipsTheStepsWhoseStateCameLate) {
 }
 
 // --wakeup-probe (app/wakeup_probe.h): the launcher measures the machine's
-// own wake-ups at 1 kHz in the same seconds as the loop - host_cpu.csv's
+// own wake-ups at 1 kHz (SCHED_FIFO 99 as root) in the same seconds as the loop - host_cpu.csv's
 // probe columns, row by row, add up to summary.json's wakeup_probe, which
 // counts about a wake-up a millisecond of the launch, and the launch prints it.
 TEST(Realtime, AWakeupProbeCountsTheMachinesWakeUpsBesideTheRun) {
@@ -624,8 +624,11 @@ TEST(Realtime, AWakeupProbeCountsTheMachinesWakeUpsBesideTheRun) {
   EXPECT_GE(wakeups, 0.8 * over_ms) << probe << " over " << over_ms << " ms";
   EXPECT_LE(late, wakeups);
   EXPECT_GE(probe["max_late_us"].get<double>(), 0.0);
-  EXPECT_NE(log.find("the machine's own wake-ups (--wakeup-probe, 1 kHz): " + std::to_string(late) + " of " +
-                     std::to_string(wakeups) + " later than 500 us"),
+  // At SCHED_FIFO 99 where allowed: the loop's threads cannot delay it.
+  const std::string policy = geteuid() == 0 ? "SCHED_FIFO 99" : "SCHED_OTHER";
+  EXPECT_EQ(probe["policy"], policy);
+  EXPECT_NE(log.find("the machine's own wake-ups (--wakeup-probe, 1 kHz, " + policy + "): " + std::to_string(late) +
+                     " of " + std::to_string(wakeups) + " later than 500 us"),
             std::string::npos)
       << log;
   std::istringstream rows(testing::read_file(dir + "/out/host_cpu.csv"));

@@ -153,7 +153,12 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   std::optional<WakeupProbe> probe;  // the machine's wake-ups in the same seconds as the loop
   std::optional<HostCpuTimeline> host_timeline;
   if (d.mode == "realtime") {
-    if (options.wakeup_probe) probe.emplace();
+    if (options.wakeup_probe) {
+      probe.emplace(true);
+      if (!probe->fifo())
+        spdlog::warn("[launch] --wakeup-probe runs at SCHED_OTHER (SCHED_FIFO needs root): the loop's own load "
+                     "is in its figures");
+    }
     host_timeline.emplace(options.out_dir + "/" + kHostCpuTimelineFile, probe ? &*probe : nullptr);
     policy.on_tick = [&status, &host_timeline, print = options.status_line] {
       if (print) status.tick();
@@ -165,11 +170,13 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   const auto supervised_from = Clock::now();
   const WakeupCounts wakeups_before = probe ? probe->total() : WakeupCounts{};
   std::optional<WakeupCounts> wakeups;
+  bool probe_fifo = false;
   std::vector<ChildExit> exits = supervise(children, policy);
   if (probe) {
     const WakeupCounts after = probe->total();
     wakeups = WakeupCounts{after.wakeups - wakeups_before.wakeups, after.late - wakeups_before.late,
                                   after.max_late_ns};
+    probe_fifo = probe->fifo();
     probe.reset();  // its thread no longer wakes beside the after-run observers
   }
   const double supervised_seconds = std::chrono::duration<double>(Clock::now() - supervised_from).count();
@@ -210,6 +217,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   report.kernel_threads = kernel_threads;
   report.supervised_seconds = supervised_seconds;
   report.wakeups = wakeups;
+  report.wakeups_fifo = probe_fifo;
   Json extra;
   extra["transport"] = d.transport;
   extra["launch_to_step0_seconds"] = report.launch_to_step0_seconds;
@@ -220,7 +228,8 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
                          {"idle_percent", host_cpu->idle_percent},
                          {"steal_percent", host_cpu->steal_percent}};
   if (report.wakeups)
-    extra["wakeup_probe"] = {{"wakeups", report.wakeups->wakeups},
+    extra["wakeup_probe"] = {{"policy", probe_fifo ? "SCHED_FIFO 99" : "SCHED_OTHER"},
+                             {"wakeups", report.wakeups->wakeups},
                              {"later_than_500us", report.wakeups->late},
                              {"max_late_us", 1e-3 * static_cast<double>(report.wakeups->max_late_ns)}};
   if (kernel_threads) {

@@ -53,6 +53,7 @@ struct LaunchReport {
   std::optional<KernelThreadsCpu> kernel_threads;
   double supervised_seconds = 0;
   std::optional<WakeupCounts> wakeups;  // the wakeup probe's, over the same span
+  bool wakeups_fifo = false;            // ... measured at SCHED_FIFO 99
 
 };
 

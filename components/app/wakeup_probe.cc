@@ -1,5 +1,7 @@
 #include "app/wakeup_probe.h"
 
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
@@ -21,7 +23,12 @@ void raise_to(std::atomic<int64_t>& max, int64_t value) {
 
 }  // namespace
 
-WakeupProbe::WakeupProbe() : thread_([this] { loop(); }) {}
+WakeupProbe::WakeupProbe(bool fifo) : want_fifo_(fifo), thread_([this] { loop(); }) {}
+
+bool WakeupProbe::fifo() const {
+  while (fifo_.load() < 0) std::this_thread::yield();
+  return fifo_.load() == 1;
+}
 
 WakeupProbe::~WakeupProbe() {
   stop_ = true;
@@ -29,6 +36,9 @@ WakeupProbe::~WakeupProbe() {
 }
 
 void WakeupProbe::loop() {
+  sched_param top{};
+  top.sched_priority = sched_get_priority_max(SCHED_FIFO);
+  fifo_ = want_fifo_ && pthread_setschedparam(pthread_self(), SCHED_FIFO, &top) == 0 ? 1 : 0;
   int64_t next = monotonic_ns() + kPeriodNs;
   while (!stop_.load(std::memory_order_relaxed)) {
     const timespec at{static_cast<time_t>(next / 1000000000), static_cast<long>(next % 1000000000)};

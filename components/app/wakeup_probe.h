@@ -1,7 +1,9 @@
 #pragma once
 // The machine's own wake-up latency, measured during a real-time launch
-// (`sbw launch --wakeup-probe`): one thread of the launcher, SCHED_OTHER
-// like the loop's processes by default, sleeps to absolute times 1 ms apart
+// (`sbw launch --wakeup-probe`): one thread of the launcher, SCHED_FIFO 99
+// where allowed (root) so that the loop's own threads cannot delay it - only
+// the kernel and the hypervisor can; SCHED_OTHER otherwise, and then the
+// loop's load is in its figures too - sleeps to absolute times 1 ms apart
 // (clock_nanosleep on CLOCK_MONOTONIC, as cyclictest does) and counts the
 // wake-ups later than 500 us. After a stall it does not skip the periods it
 // slept through: each is a late wake-up, as in cyclictest, so its share is
@@ -27,7 +29,8 @@ class WakeupProbe {
  public:
   static constexpr int64_t kPeriodNs = 1000000;
   static constexpr int64_t kLateNs = 500000;
-  WakeupProbe();  // starts the thread
+  // Starts the thread; `fifo`: at SCHED_FIFO 99 if the kernel allows it.
+  explicit WakeupProbe(bool fifo);
   ~WakeupProbe();  // stops it
   WakeupProbe(const WakeupProbe&) = delete;
   WakeupProbe& operator=(const WakeupProbe&) = delete;
@@ -35,9 +38,13 @@ class WakeupProbe {
   WakeupCounts take();
   // The counts since the start.
   WakeupCounts total() const;
+  // Whether the thread runs at SCHED_FIFO 99 (known once it has started: waits for that).
+  bool fifo() const;
 
  private:
   void loop();
+  const bool want_fifo_;
+  std::atomic<int> fifo_{-1};  // -1 until the thread has tried
   std::atomic<bool> stop_{false};
   std::atomic<int64_t> wakeups_{0}, late_{0}, max_late_ns_{0};  // since the start
   WakeupCounts taken_;  // total() at the last take()
