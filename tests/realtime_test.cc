@@ -260,6 +260,21 @@ int64_t locked_kb(pid_t pid) {  // VmLck of /proc/PID/status
     if (line.rfind("VmLck:", 0) == 0) return std::stoll(line.substr(6));
   return -1;
 }
+pid_t parent_of(pid_t pid) {  // the PPid of /proc/PID/status
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("PPid:", 0) == 0) return static_cast<pid_t>(std::stol(line.substr(5)));
+  return -1;
+}
+// The process of `process` in a launch into `out`, not its children with the
+// same command line (a log's guard process, forked by it).
+std::vector<pid_t> component_processes(const std::string& process, const std::string& out) {
+  const std::vector<pid_t> all = testing::find_processes({"process", process, "--out", out});
+  std::vector<pid_t> top;
+  for (pid_t p : all)
+    if (std::find(all.begin(), all.end(), parent_of(p)) == all.end()) top.push_back(p);
+  return top;
+}
 bool holds_open(pid_t pid, const std::string& file) {  // a link in /proc/PID/fd points to `file`
   std::error_code ec;
   for (const auto& fd : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/fd", ec)) {
@@ -282,23 +297,34 @@ int32_t host_cpu_latency_us() {  // the PM QoS value in force: the smallest requ
 // SCHED_OTHER (priorities designed, not inherited) - and a component without
 // settings keeps the default. The controller's cpu_dma_latency_us: 0 is a
 // PM QoS request its process holds open for the run (and reports), the
-// observer's holds none. Both DDS implementations. Needs root (CI is).
+// observer's holds none. Both DDS implementations, and with the recorder
+// after the run (each process logs its samples). Needs root (CI is).
 TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
   if (geteuid() != 0) GTEST_SKIP() << "needs CAP_SYS_NICE and CAP_IPC_LOCK (root)";
-  for (const auto& [implementation, domain] : {std::pair{"fastdds", "49"}, std::pair{"cyclonedds", "13"}}) {
-    SCOPED_TRACE(implementation);
+  struct Case {
+    const char* implementation;
+    const char* domain;
+    const char* observers;
+  };
+  for (const auto& [implementation, domain, observers] :
+       {Case{"fastdds", "49", "live"}, Case{"cyclonedds", "13", "live"}, Case{"cyclonedds", "57", "after_run"}}) {
+    // after_run: the processes log their own samples (a transport wrapped around the DDS one).
+    SCOPED_TRACE(std::string(implementation) + ", observers " + observers);
     const std::string dir = testing::make_temp_dir("rt_sched");
     const pid_t launcher = testing::start_process(
         {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
          "--domain-id", domain, "--duration", "6", "--set", "mode=realtime", "--set",
-         std::string("dds.implementation=") + implementation, "--set",
+         std::string("dds.implementation=") + implementation, "--set", std::string("dds.observers=") + observers,
+         "--set",
          "components.controller.realtime={priority: 30, cpus: [1], lock_memory: true, cpu_dma_latency_us: 0, "
          "required: true}",
          "--quiet"},
         dir + "/launch.log");
-    wait_for_recording(dir + "/out/recording.csv");
-    const auto controller = testing::find_processes({"process", "controller", "--out", dir + "/out"});
-    const auto observer = testing::find_processes({"process", "observer", "--out", dir + "/out"});
+    // Running (after_run writes no recording until the end): a status file, then steps on the receive threads.
+    testing::wait_for_file(dir + "/out/processes/controller.status", 1, 30);
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    const auto controller = component_processes("controller", dir + "/out");
+    const auto observer = component_processes("observer", dir + "/out");
     ASSERT_EQ(controller.size(), 1u) << testing::read_file(dir + "/launch.log");
     ASSERT_EQ(observer.size(), 1u);
     const ThreadView loop = view_of(controller[0]);  // the main thread releases the steps

@@ -12,9 +12,11 @@
 // topics log each published sample, then hand it on; everything else is the
 // wrapped transport's.
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "runtime/deployment.h"
@@ -46,6 +48,7 @@ class LoggingTransport final : public Transport {
   bool before_step(int64_t step, RunOutcome& failure) override { return inner_->before_step(step, failure); }
   void after_step(int64_t step) override { inner_->after_step(step); }
   RunOutcome drive(const std::function<RunOutcome()>& loop) override { return inner_->drive(loop); }
+  void set_loop_thread_setup(std::function<void()> setup) override { inner_->set_loop_thread_setup(std::move(setup)); }
   void sleep_until(SteadyClock::time_point t) override { inner_->sleep_until(t); }
   // Closes the log once the wrapped transport has finished.
   void finish(const RunOutcome& outcome) override;
