@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""How a chain's misses grow with its hops, beside the machine's own late wake-ups in the same seconds.
+
+A period of the seven-process loop is a chain of wake-ups in sequence: the plant's release, then five
+hops (sensor, observer, controller, fault injector, the torque back at the plant); a chain misses its
+period when any one of them is held past the rest of it. If the machine holds a wake-up late with a
+share p, independently, a chain of N hops (N + 1 wake-ups) misses about (N + 1) x p. This measures it
+without any middleware: tests/bench/pipe_chain.cc with 2 to 5 hops (interleaved, ROUNDS times), each
+run beside cyclictest
+(one thread pinned to each CPU, SCHED_FIFO 99, --laptop: the host's idle policy) for the same seconds, whose share of wake-ups
+later than 500 us is p. Prints a table and writes JSON.
+
+Usage: scripts/bench_chain_hops.py [--build build] [--seconds 20] [--rounds 2] [--hops 2,3,5]
+       [--json runs/bench_chain_hops.json]
+"""
+import argparse
+import json
+import os
+import subprocess
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def late_share(cyclictest_output):
+    """The share of wake-ups later than 500 us in cyclictest's histogram output (-h)."""
+    counts, overflows = {}, 0
+    for line in cyclictest_output.splitlines():
+        if line.startswith("# Histogram Overflows:"):
+            overflows = sum(int(x) for x in line.split(":")[1].split())
+        elif line and line[0].isdigit():
+            fields = line.split()
+            counts[int(fields[0])] = counts.get(int(fields[0]), 0) + sum(int(x) for x in fields[1:])
+    total = sum(counts.values()) + overflows
+    return (sum(n for us, n in counts.items() if us > 500) + overflows) / max(1, total)
+
+
+def one_run(build, hops, seconds):
+    probe = subprocess.Popen(["cyclictest", "-q", "-m", "-t2", "-a", "-p99", "-i1000", "-D%d" % seconds, "-h2000",
+                              "--laptop"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    chain = subprocess.run([os.path.join(build, "bench_pipe_chain"), str(seconds * 1000), str(hops)],
+                           stdout=subprocess.PIPE, text=True, check=True)
+    out, _ = probe.communicate()
+    r = json.loads(chain.stdout)
+    r["machine_late_share"] = late_share(out)
+    return r
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--seconds", type=int, default=20)
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--hops", default="2,3,5")
+    ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_chain_hops.json"))
+    args = ap.parse_args()
+    hops = [int(h) for h in args.hops.split(",")]
+    runs = []
+    for rnd in range(args.rounds):
+        for n in hops:
+            print("round %d/%d: %d hops, %d s" % (rnd + 1, args.rounds, n, args.seconds), flush=True)
+            r = one_run(args.build, n, args.seconds)
+            r["round"] = rnd
+            runs.append(r)
+            os.makedirs(os.path.dirname(args.json), exist_ok=True)
+            with open(args.json, "w") as f:  # after every run: a failure later loses nothing
+                json.dump(runs, f, indent=2)
+    print("\n| hops | periods missed | the machine beside it: late wake-ups (p) | (hops + 1) x p | missed / that |")
+    print("|---|---|---|---|---|")
+    for n in hops:
+        rs = [r for r in runs if r["hops"] == n]
+        missed = sum(r["misses"] for r in rs) / sum(r["periods"] for r in rs)
+        p = sum(r["machine_late_share"] for r in rs) / len(rs)
+        print("| %d | %s = %.3f %% | %.3f %% | %.3f %% | %s |" % (
+            n, " / ".join("%.3f %%" % (100 * r["miss_rate"]) for r in rs), 100 * missed, 100 * p, 100 * (n + 1) * p,
+            "%.1f" % (missed / ((n + 1) * p)) if p > 0 else "-"))
+    print("\nresults: %s" % args.json)
+
+
+if __name__ == "__main__":
+    main()
