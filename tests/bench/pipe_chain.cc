@@ -10,7 +10,11 @@
 // what a chain pays in wake-ups of other processes, often on the other CPU.
 // Prints JSON (scripts/bench_distributed.py runs it beside the loop):
 //
-//   bench_pipe_chain [PERIODS] [HOPS] [PERIOD_US]   (defaults 20000, 5, 1000)
+//   bench_pipe_chain [PERIODS] [HOPS] [PERIOD_US] [LOCK_MEMORY]   (defaults 20000, 5, 1000, 0)
+//
+// LOCK_MEMORY 1: every process of the chain locks its memory (mlockall, as
+// cyclictest -m and realtime.lock_memory do; locks are not inherited by fork).
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -41,6 +45,8 @@ int main(int argc, char** argv) {
   const int periods = argc > 1 ? std::atoi(argv[1]) : 20000;
   const int hops = argc > 2 ? std::atoi(argv[2]) : 5;
   const int64_t period_ns = int64_t{argc > 3 ? std::atoi(argv[3]) : 1000} * 1000;
+  const bool lock_memory = argc > 4 && std::atoi(argv[4]) != 0;
+  const auto lock = [lock_memory] { return !lock_memory || mlockall(MCL_CURRENT | MCL_FUTURE) == 0; };
   if (periods <= 0 || hops < 2 || period_ns <= 0) return 2;
   // pipes[i]: from process i to process (i + 1) % hops; process 0 is the releaser.
   std::vector<int> read_end(static_cast<std::size_t>(hops)), write_end(static_cast<std::size_t>(hops));
@@ -55,6 +61,7 @@ int main(int argc, char** argv) {
     const pid_t child = fork();
     if (child < 0) return 2;
     if (child == 0) {  // hop i: forward every byte from i-1 to i+1 until its input closes
+      if (!lock()) _exit(4);
       char byte = 0;
       const int in = read_end[static_cast<std::size_t>(i - 1)], out = write_end[static_cast<std::size_t>(i)];
       // Only its own two ends: the first process's close must reach the next as an end of file.
@@ -73,6 +80,7 @@ int main(int argc, char** argv) {
     if (j != 0) close(write_end[static_cast<std::size_t>(j)]);
   }
   std::vector<double> latency_us(static_cast<std::size_t>(periods));
+  if (!lock()) return 4;
   const int64_t t0 = now_ns() + 20'000'000;
   int misses = 0;
   char byte = 0;
@@ -95,9 +103,9 @@ int main(int argc, char** argv) {
   std::sort(latency_us.begin(), latency_us.end());
   std::printf(
       "{\"periods\": %d, \"hops\": %d, \"period_us\": %lld, \"p50_us\": %.1f, \"p99_us\": %.1f, \"max_us\": %.1f, "
-      "\"later_than_500us\": %.6f, \"misses\": %d, \"miss_rate\": %.6f}\n",
+      "\"later_than_500us\": %.6f, \"misses\": %d, \"miss_rate\": %.6f, \"lock_memory\": %s}\n",
       periods, hops, static_cast<long long>(period_ns / 1000), latency_us[static_cast<std::size_t>(periods / 2)],
       latency_us[static_cast<std::size_t>(0.99 * (periods - 1))], latency_us.back(), over_500, misses,
-      static_cast<double>(misses) / periods);
+      static_cast<double>(misses) / periods, lock_memory ? "true" : "false");
   return 0;
 }
