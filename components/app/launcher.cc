@@ -162,7 +162,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
     host_timeline.emplace(options.out_dir + "/" + kHostCpuTimelineFile, probe ? &*probe : nullptr);
     policy.on_tick = [&status, &host_timeline, print = options.status_line] {
       if (print) status.tick();
-      host_timeline->tick([&status] { return status.deadline_misses(); });
+      if (host_timeline) host_timeline->tick([&status] { return status.deadline_misses(); });
     };
   }
   const std::optional<HostCpuTicks> cpu_before = read_host_cpu();
@@ -174,10 +174,10 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   std::vector<ChildExit> exits = supervise(children, policy);
   if (probe) {
     const WakeupCounts after = probe->total();
-    wakeups = WakeupCounts{after.wakeups - wakeups_before.wakeups, after.late - wakeups_before.late,
-                                  after.max_late_ns};
+    wakeups = WakeupCounts{after.wakeups - wakeups_before.wakeups, after.late - wakeups_before.late, after.max_late_ns};
     probe_fifo = probe->fifo();
-    probe.reset();  // its thread no longer wakes beside the after-run observers
+    host_timeline.reset();  // it reads the probe
+    probe.reset();          // its thread no longer wakes beside the after-run observers
   }
   const double supervised_seconds = std::chrono::duration<double>(Clock::now() - supervised_from).count();
   const std::optional<HostCpuShares> host_cpu = host_cpu_between(cpu_before, read_host_cpu());
