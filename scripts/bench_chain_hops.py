@@ -19,20 +19,9 @@ import json
 import os
 import subprocess
 
+from bench_distributed import cyclictest_histogram, later_share
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def late_share(cyclictest_output):
-    """The share of wake-ups later than 500 us in cyclictest's histogram output (-h)."""
-    counts, overflows = {}, 0
-    for line in cyclictest_output.splitlines():
-        if line.startswith("# Histogram Overflows:"):
-            overflows = sum(int(x) for x in line.split(":")[1].split())
-        elif line and line[0].isdigit():
-            fields = line.split()
-            counts[int(fields[0])] = counts.get(int(fields[0]), 0) + sum(int(x) for x in fields[1:])
-    total = sum(counts.values()) + overflows
-    return (sum(n for us, n in counts.items() if us > 500) + overflows) / max(1, total)
 
 
 def one_run(build, hops, seconds, fifo):
@@ -44,7 +33,8 @@ def one_run(build, hops, seconds, fifo):
     chain = subprocess.run(cmd, stdout=subprocess.PIPE, text=True, check=True)
     out, _ = probe.communicate()
     r = json.loads(chain.stdout)
-    r["machine_late_share"] = late_share(out)
+    counts, overflows, _ = cyclictest_histogram(out)
+    r["machine_late_share"] = later_share(counts, overflows, 500)
     return r
 
 

@@ -98,6 +98,27 @@ def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=T
     return summary
 
 
+def cyclictest_histogram(out):
+    """cyclictest's -h output, over all its threads: {latency us: samples}, the samples beyond the
+    histogram, and each thread's maximum."""
+    counts, overflows, maxima = {}, 0, []
+    for line in out.splitlines():
+        if line.startswith("# Max Latencies:"):
+            maxima = [int(x) for x in line.split(":")[1].split()]
+        elif line.startswith("# Histogram Overflows:"):
+            overflows = sum(int(x) for x in line.split(":")[1].split())
+        elif line and line[0].isdigit():
+            fields = line.split()
+            counts[int(fields[0])] = counts.get(int(fields[0]), 0) + sum(int(x) for x in fields[1:])
+    return counts, overflows, maxima
+
+
+def later_share(counts, overflows, us):
+    """The share of a cyclictest_histogram's samples later than `us` (those beyond it among them)."""
+    total = sum(counts.values()) + overflows
+    return (sum(n for v, n in counts.items() if v > us) + overflows) / max(1, total)
+
+
 def cyclictest(seconds, fifo, idle_polls=False):
     """Wake-up latency at 1 kHz (2 threads): p99 and max in us, from cyclictest's histogram.
 
@@ -114,19 +135,9 @@ def cyclictest(seconds, fifo, idle_polls=False):
         out = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError) as e:
         return {"error": str(e)}
-    counts = {}  # latency us -> samples, over both threads
-    maxima = []
-    overflows = 0
-    for line in out.splitlines():
-        if line.startswith("# Max Latencies:"):
-            maxima = [int(x) for x in line.split(":")[1].split()]
-        elif line.startswith("# Histogram Overflows:"):
-            overflows = sum(int(x) for x in line.split(":")[1].split())
-        elif line and line[0].isdigit():
-            fields = line.split()
-            counts[int(fields[0])] = counts.get(int(fields[0]), 0) + sum(int(x) for x in fields[1:])
+    counts, overflows, maxima = cyclictest_histogram(out)
     total = sum(counts.values()) + overflows
-    later = lambda us: (sum(n for v, n in counts.items() if v > us) + overflows) / max(1, total)
+    later = lambda us: later_share(counts, overflows, us)
     acc, p99 = 0, None
     for us in sorted(counts):
         acc += counts[us]

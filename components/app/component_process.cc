@@ -113,10 +113,8 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
     if (realtime) {  // this (the loop) thread now: the transport's threads exist already
       const ThreadScheduling scheduling = scheduling_of(d, self);
       try {
-        for (const std::string& w : apply_scheduling(scheduling, self))
+        for (const std::string& w : apply_process_scheduling(scheduling, self, cpu_latency))
           spdlog::warn("[{}] real-time scheduling not applied: {}", self, w);
-        const std::string refused = cpu_latency.hold(scheduling, self);
-        if (!refused.empty()) spdlog::warn("[{}] real-time scheduling not applied: {}", self, refused);
         if (cpu_latency.held()) held_cpu_latency_us = scheduling.cpu_dma_latency_us;
       } catch (const std::exception& e) {
         outcome = RunOutcome::failure(FailureKind::kStartup, -1, self, e.what());

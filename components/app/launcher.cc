@@ -228,7 +228,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
                          {"idle_percent", host_cpu->idle_percent},
                          {"steal_percent", host_cpu->steal_percent}};
   if (report.wakeups)
-    extra["wakeup_probe"] = {{"policy", probe_fifo ? "SCHED_FIFO 99" : "SCHED_OTHER"},
+    extra["wakeup_probe"] = {{"policy", wakeup_probe_policy(probe_fifo)},
                              {"wakeups", report.wakeups->wakeups},
                              {"later_than_500us", report.wakeups->late},
                              {"max_late_us", 1e-3 * static_cast<double>(report.wakeups->max_late_ns)}};

@@ -54,7 +54,6 @@ struct LaunchReport {
   double supervised_seconds = 0;
   std::optional<WakeupCounts> wakeups;  // the wakeup probe's, over the same span
   bool wakeups_fifo = false;            // ... measured at SCHED_FIFO 99
-
 };
 
 LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 namespace sbw {
 
@@ -82,6 +83,14 @@ std::string CpuLatencyRequest::hold(const ThreadScheduling& s, const std::string
                                        std::strerror(error), error == EACCES || error == EPERM ? " (needs root)" : "");
   if (s.required) throw std::runtime_error("real-time scheduling refused: " + line);
   return line;
+}
+
+std::vector<std::string> apply_process_scheduling(const ThreadScheduling& s, const std::string& process,
+                                                  CpuLatencyRequest& latency) {
+  std::vector<std::string> refused = apply_scheduling(s, process);
+  std::string latency_refused = latency.hold(s, process);
+  if (!latency_refused.empty()) refused.push_back(std::move(latency_refused));
+  return refused;
 }
 
 }  // namespace sbw

@@ -18,7 +18,7 @@
 // PM QoS request (CpuLatencyRequest) - the kernel keeps every CPU's exit
 // from idle within it; 0 makes an idle CPU poll rather than halt. Measured
 // on a KVM guest here: a pipe round trip 61 us without, 7 us with it
-// (docs/distributed.md, "Halted vCPUs").
+// (docs/distributed.md, "Idle CPUs that halt").
 
 #include <string>
 #include <vector>
@@ -61,5 +61,10 @@ class CpuLatencyRequest {
  private:
   int fd_ = -1;
 };
+
+// The loop thread's apply_scheduling, then the process's PM QoS request,
+// which `latency` holds from then on: the refusals of both (or throws, as they do).
+std::vector<std::string> apply_process_scheduling(const ThreadScheduling& s, const std::string& process,
+                                                  CpuLatencyRequest& latency);
 
 }  // namespace sbw

@@ -60,10 +60,8 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
     // The loop thread only (the recorder's writer thread exists already).
     try {
       const ThreadScheduling scheduling = scheduling_of(d, "");
-      for (const std::string& w : apply_scheduling(scheduling, "run"))
+      for (const std::string& w : apply_process_scheduling(scheduling, "run", cpu_latency))
         spdlog::warn("real-time scheduling not applied: {}", w);
-      const std::string refused = cpu_latency.hold(scheduling, "run");
-      if (!refused.empty()) spdlog::warn("real-time scheduling not applied: {}", refused);
     } catch (const std::exception& e) {
       report.outcome = RunOutcome::failure(FailureKind::kStartup, -1, "run", e.what());
       executor.run(0);  // finish(): close files

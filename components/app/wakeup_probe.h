@@ -19,6 +19,9 @@
 
 namespace sbw {
 
+// How a probe's figures were measured: "SCHED_FIFO 99" or "SCHED_OTHER" (WakeupProbe::fifo()).
+inline const char* wakeup_probe_policy(bool fifo) { return fifo ? "SCHED_FIFO 99" : "SCHED_OTHER"; }
+
 struct WakeupCounts {
   int64_t wakeups = 0;
   int64_t late = 0;         // later than the threshold

@@ -166,11 +166,14 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
     fmt::print("  this host's {} CPUs during the run: busy {:.1f} %, idle {:.1f} %, stolen by the hypervisor {:.1f} %\n",
                r.host_cpu->cpus, r.host_cpu->busy_percent, r.host_cpu->idle_percent, r.host_cpu->steal_percent);
   if (r.kernel_threads) fmt::print("  {}\n", sbw::kernel_threads_line(*r.kernel_threads, r.supervised_seconds));
-  if (r.wakeups)
+  if (r.wakeups) {
+    const sbw::WakeupCounts& w = *r.wakeups;
     fmt::print("  the machine's own wake-ups (--wakeup-probe, 1 kHz, {}): {} of {} later than 500 us ({:.3f} %), "
                "latest {:.0f} us\n",
-               r.wakeups_fifo ? "SCHED_FIFO 99" : "SCHED_OTHER", r.wakeups->late, r.wakeups->wakeups, 100.0 * static_cast<double>(r.wakeups->late) /
-               static_cast<double>(std::max<int64_t>(1, r.wakeups->wakeups)), 1e-3 * static_cast<double>(r.wakeups->max_late_ns));
+               sbw::wakeup_probe_policy(r.wakeups_fifo), w.late, w.wakeups,
+               100.0 * static_cast<double>(w.late) / static_cast<double>(std::max<int64_t>(1, w.wakeups)),
+               1e-3 * static_cast<double>(w.max_late_ns));
+  }
   print_result_files(a.out_dir, r.run);
   return r.exit_code;
 }
