@@ -348,6 +348,12 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
     EXPECT_GE(fifo_receive_threads, 1) << "the receive thread that runs the steps (step_on_receive)";
     EXPECT_GT(other_threads, 2) << "the DDS threads that do not run steps keep the default";
     EXPECT_EQ(view_of(observer[0]).policy, SCHED_OTHER) << "a component without settings keeps the default";
+    // The launcher's status line and host timeline yield to the loop, on a
+    // thread of their own: the thread that starts the processes keeps the default.
+    EXPECT_EQ(view_of(launcher).policy, SCHED_OTHER);
+    int idle_threads = 0;
+    for (pid_t tid : threads_of(launcher)) idle_threads += view_of(tid).policy == SCHED_IDLE ? 1 : 0;
+    EXPECT_EQ(idle_threads, 1) << "the launcher's ticks run at SCHED_IDLE";
     EXPECT_EQ(locked_kb(observer[0]), 0);
     EXPECT_TRUE(holds_open(controller[0], "/dev/cpu_dma_latency")) << "the PM QoS request is held";
     EXPECT_FALSE(holds_open(observer[0], "/dev/cpu_dma_latency"));
@@ -646,10 +652,74 @@ TEST(Realtime, AWakeupProbeCountsTheMachinesWakeUpsBesideTheRun) {
   ASSERT_TRUE(probe.is_object()) << summary.dump();
   const int64_t wakeups = probe["wakeups"].get<int64_t>(), late = probe["later_than_500us"].get<int64_t>();
   const double over_ms = 1e3 * summary["kernel_threads"]["over_seconds"].get<double>();  // the supervised span
-  EXPECT_LE(wakeups, over_ms + 2) << probe;
-  EXPECT_GE(wakeups, 0.8 * over_ms) << probe << " over " << over_ms << " ms";
+  // A thread per CPU the launcher may run on, each pinned to its CPU.
+  cpu_set_t allowed;
+  ASSERT_EQ(sched_getaffinity(0, sizeof allowed, &allowed), 0);
+  const int cpus = CPU_COUNT(&allowed);
+  ASSERT_EQ(probe["per_cpu"].size(), static_cast<std::size_t>(cpus)) << probe;
+  EXPECT_LE(wakeups, cpus * (over_ms + 2)) << probe;
+  EXPECT_GE(wakeups, 0.8 * cpus * over_ms) << probe << " over " << over_ms << " ms";
   EXPECT_LE(late, wakeups);
   EXPECT_GE(probe["max_late_us"].get<double>(), 0.0);
+  const int64_t periods = probe["periods"].get<int64_t>(), late_periods = probe["periods_with_a_late_wakeup"];
+  EXPECT_NEAR(static_cast<double>(periods), over_ms, 2.0) << probe;
+  int64_t late_per_cpu = 0, most_late_on_one = 0;
+  for (const auto& c : probe["per_cpu"]) {
+    EXPECT_TRUE(CPU_ISSET(c["cpu"].get<int>(), &allowed)) << c;
+    late_per_cpu += c["later_than_500us"].get<int64_t>();
+    most_late_on_one = std::max(most_late_on_one, c["later_than_500us"].get<int64_t>());
+  }
+  EXPECT_LE(late_per_cpu, late + cpus) << probe;
+  EXPECT_LE(late_periods, late_per_cpu) << "a period late on two CPUs is one period";
+  EXPECT_GE(late_periods, most_late_on_one);
+  // Every late wake-up of the span, one line each, on one of those CPUs.
+  std::istringstream lines(testing::read_file(dir + "/out/wakeup_probe.csv"));
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "cpu,scheduled_ns,late_us");
+  int64_t listed = 0;
+  while (std::getline(lines, line)) {
+    int cpu = -1;
+    long long due_ns = 0;
+    double late_us = 0;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%lld,%lf", &cpu, &due_ns, &late_us), 3) << line;
+    EXPECT_TRUE(CPU_ISSET(cpu, &allowed)) << line;
+    EXPECT_GT(late_us, 500.0) << line;
+    ++listed;
+  }
+  EXPECT_EQ(listed, late_per_cpu);
+  // The miss log: per component the steps it ran, and runs of missed and
+  // overrun steps that add up to the counts in its process's result.
+  for (const std::string process : {"rig", "ecu"}) {
+    const auto result = nlohmann::json::parse(testing::read_file(dir + "/out/processes/" + process + ".json"));
+    std::map<std::string, int64_t> ran, missed, overran;
+    std::istringstream log(testing::read_file(dir + "/out/processes/" + process + ".misses.csv"));
+    std::getline(log, line);
+    EXPECT_EQ(line, "component,kind,first_step,steps,first_release_ns");
+    int64_t step0_release = -1;
+    while (std::getline(log, line)) {
+      char component[64] = {}, kind[32] = {};
+      long long first = -1, steps = -1, release = -1;
+      ASSERT_EQ(std::sscanf(line.c_str(), "%63[^,],%31[^,],%lld,%lld,%lld", component, kind, &first, &steps, &release),
+                5)
+          << line;
+      EXPECT_GE(steps, 1) << line;
+      if (std::string(kind) == "steps") {
+        ran[component] = steps;
+        step0_release = release;
+      } else {
+        EXPECT_EQ(release, step0_release + first * 1'000'000) << "step k is released k periods after step 0: " << line;
+        (std::string(kind) == "deadline_miss" ? missed : overran)[component] += steps;
+      }
+    }
+    ASSERT_FALSE(result["timing"].empty()) << result.dump();
+    for (const auto& [component, t] : result["timing"].items()) {
+      SCOPED_TRACE(process + "/" + component);
+      EXPECT_EQ(ran[component], t["steps"].get<int64_t>());
+      EXPECT_EQ(missed[component], t["deadline_misses"].get<int64_t>());
+      EXPECT_EQ(overran[component], t["overruns"].get<int64_t>());
+    }
+  }
   // At SCHED_FIFO 99 where allowed: the loop's threads cannot delay it.
   const std::string policy = geteuid() == 0 ? "SCHED_FIFO 99" : "SCHED_OTHER";
   EXPECT_EQ(probe["policy"], policy);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -16,6 +17,7 @@
 #include "app/output_log.h"
 #include "app/process_planner.h"
 #include "app/realtime_scheduling.h"
+#include "app/miss_log.h"
 #include "app/timing_histograms.h"
 #include "app/progress_observer.h"
 #include "app/recorded_topics.h"
@@ -60,6 +62,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   TransportStats stats;
   int held_cpu_latency_us = -1;  // realtime.cpu_dma_latency_us, if the request was held
   std::map<std::string, ComponentTiming> timing;
+  SteadyClock::time_point release0{};  // of step 0, in real time: the miss log's clock
   // dds.observers: after_run: this process runs now, on the others' logs, as
   // fast as it goes; or it is on the network and logs what the after-run ones read.
   const bool after_run = assignment.after_run;
@@ -151,6 +154,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
           if (!after_run) rt.start += std::chrono::microseconds(offset_us);
           for (const TopicRoute& r : assignment.plan.routes)
             if (r.local_producer && !r.remote_readers.empty()) rt.topics_read_elsewhere.insert(r.topic);
+          release0 = rt.start;
           outcome = executor.run_realtime(steps, rt, timing, options.stop);
           if (after_run) timing.clear();  // the replay's own timing says nothing about the run
         } else {
@@ -181,6 +185,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
 
   Json j;
   j["process"] = self;
+  j["pid"] = static_cast<int64_t>(getpid());  // to tell its threads in a trace (scripts/attribute_misses.py)
   j["components"] = assignment.components;
   if (after_run) j["after_run"] = true;
   if (held_cpu_latency_us >= 0) j["cpu_dma_latency_us"] = held_cpu_latency_us;
@@ -207,8 +212,10 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   j["results"] = results_json(results);
   // In real time a failed peer does not stop the run; say so in the result.
   if (outcome.completed() && !stats.peer_failure.empty()) j["peer_failure"] = stats.peer_failure;
-  if (realtime)
+  if (realtime) {
     write_timing_histograms(options.out_dir + "/" + kProcessDir + "/" + self + ".timing.csv", timing);
+    write_miss_log(options.out_dir + "/" + kProcessDir + "/" + self + ".misses.csv", timing, release0, d.period_ns);
+  }
   for (auto& [name, t] : timing) j["timing"][name] = timing_json(summarize(t));
   write_json(options.out_dir + "/" + kProcessDir + "/" + self + ".json", j);
   if (!outcome.completed()) spdlog::error("[{}] {}: {}", self, outcome_code_name(outcome.code), outcome.message);

@@ -20,6 +20,7 @@
 #include "app/output_directory.h"
 #include "app/output_log.h"
 #include "app/process_planner.h"
+#include "app/idle_ticker.h"
 #include "app/result_merge.h"
 #include "app/supervisor.h"
 #include "recorder/mcap_recovery.h"
@@ -154,30 +155,44 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   std::optional<HostCpuTimeline> host_timeline;
   if (d.mode == "realtime") {
     if (options.wakeup_probe) {
-      probe.emplace(true);
+      probe.emplace(true, allowed_cpus());
       if (!probe->fifo())
         spdlog::warn("[launch] --wakeup-probe runs at SCHED_OTHER (SCHED_FIFO needs root): the loop's own load "
                      "is in its figures");
     }
     host_timeline.emplace(options.out_dir + "/" + kHostCpuTimelineFile, probe ? &*probe : nullptr);
-    policy.on_tick = [&status, &host_timeline, print = options.status_line] {
-      if (print) status.tick();
-      if (host_timeline) host_timeline->tick([&status] { return status.deadline_misses(); });
-    };
   }
   const std::optional<HostCpuTicks> cpu_before = read_host_cpu();
   const std::map<int, KernelThreadTime> kernel_before = read_kernel_threads();
   const auto supervised_from = Clock::now();
   const WakeupCounts wakeups_before = probe ? probe->total() : WakeupCounts{};
+  const int64_t probe_from_ns = WakeupProbe::now_ns();
   std::optional<WakeupCounts> wakeups;
+  std::optional<WakeupSpan> wakeup_span;
   bool probe_fifo = false;
-  std::vector<ChildExit> exits = supervise(children, policy);
+  std::vector<ChildExit> exits;
+  {
+    // Real time: the status line and the host timeline on a thread the loop's threads preempt.
+    std::optional<IdleTicker> ticker;
+    if (d.mode == "realtime")
+      ticker.emplace(
+          [&status, &host_timeline, print = options.status_line] {
+            if (print) status.tick();
+            if (host_timeline) host_timeline->tick([&status] { return status.deadline_misses(); });
+          },
+          std::chrono::milliseconds(20));
+    exits = supervise(children, policy);
+  }
   if (probe) {
     const WakeupCounts after = probe->total();
+    const int64_t probe_to_ns = WakeupProbe::now_ns();
     wakeups = WakeupCounts{after.wakeups - wakeups_before.wakeups, after.late - wakeups_before.late, after.max_late_ns};
     probe_fifo = probe->fifo();
     host_timeline.reset();  // it reads the probe
-    probe.reset();          // its thread no longer wakes beside the after-run observers
+    probe->stop();          // its threads no longer wake beside the after-run observers
+    wakeup_span = probe->between(probe_from_ns, probe_to_ns);
+    write_late_wakeups(options.out_dir + "/" + kWakeupProbeFile, wakeup_span->late);
+    probe.reset();
   }
   const double supervised_seconds = std::chrono::duration<double>(Clock::now() - supervised_from).count();
   const std::optional<HostCpuShares> host_cpu = host_cpu_between(cpu_before, read_host_cpu());
@@ -218,9 +233,11 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   report.supervised_seconds = supervised_seconds;
   report.wakeups = wakeups;
   report.wakeups_fifo = probe_fifo;
+  report.wakeup_span = wakeup_span;
   Json extra;
   extra["transport"] = d.transport;
   extra["launch_to_step0_seconds"] = report.launch_to_step0_seconds;
+  extra["launcher_pid"] = static_cast<int64_t>(getpid());  // its threads in a trace (scripts/attribute_misses.py)
   extra["processes"] = merged.processes;
   if (host_cpu)
     extra["host_cpu"] = {{"cpus", host_cpu->cpus},
@@ -232,6 +249,17 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
                              {"wakeups", report.wakeups->wakeups},
                              {"later_than_500us", report.wakeups->late},
                              {"max_late_us", 1e-3 * static_cast<double>(report.wakeups->max_late_ns)}};
+  if (wakeup_span) {
+    Json per_cpu = Json::array();
+    for (const WakeupSpan::Cpu& c : wakeup_span->per_cpu)
+      per_cpu.push_back({{"cpu", c.cpu},
+                         {"later_than_500us", c.late},
+                         {"max_late_us", 1e-3 * static_cast<double>(c.max_late_ns)}});
+    extra["wakeup_probe"]["per_cpu"] = per_cpu;
+    extra["wakeup_probe"]["periods"] = wakeup_span->periods;
+    extra["wakeup_probe"]["periods_with_a_late_wakeup"] = wakeup_span->periods_with_a_late_wakeup;
+    extra["wakeup_probe"]["late_wakeups_file"] = kWakeupProbeFile;
+  }
   if (kernel_threads) {
     Json top = Json::array();
     for (std::size_t i = 0; i < std::min<std::size_t>(5, kernel_threads->by_name.size()); ++i)

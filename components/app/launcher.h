@@ -52,7 +52,8 @@ struct LaunchReport {
   // and that span; nullopt without /proc.
   std::optional<KernelThreadsCpu> kernel_threads;
   double supervised_seconds = 0;
-  std::optional<WakeupCounts> wakeups;  // the wakeup probe's, over the same span
+  std::optional<WakeupCounts> wakeups;  // the wakeup probe's, over the same span, all its CPUs
+  std::optional<WakeupSpan> wakeup_span;  // ... per CPU, and the periods late on some CPU
   bool wakeups_fifo = false;            // ... measured at SCHED_FIFO 99
 };
 

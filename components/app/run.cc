@@ -12,6 +12,7 @@
 #include "app/graph_builder.h"
 #include "app/output_directory.h"
 #include "app/realtime_scheduling.h"
+#include "app/miss_log.h"
 #include "app/timing_histograms.h"
 #include "app/progress_observer.h"
 #include "runtime/atomic_file.h"
@@ -78,6 +79,7 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
     report.outcome = executor.run_realtime(d.steps, rt, timing, options.stop);
     report.realtime = true;
     write_timing_histograms(options.out_dir + "/timing.csv", timing);
+    write_miss_log(options.out_dir + "/misses.csv", timing, rt.start, d.period_ns);
     for (auto& [name, t] : timing) report.timing[name] = summarize(t);
   } else {
     report.outcome = executor.run(d.steps, options.stop);

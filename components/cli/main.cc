@@ -173,6 +173,12 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
                sbw::wakeup_probe_policy(r.wakeups_fifo), w.late, w.wakeups,
                100.0 * static_cast<double>(w.late) / static_cast<double>(std::max<int64_t>(1, w.wakeups)),
                1e-3 * static_cast<double>(w.max_late_ns));
+    if (r.wakeup_span && r.wakeup_span->per_cpu.size() > 1)
+      fmt::print("  periods in which one of its {} CPUs' threads woke late (a loop on every CPU is held by any): "
+                 "{} of {} ({:.3f} %)\n",
+                 r.wakeup_span->per_cpu.size(), r.wakeup_span->periods_with_a_late_wakeup, r.wakeup_span->periods,
+                 100.0 * static_cast<double>(r.wakeup_span->periods_with_a_late_wakeup) /
+                     static_cast<double>(std::max<int64_t>(1, r.wakeup_span->periods)));
   }
   print_result_files(a.out_dir, r.run);
   return r.exit_code;
@@ -364,8 +370,9 @@ int main(int argc, char** argv) {
   add_live_option(*launch, launch_args);
   add_trajectory_options(*launch, launch_args);
   launch->add_flag("--wakeup-probe", launch_args.wakeup_probe,
-                   "Real time: a launcher thread measures the machine's own wake-ups at 1 kHz beside the run "
-                   "(host_cpu.csv's probe columns, summary.json's wakeup_probe); it costs a wake-up a millisecond");
+                   "Real time: a launcher thread per CPU measures the machine's own wake-ups at 1 kHz beside the run "
+                   "(host_cpu.csv's probe columns, summary.json's wakeup_probe, wakeup_probe.csv); it costs a "
+                   "wake-up a millisecond per CPU");
 
   RunArgs component_args;
   CLI::App* component = app.add_subcommand(

@@ -80,6 +80,10 @@ struct ComponentTiming {
   // start of the step). Without the wait each would have been a deadline miss.
   int64_t delayed_inputs_waited = 0;
   std::string first_stale;          // which input went stale first, from whom, at which step
+  // Which steps: the deadline misses and the overruns above, in step order,
+  // for the miss log (app/miss_log.h) that matches them to the machine's
+  // late wake-ups. A step index is a time: step k was released at start + k T.
+  std::vector<int64_t> missed_steps, overrun_steps;
 };
 
 }  // namespace sbw

@@ -47,6 +47,11 @@ StepStatus call_step(Component& c, const StepContext& ctx, RunOutcome& failure, 
   }
 }
 
+void count_miss(ComponentTiming& t, int64_t k) {
+  ++t.deadline_misses;
+  t.missed_steps.push_back(k);
+}
+
 }  // namespace
 
 StepMode::Fetch LockstepMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcome& failure) {
@@ -125,7 +130,7 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
   t.delayed_inputs_waited += waited_for_delayed ? 1 : 0;
   if (skip_stale) {  // nothing new to say at this step: publish nothing (WhenStale::kSkipStep)
     ++t.steps;
-    t.deadline_misses += late_ ? 1 : 0;  // not when a delivery fault held the sample
+    if (late_) count_miss(t, k);  // not when a delivery fault held the sample
     ++t.stale_skipped_steps;
     return Fetch::kSkip;
   }
@@ -133,7 +138,7 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
     // An input has never delivered: running on default samples would be
     // garbage (mu = 0, ...). Skip the step; it counts as a deadline miss.
     ++t.steps;
-    ++t.deadline_misses;
+    count_miss(t, k);
     return Fetch::kSkip;
   }
   return Fetch::kReady;
@@ -158,10 +163,11 @@ bool RealtimeMode::end_compute(GraphNode& node, const StepContext& ctx, bool ste
   const SteadyClock::time_point end = SteadyClock::now();
   t.compute_us.push_back(std::chrono::duration<float, std::micro>(end - begin_).count());
   ++t.steps;
-  t.deadline_misses += late_ ? 1 : 0;
+  if (late_) count_miss(t, ctx.step);
   t.stale_steps += stale_ ? 1 : 0;
   if (!step_ok || end <= deadline_) return true;
   ++t.overruns;
+  t.overrun_steps.push_back(ctx.step);
   if (policy_.overrun == RealtimePolicy::Overrun::kAbort) {
     failure = RunOutcome::failure(FailureKind::kOverrun, ctx.step, c.name(),
                                   fmt::format("step {}: overran its deadline by {:.1f} us (overrun policy: abort)",

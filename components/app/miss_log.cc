@@ -1,0 +1,38 @@
+#include "app/miss_log.h"
+
+#include <sstream>
+#include <vector>
+
+#include "runtime/atomic_file.h"
+
+namespace sbw {
+namespace {
+
+// One line per run of consecutive steps.
+void add_runs(std::ostringstream& out, const std::string& component, const char* kind,
+              const std::vector<int64_t>& steps, int64_t start_ns, int64_t period_ns) {
+  for (std::size_t i = 0; i < steps.size();) {
+    std::size_t j = i + 1;
+    while (j < steps.size() && steps[j] == steps[j - 1] + 1) ++j;
+    out << component << ',' << kind << ',' << steps[i] << ',' << (j - i) << ',' << start_ns + steps[i] * period_ns
+        << '\n';
+    i = j;
+  }
+}
+
+}  // namespace
+
+void write_miss_log(const std::string& path, const std::map<std::string, ComponentTiming>& timing,
+                    std::chrono::steady_clock::time_point start, int64_t period_ns) {
+  const int64_t start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count();
+  std::ostringstream out;
+  out << "component,kind,first_step,steps,first_release_ns\n";
+  for (const auto& [name, t] : timing) {
+    out << name << ",steps,0," << t.steps << ',' << start_ns << '\n';  // what it ran: the span misses are out of
+    add_runs(out, name, "deadline_miss", t.missed_steps, start_ns, period_ns);
+    add_runs(out, name, "overrun", t.overrun_steps, start_ns, period_ns);
+  }
+  write_file_atomically(path, out.str());
+}
+
+}  // namespace sbw
