@@ -178,6 +178,10 @@ def attribute(misses, spans, late_wakeups=None, perf=None, hold_us=300.0):
             c["with_a_cpu_held_outside_the_loop"] = sum(1 for r in in_trace if held_by(r))
             c["perf_chance"] = share([r for r in every_period if inside(r)], lambda r: bool(held_by(r)))
             c["by_task"] = dict(by_task.most_common())
+            if late_wakeups is not None:  # what neither explains is the loop's own, or the host's unseen
+                either = lambda r: probe_hit(r) or bool(held_by(r))
+                c["with_either"] = sum(1 for r in in_trace if either(r))
+                c["either_chance"] = share([r for r in every_period if inside(r)], either)
         result["components"][component] = c
     if perf is not None:
         result["trace_seconds"] = (perf_span[1] - perf_span[0]) * 1e-9
@@ -220,6 +224,8 @@ def main():
             line += "; of %d in the trace, a CPU held > %.0f us by a task outside the loop: %s (chance %s) %s" % (
                 c["in_trace"], r["hold_us"], percent(c["with_a_cpu_held_outside_the_loop"], c["in_trace"]),
                 percent(c["perf_chance"], 1), ", ".join("%s %d" % kv for kv in c["by_task"].items()))
+        if "with_either" in c:
+            line += "; either: %s (chance %s)" % (percent(c["with_either"], c["in_trace"]), percent(c["either_chance"], 1))
         print(line)
 
 

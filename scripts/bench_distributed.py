@@ -24,13 +24,17 @@ while it runs), side by side in one table.
    share of torques applied a period or more late (what precedes a
    divergence; over the run and its last 100 steps); again
    with real-time scheduling from the deployment (SCHED_FIFO priorities
-   descending along the chain plant > sensor > observer > controller >
-   fault_injector, memory locked; the threads that run steps).
+   descending along the chain reference = plant > sensor > observer >
+   controller > fault_injector, memory locked; the threads that run steps).
    Each real-time launch measures the machine's own wake-ups beside it
-   (sbw launch --wakeup-probe: a launcher thread at 1 kHz and SCHED_FIFO 99,
-   like cyclictest in the same seconds, which the loop's own threads cannot
-   delay; --no-wakeup-probe leaves it out), and the misses
-   are split by the seconds in which it woke late or not.
+   (sbw launch --wakeup-probe: a launcher thread per CPU at 1 kHz and
+   SCHED_FIFO 99, like cyclictest in the same seconds, which the loop's own
+   threads cannot delay; --no-wakeup-probe leaves it out): the share of
+   periods in which some CPU's thread woke late, the misses split by the
+   seconds in which it woke late or not, and the plant's misses with a late
+   wake-up in their window against that share's chance
+   (scripts/attribute_misses.py; scripts/bench_miss_causes.py adds a
+   scheduler trace).
    Every run also reports the share of this host's CPU time its hypervisor
    stole while it ran (summary.json "host_cpu"): a vCPU that is not running
    misses its deadlines whatever the loop does. And the writes that blocked
@@ -59,6 +63,7 @@ Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
 """
 import argparse
 import csv
+import glob
 import json
 import os
 import resource
@@ -66,6 +71,9 @@ import struct
 import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from attribute_misses import attribute, read_late_wakeups, read_misses  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HOPS_PER_STEP = 5
@@ -237,7 +245,21 @@ def wakeup_probe(summary):
     if not w:
         return None
     return {"policy": w.get("policy"), "wakeups": w["wakeups"],
-            "later_than_500us": w["later_than_500us"] / max(1, w["wakeups"]), "max_us": w["max_late_us"]}
+            "later_than_500us": w["later_than_500us"] / max(1, w["wakeups"]), "max_us": w["max_late_us"],
+            "cpus": len(w.get("per_cpu", [])),
+            "periods_late_on_some_cpu": w.get("periods_with_a_late_wakeup", 0) / max(1, w.get("periods", 0))}
+
+
+def plant_misses_on_late_wakeups(out):
+    """The plant's misses with a late probe wake-up in their window, and that share's chance
+    (scripts/attribute_misses.py); None without the probe's file."""
+    late = read_late_wakeups(out)
+    if late is None or not glob.glob(os.path.join(out, "processes", "*.misses.csv")):
+        return None
+    misses, spans = read_misses(out)
+    plant = attribute({"plant": misses.get("plant", [])}, spans, late)["components"]["plant"]
+    return {"misses": plant["misses"], "with_a_late_probe_wakeup": plant["with_a_late_probe_wakeup"],
+            "chance": plant["probe_chance"]}
 
 
 def run_seconds(summary):
@@ -354,6 +376,7 @@ def plant_realtime(summary, out):
             "host_steal_percent": host_steal_percent(summary), "misses_where_stolen": misses_where_stolen(out, summary),
             "misses_where_kernel_busy": misses_where_kernel_busy(out, summary),
             "wakeup_probe": wakeup_probe(summary), "misses_where_machine_late": misses_where_machine_late(out, summary),
+            "plant_misses_on_late_wakeups": plant_misses_on_late_wakeups(out),
             "writes_throttled": writes_throttled(summary), "kernel_threads": kernel_threads(summary)}
 
 
@@ -405,7 +428,8 @@ def measure(sbw, work, implementation, args, domains):
     r["realtime_3_processes"] = plant_realtime(rt3, os.path.join(work, "rt3_" + slug))
     if args.fifo:
         print("   [%s] 7 processes, with real-time scheduling from the deployment" % implementation)
-        chain = [("plant", 50), ("sensor", 49), ("observer", 48), ("controller", 47), ("fault_injector", 46)]
+        chain = [("reference", 50), ("plant", 50), ("sensor", 49), ("observer", 48), ("controller", 47),
+                 ("fault_injector", 46)]
         sched = ["mode=realtime"] + impl + rt_sets + [s for c, p in chain for s in (
             "components.%s.realtime.priority=%d" % (c, p), "components.%s.realtime.lock_memory=true" % c)]
         rts = launch(sbw, os.path.join(ROOT, "deployment", "paper-distributed.yaml"),
@@ -520,6 +544,16 @@ def print_table(results, args):
                 x[key]["wakeup_probe"]["max_us"], x[key]["wakeup_probe"]["policy"]))
         row(label + ": deadline misses (all components) by the seconds in which the probe woke late or not",
             lambda x: split_text(x[key].get("misses_where_machine_late")))
+        row(label + ": periods in which the probe woke late on some CPU (the floor of a loop on every CPU)",
+            lambda x: "- (no probe)" if not x[key].get("wakeup_probe") else "%.2f %% (%d CPUs)" % (
+                100 * x[key]["wakeup_probe"]["periods_late_on_some_cpu"], x[key]["wakeup_probe"]["cpus"]))
+        row(label + ": plant misses with a late probe wake-up in their window (chance)",
+            lambda x: "- (no probe)" if not x[key].get("plant_misses_on_late_wakeups") else "%d of %d (%.1f %%; %.1f %%)" % (
+                x[key]["plant_misses_on_late_wakeups"]["with_a_late_probe_wakeup"],
+                x[key]["plant_misses_on_late_wakeups"]["misses"],
+                100 * x[key]["plant_misses_on_late_wakeups"]["with_a_late_probe_wakeup"] /
+                max(1, x[key]["plant_misses_on_late_wakeups"]["misses"]),
+                100 * x[key]["plant_misses_on_late_wakeups"]["chance"]))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
             "%.1f %% / %.1f %%" % (100 * x[key]["late_torques"]["share"],
                                    100 * x[key]["late_torques"]["share_last_100_steps"])

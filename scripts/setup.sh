@@ -25,6 +25,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools                          # the interop test: a Cyclone DDS reader of a launch
   libboost-context-dev                                     # the step loop as a fiber its receive thread resumes (dds/loop_fiber.h)
   rt-tests                                                 # cyclictest: the machine's wake-up latency in bench_distributed.py
+  linux-perf                                               # perf sched traces: what held the CPUs at a miss (bench_miss_causes.py)
 )
 
 # Node.js runs the MCAP test's readers (npm @mcap/core, @foxglove/omgidl-*),
