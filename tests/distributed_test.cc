@@ -618,6 +618,30 @@ TEST(Distributed, AfterRunProcessesAreThoseNoOtherProcessReadsFromAndTheirProduc
   EXPECT_TRUE(after_run_processes(live, map_topics(live, builtin_components())).empty());
 }
 
+// Participant ids (app/process_planner.h participant_ids): the processes no
+// other process reads from (the recorder's) take the last ids, so that a
+// writer's sends to the readers the loop waits for go out before the
+// recorder's; the others keep the deployment's order. Every process's plan
+// and its peers' agree on them.
+TEST(Distributed, ProcessesNoOtherProcessReadsFromTakeTheLastParticipantIds) {
+  const Deployment d = load_deployment(testing::repo_deployment_path("paper-distributed.yaml"), builtin_components());
+  ASSERT_EQ(d.processes().front(), "recorder") << "listed first in the deployment";
+  const std::map<std::string, int> ids = participant_ids(d, map_topics(d, builtin_components()));
+  const int n = static_cast<int>(d.processes().size());
+  EXPECT_EQ(ids.at("recorder"), n - 1);
+  int expected = 0;
+  for (const std::string& p : d.processes())
+    if (p != "recorder") EXPECT_EQ(ids.at(p), expected++) << p;
+  for (const std::string& p : d.processes()) {
+    const ProcessAssignment a = plan_process(d, builtin_components(), p);
+    EXPECT_EQ(a.plan.index, ids.at(p)) << p;
+    for (const ProcessPeer& peer : a.plan.peers) EXPECT_EQ(peer.index, ids.at(peer.process)) << p << " -> " << peer.process;
+  }
+  const Deployment hil = load_deployment(testing::repo_deployment_path("paper-hil.yaml"), builtin_components());
+  const std::map<std::string, int> hil_ids = participant_ids(hil, map_topics(hil, builtin_components()));
+  EXPECT_EQ(hil_ids.at("logger"), static_cast<int>(hil.processes().size()) - 1);
+}
+
 // Lockstep's lookahead (app/lookahead_gates.h): a process waits for a peer's
 // progress only if that peer reads its topics and no path of topics from the
 // peer back to it holds it within `lookahead` steps. In the paper's loop every

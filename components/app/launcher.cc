@@ -68,7 +68,8 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
     throw ConfigError(fmt::format("{}: no host '{}' in hosts", d.file, options.host));
   const std::vector<std::string> order = check_wiring(d, components);
   // dds.observers: after_run: these run once the others are done, on their logs.
-  const std::set<std::string> after_run = after_run_processes(d, map_topics(d, components));
+  const DeploymentTopics topics = map_topics(d, components);
+  const std::set<std::string> after_run = after_run_processes(d, topics);
   if (!after_run.empty()) {
     std::set<std::string> hosts;
     for (const ComponentSpec& c : d.components) hosts.insert(c.host);
@@ -83,7 +84,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   for (const std::string& c : order)
     if (!after_run.count(d.find(c)->process)) reporter = d.find(c)->process;
   const DomainLock domain(d.dds.domain_id, options.host, options.out_dir);
-  check_participant_ports_free(d, options.host);
+  check_participant_ports_free(d, participant_ids(d, topics), options.host);
   OutputDirectory out(options.out_dir, "sbw launch " + d.file);
   std::filesystem::remove_all(options.out_dir + "/" + kProcessDir);  // an earlier run's: never side by side
   std::filesystem::remove(options.out_dir + "/" + kHostCpuTimelineFile);

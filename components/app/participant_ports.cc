@@ -30,11 +30,11 @@ bool in_use(const std::string& address, int port) {
 
 }  // namespace
 
-void check_participant_ports_free(const Deployment& d, const std::string& host) {
+void check_participant_ports_free(const Deployment& d, const std::map<std::string, int>& ids, const std::string& host) {
   for (const std::string& process : d.processes()) {
     const ComponentSpec* first = d.members(process).front();
     if (!host.empty() && first->host != host) continue;
-    const int id = d.process_index(process);
+    const int id = ids.at(process);
     const std::string address = d.find_host(first->host)->address;
     for (const int port : {static_cast<int>(metatraffic_unicast_port(d.dds.domain_id, id)),
                            static_cast<int>(user_unicast_port(d.dds.domain_id, id))})

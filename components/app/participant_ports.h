@@ -7,6 +7,7 @@
 // a misleading timeout; this check names the port and what to do instead
 // (docs/interop.md).
 
+#include <map>
 #include <string>
 
 #include "runtime/deployment.h"
@@ -14,7 +15,8 @@
 namespace sbw {
 
 // Throws ConfigError naming the first busy port, its participant id and process.
+// `ids`: every process's participant id (app/process_planner.h participant_ids);
 // `host`: only the processes placed there ("" = all).
-void check_participant_ports_free(const Deployment& d, const std::string& host);
+void check_participant_ports_free(const Deployment& d, const std::map<std::string, int>& ids, const std::string& host);
 
 }  // namespace sbw

@@ -37,12 +37,13 @@ std::string process_of(const Deployment& d, const std::string& component_or_proc
   return component_or_process;
 }
 
-std::set<std::string> after_run_processes(const Deployment& d, const DeploymentTopics& topics) {
-  std::set<std::string> after;
-  if (d.dds.observers != "after_run") return after;
+namespace {
+
+// The processes another process reads from.
+std::set<std::string> processes_read_elsewhere(const Deployment& d, const DeploymentTopics& topics) {
   std::map<std::string, std::string> process_of_component;
   for (const ComponentSpec& c : d.components) process_of_component[c.name] = c.process;
-  std::set<std::string> read_elsewhere;  // processes another process reads from
+  std::set<std::string> read_elsewhere;
   for (const auto& [topic, producer] : topics.producer) {
     auto readers = topics.readers.find(topic);
     if (readers == topics.readers.end()) continue;
@@ -50,9 +51,28 @@ std::set<std::string> after_run_processes(const Deployment& d, const DeploymentT
     for (const std::string& reader : readers->second)
       if (process_of_component[reader] != from) read_elsewhere.insert(from);
   }
+  return read_elsewhere;
+}
+
+}  // namespace
+
+std::set<std::string> after_run_processes(const Deployment& d, const DeploymentTopics& topics) {
+  std::set<std::string> after;
+  if (d.dds.observers != "after_run") return after;
+  const std::set<std::string> read_elsewhere = processes_read_elsewhere(d, topics);
   for (const std::string& p : d.processes())
     if (!read_elsewhere.count(p)) after.insert(p);
   return after;
+}
+
+std::map<std::string, int> participant_ids(const Deployment& d, const DeploymentTopics& topics) {
+  const std::set<std::string> read_elsewhere = processes_read_elsewhere(d, topics);
+  std::map<std::string, int> ids;
+  int next = 0;
+  for (bool read : {true, false})
+    for (const std::string& p : d.processes())
+      if (read_elsewhere.count(p) == (read ? 1u : 0u)) ids[p] = next++;
+  return ids;
 }
 
 ProcessAssignment plan_process(const Deployment& d, const ComponentRegistry& registry, const std::string& process) {
@@ -68,17 +88,18 @@ ProcessAssignment plan_process(const Deployment& d, const ComponentRegistry& reg
     }
 
   const std::set<std::string> after_run = after_run_processes(d, topics);
+  const std::map<std::string, int> ids = participant_ids(d, topics);
 
   ProcessAssignment a;
   a.after_run = after_run.count(process) > 0;
   ProcessPlan& plan = a.plan;
   plan.self = process;
-  plan.index = d.process_index(process);
+  plan.index = ids.at(process);
   plan.address = d.find_host(d.members(process).front()->host)->address;
   plan.run_id = d.run_id;
   plan.deployment_hash = d.hash;
   for (const std::string& p : d.processes())
-    if (p != process && !after_run.count(p)) plan.peers.push_back({p, d.find_host(d.members(p).front()->host)->address, d.process_index(p)});
+    if (p != process && !after_run.count(p)) plan.peers.push_back({p, d.find_host(d.members(p).front()->host)->address, ids.at(p)});
   for (const ComponentSpec* c : d.members(process)) a.components.push_back(c->name);
   if (!a.after_run) {
     const LookaheadGates gates = lookahead_gates(d, topics, after_run).at(process);

@@ -39,6 +39,19 @@ std::string process_of(const Deployment& d, const std::string& component_or_proc
 // typically). Empty with observers: live.
 std::set<std::string> after_run_processes(const Deployment& d, const DeploymentTopics& topics);
 
+// The DDS participant id of every process (its ports on the domain,
+// runtime/rtps_ports.h): first the processes another process reads from,
+// then those no other process reads (observers: the recorder, a logger),
+// each group in the deployment's order of processes. Why: Cyclone DDS sends
+// a sample to its readers' unicast locators in the order of their ports,
+// and on loopback each send runs that reader's receive side in the
+// sender's system call, so a reader that nothing waits for, ahead of one
+// the loop waits for, delays the loop. Measured (seven-process lockstep,
+// recorder live, Cyclone DDS, interleaved pairs): 12-28 % more steps a
+// second with the recorder's participant last (docs/distributed.md,
+// "Participant ids").
+std::map<std::string, int> participant_ids(const Deployment& d, const DeploymentTopics& topics);
+
 struct ProcessAssignment {
   ProcessPlan plan;
   std::map<std::string, RemoteProducer> remote;  // topics this process reads from other processes

@@ -16,7 +16,7 @@ namespace sbw {
 struct ProcessPeer {
   std::string process;
   std::string address;  // IPv4 of its host
-  int index = 0;        // its position among the deployment's processes
+  int index = 0;        // its DDS participant id (app/process_planner.h participant_ids)
 };
 
 // Where one topic of this process comes from and goes to.
@@ -31,7 +31,7 @@ struct TopicRoute {
 
 struct ProcessPlan {
   std::string self;     // this process's name
-  int index = 0;        // its position among the deployment's processes
+  int index = 0;        // its DDS participant id (app/process_planner.h participant_ids)
   std::string address;  // this host's address
   std::vector<ProcessPeer> peers;  // every other process of the run
   // Lockstep: the peers this process must not run `lookahead` steps ahead of
