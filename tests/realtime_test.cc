@@ -93,6 +93,25 @@ TEST(Realtime, TimingFaultsProduceTheOverrunsAndSkippedStepsTheyInject) {
   EXPECT_EQ(summary["realtime"]["sensor"]["skipped_steps"], 50);
   EXPECT_EQ(summary["realtime"]["plant"]["skipped_steps"], 0);
   EXPECT_EQ(summary["faults"]["slow"]["active_steps"], 100);
+  // The miss log (misses.csv) says which steps: the injected ones, 300-399,
+  // among the controller's overruns, which add up to its count.
+  std::istringstream log(testing::read_file(dir + "/misses.csv"));
+  std::string line;
+  std::getline(log, line);
+  EXPECT_EQ(line, "component,kind,first_step,steps,first_release_ns");
+  int64_t overran = 0;
+  bool injected_listed = false;
+  while (std::getline(log, line)) {
+    char component[64] = {}, kind[32] = {};
+    long long first = -1, steps = -1, release = -1;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%63[^,],%31[^,],%lld,%lld,%lld", component, kind, &first, &steps, &release), 5)
+        << line;
+    if (std::string(component) != "controller" || std::string(kind) != "overrun") continue;
+    overran += steps;
+    injected_listed |= first <= 300 && first + steps >= 400;
+  }
+  EXPECT_EQ(overran, controller["overruns"].get<int64_t>());
+  EXPECT_TRUE(injected_listed) << testing::read_file(dir + "/misses.csv");
   std::filesystem::remove_all(dir);
 }
 
