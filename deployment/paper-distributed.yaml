@@ -10,6 +10,11 @@
 #   sbw launch deployment/paper-distributed.yaml --out runs/paper-distributed
 # To place components on several machines, list the hosts and give each
 # component a `host:` (see docs/distributed.md).
+# In real time (`--set mode=realtime`) the six components of the loop run
+# their steps on CPU 1 (`realtime.cpus`; ignored in lockstep): the chain is
+# sequential anyway, and on one CPU it is held up by the stalls of one vCPU
+# instead of two - measured, half the plant's misses (docs/distributed.md,
+# "The chain on one CPU"). `--set components.NAME.realtime.cpus=[]` undoes it.
 name: paper
 description: Section 5 scenario, working variant, one process per component over DDS
 seed: 1
@@ -35,6 +40,7 @@ components:
     process: recorder
   reference:
     type: reference
+    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
     params:
       shape: sine
       amplitude: 0.4       # y_d = 0.4 sin(0.4 t)
@@ -45,6 +51,7 @@ components:
 
   plant:
     type: plant
+    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
     params:
       initial_state: [0.1, 0.0, 0.0, 0.0]   # x_1(0) = 0.1, x_i(0) = 0
       substeps: 10                          # RK4 at 10 kHz
@@ -53,15 +60,18 @@ components:
 
   sensor:
     type: sensor
+    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
 
   observer:
     type: fuzzy_observer
+    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
     params:
       states: 2
       gains: [120.0, 3600.0]
 
   controller:
     type: ppc_controller
+    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
     params:
       design: relative_degree_2
       fault_compensation: true
@@ -72,6 +82,7 @@ components:
 
   fault_injector:
     type: fault_injector  # applies the actuator faults below
+    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
 
   recorder:
     type: recorder
