@@ -95,9 +95,19 @@ TEST(ScenarioHash, IsTheSameInOneProcessAndOverDds) {
   // paper.yaml's DSC filter is faster (kappa 0.02 against 0.1): another scenario.
   EXPECT_NE(testing::load_repo_deployment("paper.yaml").scenario_hash, seven.scenario_hash);
   EXPECT_NE(one.hash, seven.hash) << "the deployment hash still covers transport and placement";
-  // Another domain or placement: the same scenario.
+  // Another domain or placement: the same scenario - the placement of the
+  // threads too (real-time scheduling: which CPUs, which priority).
   EXPECT_EQ(seven.scenario_hash,
             testing::load_repo_deployment("paper-distributed.yaml", {set_domain_id(77), {"dds.lookahead", "4"}})
+                .scenario_hash);
+  EXPECT_EQ(seven.scenario_hash,
+            testing::load_repo_deployment(
+                "paper-distributed.yaml",
+                {{"components.plant.realtime", "{cpus: [0], priority: 50, lock_memory: true, cpu_dma_latency_us: 0}"}})
+                .scenario_hash);
+  // What a real-time step does with late inputs is the scenario.
+  EXPECT_NE(seven.scenario_hash,
+            testing::load_repo_deployment("paper-distributed.yaml", {{"components.plant.realtime.stale_limit", "10"}})
                 .scenario_hash);
   // Anything simulated: another scenario.
   EXPECT_NE(one.scenario_hash, testing::load_repo_deployment("paper.yaml", {set_seed(2)}).scenario_hash);

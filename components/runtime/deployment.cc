@@ -340,7 +340,9 @@ std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& host
 }
 
 // What is simulated, as canonical "path=value" lines: seed, period, duration,
-// mode and the components without their placement (host, process).
+// mode and the components without their placement (host, process, and where
+// and how their threads run: realtime priority, cpus, lock_memory, required,
+// cpu_dma_latency_us - the scheduling, not what a step does with what it gets).
 std::string scenario_text(const TopLevel& top, const std::vector<ComponentSpec>& components,
                           const std::vector<FaultSpec>& faults) {
   std::string text;
@@ -354,6 +356,12 @@ std::string scenario_text(const TopLevel& top, const std::vector<ComponentSpec>&
     cw("type", c.type);
     cw("every", c.every);
     RealtimeSection rt = RealtimeSection::of(c.realtime);
+    const RealtimeSection unscheduled;
+    rt.priority = unscheduled.priority;
+    rt.cpus = unscheduled.cpus;
+    rt.lock_memory = unscheduled.lock_memory;
+    rt.required = unscheduled.required;
+    rt.cpu_dma_latency_us = unscheduled.cpu_dma_latency_us;
     cw("realtime", rt);
     for (const auto& [port, topic] : c.remap) cw(("remap." + port).c_str(), topic);
     ParamWriter pw(text, "components." + c.name + ".params");
