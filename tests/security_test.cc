@@ -129,7 +129,13 @@ TEST(Security, TheSameIntruderReadsAndSteersAnUnsecuredRun) {
   const double duration = 3.0;
   AttackResult r = attack("paper-distributed.yaml", 34, "", duration, 10.0);
   ASSERT_EQ(r.intruder.code, 0) << r.intruder.log;
-  EXPECT_GT(r.counts["actuation"], 0) << r.intruder.log;
+  // It reads the run's samples - of whichever topics exist before its forged
+  // torques end the run: under load that can be before the first actuation
+  // sample (seen in CI: 16 reference samples and a plant state, then the end).
+  int64_t read = 0;
+  for (const auto& [topic, n] : r.counts)
+    if (topic != "injected" && topic != "matched") read += n;
+  EXPECT_GT(read, 0) << r.intruder.log;
   EXPECT_GT(r.counts["matched"], 0) << r.intruder.log;
   EXPECT_FALSE(r.launch.code == 0 && r.recording == one_process_recording(duration))
       << "the forged samples changed nothing: this intruder could not show what security prevents";
