@@ -18,14 +18,9 @@ IdleTicker::~IdleTicker() {
   thread_.join();
 }
 
-bool IdleTicker::idle() const {
-  while (idle_.load() < 0) std::this_thread::yield();
-  return idle_.load() == 1;
-}
-
 void IdleTicker::loop() {
   sched_param none{};
-  idle_ = sched_setscheduler(0, SCHED_IDLE, &none) == 0 ? 1 : 0;  // 0: this thread only
+  sched_setscheduler(0, SCHED_IDLE, &none);  // 0: this thread only; needs no privilege
   std::unique_lock<std::mutex> lock(mutex_);
   while (!wake_.wait_for(lock, period_, [this] { return stopping_; })) {
     lock.unlock();

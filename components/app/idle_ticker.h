@@ -11,7 +11,6 @@
 // SCHED_IDLE again needs a privilege (RLIMIT_NICE); this thread just ends.
 // Needs no privilege.
 
-#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <functional>
@@ -27,14 +26,11 @@ class IdleTicker {
   ~IdleTicker();  // stops and joins it (a tick under way finishes first)
   IdleTicker(const IdleTicker&) = delete;
   IdleTicker& operator=(const IdleTicker&) = delete;
-  // Whether the thread runs at SCHED_IDLE (waits until it has tried).
-  bool idle() const;
 
  private:
   void loop();
   const std::function<void()> tick_;
   const std::chrono::milliseconds period_;
-  std::atomic<int> idle_{-1};  // -1 until the thread has tried
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stopping_ = false;

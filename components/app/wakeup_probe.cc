@@ -35,9 +35,9 @@ struct WakeupProbe::Thread {
 };
 
 WakeupProbe::WakeupProbe(bool fifo, std::vector<int> cpus)
-    : want_fifo_(fifo), cpus_(std::move(cpus)), first_ns_(monotonic_ns() + 2 * kPeriodNs) {
-  const std::vector<int> pinned = cpus_.empty() ? std::vector<int>{-1} : cpus_;
-  for (int cpu : pinned) {
+    : want_fifo_(fifo), first_ns_(monotonic_ns() + 2 * kPeriodNs) {
+  if (cpus.empty()) cpus.push_back(-1);  // one thread, not pinned
+  for (int cpu : cpus) {
     threads_.push_back(std::make_unique<Thread>());
     threads_.back()->cpu = cpu;
     threads_.back()->late.reserve(4096);  // no allocation on a late wake-up, mostly
@@ -84,13 +84,6 @@ void WakeupProbe::loop(Thread& t) {
     raise_to(max_since_take_ns_, late_ns);
     next += kPeriodNs;  // not from now: the periods slept through are wake-ups too, each late
   }
-}
-
-std::vector<LateWakeup> WakeupProbe::late_wakeups() const {
-  std::vector<LateWakeup> all;
-  for (const auto& t : threads_)
-    if (!t->thread.joinable()) all.insert(all.end(), t->late.begin(), t->late.end());
-  return all;
 }
 
 std::vector<int> allowed_cpus() {

@@ -75,11 +75,8 @@ class WakeupProbe {
   WakeupCounts total() const;
   // Whether every thread runs at SCHED_FIFO 99 (known once they have started: waits for that).
   bool fifo() const;
-  const std::vector<int>& cpus() const { return cpus_; }
-  // Stops the threads; then late_wakeups() may be read.
+  // Stops the threads; then between() may be read.
   void stop();
-  // Every late wake-up, in the order of the CPUs, then of time (after stop()).
-  std::vector<LateWakeup> late_wakeups() const;
   // The figures of the periods due in [from_ns, to_ns) of CLOCK_MONOTONIC (after stop()).
   WakeupSpan between(int64_t from_ns, int64_t to_ns) const;
   static int64_t now_ns();  // CLOCK_MONOTONIC, the probe's clock
@@ -88,7 +85,6 @@ class WakeupProbe {
   struct Thread;
   void loop(Thread& t);
   const bool want_fifo_;
-  const std::vector<int> cpus_;
   const int64_t first_ns_;       // every thread's first wake-up is due then: their periods line up
   std::atomic<int> started_{0};  // threads that have set their policy
   std::atomic<bool> all_fifo_{true};
