@@ -653,6 +653,92 @@ TEST(Realtime, ASensorInItsOwnProcessSkipsTheStepsWhoseStateCameLate) {
   std::filesystem::remove_all(dir);
 }
 
+// A sensor 100 ms behind its plant (two steps of 50 ms, timing.overrun)
+// catches up on the states of the steps it missed: its reader still holds
+// them (kRealtimeSamplesKept, dds_transport.cc), so it measures each of those
+// steps from its own state. With only the lockstep window (36 steps) it found
+// nothing older than the plant's last 36 states and skipped the rest.
+TEST(Realtime, AProcessFarBehindItsProducerStillGetsTheSamplesOfTheStepsItMissed) {
+  const std::string dir = testing::make_temp_dir("rt_far_behind");
+  const pid_t pid = testing::start_process(
+      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
+       "--domain-id", "27", "--duration", "3", "--quiet", "--set", "mode=realtime", "--set",
+       "dds.implementation=cyclonedds", "--set", "dds.observers=after_run", "--set",
+       "components.sensor.realtime.cpus=[0]", "--set",  // its busy step must not hold up the plant on CPU 1
+       "faults.stalled_sensor={kind: timing.overrun, target: sensor, schedule: {once: {start: 1.5, duration: 0.002}}, "
+       "params: {extra: 0.05}}"},
+      dir + "/launch.log");
+  const int status = testing::wait_process(pid, 60);
+  ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
+  const auto summary = nlohmann::json::parse(testing::read_file(dir + "/out/summary.json"));
+  const auto& sensor = summary["realtime"]["sensor"];
+  EXPECT_EQ(sensor["fault_delayed_steps"], 2) << "two steps of 50 ms";
+  // After the run the recording has each producer's own samples: a skipped
+  // measurement shows as the one before it, not the state of its step.
+  const auto rec = testing::read_recording(dir + "/out/recording.csv");
+  const std::size_t t = rec.column("t"), y = rec.column("y"), delta_f = rec.column("delta_f");
+  int caught_up = 0, rows = 0;
+  for (const auto& row : rec.rows) {
+    if (row[t] < 1.5015 || row[t] > 1.5995) continue;  // steps 1502-1599: the sensor ran them late
+    ++rows;
+    caught_up += row[y] == row[delta_f] ? 1 : 0;  // the sensor measures its state exactly
+  }
+  EXPECT_EQ(rows, 98);
+  EXPECT_GE(caught_up, 95) << "of the 98 steps the sensor ran after its two 50 ms steps; " << sensor.dump();
+  EXPECT_LT(sensor["stale_skipped_steps"].get<int64_t>(), 30) << sensor.dump();
+  std::filesystem::remove_all(dir);
+}
+
+// The step of `process`'s status file (app/live_status.h), -1 before it is written.
+int64_t status_step(const std::string& out, const std::string& process) {
+  std::ifstream in(out + "/processes/" + process + ".status");
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_object() ? j.value("step", int64_t{-1}) : -1;
+}
+
+// The whole loop stopped for 40 ms (SIGSTOP of its six processes, as when the
+// host stops the one vCPU they run on). On resuming, each process runs the
+// steps it is behind on at once, and a reader behind its producer must still
+// find the samples of the steps it missed (kRealtimeSamplesKept,
+// dds_transport.cc): with only the lockstep window (36 steps) the plant
+// found none older than the fault injector's last 36 torques and applied its
+// initial one, zero, for a dozen steps, and the run diverged after most such
+// stalls of 50 ms (docs/distributed.md, "A stall of the whole loop").
+TEST(Realtime, AfterAStallOfTheWholeLoopEveryReaderStillGetsTheSamplesOfTheStepsItMissed) {
+  const std::string dir = testing::make_temp_dir("rt_loop_stall");
+  const std::string out = dir + "/out";
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", out, "--domain-id", "28",
+       "--duration", "4", "--quiet", "--set", "mode=realtime", "--set", "dds.implementation=cyclonedds", "--set",
+       "dds.observers=after_run"},
+      dir + "/launch.log");
+  const auto give_up = Clock::now() + std::chrono::seconds(60);
+  while (status_step(out, "plant") < 1500 && Clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::vector<pid_t> loop;
+  for (const char* p : {"reference", "plant", "sensor", "observer", "controller", "fault_injector"})
+    for (pid_t pid : component_processes(p, out)) loop.push_back(pid);
+  if (loop.size() != 6u) kill(launcher, SIGTERM);
+  ASSERT_EQ(loop.size(), 6u) << testing::read_file(dir + "/launch.log");
+  for (pid_t pid : loop) kill(pid, SIGSTOP);
+  std::this_thread::sleep_for(std::chrono::milliseconds(40));
+  for (pid_t pid : loop) kill(pid, SIGCONT);
+  const int status = testing::wait_process(launcher, 60);
+  const std::string log = testing::read_file(dir + "/launch.log");
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  const auto summary = nlohmann::json::parse(testing::read_file(out + "/summary.json"));
+  // The torque is never zero in this scenario once the loop runs (a
+  // fail-safe zero needs an input 50 steps stale; the stall is 40).
+  const auto rec = testing::read_recording(out + "/recording.csv");
+  const std::size_t t = rec.column("t"), tau = rec.column("tau_motor");
+  int zero_torques = 0;
+  for (const auto& row : rec.rows) zero_torques += row[t] > 0.1 && row[tau] == 0.0 ? 1 : 0;
+  EXPECT_EQ(zero_torques, 0) << summary["realtime"]["plant"].dump();
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the loop caught up inside its funnel\n" << log;
+  EXPECT_EQ(summary["verdict"], "held") << log;
+  std::filesystem::remove_all(dir);
+}
+
 // --wakeup-probe (app/wakeup_probe.h): the launcher measures the machine's
 // own wake-ups at 1 kHz (SCHED_FIFO 99 as root) in the same seconds as the loop - host_cpu.csv's
 // probe columns, row by row, add up to summary.json's wakeup_probe, which

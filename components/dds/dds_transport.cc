@@ -31,6 +31,19 @@ double seconds_until(TimePoint deadline) {
   return std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count());
 }
 
+// Samples a reader keeps per topic at least: half a second at 1 kHz, the
+// longest stall after which a reader behind its producer still finds every
+// sample of the steps it missed (docs/distributed.md, "A stall of the whole loop").
+constexpr int64_t kRealtimeSamplesKept = 512;
+
+// A step begun after its deadline, run by the receive thread, waits this long
+// for what that thread has received meanwhile (read_newest). Measured with a
+// sensor held up 50-100 ms (test Realtime.AProcessFarBehindItsProducerStillGets...):
+// with no wait it skipped every step it was behind on; with 100 us it caught
+// up, then skipped 13 in a row; with 1 ms it skipped none in the runs inspected.
+// It is spent only while neither the sample nor a later one has come.
+constexpr std::chrono::microseconds kReceivedDeliveryWait{1000};
+
 // How long the barrier holds after readers outside the run matched (connect()).
 constexpr std::chrono::milliseconds kOutsideSettle{500};
 
@@ -115,6 +128,7 @@ struct DdsTransport::Impl {
 
   // True if the calling code is the step loop running as a fiber (step_on_receive).
   bool in_fiber() const { return fiber != nullptr && fiber->in_loop(); }
+  bool on_middleware_thread() const { return fiber != nullptr && fiber->on_middleware_thread(); }
 
   // Returns when a sample may have arrived, or at `until` (at the latest
   // 50 ms from now). In the loop (step_on_receive) it suspends the loop
@@ -303,12 +317,23 @@ class DdsChannel final : public Channel {
   const void* read_newest(int64_t step, Clock::time_point deadline) override {
     failure_ = {};
     if (reader_ != nullptr) {
-      for (;;) {
+      for (bool waited = false;;) {
         take_all();
         if (find(step) != nullptr) break;
+        // A later step is here: the producer did not publish this one (samples come in order).
+        if (!cache_.empty() && cache_.rbegin()->first > step) break;
         const auto now = Clock::now();
-        if (now >= deadline || impl_.stop_requested()) break;
+        if (impl_.stop_requested()) break;
+        if (now >= deadline) {
+          // Past the deadline at the first look (a step begun late, catching
+          // up) with the loop on the receive thread: that thread has taken in
+          // nothing since it began running the loop. One short wait lets it
+          // deliver what the host has already received.
+          if (waited || !impl_.on_middleware_thread()) break;
+          deadline = now + kReceivedDeliveryWait;
+        }
         impl_.wait_until(*reader_, deadline);
+        waited = true;
       }
     }
     auto it = cache_.upper_bound(step);  // first entry after `step`
@@ -326,8 +351,11 @@ class DdsChannel final : public Channel {
 
   void store(int64_t step, OwnedSample sample) {
     cache_.insert_or_assign(step, std::move(sample));
-    // Readers ask for steps k and k-1 at most `lookahead` behind the newest.
-    const int64_t keep = 2 * impl_.settings.lookahead + 4;
+    // In lockstep readers ask for steps k and k-1 at most `lookahead` behind
+    // the newest. In real time, after a stall, a reader can be far behind a
+    // producer that ran ahead on held inputs; the samples it asks for must
+    // still be here, or it gets its initial value (the plant: zero torque).
+    const int64_t keep = std::max<int64_t>(2 * impl_.settings.lookahead + 4, kRealtimeSamplesKept);
     while (!cache_.empty() && cache_.begin()->first < step - keep) cache_.erase(cache_.begin());
   }
 

@@ -56,10 +56,14 @@ LoopFiber::~LoopFiber() { close(timer_fd_); }
 
 // Out of line and never inlined: see "thread's identity" in the header.
 __attribute__((noinline)) bool LoopFiber::in_loop() const { return runner_.load() == std::this_thread::get_id(); }
+__attribute__((noinline)) bool LoopFiber::on_middleware_thread() const {
+  return in_loop() && std::this_thread::get_id() != driver_;
+}
 
 RunOutcome LoopFiber::run(const std::function<RunOutcome()>& loop) {
   RunOutcome result;
   error_ = nullptr;
+  driver_ = std::this_thread::get_id();
   context_->loop = ctx::fiber(std::allocator_arg, ctx::protected_fixedsize_stack(kStackBytes),
                               [this, &loop, &result](ctx::fiber&& caller) {
                                 context_->caller = std::move(caller);

@@ -64,6 +64,10 @@ class LoopFiber {
 
   // True if the calling code runs inside the loop (on whatever thread).
   bool in_loop() const;
+  // Inside the loop, on a middleware thread: while it runs the loop that
+  // thread takes in nothing more, so what the host received since waits
+  // until the loop does.
+  bool on_middleware_thread() const;
   // Inside the loop: returns when samples may have arrived since the loop
   // last looked, or at `until` - possibly on another thread.
   void wait_for_samples(SteadyClock::time_point until);
@@ -103,6 +107,7 @@ class LoopFiber {
   const uint64_t id_;                // unique per fiber of the process (first_run_on_this_thread)
   std::mutex run_mutex_;             // held by the thread running the loop
   std::atomic<std::thread::id> runner_{};
+  std::thread::id driver_{};         // the thread in run()
   std::atomic<Wait> wait_{Wait::kIdle};
   std::atomic<int64_t> until_ns_{0};        // when the loop wants to run again at the latest
   std::atomic<uint64_t> arrivals_{0};       // samples_arrived() calls

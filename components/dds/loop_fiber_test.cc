@@ -24,8 +24,10 @@ TEST(LoopFiber, ASampleArrivingWhileTheLoopWaitsRunsTheLoopOnTheArrivingThread) 
   std::thread::id after_wait;
   std::atomic<bool> waiting{false};
   std::thread arriving;
+  bool on_middleware_before = true, on_middleware_after = false;
   const RunOutcome outcome = fiber.run([&] {
     EXPECT_TRUE(fiber.in_loop());
+    on_middleware_before = fiber.on_middleware_thread();
     arriving = std::thread([&] {
       while (!waiting.load()) std::this_thread::sleep_for(1ms);
       std::this_thread::sleep_for(20ms);  // the loop is suspended by now
@@ -34,8 +36,12 @@ TEST(LoopFiber, ASampleArrivingWhileTheLoopWaitsRunsTheLoopOnTheArrivingThread) 
     waiting.store(true);
     fiber.wait_for_samples(SteadyClock::now() + 10s);
     after_wait = current_thread();
+    on_middleware_after = fiber.on_middleware_thread();
     return RunOutcome{};
   });
+  EXPECT_FALSE(on_middleware_before) << "started on the driver";
+  EXPECT_TRUE(on_middleware_after) << "the arriving thread runs it, and takes in nothing meanwhile";
+  EXPECT_FALSE(fiber.on_middleware_thread()) << "outside the loop";
   const std::thread::id arriving_id = arriving.get_id();
   arriving.join();
   EXPECT_TRUE(outcome.completed());
