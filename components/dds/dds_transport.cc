@@ -31,7 +31,7 @@ double seconds_until(TimePoint deadline) {
   return std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count());
 }
 
-// Samples a reader keeps per topic at least: half a second at 1 kHz, the
+// Samples a reader keeps per topic at least in real time: half a second at 1 kHz, the
 // longest stall after which a reader behind its producer still finds every
 // sample of the steps it missed (docs/distributed.md, "A stall of the whole loop").
 constexpr int64_t kRealtimeSamplesKept = 512;
@@ -355,7 +355,8 @@ class DdsChannel final : public Channel {
     // the newest. In real time, after a stall, a reader can be far behind a
     // producer that ran ahead on held inputs; the samples it asks for must
     // still be here, or it gets its initial value (the plant: zero torque).
-    const int64_t keep = std::max<int64_t>(2 * impl_.settings.lookahead + 4, kRealtimeSamplesKept);
+    const int64_t lockstep_keep = 2 * impl_.settings.lookahead + 4;
+    const int64_t keep = impl_.plan.realtime ? std::max(lockstep_keep, kRealtimeSamplesKept) : lockstep_keep;
     while (!cache_.empty() && cache_.begin()->first < step - keep) cache_.erase(cache_.begin());
   }
 
