@@ -64,7 +64,7 @@ target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3:
 
 # Running deployments in one process, the registry of built-in component types.
 add_library(sbw_app STATIC app/builtin_components.cc app/graph_builder.cc app/output_directory.cc app/result_json.cc
-  app/miss_log.cc app/realtime_scheduling.cc app/run.cc app/timing_histograms.cc)
+  app/miss_log.cc app/pause_clock.cc app/realtime_scheduling.cc app/run.cc app/timing_histograms.cc)
 target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json spdlog::spdlog)
 
 # Cyclone DDS type support: idlc's C types of our IDL, and a table of their

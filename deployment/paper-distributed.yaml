@@ -15,6 +15,12 @@
 # sequential anyway, and on one CPU it is held up by the stalls of one vCPU
 # instead of two - measured, half the plant's misses (docs/distributed.md,
 # "The chain on one CPU"). `--set components.NAME.realtime.cpus=[]` undoes it.
+# A step of theirs that begins more than 20 ms late (the host stopped that
+# CPU, and the whole loop with it) pauses the run: every release moves later
+# by the whole periods it is behind, instead of the loop running them back to
+# back on held torques, which it does not survive past 50 ms (docs/distributed.md,
+# "A stall of the whole loop"). Counted per component (pauses, paused_ms);
+# `pause_after_us=0` undoes it.
 name: paper
 description: Section 5 scenario, working variant, one process per component over DDS
 seed: 1
@@ -40,7 +46,7 @@ components:
     process: recorder
   reference:
     type: reference
-    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
+    realtime: {cpus: [1], pause_after_us: 20000}   # mode realtime: the chain on one CPU; pause after a stall
     params:
       shape: sine
       amplitude: 0.4       # y_d = 0.4 sin(0.4 t)
@@ -51,7 +57,7 @@ components:
 
   plant:
     type: plant
-    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
+    realtime: {cpus: [1], pause_after_us: 20000}   # mode realtime: the chain on one CPU; pause after a stall
     params:
       initial_state: [0.1, 0.0, 0.0, 0.0]   # x_1(0) = 0.1, x_i(0) = 0
       substeps: 10                          # RK4 at 10 kHz
@@ -60,18 +66,18 @@ components:
 
   sensor:
     type: sensor
-    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
+    realtime: {cpus: [1], pause_after_us: 20000}   # mode realtime: the chain on one CPU; pause after a stall
 
   observer:
     type: fuzzy_observer
-    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
+    realtime: {cpus: [1], pause_after_us: 20000}   # mode realtime: the chain on one CPU; pause after a stall
     params:
       states: 2
       gains: [120.0, 3600.0]
 
   controller:
     type: ppc_controller
-    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
+    realtime: {cpus: [1], pause_after_us: 20000}   # mode realtime: the chain on one CPU; pause after a stall
     params:
       design: relative_degree_2
       fault_compensation: true
@@ -82,7 +88,7 @@ components:
 
   fault_injector:
     type: fault_injector  # applies the actuator faults below
-    realtime: {cpus: [1]}   # mode realtime: the chain on one CPU
+    realtime: {cpus: [1], pause_after_us: 20000}   # mode realtime: the chain on one CPU; pause after a stall
 
   recorder:
     type: recorder

@@ -49,7 +49,7 @@ def read_misses(run_dir):
         files.append(os.path.join(run_dir, "misses.csv"))
     if not files:
         sys.exit("%s: no processes/*.misses.csv or misses.csv (only real-time runs write them)" % run_dir)
-    misses, spans = defaultdict(list), {}
+    misses, spans, shifted = defaultdict(list), {}, defaultdict(int)
     for path in files:
         with open(path, newline="") as f:
             for row in csv.DictReader(f):
@@ -59,6 +59,9 @@ def read_misses(run_dir):
                     misses.setdefault(row["component"], [])
                 elif row["kind"] == "deadline_miss":
                     misses[row["component"]].extend(first + i * PERIOD_NS for i in range(steps))
+                elif row["kind"] == "release_shift":  # a pause: the run ends that much later
+                    shifted[row["component"]] += steps * PERIOD_NS
+    spans = {c: (a, b + shifted[c]) for c, (a, b) in spans.items()}
     return {c: sorted(r) for c, r in misses.items()}, spans
 
 

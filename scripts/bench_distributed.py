@@ -377,7 +377,10 @@ def plant_realtime(summary, out):
             "misses_where_kernel_busy": misses_where_kernel_busy(out, summary),
             "wakeup_probe": wakeup_probe(summary), "misses_where_machine_late": misses_where_machine_late(out, summary),
             "plant_misses_on_late_wakeups": plant_misses_on_late_wakeups(out),
-            "writes_throttled": writes_throttled(summary), "kernel_threads": kernel_threads(summary)}
+            "writes_throttled": writes_throttled(summary), "kernel_threads": kernel_threads(summary),
+            # realtime.pause_after_us: the run's releases moved later after a stall (real time given up, counted)
+            "pauses": sum(t.get("pauses", 0) for t in summary["realtime"].values()),
+            "paused_ms": sum(t.get("paused_ms", 0) for t in summary["realtime"].values())}
 
 
 def measure(sbw, work, implementation, args, domains):
@@ -526,9 +529,10 @@ def print_table(results, args):
     def rt(key, label):
         if key not in r[impls[0]]:
             return
-        row(label + ": plant deadline misses", lambda x: "%d of %d = **%.2f %%**; %s after %.1f s" % (
+        row(label + ": plant deadline misses", lambda x: "%d of %d = **%.2f %%**; %s after %.1f s%s" % (
             x[key]["plant_deadline_misses"], x[key]["plant_steps"], 100 * x[key]["plant_miss_rate"],
-            x[key]["outcome"], x[key]["stopped_at_seconds"]))
+            x[key]["outcome"], x[key]["stopped_at_seconds"],
+            "; paused %d times, %.0f ms" % (x[key]["pauses"], x[key]["paused_ms"]) if x[key].get("pauses") else ""))
         row(label + ": latency sensor -> torque", lambda x: "p50 %.0f us, p99 %.0f us" % (
             (x[key]["end_to_end_latency_us"] or {}).get("p50", 0), (x[key]["end_to_end_latency_us"] or {}).get("p99", 0)))
         row(label + ": host CPU stolen by the hypervisor", lambda x: steal_text(x[key]))

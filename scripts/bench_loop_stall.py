@@ -12,11 +12,17 @@ to 300 ms after it (scripts/attribute_misses.py reads the same miss log),
 and the steps whose applied torque was zero (the plant's initial value, or
 its fail-safe after `stale_limit` steps).
 
+Per run also the pauses (realtime.pause_after_us, which
+paper-distributed.yaml sets: the run's releases moved later instead of the
+steps run back to back) and how long, summed over the components.
+
 Usage: scripts/bench_loop_stall.py [--stalls-ms 30,50,100] [--repeats 3]
-       [--seconds 6] [--at 3] [--build build] [--b-build DIR]
+       [--seconds 6] [--at 3] [--build build] [--b-build DIR] [--b-sets "sets"]
        [--deployment deployment/paper-distributed.yaml] [--common "sets"]
        [--domain 79] [--json runs/bench_loop_stall.json]
---b-build DIR runs each stall with DIR/sbw too (before / after two builds).
+--b-build DIR runs each stall with DIR/sbw too (before / after two builds);
+--b-sets "sets" runs each stall with these --set overrides too (B), e.g.
+  "components.plant.realtime.pause_after_us=0;..." to compare without pauses.
 --common: --set overrides separated by ';' for every run (default
   "dds.implementation=cyclonedds;dds.observers=after_run").
 """
@@ -88,7 +94,9 @@ def one_run(sbw, deployment, out, domain, seconds, at, stall_s, sets, components
         header = next(reader)
         it, itau = header.index("t"), header.index("tau_motor")
         zero_torques = sum(1 for row in reader if float(row[it]) > 0.1 and float(row[itau]) == 0.0)
+    timing = summary.get("realtime", {}).values()
     return {"stall_ms": (t1 - t0) / 1e6, "processes_stopped": len(pids), "outcome": summary["outcome"],
+            "pauses": sum(t.get("pauses", 0) for t in timing), "paused_ms": sum(t.get("paused_ms", 0) for t in timing),
             "verdict": summary.get("verdict"), "stopped_at_seconds": summary["simulated_seconds"],
             "plant_misses_after_stall": misses, "zero_torque_steps": zero_torques}
 
@@ -101,6 +109,7 @@ def main():
     ap.add_argument("--at", type=float, default=3.0, help="simulated seconds into the run at which the loop stops")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--b-build", default=None)
+    ap.add_argument("--b-sets", default=None)
     ap.add_argument("--deployment", default=os.path.join(ROOT, "deployment", "paper-distributed.yaml"))
     ap.add_argument("--common", default="dds.implementation=cyclonedds;dds.observers=after_run")
     ap.add_argument("--components", default="reference,plant,sensor,observer,controller,fault_injector",
@@ -110,13 +119,14 @@ def main():
     args = ap.parse_args()
     if args.at >= args.seconds:
         sys.exit("--at must be less than --seconds")
-    builds = [("A", os.path.join(args.build, "sbw"))]
-    if args.b_build:
-        builds.append(("B", os.path.join(args.b_build, "sbw")))
-    for _, sbw in builds:
+    split = lambda text: [s.strip() for s in (text or "").split(";") if s.strip()]
+    sets = split(args.common)
+    builds = [("A", os.path.join(args.build, "sbw"), sets)]  # label, sbw, --set overrides
+    if args.b_build or args.b_sets:
+        builds.append(("B", os.path.join(args.b_build or args.build, "sbw"), sets + split(args.b_sets)))
+    for _, sbw, _ in builds:
         if not os.access(sbw, os.X_OK):
             sys.exit("no sbw at %s (build first: bash scripts/build.sh)" % sbw)
-    sets = [s.strip() for s in args.common.split(";") if s.strip()]
     components = set(args.components.split(","))
     stalls = [float(s) for s in args.stalls_ms.split(",")]
     results = []
@@ -124,30 +134,35 @@ def main():
     n = 0
     for stall in stalls:
         for r in range(args.repeats):
-            for label, sbw in builds:
+            for label, sbw, run_sets in builds:
                 n += 1
                 print("[%d/%d] stall %.0f ms, build %s, run %d" % (n, len(stalls) * args.repeats * len(builds), stall,
                                                                    label, r + 1), flush=True)
                 out = os.path.join(work, "%s_%g_%d" % (label, stall, r))
-                res = one_run(sbw, args.deployment, out, args.domain, args.seconds, args.at, stall / 1e3, sets,
+                res = one_run(sbw, args.deployment, out, args.domain, args.seconds, args.at, stall / 1e3, run_sets,
                               components)
                 res.update({"build": label, "sbw": sbw, "requested_stall_ms": stall})
-                print("    %s, %s at %.3f s; plant misses after the stall %d; zero torques %d; %d processes stopped"
+                print("    %s, %s at %.3f s; plant misses after the stall %d; zero torques %d; %d pauses, %.0f ms; "
+                      "%d processes stopped"
                       % (res["outcome"], res["verdict"], res["stopped_at_seconds"], res["plant_misses_after_stall"],
-                         res["zero_torque_steps"], res["processes_stopped"]), flush=True)
+                         res["zero_torque_steps"], res["pauses"], res["paused_ms"], res["processes_stopped"]),
+                      flush=True)
                 results.append(res)
-    print("\n| stall | build | completed | plant misses after the stall, per run | steps with zero torque, per run |")
-    print("|---|---|---|---|---|")
+    print("\n| stall | variant | completed | plant misses after the stall, per run | steps with zero torque | "
+          "paused, ms |")
+    print("|---|---|---|---|---|---|")
     for stall in stalls:
-        for label, _ in builds:
+        for label, _, _ in builds:
             rs = [x for x in results if x["requested_stall_ms"] == stall and x["build"] == label]
-            print("| %.0f ms | %s | %d of %d | %s | %s |" % (
+            print("| %.0f ms | %s | %d of %d | %s | %s | %s |" % (
                 stall, label, sum(1 for x in rs if x["outcome"] == "completed"), len(rs),
                 " / ".join(str(x["plant_misses_after_stall"]) for x in rs),
-                " / ".join(str(x["zero_torque_steps"]) for x in rs)))
+                " / ".join(str(x["zero_torque_steps"]) for x in rs),
+                " / ".join("%.0f" % x["paused_ms"] for x in rs)))
     os.makedirs(os.path.dirname(args.json), exist_ok=True)
     with open(args.json, "w") as f:
-        json.dump({"builds": dict(builds), "sets": sets, "runs": results}, f, indent=2)
+        json.dump({"variants": {label: {"sbw": sbw, "sets": v} for label, sbw, v in builds}, "runs": results}, f,
+                  indent=2)
     print("\nresults: %s (run directories under %s)" % (args.json, work))
 
 

@@ -209,6 +209,29 @@ TEST(ConfigErrors, AReleaseOffsetMustBeShorterThanThePeriod) {
             999);
 }
 
+TEST(ConfigErrors, APauseLimitIsAtLeastTwoPeriodsAndNeedsEveryProcessOnOneHost) {
+  EXPECT_EQ(error_of("components:\n  p: {type: plant, realtime: {pause_after_us: 1500}}\n"),
+            "deployment/t.yaml:2: components.p: realtime.pause_after_us: must be 0 (never) or at least two periods "
+            "(2000 us), got 1500");
+  EXPECT_EQ(testing::parse_text("components:\n  p: {type: plant, realtime: {pause_after_us: 20000}}\n")
+                .find("p")
+                ->realtime.pause_after_us,
+            20000);
+  const std::string e = [] {
+    try {
+      testing::parse_text(
+          "hosts: {a: {address: 10.0.0.1}, b: {address: 10.0.0.2}}\ncomponents:\n"
+          "  s1: {type: sensor, host: a, realtime: {pause_after_us: 20000}}\n  s2: {type: sensor, host: b}\n",
+          "deployment/t.yaml");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  }();
+  EXPECT_EQ(e, "deployment/t.yaml:3: components.s1: realtime.pause_after_us: every process must be on one host (the "
+               "pause is shared through the run's directory), but 's1' is on 'a' and 's2' on 'b'");
+}
+
 TEST(ConfigErrors, AWaitForALateDelayedInputMustBeShorterThanThePeriod) {
   EXPECT_EQ(error_of("components:\n  p: {type: plant, realtime: {delayed_wait_us: 1000}}\n"),
             "deployment/t.yaml:2: components.p: realtime.delayed_wait_us: must be less than the period (1000 us), got "

@@ -632,7 +632,7 @@ TEST(Realtime, ASensorInItsOwnProcessSkipsTheStepsWhoseStateCameLate) {
   const pid_t pid = testing::start_process(
       {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
        "--domain-id", "42", "--duration", "3", "--quiet", "--set", "mode=realtime", "--set",
-       "dds.implementation=cyclonedds", "--set",
+       "dds.implementation=cyclonedds", "--set", "components.plant.realtime.pause_after_us=0", "--set",
        "faults.slow_plant={kind: timing.overrun, target: plant, schedule: {once: {start: 1.0, duration: 0.02}}, "
        "params: {extra: 0.003}}"},
       dir + "/launch.log");
@@ -665,6 +665,7 @@ TEST(Realtime, AProcessFarBehindItsProducerStillGetsTheSamplesOfTheStepsItMissed
        "--domain-id", "27", "--duration", "3", "--quiet", "--set", "mode=realtime", "--set",
        "dds.implementation=cyclonedds", "--set", "dds.observers=after_run", "--set",
        "components.sensor.realtime.cpus=[0]", "--set",  // its busy step must not hold up the plant on CPU 1
+       "components.sensor.realtime.pause_after_us=0", "--set",  // nor pause the run: it catches up
        "faults.stalled_sensor={kind: timing.overrun, target: sensor, schedule: {once: {start: 1.5, duration: 0.002}}, "
        "params: {extra: 0.05}}"},
       dir + "/launch.log");
@@ -704,26 +705,44 @@ int64_t status_step(const std::string& out, const std::string& process) {
 // found none older than the fault injector's last 36 torques and applied its
 // initial one, zero, for a dozen steps, and the run diverged after most such
 // stalls of 50 ms (docs/distributed.md, "A stall of the whole loop").
-TEST(Realtime, AfterAStallOfTheWholeLoopEveryReaderStillGetsTheSamplesOfTheStepsItMissed) {
-  const std::string dir = testing::make_temp_dir("rt_loop_stall");
+const char* const kLoopComponents[] = {"reference", "plant", "sensor", "observer", "controller", "fault_injector"};
+
+// A 4 s real-time launch of paper-distributed.yaml (these --set overrides
+// too) whose six loop processes are stopped together for `stall` at step
+// 1500 (SIGSTOP, SIGCONT), as when the host stops the vCPU they run on.
+// Returns the launcher's wait status; the log is in DIR/launch.log.
+int launch_with_a_stall_of_the_loop(const std::string& dir, const char* domain, std::chrono::milliseconds stall,
+                                    const std::vector<std::string>& sets) {
   const std::string out = dir + "/out";
-  const pid_t launcher = testing::start_process(
-      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", out, "--domain-id", "28",
-       "--duration", "4", "--quiet", "--set", "mode=realtime", "--set", "dds.implementation=cyclonedds", "--set",
-       "dds.observers=after_run"},
-      dir + "/launch.log");
+  std::vector<std::string> argv = {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"),
+                                   "--out", out, "--domain-id", domain, "--duration", "4", "--quiet",
+                                   "--set", "mode=realtime", "--set", "dds.implementation=cyclonedds",
+                                   "--set", "dds.observers=after_run"};
+  for (const std::string& s : sets) argv.insert(argv.end(), {"--set", s});
+  const pid_t launcher = testing::start_process(argv, dir + "/launch.log");
   const auto give_up = Clock::now() + std::chrono::seconds(60);
   while (status_step(out, "plant") < 1500 && Clock::now() < give_up)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::vector<pid_t> loop;
-  for (const char* p : {"reference", "plant", "sensor", "observer", "controller", "fault_injector"})
+  for (const char* p : kLoopComponents)
     for (pid_t pid : component_processes(p, out)) loop.push_back(pid);
-  if (loop.size() != 6u) kill(launcher, SIGTERM);
-  ASSERT_EQ(loop.size(), 6u) << testing::read_file(dir + "/launch.log");
-  for (pid_t pid : loop) kill(pid, SIGSTOP);
-  std::this_thread::sleep_for(std::chrono::milliseconds(40));
-  for (pid_t pid : loop) kill(pid, SIGCONT);
-  const int status = testing::wait_process(launcher, 60);
+  if (loop.size() != 6u) {
+    kill(launcher, SIGTERM);
+    ADD_FAILURE() << "not 6 loop processes but " << loop.size() << ":\n" << testing::read_file(dir + "/launch.log");
+  } else {
+    for (pid_t pid : loop) kill(pid, SIGSTOP);
+    std::this_thread::sleep_for(stall);
+    for (pid_t pid : loop) kill(pid, SIGCONT);
+  }
+  return testing::wait_process(launcher, 60);
+}
+
+TEST(Realtime, AfterAStallOfTheWholeLoopEveryReaderStillGetsTheSamplesOfTheStepsItMissed) {
+  const std::string dir = testing::make_temp_dir("rt_loop_stall");
+  const std::string out = dir + "/out";
+  std::vector<std::string> catch_up;  // no pause: each process runs the steps it slept through
+  for (const char* c : kLoopComponents) catch_up.push_back(std::string("components.") + c + ".realtime.pause_after_us=0");
+  const int status = launch_with_a_stall_of_the_loop(dir, "28", std::chrono::milliseconds(40), catch_up);
   const std::string log = testing::read_file(dir + "/launch.log");
   ASSERT_TRUE(WIFEXITED(status)) << log;
   const auto summary = nlohmann::json::parse(testing::read_file(out + "/summary.json"));
@@ -736,6 +755,39 @@ TEST(Realtime, AfterAStallOfTheWholeLoopEveryReaderStillGetsTheSamplesOfTheSteps
   EXPECT_EQ(zero_torques, 0) << summary["realtime"]["plant"].dump();
   EXPECT_EQ(WEXITSTATUS(status), 0) << "the loop caught up inside its funnel\n" << log;
   EXPECT_EQ(summary["verdict"], "held") << log;
+  for (const char* c : kLoopComponents) EXPECT_EQ(summary["realtime"][c]["pauses"], 0) << c;
+  std::filesystem::remove_all(dir);
+}
+
+// The same loop stopped for 100 ms, which it does not survive catching up
+// (its inputs go stale after 50 steps; scripts/bench_loop_stall.py: 0 of 3
+// runs), with realtime.pause_after_us, as paper-distributed.yaml has it: the
+// first process to run again moves every release later by the whole periods
+// it is behind, the others follow, and the run goes on inside its funnel,
+// with the pause counted and in the miss log.
+TEST(Realtime, AStallOfTheWholeLoopLongerThanItsPauseLimitPausesTheRunInsteadOfHoldingTorques) {
+  const std::string dir = testing::make_temp_dir("rt_loop_pause");
+  const std::string out = dir + "/out";
+  const int status = launch_with_a_stall_of_the_loop(dir, "38", std::chrono::milliseconds(100), {});
+  const std::string log = testing::read_file(dir + "/launch.log");
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << log;
+  const auto summary = nlohmann::json::parse(testing::read_file(out + "/summary.json"));
+  EXPECT_EQ(summary["verdict"], "held") << log;
+  int64_t pauses = 0;
+  double paused_ms = 0;
+  for (const char* c : kLoopComponents) {
+    pauses += summary["realtime"][c]["pauses"].get<int64_t>();
+    paused_ms += summary["realtime"][c]["paused_ms"].get<double>();
+  }
+  EXPECT_GE(pauses, 1);
+  EXPECT_GE(paused_ms, 80.0) << "whole periods of the 100 ms it was behind, less the 20 ms limit at most";
+  EXPECT_LE(paused_ms, 1000.0);
+  // Every process followed the pause: its miss log says from which step its releases moved.
+  for (const char* c : kLoopComponents)
+    EXPECT_NE(testing::read_file(out + "/processes/" + c + ".misses.csv").find(std::string(c) + ",release_shift,"),
+              std::string::npos)
+        << c;
   std::filesystem::remove_all(dir);
 }
 

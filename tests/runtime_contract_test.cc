@@ -105,6 +105,10 @@ TEST(ScenarioHash, IsTheSameInOneProcessAndOverDds) {
                 "paper-distributed.yaml",
                 {{"components.plant.realtime", "{cpus: [0], priority: 50, lock_memory: true, cpu_dma_latency_us: 0}"}})
                 .scenario_hash);
+  // Pausing after a stall moves the run's clock, not what a step computes.
+  EXPECT_EQ(seven.scenario_hash,
+            testing::load_repo_deployment("paper-distributed.yaml", {{"components.plant.realtime.pause_after_us", "0"}})
+                .scenario_hash);
   // What a real-time step does with late inputs is the scenario.
   EXPECT_NE(seven.scenario_hash,
             testing::load_repo_deployment("paper-distributed.yaml", {{"components.plant.realtime.stale_limit", "10"}})

@@ -15,6 +15,7 @@
 #include "app/host_cpu.h"
 #include "app/live_status.h"
 #include "app/output_log.h"
+#include "app/pause_clock.h"
 #include "app/process_planner.h"
 #include "app/realtime_scheduling.h"
 #include "app/miss_log.h"
@@ -152,6 +153,12 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
             offset_us = std::min(offset_us, c->realtime.offset_us);
           }
           if (!after_run) rt.start += std::chrono::microseconds(offset_us);
+          // Pauses (realtime.pause_after_us) move every process's releases; after the run there are none to follow.
+          std::unique_ptr<PauseClock> pause_clock;
+          if (!after_run && deployment_pauses(d)) {
+            pause_clock = std::make_unique<PauseClock>(options.out_dir + "/" + kProcessDir + "/" + kPauseClockFile);
+            rt.pause_shift_ns = pause_clock->shift_ns();
+          }
           for (const TopicRoute& r : assignment.plan.routes)
             if (r.local_producer && !r.remote_readers.empty()) rt.topics_read_elsewhere.insert(r.topic);
           release0 = rt.start;

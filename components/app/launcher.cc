@@ -20,6 +20,7 @@
 #include "app/exit_codes.h"
 #include "app/output_directory.h"
 #include "app/output_log.h"
+#include "app/pause_clock.h"
 #include "app/process_planner.h"
 #include "app/result_merge.h"
 #include "app/supervisor.h"
@@ -89,6 +90,8 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   std::filesystem::remove_all(options.out_dir + "/" + kProcessDir);  // an earlier run's: never side by side
   std::filesystem::remove(options.out_dir + "/" + kHostCpuTimelineFile);
   std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
+  if (d.mode == "realtime" && deployment_pauses(d))  // before any process maps it
+    PauseClock::create(options.out_dir + "/" + kProcessDir + "/" + kPauseClockFile);
   const std::string resolved = options.out_dir + "/" + kResolvedDeploymentFile;
   write_file_atomically(resolved, d.resolved_yaml);
 

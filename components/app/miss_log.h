@@ -12,8 +12,11 @@
 //   plant,steps,0,60000,8811142345678901        the steps it ran, step 0 released then
 //   plant,deadline_miss,1203,3,8812345678901    steps 1203-1205 missed, 1203 released then
 //   plant,overrun,1204,1,8812346678901
+//   plant,release_shift,3000,46,8814392345678901 from step 3000 on, releases 46 periods
+//                                                later (a pause, realtime.pause_after_us)
 //
-// Step first_step + i was released at first_release_ns + i x period. A
+// Step first_step + i was released at first_release_ns + i x period (a run
+// of misses is cut where the releases moved). A
 // component of a longer period (`every`) ran `steps` steps over a span that
 // many times longer.
 

@@ -124,6 +124,8 @@ Json timing_json(const TimingSummary& t) {
           {"stale_skipped_steps", t.stale_skipped_steps},
           {"fault_delayed_steps", t.injected_steps},
           {"delayed_inputs_waited", t.delayed_inputs_waited},
+          {"pauses", t.pauses},
+          {"paused_ms", static_cast<double>(t.paused_ns) * 1e-6},
           {"first_stale_input", t.first_stale_input},
           {"compute_us", percentiles_json(t.compute_us)},
           {"input_age_us", percentiles_json(t.input_age_us)}};
@@ -139,6 +141,8 @@ TimingSummary timing_from(const Json& j) {
   t.stale_skipped_steps = j.value("stale_skipped_steps", int64_t{0});
   t.injected_steps = j.value("fault_delayed_steps", int64_t{0});
   t.delayed_inputs_waited = j.value("delayed_inputs_waited", int64_t{0});
+  t.pauses = j.value("pauses", int64_t{0});
+  t.paused_ns = std::llround(j.value("paused_ms", 0.0) * 1e6);
   t.first_stale_input = j.value("first_stale_input", "");
   t.compute_us = percentiles_from(j.at("compute_us"), t.steps);
   t.input_age_us = percentiles_from(j.at("input_age_us"), t.steps);

@@ -11,6 +11,7 @@
 
 #include "app/graph_builder.h"
 #include "app/output_directory.h"
+#include "app/pause_clock.h"
 #include "app/realtime_scheduling.h"
 #include "app/miss_log.h"
 #include "app/timing_histograms.h"
@@ -75,6 +76,8 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
     RealtimeOptions rt;
     rt.start = realtime_start_soon();
     for (const ComponentSpec& c : d.components) rt.policies[c.name] = c.realtime;
+    std::atomic<int64_t> pause_shift{0};  // one process: nobody else to tell
+    if (deployment_pauses(d)) rt.pause_shift_ns = &pause_shift;
     std::map<std::string, ComponentTiming> timing;
     report.outcome = executor.run_realtime(d.steps, rt, timing, options.stop);
     report.realtime = true;
@@ -146,13 +149,17 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
   }
   for (const auto& [name, t] : r.timing)
     s += fmt::format("  {:15} misses {:5} overruns {:4} stale {:5}  compute p50/p99/max {:.0f}/{:.0f}/{:.0f} us  "
-                     "input age p50/p99/max {:.0f}/{:.0f}/{:.0f} us{}\n",
+                     "input age p50/p99/max {:.0f}/{:.0f}/{:.0f} us{}{}\n",
                      name, t.deadline_misses, t.overruns, t.stale_steps, t.compute_us.p50, t.compute_us.p99,
                      t.compute_us.max, t.input_age_us.p50, t.input_age_us.p99, t.input_age_us.max,
                      // What realtime.delayed_wait_us turned from misses into on-time steps.
                      t.delayed_inputs_waited > 0
                          ? fmt::format("  (delayed input used though published after the release: {})", t.delayed_inputs_waited)
-                         : "");
+                         : "",
+                     // realtime.pause_after_us: real time the run gave up rather than run steps late.
+                     t.pauses > 0 ? fmt::format("  (paused the run {} times, {:.1f} ms in all)", t.pauses,
+                                                static_cast<double>(t.paused_ns) * 1e-6)
+                                  : "");
   return s;
 }
 

@@ -63,6 +63,7 @@ struct RealtimeSection {
   int64_t delayed_wait_us = 0;
   std::string wake = "input";
   int64_t cpu_dma_latency_us = -1;
+  int64_t pause_after_us = 0;
   template <class V>
   void visit(V& v) {
     v("overrun", overrun, one_of({"publish", "hold", "fail_safe", "abort"}));
@@ -78,6 +79,7 @@ struct RealtimeSection {
     if (!writing || wake != "input") v("wake", wake, one_of({"input", "release"}));
     if (!writing || cpu_dma_latency_us != -1)
       v("cpu_dma_latency_us", cpu_dma_latency_us, int_between(-1, 2000000000));
+    if (!writing || pause_after_us != 0) v("pause_after_us", pause_after_us, int_between(0, 60000000));
   }
   static Check<std::vector<int64_t>> cpu_list() {
     return [](const std::vector<int64_t>& cpus) {
@@ -101,6 +103,7 @@ struct RealtimeSection {
     p.delayed_wait_us = delayed_wait_us;
     p.wake = wake == "release" ? RealtimePolicy::Wake::kRelease : RealtimePolicy::Wake::kInput;
     p.cpu_dma_latency_us = cpu_dma_latency_us;
+    p.pause_after_us = pause_after_us;
     return p;
   }
   static RealtimeSection of(const RealtimePolicy& p) {
@@ -118,6 +121,7 @@ struct RealtimeSection {
     s.delayed_wait_us = p.delayed_wait_us;
     s.wake = p.wake == RealtimePolicy::Wake::kRelease ? "release" : "input";
     s.cpu_dma_latency_us = p.cpu_dma_latency_us;
+    s.pause_after_us = p.pause_after_us;
     return s;
   }
 };
@@ -342,7 +346,9 @@ std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& host
 // What is simulated, as canonical "path=value" lines: seed, period, duration,
 // mode and the components without their placement (host, process, and where
 // and how their threads run: realtime priority, cpus, lock_memory, required,
-// cpu_dma_latency_us - the scheduling, not what a step does with what it gets).
+// cpu_dma_latency_us - the scheduling, not what a step does with what it gets;
+// and pause_after_us, which moves the releases of the run's clock, as a
+// placement on a stalling host calls for, not what a step computes).
 std::string scenario_text(const TopLevel& top, const std::vector<ComponentSpec>& components,
                           const std::vector<FaultSpec>& faults) {
   std::string text;
@@ -362,6 +368,7 @@ std::string scenario_text(const TopLevel& top, const std::vector<ComponentSpec>&
     rt.lock_memory = unscheduled.lock_memory;
     rt.required = unscheduled.required;
     rt.cpu_dma_latency_us = unscheduled.cpu_dma_latency_us;
+    rt.pause_after_us = unscheduled.pause_after_us;
     cw("realtime", rt);
     for (const auto& [port, topic] : c.remap) cw(("remap." + port).c_str(), topic);
     ParamWriter pw(text, "components." + c.name + ".params");
@@ -464,7 +471,22 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
       if (static_cast<double>(us) >= top.period * 1e6)
         throw_config_error(spec.where, fmt::format("realtime.{}: must be less than the period ({} us), got {}", key,
                                                    top.period * 1e6, us));
+    if (spec.realtime.pause_after_us != 0 && static_cast<double>(spec.realtime.pause_after_us) < 2 * top.period * 1e6)
+      throw_config_error(spec.where, fmt::format("realtime.pause_after_us: must be 0 (never) or at least two periods "
+                                                 "({} us), got {}",
+                                                 2 * top.period * 1e6, spec.realtime.pause_after_us));
     d.components.push_back(std::move(spec));
+  }
+  // A pause moves the releases of every process through a file in the run's
+  // directory on this host (app/pause_clock.h): all of them must be here.
+  for (const ComponentSpec& c : d.components) {
+    if (c.realtime.pause_after_us == 0) continue;
+    for (const ComponentSpec& other : d.components)
+      if (other.host != c.host)
+        throw_config_error(c.where, fmt::format("realtime.pause_after_us: every process must be on one host (the pause "
+                                                "is shared through the run's directory), but '{}' is on '{}' and '{}' "
+                                                "on '{}'",
+                                                c.name, c.host, other.name, other.host));
   }
 
   if (YAML::Node faults = doc["faults"]; faults.IsDefined() && !faults.IsNull()) {

@@ -69,6 +69,10 @@ RunOutcome Executor::run(int64_t steps, const std::atomic<bool>* stop) {
   return transport_.drive([&] { return run_steps(steps, order, mode, [](int64_t) {}, stop); });
 }
 
+namespace {
+RealtimePolicy policy_of(const GraphNode& node, const RealtimeOptions& options);
+}  // namespace
+
 RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
                                   std::map<std::string, ComponentTiming>& timing, const std::atomic<bool>* stop) {
   for (GraphNode& node : nodes_) {
@@ -80,15 +84,33 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
   RealtimeMode mode(options, identity_.period_ns, timing);
   const std::vector<GraphNode*> order = realtime_order(options);
   const bool woken_by_input = !order.empty() && waits_for_a_remote_input(*order.front(), options);
-  return transport_.drive([&] {
+  // realtime.pause_after_us: the first component of the process that pauses, and the smallest of their limits.
+  std::string pauser;
+  int64_t pause_after_us = 0;
+  for (GraphNode* node : order) {
+    const int64_t after = policy_of(*node, options).pause_after_us;
+    if (after <= 0) continue;
+    if (pauser.empty()) pauser = node->component().name();
+    pause_after_us = pause_after_us == 0 ? after : std::min(pause_after_us, after);
+  }
+  const RunOutcome outcome = transport_.drive([&] {
     return run_steps(
         steps, order, mode,
         [&](int64_t k) {
           mode.release(k);
           if (!woken_by_input) transport_.sleep_until(mode.release_time());  // absolute: no drift
+          int64_t paused_ns = 0;
+          if (!pauser.empty() && mode.pause_if_late(k, std::chrono::microseconds(pause_after_us), paused_ns)) {
+            ComponentTiming& t = timing[pauser];
+            ++t.pauses;
+            t.paused_ns += paused_ns;
+            if (!woken_by_input) transport_.sleep_until(mode.release_time());
+          }
         },
         stop);
   });
+  for (GraphNode& node : nodes_) timing[node.component().name()].release_shifts = mode.release_shifts();
+  return outcome;
 }
 
 namespace {

@@ -412,6 +412,41 @@ TEST(ExecutorRealtime, AComponentThatWaitsForALateDelayedInputGetsItInsteadOfThe
   EXPECT_GE(held, 7);
 }
 
+// realtime.pause_after_us: a plant whose first step begins 100 ms late (five
+// 20 ms periods: its process was stopped) moves every release later by those
+// five periods and runs on time from there; without it, it runs the late
+// steps back to back, each past its deadline.
+TEST(ExecutorRealtime, AComponentLateByMoreThanItsPauseLimitMovesTheRunsReleasesLater) {
+  using std::chrono::milliseconds;
+  auto run = [](int64_t pause_after_us, std::atomic<int64_t>& shift) {
+    std::vector<std::unique_ptr<Component>> cs;
+    cs.push_back(std::make_unique<Adder>("plant", "", Delay::kSameStep, "state"));
+    LocalTransport t;
+    Executor ex(chain(std::move(cs)), t, {0, 0, 20'000'000});
+    RealtimeOptions options;
+    options.start = SteadyClock::now() - milliseconds(100) - std::chrono::microseconds(500);
+    options.policies["plant"].pause_after_us = pause_after_us;
+    options.pause_shift_ns = &shift;
+    std::map<std::string, ComponentTiming> timing;
+    EXPECT_TRUE(ex.run_realtime(10, options, timing).completed());
+    return timing["plant"];
+  };
+  std::atomic<int64_t> shift{0};
+  const ComponentTiming paused = run(30'000, shift);
+  EXPECT_EQ(paused.pauses, 1);
+  EXPECT_EQ(paused.paused_ns, 100'000'000) << "five whole periods";
+  EXPECT_EQ(shift.load(), 100'000'000) << "shared with the run's other processes";
+  ASSERT_EQ(paused.release_shifts.size(), 1u);
+  EXPECT_EQ(paused.release_shifts[0], (std::pair<int64_t, int64_t>{0, 100'000'000}));
+  EXPECT_EQ(paused.overruns, 0) << "on time from the pause on";
+
+  std::atomic<int64_t> no_shift{0};
+  const ComponentTiming caught_up = run(0, no_shift);
+  EXPECT_EQ(caught_up.pauses, 0);
+  EXPECT_EQ(no_shift.load(), 0);
+  EXPECT_GE(caught_up.overruns, 5) << "steps 0-4 run back to back, past their deadlines";
+}
+
 }  // namespace
 }  // namespace sbw
 

@@ -2,11 +2,13 @@
 // Real-time mode (HIL style): what a component does when it misses its
 // deadline or an input goes stale, and what is measured per component.
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sbw {
@@ -54,6 +56,13 @@ struct RealtimePolicy {
   // once - what cyclictest asks for by default. -1: no request (the
   // host's idle policy; a halted vCPU can take tens of microseconds).
   int64_t cpu_dma_latency_us = -1;
+  // A simulated plant's world stops when its simulation is held up. A
+  // component whose step begins more than this late (a stall of its
+  // process, or of the whole loop) moves every release of the run later by
+  // the whole periods it is behind, instead of running those steps back to
+  // back on held inputs: the run pauses, and says so (pauses, paused_ns).
+  // 0: never; it catches up. On one host (RealtimeOptions::pause_shift_ns).
+  int64_t pause_after_us = 0;
 };
 
 struct RealtimeOptions {
@@ -62,6 +71,10 @@ struct RealtimeOptions {
   // This process's topics that a live process elsewhere reads (sbw launch):
   // their producers step at their place in the order (Executor::realtime_order).
   std::set<std::string> topics_read_elsewhere;
+  // How much later than start + k T every release of the run is, after its
+  // pauses (realtime.pause_after_us): shared by the run's processes on this
+  // host (app/pause_clock.h). nullptr: no component pauses.
+  std::atomic<int64_t>* pause_shift_ns = nullptr;
 };
 
 // Per-component real-time measurements.
@@ -84,6 +97,12 @@ struct ComponentTiming {
   // for the miss log (app/miss_log.h) that matches them to the machine's
   // late wake-ups. A step index is a time: step k was released at start + k T.
   std::vector<int64_t> missed_steps, overrun_steps;
+  // Pauses this component made (realtime.pause_after_us), and how long.
+  int64_t pauses = 0, paused_ns = 0;
+  // From which step the releases moved later, and by how much in all (every
+  // component of a process that saw a pause, whoever made it): step k was
+  // released at start + k T + the shift of the last entry at or before k.
+  std::vector<std::pair<int64_t, int64_t>> release_shifts;
 };
 
 }  // namespace sbw

@@ -75,6 +75,33 @@ StepMode::Fetch LockstepMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
   return Fetch::kReady;
 }
 
+void RealtimeMode::release(int64_t k) {
+  const int64_t shift = options_.pause_shift_ns != nullptr ? options_.pause_shift_ns->load() : 0;
+  if (shift != shift_ns_) {
+    shift_ns_ = shift;
+    shifts_.emplace_back(k, shift);
+  }
+  release_ = options_.start + k * period_ + std::chrono::nanoseconds(shift);
+}
+
+bool RealtimeMode::pause_if_late(int64_t k, std::chrono::nanoseconds after, int64_t& paused_ns) {
+  if (options_.pause_shift_ns == nullptr) return false;
+  for (;;) {
+    const std::chrono::nanoseconds late = SteadyClock::now() - release_;
+    if (late <= after) return false;
+    // Whole periods: the releases stay on the run's grid, so the processes
+    // that follow the shift later agree with this one on every step's release.
+    const int64_t by = late / period_ * period_.count();
+    int64_t expected = shift_ns_;
+    if (options_.pause_shift_ns->compare_exchange_strong(expected, shift_ns_ + by)) {
+      release(k);
+      paused_ns = by;
+      return true;
+    }
+    release(k);  // another process paused first: look again from its shift
+  }
+}
+
 StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcome&) {
   Component& c = node.component();
   auto pol = options_.policies.find(c.name());

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "runtime/graph.h"
 #include "runtime/realtime.h"
@@ -42,8 +44,14 @@ class RealtimeMode final : public StepMode {
  public:
   RealtimeMode(const RealtimeOptions& options, int64_t period_ns, std::map<std::string, ComponentTiming>& timing)
       : options_(options), period_(period_ns), timing_(timing) {}
-  void release(int64_t k) { release_ = options_.start + k * period_; }
+  void release(int64_t k);
   SteadyClock::time_point release_time() const { return release_; }
+  // realtime.pause_after_us: if step `k` begins more than `after` late, moves
+  // every release of the run later by the whole periods it is behind (shared
+  // with the other processes) and releases `k` again. True if it paused.
+  bool pause_if_late(int64_t k, std::chrono::nanoseconds after, int64_t& paused_ns);
+  // The shifts of the releases seen (ComponentTiming::release_shifts).
+  const std::vector<std::pair<int64_t, int64_t>>& release_shifts() const { return shifts_; }
 
   Fetch fetch_inputs(GraphNode& node, int64_t k, RunOutcome& failure) override;
   void begin_compute(GraphNode& node) override;
@@ -61,6 +69,8 @@ class RealtimeMode final : public StepMode {
   bool late_ = false, stale_ = false;
   int64_t oldest_publish_ = 0;
   int64_t extra_ns_ = 0;  // injected by timing faults this step
+  int64_t shift_ns_ = 0;  // the pause shift of the current release
+  std::vector<std::pair<int64_t, int64_t>> shifts_;
 };
 
 // Runs step `k` of one component if it is due (k is a multiple of its

@@ -30,6 +30,8 @@ TimingSummary summarize(ComponentTiming& t) {
   s.stale_skipped_steps = t.stale_skipped_steps;
   s.injected_steps = t.injected_steps;
   s.delayed_inputs_waited = t.delayed_inputs_waited;
+  s.pauses = t.pauses;
+  s.paused_ns = t.paused_ns;
   s.compute_us = percentiles(t.compute_us);
   s.input_age_us = percentiles(t.input_age_us);
   s.first_stale_input = t.first_stale;
