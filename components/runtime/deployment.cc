@@ -478,14 +478,15 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
     d.components.push_back(std::move(spec));
   }
   // A pause moves the releases of every process through a file in the run's
-  // directory on this host (app/pause_clock.h): all of them must be here.
+  // directory on this host (app/pause_clock.h): in real time all of them must
+  // be here (lockstep has no releases to move).
   for (const ComponentSpec& c : d.components) {
-    if (c.realtime.pause_after_us == 0) continue;
+    if (c.realtime.pause_after_us == 0 || top.mode != "realtime") continue;
     for (const ComponentSpec& other : d.components)
       if (other.host != c.host)
         throw_config_error(c.where, fmt::format("realtime.pause_after_us: every process must be on one host (the pause "
                                                 "is shared through the run's directory), but '{}' is on '{}' and '{}' "
-                                                "on '{}'",
+                                                "on '{}'; set it to 0 to run across hosts",
                                                 c.name, c.host, other.name, other.host));
   }
 
