@@ -654,10 +654,12 @@ TEST(Realtime, ASensorInItsOwnProcessSkipsTheStepsWhoseStateCameLate) {
 }
 
 // A sensor 100 ms behind its plant (two steps of 50 ms, timing.overrun)
-// catches up on the states of the steps it missed: its reader still holds
-// them (kRealtimeSamplesKept, dds_transport.cc), so it measures each of those
-// steps from its own state. With only the lockstep window (36 steps) it found
-// nothing older than the plant's last 36 states and skipped the rest.
+// catches up on the states of the steps it missed and measures each of those
+// steps from its own state. Its steps run on the receive thread, which took
+// in nothing while it ran them: each late step now waits up to 1 ms for what
+// that thread has received (kReceivedDeliveryWait, dds_transport.cc). Before,
+// the sensor found no state and skipped every step it was behind on (50 of
+// these 98 measured).
 TEST(Realtime, AProcessFarBehindItsProducerStillGetsTheSamplesOfTheStepsItMissed) {
   const std::string dir = testing::make_temp_dir("rt_far_behind");
   const pid_t pid = testing::start_process(
