@@ -217,20 +217,11 @@ TEST(ConfigErrors, APauseLimitIsAtLeastTwoPeriodsAndNeedsEveryProcessOnOneHost) 
                 .find("p")
                 ->realtime.pause_after_us,
             20000);
-  const std::string e = [] {
-    try {
-      testing::parse_text(
-          "mode: realtime\nhosts: {a: {address: 10.0.0.1}, b: {address: 10.0.0.2}}\ncomponents:\n"
-          "  s1: {type: sensor, host: a, realtime: {pause_after_us: 20000}}\n  s2: {type: sensor, host: b}\n",
-          "deployment/t.yaml");
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  }();
-  EXPECT_EQ(e, "deployment/t.yaml:4: components.s1: realtime.pause_after_us: every process must be on one host (the "
-               "pause is shared through the run's directory), but 's1' is on 'a' and 's2' on 'b'; set it to 0 to run "
-               "across hosts");
+  EXPECT_EQ(error_of("mode: realtime\nhosts: {a: {address: 10.0.0.1}, b: {address: 10.0.0.2}}\ncomponents:\n"
+                     "  s1: {type: sensor, host: a, realtime: {pause_after_us: 20000}}\n  s2: {type: sensor, host: b}\n"),
+            "deployment/t.yaml:4: components.s1: realtime.pause_after_us: every process must be on one host (the "
+            "pause is shared through the run's directory), but 's1' is on 'a' and 's2' on 'b'; set it to 0 to run "
+            "across hosts");
   // In lockstep nothing pauses: the same placement loads.
   EXPECT_EQ(testing::parse_text("hosts: {a: {address: 10.0.0.1}, b: {address: 10.0.0.2}}\ncomponents:\n"
                                 "  s1: {type: sensor, host: a, realtime: {pause_after_us: 20000}}\n"

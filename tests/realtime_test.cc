@@ -623,6 +623,17 @@ TEST(Realtime, AReleaseOffsetDelaysTheProcessByThatMuch) {
   std::filesystem::remove_all(dir);
 }
 
+// `sbw launch` of paper-distributed.yaml into `out` in real time over Cyclone
+// DDS for `seconds`, with these --set overrides too.
+std::vector<std::string> realtime_launch(const std::string& out, const char* domain, const char* seconds,
+                                         const std::vector<std::string>& sets) {
+  std::vector<std::string> argv = {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"),
+                                   "--out", out, "--domain-id", domain, "--duration", seconds, "--quiet",
+                                   "--set", "mode=realtime", "--set", "dds.implementation=cyclonedds"};
+  for (const std::string& s : sets) argv.insert(argv.end(), {"--set", s});
+  return argv;
+}
+
 // Over DDS, a plant late for 20 steps (timing.overrun, 3 ms a step) delivers
 // its states after the sensor's deadlines: the sensor skips those steps
 // (late_state: skip) rather than measure an old state. Each of its deadline
@@ -630,11 +641,10 @@ TEST(Realtime, AReleaseOffsetDelaysTheProcessByThatMuch) {
 TEST(Realtime, ASensorInItsOwnProcessSkipsTheStepsWhoseStateCameLate) {
   const std::string dir = testing::make_temp_dir("rt_late_state_launch");
   const pid_t pid = testing::start_process(
-      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
-       "--domain-id", "42", "--duration", "3", "--quiet", "--set", "mode=realtime", "--set",
-       "dds.implementation=cyclonedds", "--set", "components.plant.realtime.pause_after_us=0", "--set",
-       "faults.slow_plant={kind: timing.overrun, target: plant, schedule: {once: {start: 1.0, duration: 0.02}}, "
-       "params: {extra: 0.003}}"},
+      realtime_launch(dir + "/out", "42", "3",
+                      {"components.plant.realtime.pause_after_us=0",
+                       "faults.slow_plant={kind: timing.overrun, target: plant, schedule: {once: {start: 1.0, "
+                       "duration: 0.02}}, params: {extra: 0.003}}"}),
       dir + "/launch.log");
   const int status = testing::wait_process(pid, 60);
   ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
@@ -663,13 +673,12 @@ TEST(Realtime, ASensorInItsOwnProcessSkipsTheStepsWhoseStateCameLate) {
 TEST(Realtime, AProcessFarBehindItsProducerStillGetsTheSamplesOfTheStepsItMissed) {
   const std::string dir = testing::make_temp_dir("rt_far_behind");
   const pid_t pid = testing::start_process(
-      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
-       "--domain-id", "46", "--duration", "3", "--quiet", "--set", "mode=realtime", "--set",
-       "dds.implementation=cyclonedds", "--set", "dds.observers=after_run", "--set",
-       "components.sensor.realtime.cpus=[0]", "--set",  // its busy step must not hold up the plant on CPU 1
-       "components.sensor.realtime.pause_after_us=0", "--set",  // nor pause the run: it catches up
-       "faults.stalled_sensor={kind: timing.overrun, target: sensor, schedule: {once: {start: 1.5, duration: 0.002}}, "
-       "params: {extra: 0.05}}"},
+      realtime_launch(dir + "/out", "46", "3",
+                      {"dds.observers=after_run",
+                       "components.sensor.realtime.cpus=[0]",          // its busy step must not hold up the plant on CPU 1
+                       "components.sensor.realtime.pause_after_us=0",  // nor pause the run: it catches up
+                       "faults.stalled_sensor={kind: timing.overrun, target: sensor, schedule: {once: {start: 1.5, "
+                       "duration: 0.002}}, params: {extra: 0.05}}"}),
       dir + "/launch.log");
   const int status = testing::wait_process(pid, 60);
   ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
@@ -715,12 +724,9 @@ const char* const kLoopComponents[] = {"reference", "plant", "sensor", "observer
 int launch_with_a_stall_of_the_loop(const std::string& dir, const char* domain, std::chrono::milliseconds stall,
                                     const std::vector<std::string>& sets) {
   const std::string out = dir + "/out";
-  std::vector<std::string> argv = {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"),
-                                   "--out", out, "--domain-id", domain, "--duration", "4", "--quiet",
-                                   "--set", "mode=realtime", "--set", "dds.implementation=cyclonedds",
-                                   "--set", "dds.observers=after_run"};
-  for (const std::string& s : sets) argv.insert(argv.end(), {"--set", s});
-  const pid_t launcher = testing::start_process(argv, dir + "/launch.log");
+  std::vector<std::string> all_sets = {"dds.observers=after_run"};
+  all_sets.insert(all_sets.end(), sets.begin(), sets.end());
+  const pid_t launcher = testing::start_process(realtime_launch(out, domain, "4", all_sets), dir + "/launch.log");
   const auto give_up = Clock::now() + std::chrono::seconds(60);
   while (status_step(out, "plant") < 1500 && Clock::now() < give_up)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

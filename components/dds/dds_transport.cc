@@ -317,20 +317,29 @@ class DdsChannel final : public Channel {
   const void* read_newest(int64_t step, Clock::time_point deadline) override {
     failure_ = {};
     if (reader_ != nullptr) {
-      for (bool waited = false;;) {
+      bool waited = false, extended = false;
+      for (;;) {
         take_all();
         if (find(step) != nullptr) break;
         // A later step is here: the producer did not publish this one (samples come in order).
         if (!cache_.empty() && cache_.rbegin()->first > step) break;
         const auto now = Clock::now();
         if (impl_.stop_requested()) break;
+        if (!waited && now < deadline) late_wait_expired_ = false;  // on time again
         if (now >= deadline) {
           // Past the deadline at the first look (a step begun late, catching
           // up) with the loop on the receive thread: that thread has taken in
           // nothing since it began running the loop. One short wait lets it
-          // deliver what the host has already received.
-          if (waited || !impl_.on_middleware_thread()) break;
+          // deliver what the host has already received. Not again once such
+          // a wait found nothing, until a step is on time: a sample that is
+          // not coming (a step its producer skipped) would cost every late
+          // step the wait, and the process would never catch up.
+          if (waited || late_wait_expired_ || !impl_.on_middleware_thread()) {
+            if (extended) late_wait_expired_ = true;
+            break;
+          }
           deadline = now + kReceivedDeliveryWait;
+          extended = true;
         }
         impl_.wait_until(*reader_, deadline);
         waited = true;
@@ -384,6 +393,7 @@ class DdsChannel final : public Channel {
   std::string producer_;
   std::string producer_process_;
   std::map<int64_t, OwnedSample> cache_;
+  bool late_wait_expired_ = false;  // a late step's wait found nothing; none again until a step is on time
   OwnedSample scratch_;
   RunOutcome failure_;
 };
