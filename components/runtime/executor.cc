@@ -99,13 +99,16 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
         [&](int64_t k) {
           mode.release(k);
           if (!woken_by_input) transport_.sleep_until(mode.release_time());  // absolute: no drift
+          if (options.pause_shift_ns == nullptr) return;
           int64_t paused_ns = 0;
           if (!pauser.empty() && mode.pause_if_late(k, std::chrono::microseconds(pause_after_us), paused_ns)) {
             ComponentTiming& t = timing[pauser];
             ++t.pauses;
             t.paused_ns += paused_ns;
-            if (!woken_by_input) transport_.sleep_until(mode.release_time());
           }
+          // A pause, ours or another process's while this one slept, moved the release later.
+          mode.release(k);
+          if (!woken_by_input) transport_.sleep_until(mode.release_time());
         },
         stop);
   });
