@@ -480,15 +480,16 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   // A pause moves the releases of every process through a file in the run's
   // directory on this host (app/pause_clock.h): in real time all of them must
   // be here (lockstep has no releases to move).
-  for (const ComponentSpec& c : d.components) {
-    if (c.realtime.pause_after_us == 0 || top.mode != "realtime") continue;
+  const auto pauses = std::find_if(d.components.begin(), d.components.end(),
+                                   [](const ComponentSpec& c) { return c.realtime.pause_after_us != 0; });
+  if (top.mode == "realtime" && pauses != d.components.end())
     for (const ComponentSpec& other : d.components)
-      if (other.host != c.host)
-        throw_config_error(c.where, fmt::format("realtime.pause_after_us: every process must be on one host (the pause "
-                                                "is shared through the run's directory), but '{}' is on '{}' and '{}' "
-                                                "on '{}'; set it to 0 to run across hosts",
-                                                c.name, c.host, other.name, other.host));
-  }
+      if (other.host != pauses->host)
+        throw_config_error(pauses->where,
+                           fmt::format("realtime.pause_after_us: every process must be on one host (the pause is shared "
+                                       "through the run's directory), but '{}' is on '{}' and '{}' on '{}'; set it to 0 "
+                                       "to run across hosts",
+                                       pauses->name, pauses->host, other.name, other.host));
 
   if (YAML::Node faults = doc["faults"]; faults.IsDefined() && !faults.IsNull()) {
     const ConfigLocation fat = root.child("faults", faults);

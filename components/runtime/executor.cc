@@ -70,57 +70,27 @@ RunOutcome Executor::run(int64_t steps, const std::atomic<bool>* stop) {
 }
 
 namespace {
-RealtimePolicy policy_of(const GraphNode& node, const RealtimeOptions& options);
-}  // namespace
-
-RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
-                                  std::map<std::string, ComponentTiming>& timing, const std::atomic<bool>* stop) {
-  for (GraphNode& node : nodes_) {
-    for (OutputPortBase* out : node.component().outputs()) out->set_keep_previous(true);
-    ComponentTiming& t = timing[node.component().name()];
-    t.compute_us.reserve(static_cast<std::size_t>(steps / node.scheduled.every + 1));
-    t.input_age_us.reserve(static_cast<std::size_t>(steps / node.scheduled.every + 1));
-  }
-  RealtimeMode mode(options, identity_.period_ns, timing);
-  const std::vector<GraphNode*> order = realtime_order(options);
-  const bool woken_by_input = !order.empty() && waits_for_a_remote_input(*order.front(), options);
-  // realtime.pause_after_us: the first component of the process that pauses, and the smallest of their limits.
-  std::string pauser;
-  int64_t pause_after_us = 0;
-  for (GraphNode* node : order) {
-    const int64_t after = policy_of(*node, options).pause_after_us;
-    if (after <= 0) continue;
-    if (pauser.empty()) pauser = node->component().name();
-    pause_after_us = pause_after_us == 0 ? after : std::min(pause_after_us, after);
-  }
-  const RunOutcome outcome = transport_.drive([&] {
-    return run_steps(
-        steps, order, mode,
-        [&](int64_t k) {
-          mode.release(k);
-          if (!woken_by_input) transport_.sleep_until(mode.release_time());  // absolute: no drift
-          if (options.pause_shift_ns == nullptr) return;
-          int64_t paused_ns = 0;
-          if (!pauser.empty() && mode.pause_if_late(k, std::chrono::microseconds(pause_after_us), paused_ns)) {
-            ComponentTiming& t = timing[pauser];
-            ++t.pauses;
-            t.paused_ns += paused_ns;
-          }
-          // A pause, ours or another process's while this one slept, moved the release later.
-          mode.release(k);
-          if (!woken_by_input) transport_.sleep_until(mode.release_time());
-        },
-        stop);
-  });
-  for (GraphNode& node : nodes_) timing[node.component().name()].release_shifts = mode.release_shifts();
-  return outcome;
-}
-
-namespace {
 
 RealtimePolicy policy_of(const GraphNode& node, const RealtimeOptions& options) {
   const auto p = options.policies.find(node.component().name());
   return p == options.policies.end() ? RealtimePolicy{} : p->second;
+}
+
+// realtime.pause_after_us of a process: the first of its components that
+// pauses (counted as the one that paused) and the smallest of their limits.
+struct PauseLimit {
+  std::string component;
+  int64_t after_us = 0;
+};
+PauseLimit pause_limit_of(const std::vector<GraphNode*>& order, const RealtimeOptions& options) {
+  PauseLimit limit;
+  for (GraphNode* node : order) {
+    const int64_t after = policy_of(*node, options).pause_after_us;
+    if (after <= 0) continue;
+    if (limit.component.empty()) limit.component = node->component().name();
+    limit.after_us = limit.after_us == 0 ? after : std::min(limit.after_us, after);
+  }
+  return limit;
 }
 
 bool wakes_by_input(const GraphNode& node, const RealtimeOptions& options) {
@@ -140,6 +110,43 @@ bool read_elsewhere(const GraphNode& node, const RealtimeOptions& options) {
 }
 
 }  // namespace
+
+RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
+                                  std::map<std::string, ComponentTiming>& timing, const std::atomic<bool>* stop) {
+  for (GraphNode& node : nodes_) {
+    for (OutputPortBase* out : node.component().outputs()) out->set_keep_previous(true);
+    ComponentTiming& t = timing[node.component().name()];
+    t.compute_us.reserve(static_cast<std::size_t>(steps / node.scheduled.every + 1));
+    t.input_age_us.reserve(static_cast<std::size_t>(steps / node.scheduled.every + 1));
+  }
+  RealtimeMode mode(options, identity_.period_ns, timing);
+  const std::vector<GraphNode*> order = realtime_order(options);
+  const bool woken_by_input = !order.empty() && waits_for_a_remote_input(*order.front(), options);
+  const PauseLimit pause = pause_limit_of(order, options);
+  const RunOutcome outcome = transport_.drive([&] {
+    return run_steps(
+        steps, order, mode,
+        [&](int64_t k) {
+          mode.release(k);
+          if (!woken_by_input) transport_.sleep_until(mode.release_time());  // absolute: no drift
+          if (options.pause_shift_ns == nullptr) return;
+          const SteadyClock::time_point released = mode.release_time();
+          int64_t paused_ns = 0;
+          if (!pause.component.empty() && mode.pause_if_late(k, std::chrono::microseconds(pause.after_us), paused_ns)) {
+            ComponentTiming& t = timing[pause.component];
+            ++t.pauses;
+            t.paused_ns += paused_ns;
+          }
+          // A pause, ours or another process's while this one slept, moved the release later.
+          mode.release(k);
+          if (!woken_by_input && mode.release_time() != released) transport_.sleep_until(mode.release_time());
+        },
+        stop);
+  });
+  for (GraphNode& node : nodes_) timing[node.component().name()].release_shifts = mode.release_shifts();
+  return outcome;
+}
+
 
 bool Executor::waits_for_a_remote_input(const GraphNode& node, const RealtimeOptions& options) const {
   if (node.scheduled.every != 1 || !wakes_by_input(node, options)) return false;
