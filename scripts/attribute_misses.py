@@ -27,6 +27,13 @@ Each figure comes with its chance: the share of all the run's periods (in
 the probe's or the trace's span) whose window has the same - what the
 misses would show if they had nothing to do with it. A share of misses far
 above its chance names a cause; one near it does not.
+
+With --perf-script it also says how long the loop's own threads ran in one
+piece while each such task held another CPU, against their pieces while
+none did (`loop_pace`): the same work taking longer means the loop's CPU
+was slowed from outside without being taken - on this project's VMs the
+host's DAMON thread (kdamond.0) on one vCPU slowed the loop on the other
+(docs/distributed.md, "DAMON's sampling slows the other CPU").
 """
 
 import argparse
@@ -96,8 +103,8 @@ SWITCH = re.compile(r"^\s*(?P<comm>.+?)\s+(?P<pid>-?\d+)/(?P<tid>-?\d+)\s+\[(?P<
                     r"sched:sched_switch:.*?==> next_comm=(?P<next_comm>.+?) next_pid=(?P<next_tid>\d+)")
 
 
-def read_perf_pieces(path, ours):
-    """[(from_ns, to_ns, comm)]: each piece a task outside the loop ran on a CPU, and the trace's span."""
+def read_switch_pieces(path):
+    """[(from_ns, to_ns, tid, comm)]: each piece a task ran on a CPU; {tid: pid}; and the trace's span."""
     tgid = {}  # tid -> pid, from the tasks seen running
     current = {}  # cpu -> (since_ns, tid, comm)
     pieces = []
@@ -120,8 +127,45 @@ def read_perf_pieces(path, ours):
     if first is None:
         sys.exit("%s: no sched:sched_switch lines (record with -e sched:sched_switch, "
                  "print with -F comm,pid,tid,cpu,time,event,trace)" % path)
+    return pieces, tgid, (first, last)
+
+
+def read_perf_pieces(path, ours):
+    """[(from_ns, to_ns, comm)]: each piece a task outside the loop ran on a CPU, and the trace's span."""
+    pieces, tgid, span = read_switch_pieces(path)
     outside = [(a, b, comm) for a, b, tid, comm in pieces if tgid.get(tid, tid) not in ours]
-    return sorted(outside), (first, last)
+    return sorted(outside), span
+
+
+def median(values):
+    v = sorted(values)
+    return (v[(len(v) - 1) // 2] + v[len(v) // 2]) / 2 if v else None
+
+
+def loop_pace(path, ours, hold_us=300.0):
+    """How long the loop's own threads ran in one piece while a task outside the loop held another CPU
+    (a piece of more than hold_us), by task, against their pieces that overlapped no such hold.
+
+    The loop's threads do the same work each step, so pieces that grow while another CPU is held say
+    the loop's CPU was slowed from outside without being taken (on a VM: the host's work for the other
+    vCPU). A piece overlaps a hold of length H with a chance that grows with L + H, so a hold of
+    300 us or more biases a piece of tens of microseconds by some percent only."""
+    pieces, tgid, _ = read_switch_pieces(path)
+    own = sorted((a, b) for a, b, tid, _ in pieces if tgid.get(tid, tid) in ours)
+    held = sorted((a, b, comm) for a, b, tid, comm in pieces
+                  if tgid.get(tid, tid) not in ours and b - a > hold_us * 1e3)
+    starts = [a for a, _, _ in held]
+    longest = max((b - a for a, b, _ in held), default=0)
+    during, otherwise = defaultdict(list), []
+    for a, b in own:
+        tasks = {held[i][2] for i in overlaps(held, starts, a, b, longest)}
+        for task in tasks:
+            during[task].append(b - a)
+        if not tasks:
+            otherwise.append(b - a)
+    result = {task: {"pieces": len(v), "median_us": median(v) / 1e3} for task, v in during.items()}
+    result["otherwise"] = {"pieces": len(otherwise), "median_us": (median(otherwise) or 0) / 1e3}
+    return result
 
 
 def window(release_ns):
@@ -215,6 +259,8 @@ def main():
         sys.exit("%s: no wakeup_probe.csv (launch with --wakeup-probe) and no --perf-script: nothing to match" %
                  args.run_dir)
     r = attribute(misses, spans, late, perf, args.hold_us)
+    if args.perf_script:
+        r["loop_pace"] = loop_pace(args.perf_script, loop_pids(args.run_dir), args.hold_us)
     if args.json:
         print(json.dumps(r, indent=1))
         return
@@ -230,6 +276,16 @@ def main():
         if "with_either" in c:
             line += "; either: %s (chance %s)" % (percent(c["with_either"], c["in_trace"]), percent(c["either_chance"], 1))
         print(line)
+    if "loop_pace" in r:
+        print(pace_text(r["loop_pace"]))
+
+
+def pace_text(pace):
+    """One line: the loop's median piece while each task outside it held a CPU, and otherwise."""
+    return "the loop's threads ran in pieces of (median): " + "; ".join(
+        ("%.0f us otherwise (%d pieces)" if task == "otherwise" else "%.0f us while {} held a CPU (%d pieces)".format(task))
+        % (p["median_us"], p["pieces"])
+        for task, p in sorted(pace.items(), key=lambda kv: -kv[1]["pieces"]))
 
 
 if __name__ == "__main__":

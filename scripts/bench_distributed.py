@@ -58,10 +58,17 @@ while it runs), side by side in one table.
 
 Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
        [--lockstep-seconds 10] [--cyclictest-seconds 20] [--no-fifo] [--no-wakeup-probe]
-       [--variants "cyclonedds;cyclonedds, observers after run"]
+       [--variants "cyclonedds;cyclonedds, observers after run"] [--kdamond-off]
        [--json runs/bench_distributed.json]
+--kdamond-off switches the host's DAMON threads off for the whole invocation
+(machine rows and loop rows alike) and on again at its end (scripts/kdamond.py;
+root). On this project's VMs DAMON samples physical memory every 500 ms and,
+while it runs on one vCPU, the loop's threads on the other run 3-4x slower
+without being preempted - cyclictest does not see it (docs/distributed.md,
+"DAMON's sampling slows the other CPU"). An explicit option, never a default.
 """
 import argparse
+import contextlib
 import csv
 import glob
 import json
@@ -74,6 +81,7 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from attribute_misses import attribute, read_late_wakeups, read_misses  # noqa: E402
+from kdamond import KdamondsPaused, kdamond_states  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HOPS_PER_STEP = 5
@@ -448,6 +456,9 @@ def print_table(results, args):
     print()
     print("| measurement | " + " | ".join(impls) + " |")
     print("|---|" + "---|" * len(impls))
+    if r.get("kdamonds_paused"):
+        print("| machine: the host's DAMON threads (kdamond) | %s |" % " | ".join(
+            ["off for the whole invocation (--kdamond-off)"] * len(impls)))
     idle = r.get("cpuidle", {})
     print("| machine: cpuidle driver, governor | %s |" % " | ".join(
         ["%s, %s" % (idle.get("driver"), idle.get("governor"))] * len(impls)))
@@ -595,7 +606,16 @@ def main():
     ap.add_argument("--variants", default=";".join(VARIANTS),
                     help="the columns to measure, separated by ';' (default: all of %s)" % "; ".join(VARIANTS))
     ap.add_argument("--json", default=os.path.join(ROOT, "runs", "bench_distributed.json"))
+    ap.add_argument("--kdamond-off", action="store_true",
+                    help="the host's DAMON threads off for the whole invocation, on again at its end (root)")
     args = ap.parse_args()
+    if args.kdamond_off and "on" not in kdamond_states().values():
+        sys.exit("--kdamond-off: no kdamond is on here (%s)" % (kdamond_states() or "no DAMON sysfs interface"))
+    with KdamondsPaused() if args.kdamond_off else contextlib.nullcontext() as paused:
+        run_invocation(ap, args, paused.paused if args.kdamond_off else [])
+
+
+def run_invocation(ap, args, kdamonds_paused):
     names = [v.strip() for v in args.variants.split(";") if v.strip()]
     for name in names:
         if name not in VARIANTS:
@@ -605,7 +625,9 @@ def main():
             del VARIANTS[v]
     sbw = os.path.join(args.build, "sbw")
     work = tempfile.mkdtemp(prefix="sbw_bench_")
-    results = {}
+    results = {"kdamonds_paused": kdamonds_paused}
+    if kdamonds_paused:
+        print("the host's DAMON threads are off for this invocation: %s" % ", ".join(kdamonds_paused))
 
     print("0/4 the machine: cyclictest at 1 kHz, %d s, without and with SCHED_FIFO; a pipe round trip; "
           "chains of 5 and 2 processes over pipes at 1 kHz"

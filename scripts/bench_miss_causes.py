@@ -18,7 +18,9 @@ sensor -> observer -> controller -> fault injector 49-46 (as
 bench_distributed.py's FIFO rows: the controller waits for the reference's
 sample of its step, so the reference is on the chain too);
 --kdamond-off switches the host's DAMON threads off for the run and on
-again after (scripts/kdamond.py). Writes the run to --out/run, the trace's
+again after (scripts/kdamond.py). Also prints how long the loop's threads
+ran in one piece while each task outside the loop held a CPU, against
+otherwise (attribute_misses.loop_pace: a loop slowed, not preempted). Writes the run to --out/run, the trace's
 text to --out/perf.txt and the figures to --out/attribution.json.
 """
 
@@ -31,7 +33,8 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from attribute_misses import attribute, loop_pids, read_late_wakeups, read_misses, read_perf_pieces  # noqa: E402
+from attribute_misses import (attribute, loop_pace, loop_pids, pace_text, read_late_wakeups, read_misses,  # noqa: E402
+                              read_perf_pieces)
 from bench_distributed import ROOT  # noqa: E402
 from kdamond import KdamondsPaused  # noqa: E402
 
@@ -80,6 +83,7 @@ def main():
     summary = json.load(open(os.path.join(run, "summary.json")))
     misses, spans = read_misses(run)
     result = attribute(misses, spans, read_late_wakeups(run), read_perf_pieces(text, loop_pids(run)), args.hold_us)
+    result["loop_pace"] = loop_pace(text, loop_pids(run), args.hold_us)
     result["outcome"] = summary["outcome"]
     result["simulated_seconds"] = summary["simulated_seconds"]
     result["wakeup_probe"] = summary.get("wakeup_probe")
@@ -99,6 +103,7 @@ def main():
                   c["with_a_cpu_held_outside_the_loop"], c["in_trace"], 100 * c["perf_chance"],
                   ", ".join("%s %d" % kv for kv in c["by_task"].items()) or "-", c["with_either"],
                   100 * c["either_chance"]))
+    print(pace_text(result["loop_pace"]))
 
 
 if __name__ == "__main__":

@@ -127,6 +127,7 @@ add_test(NAME Input.HostileFilesAndCommandLinesAreRefusedQuicklyAndClearly
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input_test.py $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
 set_tests_properties(Input.HostileFilesAndCommandLinesAreRefusedQuicklyAndClearly PROPERTIES TIMEOUT 300)
 
-# The miss attribution of the benchmarks: a made-up run whose misses it must put on the right causes.
+# The miss attribution of the benchmarks: a made-up run whose misses it must put on the right causes,
+# and the loop's pieces slowed while a task outside it held the other CPU (loop_pace).
 add_test(NAME Realtime.MissAttributionPutsMissesOnTheMachinesStallsAndNotOnTheLoopsOwnThreads
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/attribute_misses_test.py ${CMAKE_SOURCE_DIR})

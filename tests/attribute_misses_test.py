@@ -51,7 +51,16 @@ def main():
     ours_from = T0 + 900 * MS - 900_000
     lines += [perf_line("swapper/0", 0, 0, 0, ours_from, "recvUC", 101),
               perf_line("recvUC", 100, 101, 0, ours_from + 800_000, "swapper/0", 0)]
+    # The loop's own thread, the same work each time: 20 us pieces on CPU 0 at steps 1200-1208, and
+    # 80 us pieces while the hog held CPU 1 (the loop's CPU slowed from outside, not taken).
+    for k in range(9):
+        at = T0 + (1200 + k) * MS
+        lines += [perf_line("swapper/0", 0, 0, 0, at, "recvUC", 101), perf_line("recvUC", 100, 101, 0, at + 20_000, "swapper/0", 0)]
+    for k in range(4):
+        at = hog_from + 100_000 + k * 150_000
+        lines += [perf_line("swapper/0", 0, 0, 0, at, "recvUC", 101), perf_line("recvUC", 100, 101, 0, at + 80_000, "swapper/0", 0)]
     lines += [perf_line("swapper/0", 0, 0, 0, T0 + 2000 * MS, "swapper/0", 0)]
+    lines.sort(key=lambda line: float(line.split("]")[1].split(":")[0]))  # perf script's order: by time
     write(trace, "".join(lines))
 
     script = os.path.join(source, "scripts", "attribute_misses.py")
@@ -78,9 +87,13 @@ def main():
     if not 0 < plant["perf_chance"] < 0.01:
         failures.append("perf chance %r: the hog's 0.8 ms is in the windows of two periods of 2000" %
                         plant["perf_chance"])
+    # The loop's pieces: 80 us while the hog held CPU 1, 20 us otherwise (nine of 20 us and step 900's 800 us).
+    pace = json.loads(out.stdout)["loop_pace"]
+    expect("the loop's pieces while the hog held a CPU", pace.get("hog"), {"pieces": 4, "median_us": 80.0})
+    expect("the loop's pieces otherwise", pace.get("otherwise"), {"pieces": 10, "median_us": 20.0})
     # The text form says the same, and a run without probe or trace is refused with its reason.
     text = subprocess.run([sys.executable, script, run, "--perf-script", trace], capture_output=True, text=True)
-    if "plant" not in text.stdout or "hog 1" not in text.stdout:
+    if "plant" not in text.stdout or "hog 1" not in text.stdout or "80 us while hog held a CPU" not in text.stdout:
         failures.append("text output: " + text.stdout + text.stderr)
     os.remove(os.path.join(run, "wakeup_probe.csv"))
     refused = subprocess.run([sys.executable, script, run], capture_output=True, text=True)
