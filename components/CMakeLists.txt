@@ -112,6 +112,7 @@ add_library(sbw_distributed STATIC
   app/domain_lock.cc
   app/host_cpu.cc
   app/host_cpu_timeline.cc
+  app/host_damon.cc
   app/kernel_threads.cc
   app/idle_ticker.cc
   app/wakeup_probe.cc

@@ -55,7 +55,7 @@ target_link_libraries(campaign_tests PRIVATE sbw_campaign)
 sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_test.cc recording_checksum_test.cc overrides_test.cc
   extension_test.cc runtime_contract_test.cc faults_test.cc held_samples_test.cc actuation_delay_test.cc crash_report_test.cc)
 # Multi-process tests over DDS (each test on its own domain id).
-sbw_add_test(distributed_tests distributed_test.cc ${C}/app/host_cpu_test.cc ${C}/app/kernel_threads_test.cc
+sbw_add_test(distributed_tests distributed_test.cc ${C}/app/host_cpu_test.cc ${C}/app/kernel_threads_test.cc ${C}/app/host_damon_test.cc
              ${C}/app/wakeup_probe_test.cc)
 target_link_libraries(distributed_tests PRIVATE sbw_distributed)  # the planner, tested directly
 # DDS Security: a participant outside the run (tests/tools/dds_intruder.cc) and the tests that use it.

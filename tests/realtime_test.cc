@@ -482,6 +482,10 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
   }
   EXPECT_LE(listed, kernel["seconds"].get<double>() + 1e-9) << kernel;
   EXPECT_NE(log.find("kernel threads ran "), std::string::npos) << log;
+  // The host's DAMON as the launch found it (app/host_damon.h): recorded, and warned of when on.
+  const auto& damon = summary["host_damon"];
+  ASSERT_TRUE(damon.is_object() && damon["kdamonds_on"].is_array()) << summary.dump();
+  EXPECT_EQ(damon["kdamonds_on"].empty(), log.find("the host's DAMON is on (") == std::string::npos) << log;
   // ... and second by second beside the misses so far (app/host_cpu_timeline.h).
   {
     std::istringstream rows(testing::read_file(dir + "/out/host_cpu.csv"));

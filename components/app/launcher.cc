@@ -15,6 +15,7 @@
 #include "app/component_process.h"
 #include "app/domain_lock.h"
 #include "app/host_cpu_timeline.h"
+#include "app/host_damon.h"
 #include "app/idle_ticker.h"
 #include "app/live_status.h"
 #include "app/exit_codes.h"
@@ -157,7 +158,10 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   LiveStatusPrinter status(options.out_dir + "/" + kProcessDir, local_processes, 1.0);
   std::optional<WakeupProbe> probe;  // the machine's wake-ups in the same seconds as the loop
   std::optional<HostCpuTimeline> host_timeline;
+  std::optional<std::vector<std::string>> damon_running;  // real time: the host's DAMON, which slows the loop
   if (d.mode == "realtime") {
+    damon_running = running_kdamonds();
+    if (!damon_running->empty()) spdlog::warn("[launch] {}", damon_warning(*damon_running));
     if (options.wakeup_probe) {
       probe.emplace(true, allowed_cpus());
       if (!probe->fifo())
@@ -264,6 +268,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
     extra["wakeup_probe"]["periods_with_a_late_wakeup"] = wakeup_span->periods_with_a_late_wakeup;
     extra["wakeup_probe"]["late_wakeups_file"] = kWakeupProbeFile;
   }
+  if (damon_running) extra["host_damon"] = {{"kdamonds_on", *damon_running}};
   if (kernel_threads) {
     Json top = Json::array();
     for (std::size_t i = 0; i < std::min<std::size_t>(5, kernel_threads->by_name.size()); ++i)
