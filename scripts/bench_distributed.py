@@ -63,7 +63,7 @@ Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
 --kdamond-off switches the host's DAMON threads off for the whole invocation
 (machine rows and loop rows alike) and on again at its end (scripts/kdamond.py;
 root). On this project's VMs DAMON samples physical memory every 500 ms and,
-while it runs on one vCPU, the loop's threads on the other run 3-4x slower
+while it runs on one vCPU, the loop's threads on the other ran 4.5x slower
 without being preempted - cyclictest does not see it (docs/distributed.md,
 "DAMON's sampling slows the other CPU"). An explicit option, never a default.
 """
