@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "runtime/atomic_file.h"
+#include "runtime/transport.h"  // steady_ns
 
 namespace sbw {
 namespace {
@@ -32,7 +33,7 @@ void add_runs(std::ostringstream& out, const std::string& component, const char*
 
 void write_miss_log(const std::string& path, const std::map<std::string, ComponentTiming>& timing,
                     std::chrono::steady_clock::time_point start, int64_t period_ns) {
-  const int64_t start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count();
+  const int64_t start_ns = steady_ns(start);
   std::ostringstream out;
   out << "component,kind,first_step,steps,first_release_ns\n";
   for (const auto& [name, t] : timing) {

@@ -29,10 +29,6 @@ constexpr std::size_t kStackBytes = std::size_t{8} << 20;
 // this of going off (resume_locked).
 constexpr int64_t kLaterRearmHorizonNs = 10'000'000;
 
-int64_t to_ns(SteadyClock::time_point t) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
-}
-
 }  // namespace
 
 bool loop_fibers_supported() {
@@ -115,8 +111,8 @@ bool LoopFiber::due(Wait w, bool driver) const {
   switch (w) {
     case Wait::kStart: return driver;
     case Wait::kSamples:
-      return arrivals_.load() != seen_arrivals_.load() || to_ns(SteadyClock::now()) >= until_ns_.load();
-    case Wait::kTime: return driver && to_ns(SteadyClock::now()) >= until_ns_.load();
+      return arrivals_.load() != seen_arrivals_.load() || steady_ns(SteadyClock::now()) >= until_ns_.load();
+    case Wait::kTime: return driver && steady_ns(SteadyClock::now()) >= until_ns_.load();
     default: return false;  // idle, running or ended
   }
 }
@@ -154,7 +150,7 @@ LoopFiber::Wait LoopFiber::resume_locked(bool driver) {
   if (armed_ns_ == kUnarmed || at < armed_ns_) {
     if (!driver && armed_ns_ != kUnarmed) driver_rearmed_.fetch_add(1, std::memory_order_relaxed);
     arm_driver(at);
-  } else if (at > armed_ns_ && armed_ns_ - to_ns(SteadyClock::now()) < kLaterRearmHorizonNs) {
+  } else if (at > armed_ns_ && armed_ns_ - steady_ns(SteadyClock::now()) < kLaterRearmHorizonNs) {
     arm_driver(at);
   }
   return w;
@@ -183,7 +179,7 @@ void LoopFiber::first_run_on_this_thread() {
 }
 
 void LoopFiber::suspend(Wait w, SteadyClock::time_point until) {
-  until_ns_.store(to_ns(until));
+  until_ns_.store(steady_ns(until));
   wait_.store(w);
   context_->caller = std::move(context_->caller).resume();  // back to whoever resumed us
 }

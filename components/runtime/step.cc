@@ -5,10 +5,6 @@
 namespace sbw {
 namespace {
 
-int64_t ns_since_epoch(SteadyClock::time_point t) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
-}
-
 RunOutcome step_failure(const Component& c, const StepContext& ctx, const StepStatus& status) {
   return RunOutcome::failure(status.code == StepStatus::Code::kDiverged ? FailureKind::kDiverged
                                                                         : FailureKind::kStepFailed,
@@ -130,7 +126,7 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
     if (in.faults && got >= 0) in.port->deliver(in.faults->deliver(in.port->current(), got));
     if (got != want && want >= 0) late_ = true;
     if (got == want && want >= 0 && in.port->delay() != Delay::kSameStep &&
-        in.port->current_publish_time_ns() > ns_since_epoch(release_))
+        in.port->current_publish_time_ns() > steady_ns(release_))
       waited_for_delayed = true;
     // A same-step input that has never delivered blocks the step. A delayed one
     // keeps its declared initial value until its first sample, as at k = 0:
@@ -175,7 +171,7 @@ void RealtimeMode::begin_compute(GraphNode& node) {
   begin_ = SteadyClock::now();
   if (oldest_publish_ > 0)
     timing_[node.component().name()].input_age_us.push_back(
-        static_cast<float>(ns_since_epoch(begin_) - oldest_publish_) * 1e-3f);
+        static_cast<float>(steady_ns(begin_) - oldest_publish_) * 1e-3f);
 }
 
 bool RealtimeMode::end_compute(GraphNode& node, const StepContext& ctx, bool step_ok, RunOutcome& failure) {
@@ -208,7 +204,7 @@ bool RealtimeMode::end_compute(GraphNode& node, const StepContext& ctx, bool ste
   return true;
 }
 
-int64_t RealtimeMode::publish_time_ns() const { return ns_since_epoch(SteadyClock::now()); }
+int64_t RealtimeMode::publish_time_ns() const { return steady_ns(SteadyClock::now()); }
 
 bool step_once(GraphNode& node, int64_t k, int64_t period_ns, StepMode& mode, RunOutcome& failure) {
   const int64_t every = node.scheduled.every;

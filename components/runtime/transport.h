@@ -18,6 +18,12 @@ namespace sbw {
 
 using SteadyClock = std::chrono::steady_clock;
 
+// A steady time point as nanoseconds since the clock's epoch (CLOCK_MONOTONIC
+// on Linux: the miss log's and the publication stamps' clock).
+inline int64_t steady_ns(SteadyClock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+
 // `seconds` as the steady clock's own duration (integral): a time point built
 // from it compares exactly with another built the same way.
 inline SteadyClock::duration steady_seconds(double seconds) {
