@@ -282,10 +282,11 @@ def main():
 
 def pace_text(pace):
     """One line: the loop's median piece while each task outside it held a CPU, and otherwise."""
-    return "the loop's threads ran in pieces of (median): " + "; ".join(
-        ("%.0f us otherwise (%d pieces)" if task == "otherwise" else "%.0f us while {} held a CPU (%d pieces)".format(task))
-        % (p["median_us"], p["pieces"])
-        for task, p in sorted(pace.items(), key=lambda kv: -kv[1]["pieces"]))
+    def one(task, p):
+        what = "otherwise" if task == "otherwise" else "while %s held a CPU" % task
+        return "%.0f us %s (%d pieces)" % (p["median_us"], what, p["pieces"])
+    by_pieces = sorted(pace.items(), key=lambda kv: -kv[1]["pieces"])
+    return "the loop's threads ran in pieces of (median): " + "; ".join(one(task, p) for task, p in by_pieces)
 
 
 if __name__ == "__main__":

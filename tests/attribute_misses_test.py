@@ -55,10 +55,12 @@ def main():
     # 80 us pieces while the hog held CPU 1 (the loop's CPU slowed from outside, not taken).
     for k in range(9):
         at = T0 + (1200 + k) * MS
-        lines += [perf_line("swapper/0", 0, 0, 0, at, "recvUC", 101), perf_line("recvUC", 100, 101, 0, at + 20_000, "swapper/0", 0)]
+        lines += [perf_line("swapper/0", 0, 0, 0, at, "recvUC", 101),
+                  perf_line("recvUC", 100, 101, 0, at + 20_000, "swapper/0", 0)]
     for k in range(4):
         at = hog_from + 100_000 + k * 150_000
-        lines += [perf_line("swapper/0", 0, 0, 0, at, "recvUC", 101), perf_line("recvUC", 100, 101, 0, at + 80_000, "swapper/0", 0)]
+        lines += [perf_line("swapper/0", 0, 0, 0, at, "recvUC", 101),
+                  perf_line("recvUC", 100, 101, 0, at + 80_000, "swapper/0", 0)]
     lines += [perf_line("swapper/0", 0, 0, 0, T0 + 2000 * MS, "swapper/0", 0)]
     lines.sort(key=lambda line: float(line.split("]")[1].split(":")[0]))  # perf script's order: by time
     write(trace, "".join(lines))
