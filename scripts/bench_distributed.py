@@ -258,16 +258,40 @@ def wakeup_probe(summary):
             "periods_late_on_some_cpu": w.get("periods_with_a_late_wakeup", 0) / max(1, w.get("periods", 0))}
 
 
-def plant_misses_on_late_wakeups(out):
-    """The plant's misses with a late probe wake-up in their window, and that share's chance
-    (scripts/attribute_misses.py); None without the probe's file."""
-    late = read_late_wakeups(out)
-    if late is None or not glob.glob(os.path.join(out, "processes", "*.misses.csv")):
+def plant_misses_matched(out, intervals):
+    """The plant's misses with one of `intervals` [(from_ns, to_ns)] in their window, and that share's
+    chance (scripts/attribute_misses.py); None without the intervals or the miss log."""
+    if intervals is None or not glob.glob(os.path.join(out, "processes", "*.misses.csv")):
         return None
     misses, spans = read_misses(out)
-    plant = attribute({"plant": misses.get("plant", [])}, spans, late)["components"]["plant"]
-    return {"misses": plant["misses"], "with_a_late_probe_wakeup": plant["with_a_late_probe_wakeup"],
-            "chance": plant["probe_chance"]}
+    plant = attribute({"plant": misses.get("plant", [])}, spans, intervals)["components"]["plant"]
+    # attribute() takes the intervals as the probe's late wake-ups, whatever they are here
+    return {"misses": plant["misses"], "in_window": plant["with_a_late_probe_wakeup"], "chance": plant["probe_chance"]}
+
+
+def plant_misses_on_late_wakeups(out):
+    """The plant's misses with a late probe wake-up in their window; None without the probe's file."""
+    m = plant_misses_matched(out, read_late_wakeups(out))
+    return m and {"misses": m["misses"], "with_a_late_probe_wakeup": m["in_window"], "chance": m["chance"]}
+
+
+def timeline_ticks(out):
+    """[(tick_ns, tick_ns + 1 ms)]: when the launcher did its once-a-second host-timeline work
+    (host_cpu.csv's tick_ns, the miss log's clock); None without the column."""
+    path = os.path.join(out, "host_cpu.csv")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        reader = csv.DictReader(f)
+        if "tick_ns" not in (reader.fieldnames or []):
+            return None
+        return sorted((int(r["tick_ns"]), int(r["tick_ns"]) + 1_000_000) for r in reader)
+
+
+def plant_misses_on_timeline_ticks(out):
+    """The plant's misses with the launcher's timeline work in their window (one run of 2026-12-23 had
+    36 of its 74 there: docs/distributed.md, "DAMON's sampling slows the other CPU")."""
+    return plant_misses_matched(out, timeline_ticks(out))
 
 
 def run_seconds(summary):
@@ -385,6 +409,7 @@ def plant_realtime(summary, out):
             "misses_where_kernel_busy": misses_where_kernel_busy(out, summary),
             "wakeup_probe": wakeup_probe(summary), "misses_where_machine_late": misses_where_machine_late(out, summary),
             "plant_misses_on_late_wakeups": plant_misses_on_late_wakeups(out),
+            "plant_misses_on_timeline_ticks": plant_misses_on_timeline_ticks(out),
             "writes_throttled": writes_throttled(summary), "kernel_threads": kernel_threads(summary),
             # realtime.pause_after_us: the run's releases moved later after a stall (real time given up, counted)
             "pauses": sum(t.get("pauses", 0) for t in summary["realtime"].values()),
@@ -562,13 +587,15 @@ def print_table(results, args):
         row(label + ": periods in which the probe woke late on some CPU (the floor of a loop on every CPU)",
             lambda x: "- (no probe)" if not x[key].get("wakeup_probe") else "%.2f %% (%d CPUs)" % (
                 100 * x[key]["wakeup_probe"]["periods_late_on_some_cpu"], x[key]["wakeup_probe"]["cpus"]))
-        row(label + ": plant misses with a late probe wake-up in their window (chance)",
-            lambda x: "- (no probe)" if not x[key].get("plant_misses_on_late_wakeups") else "%d of %d (%.1f %%; %.1f %%)" % (
-                x[key]["plant_misses_on_late_wakeups"]["with_a_late_probe_wakeup"],
-                x[key]["plant_misses_on_late_wakeups"]["misses"],
-                100 * x[key]["plant_misses_on_late_wakeups"]["with_a_late_probe_wakeup"] /
-                max(1, x[key]["plant_misses_on_late_wakeups"]["misses"]),
-                100 * x[key]["plant_misses_on_late_wakeups"]["chance"]))
+        for field, hits, what, none in (
+                ("plant_misses_on_late_wakeups", "with_a_late_probe_wakeup", "a late probe wake-up", "- (no probe)"),
+                ("plant_misses_on_timeline_ticks", "in_window", "the launcher's once-a-second timeline work",
+                 "- (no tick_ns)")):
+            row(label + ": plant misses with %s in their window (chance)" % what,
+                lambda x, field=field, hits=hits, none=none: none if not x[key].get(field) else
+                "%d of %d (%.1f %%; %.1f %%)" % (x[key][field][hits], x[key][field]["misses"],
+                                                100 * x[key][field][hits] / max(1, x[key][field]["misses"]),
+                                                100 * x[key][field]["chance"]))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
             "%.1f %% / %.1f %%" % (100 * x[key]["late_torques"]["share"],
                                    100 * x[key]["late_torques"]["share_last_100_steps"])

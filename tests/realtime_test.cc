@@ -491,16 +491,22 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
     std::istringstream rows(testing::read_file(dir + "/out/host_cpu.csv"));
     std::string row;
     std::getline(rows, row);
-    EXPECT_EQ(row, "seconds,busy_percent,idle_percent,steal_percent,deadline_misses,kernel_threads_ms");
+    EXPECT_EQ(row, "seconds,busy_percent,idle_percent,steal_percent,deadline_misses,kernel_threads_ms,tick_ns");
     int n = 0;
-    double last_t = 0, kernel_ms_sum = 0;
+    double last_t = 0, kernel_ms_sum = 0, first_t = -1;
     int64_t last_misses = 0;
+    long long first_tick_ns = 0;
     while (std::getline(rows, row)) {
       double t, busy, idle, steal, kernel_ms;
-      long long misses;
-      ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%lld,%lf", &t, &busy, &idle, &steal, &misses, &kernel_ms), 6)
+      long long misses, tick_ns;
+      ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%lld,%lf,%lld", &t, &busy, &idle, &steal, &misses,
+                            &kernel_ms, &tick_ns),
+                7)
           << row;
       EXPECT_GT(t, last_t) << row;
+      // tick_ns: the same instant on the monotonic clock (the miss log's), so it moves with `seconds`.
+      if (first_t < 0) first_t = t, first_tick_ns = tick_ns;
+      EXPECT_NEAR(1e-9 * static_cast<double>(tick_ns - first_tick_ns), t - first_t, 0.002) << row;
       EXPECT_NEAR(busy + idle + steal, 100.0, 0.05) << row;
       EXPECT_GE(misses, last_misses) << row;
       // The kernel threads' CPU over the second before: at most every CPU's second.
@@ -903,7 +909,7 @@ TEST(Realtime, AWakeupProbeCountsTheMachinesWakeUpsBesideTheRun) {
   std::getline(rows, row);
   EXPECT_EQ(row,
             "seconds,busy_percent,idle_percent,steal_percent,deadline_misses,kernel_threads_ms,probe_wakeups,"
-            "probe_late_wakeups,probe_max_late_us");
+            "probe_late_wakeups,probe_max_late_us,tick_ns");
   int64_t row_wakeups = 0, row_late = 0;
   int n = 0;
   while (std::getline(rows, row)) {

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "runtime/transport.h"  // steady_ns
+
 namespace sbw {
 
 HostCpuTimeline::HostCpuTimeline(const std::string& path, WakeupProbe* probe)
@@ -15,7 +17,7 @@ HostCpuTimeline::HostCpuTimeline(const std::string& path, WakeupProbe* probe)
       last_(read_host_cpu()),
       last_kernel_threads_(read_kernel_threads()) {
   out_ << "seconds,busy_percent,idle_percent,steal_percent,deadline_misses,kernel_threads_ms"
-       << (probe_ ? ",probe_wakeups,probe_late_wakeups,probe_max_late_us" : "") << "\n"
+       << (probe_ ? ",probe_wakeups,probe_late_wakeups,probe_max_late_us" : "") << ",tick_ns\n"
        << std::flush;
   if (probe_) probe_->take();  // its rows count from here
   if (!out_) throw std::runtime_error("cannot write " + path);
@@ -38,8 +40,10 @@ void HostCpuTimeline::tick(const std::function<int64_t()>& misses_so_far) {
     probe_columns = fmt::format(",{},{},{:.1f}", w.wakeups, w.late, 1e-3 * static_cast<double>(w.max_late_ns));
   }
   if (!s) return;  // no tick passed, or no /proc/stat
-  out_ << fmt::format("{:.3f},{:.2f},{:.2f},{:.2f},{},{:.3f}{}\n", std::chrono::duration<double>(now - start_).count(),
-                      s->busy_percent, s->idle_percent, s->steal_percent, misses_so_far(), kernel_ms, probe_columns)
+  // tick_ns: when this work began, on the miss log's clock - a miss that follows it can be matched to it.
+  out_ << fmt::format("{:.3f},{:.2f},{:.2f},{:.2f},{},{:.3f}{},{}\n", std::chrono::duration<double>(now - start_).count(),
+                      s->busy_percent, s->idle_percent, s->steal_percent, misses_so_far(), kernel_ms, probe_columns,
+                      steady_ns(now))
        << std::flush;
 }
 
