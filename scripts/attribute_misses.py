@@ -43,6 +43,7 @@ import glob
 import json
 import os
 import re
+import statistics
 import sys
 from collections import Counter, defaultdict
 
@@ -130,19 +131,14 @@ def read_switch_pieces(path):
     return pieces, tgid, (first, last)
 
 
-def read_perf_pieces(path, ours):
-    """[(from_ns, to_ns, comm)]: each piece a task outside the loop ran on a CPU, and the trace's span."""
-    pieces, tgid, span = read_switch_pieces(path)
-    outside = [(a, b, comm) for a, b, tid, comm in pieces if tgid.get(tid, tid) not in ours]
-    return sorted(outside), span
+def outside_pieces(switch, ours):
+    """From read_switch_pieces: [(from_ns, to_ns, comm)], each piece a task outside the loop (not of the
+    pids `ours`) ran on a CPU, sorted; and the trace's span."""
+    pieces, tgid, span = switch
+    return sorted((a, b, comm) for a, b, tid, comm in pieces if tgid.get(tid, tid) not in ours), span
 
 
-def median(values):
-    v = sorted(values)
-    return (v[(len(v) - 1) // 2] + v[len(v) // 2]) / 2 if v else None
-
-
-def loop_pace(path, ours, hold_us=300.0):
+def loop_pace(switch, ours, hold_us=300.0):
     """How long the loop's own threads ran in one piece while a task outside the loop held another CPU
     (a piece of more than hold_us), by task, against their pieces that overlapped no such hold.
 
@@ -150,7 +146,7 @@ def loop_pace(path, ours, hold_us=300.0):
     the loop's CPU was slowed from outside without being taken (on a VM: the host's work for the other
     vCPU). A piece overlaps a hold of length H with a chance that grows with L + H, so a hold of
     300 us or more biases a piece of tens of microseconds by some percent only."""
-    pieces, tgid, _ = read_switch_pieces(path)
+    pieces, tgid, _ = switch  # read_switch_pieces
     own = sorted((a, b) for a, b, tid, _ in pieces if tgid.get(tid, tid) in ours)
     held = sorted((a, b, comm) for a, b, tid, comm in pieces
                   if tgid.get(tid, tid) not in ours and b - a > hold_us * 1e3)
@@ -163,8 +159,9 @@ def loop_pace(path, ours, hold_us=300.0):
             during[task].append(b - a)
         if not tasks:
             otherwise.append(b - a)
-    result = {task: {"pieces": len(v), "median_us": median(v) / 1e3} for task, v in during.items()}
-    result["otherwise"] = {"pieces": len(otherwise), "median_us": (median(otherwise) or 0) / 1e3}
+    result = {task: {"pieces": len(v), "median_us": statistics.median(v) / 1e3} for task, v in during.items()}
+    result["otherwise"] = {"pieces": len(otherwise),
+                           "median_us": statistics.median(otherwise) / 1e3 if otherwise else 0.0}
     return result
 
 
@@ -254,13 +251,15 @@ def main():
     if args.component:
         misses = {c: misses.get(c, []) for c in args.component}
     late = read_late_wakeups(args.run_dir)
-    perf = read_perf_pieces(args.perf_script, loop_pids(args.run_dir)) if args.perf_script else None
+    ours = loop_pids(args.run_dir)
+    switch = read_switch_pieces(args.perf_script) if args.perf_script else None  # the trace, read once
+    perf = outside_pieces(switch, ours) if switch else None
     if late is None and perf is None:
         sys.exit("%s: no wakeup_probe.csv (launch with --wakeup-probe) and no --perf-script: nothing to match" %
                  args.run_dir)
     r = attribute(misses, spans, late, perf, args.hold_us)
-    if args.perf_script:
-        r["loop_pace"] = loop_pace(args.perf_script, loop_pids(args.run_dir), args.hold_us)
+    if switch:
+        r["loop_pace"] = loop_pace(switch, ours, args.hold_us)
     if args.json:
         print(json.dumps(r, indent=1))
         return

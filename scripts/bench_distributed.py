@@ -271,8 +271,7 @@ def plant_misses_matched(out, intervals):
 
 def plant_misses_on_late_wakeups(out):
     """The plant's misses with a late probe wake-up in their window; None without the probe's file."""
-    m = plant_misses_matched(out, read_late_wakeups(out))
-    return m and {"misses": m["misses"], "with_a_late_probe_wakeup": m["in_window"], "chance": m["chance"]}
+    return plant_misses_matched(out, read_late_wakeups(out))
 
 
 def timeline_ticks(out):
@@ -587,15 +586,13 @@ def print_table(results, args):
         row(label + ": periods in which the probe woke late on some CPU (the floor of a loop on every CPU)",
             lambda x: "- (no probe)" if not x[key].get("wakeup_probe") else "%.2f %% (%d CPUs)" % (
                 100 * x[key]["wakeup_probe"]["periods_late_on_some_cpu"], x[key]["wakeup_probe"]["cpus"]))
-        for field, hits, what, none in (
-                ("plant_misses_on_late_wakeups", "with_a_late_probe_wakeup", "a late probe wake-up", "- (no probe)"),
-                ("plant_misses_on_timeline_ticks", "in_window", "the launcher's once-a-second timeline work",
-                 "- (no tick_ns)")):
+        for field, what, none in (("plant_misses_on_late_wakeups", "a late probe wake-up", "- (no probe)"),
+                                  ("plant_misses_on_timeline_ticks", "the launcher's once-a-second timeline work",
+                                   "- (no tick_ns)")):
             row(label + ": plant misses with %s in their window (chance)" % what,
-                lambda x, field=field, hits=hits, none=none: none if not x[key].get(field) else
-                "%d of %d (%.1f %%; %.1f %%)" % (x[key][field][hits], x[key][field]["misses"],
-                                                100 * x[key][field][hits] / max(1, x[key][field]["misses"]),
-                                                100 * x[key][field]["chance"]))
+                lambda x, field=field, none=none: none if not x[key].get(field) else "%d of %d (%.1f %%; %.1f %%)" % (
+                    x[key][field]["in_window"], x[key][field]["misses"],
+                    100 * x[key][field]["in_window"] / max(1, x[key][field]["misses"]), 100 * x[key][field]["chance"]))
         row(label + ": torques applied late (whole run / its last 100 steps)", lambda x: (
             "%.1f %% / %.1f %%" % (100 * x[key]["late_torques"]["share"],
                                    100 * x[key]["late_torques"]["share_last_100_steps"])

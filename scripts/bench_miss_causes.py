@@ -20,8 +20,9 @@ sample of its step, so the reference is on the chain too);
 --kdamond-off switches the host's DAMON threads off for the run and on
 again after (scripts/kdamond.py). Also prints how long the loop's threads
 ran in one piece while each task outside the loop held a CPU, against
-otherwise (attribute_misses.loop_pace: a loop slowed, not preempted). Writes the run to --out/run, the trace's
-text to --out/perf.txt and the figures to --out/attribution.json.
+otherwise (attribute_misses.loop_pace: a loop slowed, not preempted).
+Writes the run to --out/run, the trace's text to --out/perf.txt and the
+figures to --out/attribution.json.
 """
 
 import argparse
@@ -33,8 +34,8 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from attribute_misses import (attribute, loop_pace, loop_pids, pace_text, read_late_wakeups, read_misses,  # noqa: E402
-                              read_perf_pieces)
+from attribute_misses import (attribute, loop_pace, loop_pids, outside_pieces, pace_text,  # noqa: E402
+                              read_late_wakeups, read_misses, read_switch_pieces)
 from bench_distributed import ROOT  # noqa: E402
 from kdamond import KdamondsPaused  # noqa: E402
 
@@ -82,8 +83,9 @@ def main():
     os.remove(data)  # hundreds of MB for a minute; the text is what the figures come from
     summary = json.load(open(os.path.join(run, "summary.json")))
     misses, spans = read_misses(run)
-    result = attribute(misses, spans, read_late_wakeups(run), read_perf_pieces(text, loop_pids(run)), args.hold_us)
-    result["loop_pace"] = loop_pace(text, loop_pids(run), args.hold_us)
+    switch, ours = read_switch_pieces(text), loop_pids(run)  # the trace, read once
+    result = attribute(misses, spans, read_late_wakeups(run), outside_pieces(switch, ours), args.hold_us)
+    result["loop_pace"] = loop_pace(switch, ours, args.hold_us)
     result["outcome"] = summary["outcome"]
     result["simulated_seconds"] = summary["simulated_seconds"]
     result["wakeup_probe"] = summary.get("wakeup_probe")
