@@ -28,6 +28,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A test's run directory is removed when the test passed; a failed test keeps
+// it (launch log, processes' records) and says where: the failure can then be
+// read after the fact, also in CI.
+void remove_unless_failed(const std::string& dir) {
+  if (::testing::Test::HasFailure()) {
+    std::fprintf(stderr, "kept the failed test's directory: %s\n", dir.c_str());
+    return;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 void expect_consistent_timing(const nlohmann::json& rt, const std::string& component, int64_t steps) {
   ASSERT_TRUE(rt.contains(component)) << component;
   const auto& c = rt[component];
@@ -67,8 +78,8 @@ TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
   run_deployment(testing::load_repo_deployment("paper.yaml", {set_duration(1.0)}), builtin_components(),
                  RunOptions{lockstep_dir, {}});
   EXPECT_TRUE(testing::read_file(dir + "/recording.csv") == testing::read_file(lockstep_dir + "/recording.csv"));
-  std::filesystem::remove_all(dir);
-  std::filesystem::remove_all(lockstep_dir);
+  remove_unless_failed(dir);
+  remove_unless_failed(lockstep_dir);
 }
 
 // Timing faults act in real time: the overruns and skipped steps they inject
@@ -112,14 +123,14 @@ TEST(Realtime, TimingFaultsProduceTheOverrunsAndSkippedStepsTheyInject) {
   }
   EXPECT_EQ(overran, controller["overruns"].get<int64_t>());
   EXPECT_TRUE(injected_listed) << testing::read_file(dir + "/misses.csv");
-  std::filesystem::remove_all(dir);
+  remove_unless_failed(dir);
 }
 
 // paper.yaml for 10 s in real time in one process, with these overrides: its summary.json.
 nlohmann::json paper_realtime_summary(const std::string& tag, Overrides overrides) {
   overrides.insert(overrides.begin(), {{"mode", "realtime"}, set_duration(10.0)});
   testing::FinishedRun run = testing::run_to_files("paper.yaml", tag, overrides);
-  std::filesystem::remove_all(run.dir);
+  remove_unless_failed(run.dir);
   return run.summary;
 }
 
@@ -235,7 +246,7 @@ void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain)
   // After the run, the logger's timing says nothing about the run: not reported.
   EXPECT_EQ(summary["realtime"].contains("recorder"), observers == "live");
   EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir + "/out"}).empty());
-  std::filesystem::remove_all(dir);
+  remove_unless_failed(dir);
 }
 
 TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
@@ -385,7 +396,7 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
     EXPECT_EQ(result.value("cpu_dma_latency_us", -1), 0);
     EXPECT_FALSE(nlohmann::json::parse(testing::read_file(dir + "/out/processes/observer.json"))
                      .contains("cpu_dma_latency_us"));
-    std::filesystem::remove_all(dir);
+    remove_unless_failed(dir);
   }
 }
 
@@ -415,7 +426,7 @@ TEST(Realtime, ARequiredSchedulingSettingThatIsRefusedIsAnErrorNamingIt) {
   const int status2 = run_with("warned", "{cpus: [1023]}", log2);
   EXPECT_TRUE(WIFEXITED(status2) && WEXITSTATUS(status2) == 0) << log2;
   EXPECT_NE(log2.find("real-time scheduling not applied: 'run': CPU affinity 1023"), std::string::npos) << log2;
-  std::filesystem::remove_all(dir);
+  remove_unless_failed(dir);
 }
 
 }  // namespace
@@ -587,7 +598,7 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
   ASSERT_EQ(std::system(("/usr/bin/python3 " + repo + "/scripts/plot_timing.py " + dir + "/out > /dev/null").c_str()), 0);
   for (const char* png : {"/out/timing_input_age.png", "/out/timing_compute.png"})
     EXPECT_GT(std::filesystem::file_size(dir + png), 10000u) << png;
-  std::filesystem::remove_all(dir);
+  remove_unless_failed(dir);
 }
 
 }  // namespace
@@ -630,7 +641,7 @@ TEST(Realtime, AReleaseOffsetDelaysTheProcessByThatMuch) {
   EXPECT_GT(p50_offset, 540.0) << "input age p50 with a 600 us offset: " << p50_offset << " us";
   EXPECT_GT(p50_offset, p50_plain) << p50_plain << " us without";
   EXPECT_LT(p50_offset, 1600.0) << "not a period late: " << p50_offset << " us";
-  std::filesystem::remove_all(dir);
+  remove_unless_failed(dir);
 }
 
 // `sbw launch` of paper-distributed.yaml into `out` in real time over Cyclone
@@ -670,7 +681,7 @@ TEST(Realtime, ASensorInItsOwnProcessSkipsTheStepsWhoseStateCameLate) {
     if (name == "sensor") continue;
     EXPECT_EQ(t["stale_skipped_steps"], 0) << name;
   }
-  std::filesystem::remove_all(dir);
+  remove_unless_failed(dir);
 }
 
 // A sensor 100 ms behind its plant (two steps of 50 ms, timing.overrun)
@@ -707,7 +718,7 @@ TEST(Realtime, AProcessFarBehindItsProducerStillGetsTheSamplesOfTheStepsItMissed
   }
   EXPECT_EQ(rows, 98);
   EXPECT_GE(caught_up, 95) << "of the 98 steps the sensor ran after its two 50 ms steps; " << sensor.dump();
-  std::filesystem::remove_all(dir);
+  remove_unless_failed(dir);
 }
 
 // The step of `process`'s status file (app/live_status.h), -1 before it is written.
@@ -773,7 +784,7 @@ TEST(Realtime, AfterAStallOfTheWholeLoopEveryReaderStillGetsTheSamplesOfTheSteps
   EXPECT_EQ(WEXITSTATUS(status), 0) << "the loop caught up inside its funnel\n" << log;
   EXPECT_EQ(summary["verdict"], "held") << log;
   for (const char* c : kLoopComponents) EXPECT_EQ(summary["realtime"][c]["pauses"], 0) << c;
-  std::filesystem::remove_all(dir);
+  remove_unless_failed(dir);
 }
 
 // The same loop stopped for 100 ms, which it does not survive catching up
@@ -805,7 +816,7 @@ TEST(Realtime, AStallOfTheWholeLoopLongerThanItsPauseLimitPausesTheRunInsteadOfH
     EXPECT_NE(testing::read_file(out + "/processes/" + c + ".misses.csv").find(std::string(c) + ",release_shift,"),
               std::string::npos)
         << c;
-  std::filesystem::remove_all(dir);
+  remove_unless_failed(dir);
 }
 
 // --wakeup-probe (app/wakeup_probe.h): the launcher measures the machine's
@@ -930,7 +941,7 @@ TEST(Realtime, AWakeupProbeCountsTheMachinesWakeUpsBesideTheRun) {
   EXPECT_LE(row_wakeups, wakeups + 2) << "the rows are within the run's span (from a moment before it)";
   EXPECT_GE(row_wakeups, wakeups - 2000) << "... and cover it but its last second";
   EXPECT_LE(row_late, late + 2);
-  std::filesystem::remove_all(dir);
+  remove_unless_failed(dir);
 }
 
 }  // namespace
