@@ -502,6 +502,9 @@ TEST(Distributed, DataSharingIsInUseWhenConfiguredAndGivesTheSameBits) {
   const int before = segments();
   const auto [launcher, dir] = start_launch("data_sharing", 54, {"--duration", "10", "--set", "dds.data_sharing=true"});
   const int during = segments();
+  // Lockstep uses Fast DDS's shared-memory transport (real time does not:
+  // Realtime.DistributedRunAppliesTheFailSafe...).
+  EXPECT_FALSE(testing::dds_shm_port_files(54).empty()) << "no shared-memory port in lockstep";
   const int status = testing::wait_process(launcher, 120);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << testing::read_file(dir + "/launch.log");
   EXPECT_GT(during, before) << "no data-sharing segment in /dev/shm during the run";

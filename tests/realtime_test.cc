@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "test_support/deployments.h"
 #include "test_support/processes.h"
@@ -206,6 +207,10 @@ void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain)
   // Kill the ECU (reference, observer, controller, fault injector) once it is running.
   if (observers == "live") wait_for_recording(dir + "/out/recording.csv");
   else testing::wait_for_file(dir + "/out/processes/ecu.outputs.mcap", 300'000, 30);  // ~0.3 s of its outputs
+  // Real time does not use Fast DDS's shared memory (fastdds_middleware.cc): the
+  // ECU killed while it held a lock in the rig's or the logger's port stalled
+  // every sender to that port for 10 s (2 of 8 CI runs of this test).
+  EXPECT_EQ(testing::dds_shm_port_files(domain), std::vector<std::string>{}) << "shared-memory ports in real time";
   // The ECU process, not the guard it forked for its log (recorder/row_boundary_guard.h): the same command line.
   const std::vector<pid_t> ecu = testing::find_processes_not_forked({"process", "ecu", "--out", dir + "/out"});
   if (ecu.size() != 1u) kill(launcher, SIGTERM);

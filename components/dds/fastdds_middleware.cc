@@ -130,7 +130,14 @@ class FastDdsMiddleware final : public Middleware {
       builtin.initialPeersList.push_back(loc);
     }
     pq.transport().use_builtin_transports = false;
-    if (s.shared_memory) {
+    // Not in real time: a process killed while it held a lock in another
+    // process's shared-memory port (pushing to it, or waiting on its own)
+    // leaves that lock taken, and every sender to the port then waits on it
+    // (a timed lock, 1 s here) until the watchdog below declares the port dead:
+    // 10 s in which the plant did not step and the recorder got nothing from
+    // it (docs/distributed.md, "A killed peer's shared-memory lock").
+    // Real time never waits for a peer; UDP has no lock shared with one.
+    if (s.shared_memory && !plan.realtime) {
       auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
       // Fast DDS's SHM watchdog marks a port dead for good when its listener
       // thread has not woken for this long (default 1 s) - a SIGSTOP or a
