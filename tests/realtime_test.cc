@@ -196,12 +196,14 @@ void wait_for_recording(const std::string& csv) { testing::wait_for_file(csv, 10
 
 // dds.observers: live (the recorder's process on the network) or after_run
 // (it runs on the others' logs once they are done): either way the recording
-// goes on to the end, holding the dead ECU's last samples.
+// goes on to the end, holding the dead ECU's last samples. 8 s: past the dead
+// ECU's lease (5 s after the kill); writers that kept every sample for it
+// until then failed 4.1 s after the kill (middleware.h, kRealtimeDataHistory).
 void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain) {
   const std::string dir = testing::make_temp_dir("rt_kill");
   const pid_t launcher = testing::start_process({SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"),
                                                  "--out", dir + "/out", "--domain-id", std::to_string(domain),
-                                                 "--duration", "4", "--set", "mode=realtime", "--set",
+                                                 "--duration", "8", "--set", "mode=realtime", "--set",
                                                  "dds.observers=" + observers, "--quiet"},
                                                 dir + "/launch.log");
   // Kill the ECU (reference, observer, controller, fault injector) once it is running.
@@ -233,7 +235,7 @@ void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain)
   EXPECT_EQ(logger.value("after_run", false), observers == "after_run") << logger.dump(2);
   // The plant never waits: it ran every step, on the fail-safe torque once its input went stale.
   EXPECT_EQ(plant["outcome"], "completed") << plant.dump(2);
-  EXPECT_EQ(plant["steps_completed"], 4000);
+  EXPECT_EQ(plant["steps_completed"], 8000);
   EXPECT_GT(plant["timing"]["plant"]["stale_input_steps"].get<int64_t>(), 0);
   const std::string stale = plant["timing"]["plant"]["first_stale_input"];
   EXPECT_NE(stale.find("input 'actuation' from 'fault_injector'"), std::string::npos) << stale;  // in the dead ECU
@@ -243,11 +245,11 @@ void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain)
   // fail-safe torque. (A component runs once all its inputs have delivered:
   // the first steps may be missing.)
   const auto rec = testing::read_recording(dir + "/out/recording.csv");
-  ASSERT_GT(rec.rows.size(), 3000u);
-  EXPECT_NEAR(rec.rows.back()[rec.column("t")], 3.999, 1e-9) << "recorded to the last step";
+  ASSERT_GT(rec.rows.size(), 7000u);
+  EXPECT_NEAR(rec.rows.back()[rec.column("t")], 7.999, 1e-9) << "recorded to the last step";
   EXPECT_EQ(rec.rows.back()[rec.column("tau_motor")], 0.0);
   EXPECT_LT(std::fabs(rec.rows.back()[rec.column("delta_f")]), 0.5) << "the unpowered rack stays bounded";
-  expect_consistent_timing(summary["realtime"], "plant", 4000);
+  expect_consistent_timing(summary["realtime"], "plant", 8000);
   // After the run, the logger's timing says nothing about the run: not reported.
   EXPECT_EQ(summary["realtime"].contains("recorder"), observers == "live");
   EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir + "/out"}).empty());

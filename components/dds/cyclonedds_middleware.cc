@@ -208,7 +208,7 @@ std::string cyclone_config(const DdsSettings& s, const ProcessPlan& plan) {
 class CycloneMiddleware final : public Middleware {
  public:
   CycloneMiddleware(const DdsSettings& settings, const ProcessPlan& plan)
-      : settings_(settings), self_(plan.self), peer_count_(plan.peers.size()) {
+      : settings_(settings), self_(plan.self), peer_count_(plan.peers.size()), realtime_(plan.realtime) {
     if (settings.security.enabled)
       throw std::runtime_error(fmt::format(
           "process '{}': dds.security is not available with Cyclone DDS (dds.implementation cyclonedds); "
@@ -279,7 +279,10 @@ class CycloneMiddleware final : public Middleware {
       }
     } else {
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-      dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+      // Real time: the newest samples only, so that no reader holds a write
+      // back (middleware.h, kRealtimeDataHistory).
+      if (realtime_) dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kRealtimeDataHistory);
+      else dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
       dds_qset_resource_limits(q, kDataHistory, 1, kDataHistory);
     }
     return q;
@@ -296,6 +299,7 @@ class CycloneMiddleware final : public Middleware {
   const DdsSettings settings_;
   const std::string self_;
   const std::size_t peer_count_;
+  const bool realtime_;
   dds_entity_t domain_ = 0, participant_ = 0;
   std::map<std::string, dds_entity_t> topics_;
 };

@@ -34,7 +34,8 @@ double seconds_until(TimePoint deadline) {
 // Samples a reader keeps per topic at least in real time: half a second at 1 kHz, the
 // longest stall after which a reader behind its producer still finds every
 // sample of the steps it missed (docs/distributed.md, "A stall of the whole loop").
-constexpr int64_t kRealtimeSamplesKept = 512;
+// The middleware's real-time histories keep as many (middleware.h).
+constexpr int64_t kRealtimeSamplesKept = kRealtimeDataHistory;
 
 // A step begun after its deadline, run by the receive thread, waits this long
 // for what that thread has received meanwhile (read_newest). Measured with a

@@ -104,7 +104,7 @@ class FastDdsReader final : public MiddlewareReader {
 class FastDdsMiddleware final : public Middleware {
  public:
   FastDdsMiddleware(const DdsSettings& settings, const ProcessPlan& plan)
-      : settings_(settings), self_(plan.self), peer_count_(plan.peers.size()) {
+      : settings_(settings), self_(plan.self), peer_count_(plan.peers.size()), realtime_(plan.realtime) {
     const DdsSettings& s = settings;
     dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
     pq.name(plan.self);
@@ -222,9 +222,12 @@ class FastDdsMiddleware final : public Middleware {
   }
 
  private:
+  // Real time: the newest samples only, so that no reader holds a write back
+  // (middleware.h, kRealtimeDataHistory).
   template <class Qos>
-  static void data_limits(Qos& q) {
-    q.history().kind = dds::KEEP_ALL_HISTORY_QOS;
+  void data_limits(Qos& q) const {
+    q.history().kind = realtime_ ? dds::KEEP_LAST_HISTORY_QOS : dds::KEEP_ALL_HISTORY_QOS;
+    q.history().depth = kRealtimeDataHistory;  // KEEP_LAST only
     q.resource_limits().max_samples = kDataHistory;
     q.resource_limits().max_instances = 1;
     q.resource_limits().max_samples_per_instance = kDataHistory;
@@ -265,6 +268,7 @@ class FastDdsMiddleware final : public Middleware {
   const DdsSettings settings_;
   const std::string self_;
   const std::size_t peer_count_;
+  const bool realtime_;
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;

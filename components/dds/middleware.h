@@ -91,4 +91,16 @@ std::unique_ptr<Middleware> create_middleware(const DdsSettings& settings, const
 // it must hold more than 100 ms of steps at the fastest lockstep rate.
 constexpr int kDataHistory = 4096;
 
+// In real time a data topic keeps the newest samples only (KEEP_LAST), as
+// many as a reader's cache keeps (dds_transport.cc, kRealtimeSamplesKept),
+// instead of every unacknowledged one (KEEP_ALL): a reader that died
+// acknowledges nothing until its lease ends (5 s), and a KEEP_ALL writer
+// blocked once kDataHistory samples waited for it - the rig's plant stopped
+// 4.1 s after the ECU was killed (Fast DDS: the write failed at step 5,507 of
+// a 12 s run; Cyclone DDS, whose limit is in bytes, stood 1.3 s). Not 4096
+// either: the lease's end, dropping that many unacknowledged samples, held
+// the Fast DDS writer 29-31 ms (docs/distributed.md, "A dead reader's
+// acknowledgments"). Lockstep waits for every sample and keeps KEEP_ALL.
+constexpr int kRealtimeDataHistory = 512;
+
 }  // namespace sbw
