@@ -235,10 +235,13 @@ class FastDdsMiddleware final : public Middleware {
   int32_t progress_limit() const { return 64 * static_cast<int32_t>(peer_count_ + 1); }
   // dds.data_sharing: data topics through Fast DDS's shared-memory
   // data-sharing between processes of one host (automatic: used where both
-  // ends can); run control never.
+  // ends can); run control never. Not in real time, like the shared-memory
+  // transport (constructor): a writer notifies each reader under a mutex in
+  // that reader's segment, which a reader killed at the wrong moment keeps
+  // (the mechanism measured for the transport; not measured for this).
   template <class Qos>
   void data_sharing(Qos& q, TopicKind kind) const {
-    if (settings_.data_sharing && kind == TopicKind::kData)
+    if (settings_.data_sharing && kind == TopicKind::kData && !realtime_)
       q.data_sharing().automatic();
     else
       q.data_sharing().off();
