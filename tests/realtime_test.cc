@@ -56,6 +56,39 @@ void expect_consistent_timing(const nlohmann::json& rt, const std::string& compo
   }
 }
 
+// One row of a miss log (misses.csv: component, kind, first_step, steps,
+// first_release_ns): a run of steps of one kind, or a component's steps.
+struct MissRun {
+  std::string component, kind;
+  int64_t first = -1, steps = -1, release = -1;
+};
+// Every row of a miss log; its header and each row are checked (a failure).
+std::vector<MissRun> read_miss_log(const std::string& path) {
+  std::istringstream log(testing::read_file(path));
+  std::string line;
+  std::getline(log, line);
+  EXPECT_EQ(line, "component,kind,first_step,steps,first_release_ns") << path;
+  std::vector<MissRun> rows;
+  while (std::getline(log, line)) {
+    char component[64] = {}, kind[32] = {};
+    long long first = -1, steps = -1, release = -1;
+    if (std::sscanf(line.c_str(), "%63[^,],%31[^,],%lld,%lld,%lld", component, kind, &first, &steps, &release) != 5) {
+      ADD_FAILURE() << path << ": not a miss-log row: " << line;
+      continue;
+    }
+    rows.push_back({component, kind, first, steps, release});
+  }
+  return rows;
+}
+
+// The longest run of consecutive steps of one kind (overrun, deadline_miss) of `component`.
+int64_t longest_run(const std::vector<MissRun>& log, const std::string& component, const std::string& kind) {
+  int64_t longest = 0;
+  for (const MissRun& r : log)
+    if (r.component == component && r.kind == kind) longest = std::max(longest, r.steps);
+  return longest;
+}
+
 TEST(Realtime, OneProcessRunIsPacedAndReportsConsistentStatistics) {
   const Deployment d = testing::load_repo_deployment("paper.yaml", {{"mode", "realtime"}, set_duration(1.0)});
   const std::string dir = testing::make_temp_dir("rt_one");
@@ -107,20 +140,12 @@ TEST(Realtime, TimingFaultsProduceTheOverrunsAndSkippedStepsTheyInject) {
   EXPECT_EQ(summary["faults"]["slow"]["active_steps"], 100);
   // The miss log (misses.csv) says which steps: the injected ones, 300-399,
   // among the controller's overruns, which add up to its count.
-  std::istringstream log(testing::read_file(dir + "/misses.csv"));
-  std::string line;
-  std::getline(log, line);
-  EXPECT_EQ(line, "component,kind,first_step,steps,first_release_ns");
   int64_t overran = 0;
   bool injected_listed = false;
-  while (std::getline(log, line)) {
-    char component[64] = {}, kind[32] = {};
-    long long first = -1, steps = -1, release = -1;
-    ASSERT_EQ(std::sscanf(line.c_str(), "%63[^,],%31[^,],%lld,%lld,%lld", component, kind, &first, &steps, &release), 5)
-        << line;
-    if (std::string(component) != "controller" || std::string(kind) != "overrun") continue;
-    overran += steps;
-    injected_listed |= first <= 300 && first + steps >= 400;
+  for (const MissRun& r : read_miss_log(dir + "/misses.csv")) {
+    if (r.component != "controller" || r.kind != "overrun") continue;
+    overran += r.steps;
+    injected_listed |= r.first <= 300 && r.first + r.steps >= 400;
   }
   EXPECT_EQ(overran, controller["overruns"].get<int64_t>());
   EXPECT_TRUE(injected_listed) << testing::read_file(dir + "/misses.csv");
@@ -199,13 +224,14 @@ void wait_for_recording(const std::string& csv) { testing::wait_for_file(csv, 10
 // goes on to the end, holding the dead ECU's last samples. 8 s: past the dead
 // ECU's lease (5 s after the kill); writers that kept every sample for it
 // until then failed 4.1 s after the kill (middleware.h, kRealtimeDataHistory).
-void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain) {
+void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain,
+                                       const std::string& implementation = "fastdds") {
   const std::string dir = testing::make_temp_dir("rt_kill");
-  const pid_t launcher = testing::start_process({SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"),
-                                                 "--out", dir + "/out", "--domain-id", std::to_string(domain),
-                                                 "--duration", "8", "--set", "mode=realtime", "--set",
-                                                 "dds.observers=" + observers, "--quiet"},
-                                                dir + "/launch.log");
+  const pid_t launcher = testing::start_process(
+      {SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"), "--out", dir + "/out", "--domain-id",
+       std::to_string(domain), "--duration", "8", "--set", "mode=realtime", "--set", "dds.observers=" + observers,
+       "--set", "dds.implementation=" + implementation, "--quiet"},
+      dir + "/launch.log");
   // Kill the ECU (reference, observer, controller, fault injector) once it is running.
   if (observers == "live") wait_for_recording(dir + "/out/recording.csv");
   else testing::wait_for_file(dir + "/out/processes/ecu.outputs.mcap", 300'000, 30);  // ~0.3 s of its outputs
@@ -250,6 +276,11 @@ void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain)
   EXPECT_EQ(rec.rows.back()[rec.column("tau_motor")], 0.0);
   EXPECT_LT(std::fabs(rec.rows.back()[rec.column("delta_f")]), 0.5) << "the unpowered rack stays bounded";
   expect_consistent_timing(summary["realtime"], "plant", 8000);
+  // The plant never stood still: a blocked write held it 1.3 s (1,324 steps
+  // overran in a row, Cyclone DDS) or 10 s (Fast DDS's shared memory). A
+  // second in a row is far from both and from this machine's own stalls.
+  EXPECT_LT(longest_run(read_miss_log(dir + "/out/processes/rig.misses.csv"), "plant", "overrun"), 1000)
+      << implementation;
   // After the run, the logger's timing says nothing about the run: not reported.
   EXPECT_EQ(summary["realtime"].contains("recorder"), observers == "live");
   EXPECT_TRUE(testing::find_processes({"--deployment", "--out", dir + "/out"}).empty());
@@ -262,6 +293,10 @@ TEST(Realtime, DistributedRunAppliesTheFailSafeWhenAPeerDiesAndKeepsRecording) {
 
 TEST(Realtime, ObserversRunAfterTheRunRecordARealTimeRunToTheEndWhenAPeerDies) {
   expect_fail_safe_when_a_peer_dies("after_run", 40);
+}
+
+TEST(Realtime, ACycloneDdsRigAppliesTheFailSafeWhenAPeerDiesAndNeverWaitsForIt) {
+  expect_fail_safe_when_a_peer_dies("live", 63, "cyclonedds");
 }
 
 // The kernel's view of one thread (/proc/PID/task/TID): policy, priority, CPUs.
@@ -888,23 +923,16 @@ TEST(Realtime, AWakeupProbeCountsTheMachinesWakeUpsBesideTheRun) {
   for (const std::string process : {"rig", "ecu"}) {
     const auto result = nlohmann::json::parse(testing::read_file(dir + "/out/processes/" + process + ".json"));
     std::map<std::string, int64_t> ran, missed, overran;
-    std::istringstream log(testing::read_file(dir + "/out/processes/" + process + ".misses.csv"));
-    std::getline(log, line);
-    EXPECT_EQ(line, "component,kind,first_step,steps,first_release_ns");
     int64_t step0_release = -1;
-    while (std::getline(log, line)) {
-      char component[64] = {}, kind[32] = {};
-      long long first = -1, steps = -1, release = -1;
-      ASSERT_EQ(std::sscanf(line.c_str(), "%63[^,],%31[^,],%lld,%lld,%lld", component, kind, &first, &steps, &release),
-                5)
-          << line;
-      EXPECT_GE(steps, 1) << line;
-      if (std::string(kind) == "steps") {
-        ran[component] = steps;
-        step0_release = release;
+    for (const MissRun& r : read_miss_log(dir + "/out/processes/" + process + ".misses.csv")) {
+      EXPECT_GE(r.steps, 1) << r.component << " " << r.kind;
+      if (r.kind == "steps") {
+        ran[r.component] = r.steps;
+        step0_release = r.release;
       } else {
-        EXPECT_EQ(release, step0_release + first * 1'000'000) << "step k is released k periods after step 0: " << line;
-        (std::string(kind) == "deadline_miss" ? missed : overran)[component] += steps;
+        EXPECT_EQ(r.release, step0_release + r.first * 1'000'000)
+            << "step k is released k periods after step 0: " << r.component << " " << r.kind << " " << r.first;
+        (r.kind == "deadline_miss" ? missed : overran)[r.component] += r.steps;
       }
     }
     ASSERT_FALSE(result["timing"].empty()) << result.dump();
