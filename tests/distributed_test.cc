@@ -320,8 +320,11 @@ TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecord
 
   ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
   EXPECT_EQ(WEXITSTATUS(status), 4) << "failed";
-  // Bounded: lease (2 s) + input timeout (5 s) + margin.
-  EXPECT_LT(detection, 10.0);
+  // Bounded: lease (2 s) + input timeout (5 s), or, when the controller died
+  // holding a lock of a peer's shared-memory port, the port watchdog (10 s:
+  // until then every send to that port waits; 10.3 s, consistent with it, in
+  // 1 of 20 kills under load: docs/distributed.md, "A killed peer's shared-memory lock") + margin.
+  EXPECT_LT(detection, 13.0);
   const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
   EXPECT_EQ(summary["outcome"], "failed");
   EXPECT_EQ(summary["stopped_by"], "controller");
