@@ -137,7 +137,7 @@ class FastDdsMiddleware final : public Middleware {
     // 10 s in which the plant did not step and the recorder got nothing from
     // it (docs/distributed.md, "A killed peer's shared-memory lock").
     // Real time never waits for a peer; UDP has no lock shared with one.
-    if (s.shared_memory && !plan.realtime) {
+    if (s.shared_memory && !realtime_) {
       auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
       // Fast DDS's SHM watchdog marks a port dead for good when its listener
       // thread has not woken for this long (default 1 s) - a SIGSTOP or a
