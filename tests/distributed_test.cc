@@ -322,8 +322,8 @@ TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecord
   EXPECT_EQ(WEXITSTATUS(status), 4) << "failed";
   // Bounded: lease (2 s) + input timeout (5 s), or, when the controller died
   // holding a lock of a peer's shared-memory port, the port watchdog (10 s:
-  // until then every send to that port waits; 10.3 s, consistent with it, in
-  // 1 of 20 kills under load: docs/distributed.md, "A killed peer's shared-memory lock") + margin.
+  // until then every send to that port waits; 10.3 s in 1 of 20 kills under
+  // load, traced: docs/distributed.md, "A killed peer's shared-memory lock") + margin.
   EXPECT_LT(detection, 13.0);
   const auto summary = nlohmann::json::parse(testing::read_file(dir + "/summary.json"));
   EXPECT_EQ(summary["outcome"], "failed");
