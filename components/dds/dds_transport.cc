@@ -31,12 +31,6 @@ double seconds_until(TimePoint deadline) {
   return std::max(0.0, std::chrono::duration<double>(deadline - Clock::now()).count());
 }
 
-// Samples a reader keeps per topic at least in real time: half a second at 1 kHz, the
-// longest stall after which a reader behind its producer still finds every
-// sample of the steps it missed (docs/distributed.md, "A stall of the whole loop").
-// The middleware's real-time histories keep as many (middleware.h).
-constexpr int64_t kRealtimeSamplesKept = kRealtimeDataHistory;
-
 // A step begun after its deadline, run by the receive thread, waits this long
 // for what that thread has received meanwhile (read_newest). Measured with a
 // sensor held up 50-100 ms (test Realtime.AProcessFarBehindItsProducerStillGets...):
@@ -366,7 +360,8 @@ class DdsChannel final : public Channel {
     // producer that ran ahead on held inputs; the samples it asks for must
     // still be here, or it gets its initial value (the plant: zero torque).
     const int64_t lockstep_keep = 2 * impl_.settings.lookahead + 4;
-    const int64_t keep = impl_.plan.realtime ? std::max(lockstep_keep, kRealtimeSamplesKept) : lockstep_keep;
+    // In real time as many as the middleware keeps (middleware.h, kRealtimeDataHistory).
+    const int64_t keep = impl_.plan.realtime ? std::max<int64_t>(lockstep_keep, kRealtimeDataHistory) : lockstep_keep;
     while (!cache_.empty() && cache_.begin()->first < step - keep) cache_.erase(cache_.begin());
   }
 

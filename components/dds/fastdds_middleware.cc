@@ -227,7 +227,7 @@ class FastDdsMiddleware final : public Middleware {
   template <class Qos>
   void data_limits(Qos& q) const {
     q.history().kind = realtime_ ? dds::KEEP_LAST_HISTORY_QOS : dds::KEEP_ALL_HISTORY_QOS;
-    q.history().depth = kRealtimeDataHistory;  // KEEP_LAST only
+    if (realtime_) q.history().depth = kRealtimeDataHistory;
     q.resource_limits().max_samples = kDataHistory;
     q.resource_limits().max_instances = 1;
     q.resource_limits().max_samples_per_instance = kDataHistory;

@@ -91,9 +91,11 @@ std::unique_ptr<Middleware> create_middleware(const DdsSettings& settings, const
 // it must hold more than 100 ms of steps at the fastest lockstep rate.
 constexpr int kDataHistory = 4096;
 
-// In real time a data topic keeps the newest samples only (KEEP_LAST), as
-// many as a reader's cache keeps (dds_transport.cc, kRealtimeSamplesKept),
-// instead of every unacknowledged one (KEEP_ALL): a reader that died
+// In real time a data topic keeps the newest samples only (KEEP_LAST), and a
+// reader's cache (dds_transport.cc) as many: half a second at 1 kHz, the
+// longest stall after which a reader behind its producer still finds every
+// sample of the steps it missed (docs/distributed.md, "A stall of the whole
+// loop"). Not every unacknowledged one (KEEP_ALL): a reader that died
 // acknowledges nothing until its lease ends (5 s), and a KEEP_ALL writer
 // blocked once kDataHistory samples waited for it - the rig's plant stopped
 // 4.1 s after the ECU was killed (Fast DDS: the write failed at step 5,507 of
