@@ -636,8 +636,11 @@ TEST(Distributed, ProcessesNoOtherProcessReadsFromTakeTheLastParticipantIds) {
   const int n = static_cast<int>(d.processes().size());
   EXPECT_EQ(ids.at("recorder"), n - 1);
   int expected = 0;
-  for (const std::string& p : d.processes())
-    if (p != "recorder") EXPECT_EQ(ids.at(p), expected++) << p;
+  for (const std::string& p : d.processes()) {
+    if (p != "recorder") {
+      EXPECT_EQ(ids.at(p), expected++) << p;
+    }
+  }
   for (const std::string& p : d.processes()) {
     const ProcessAssignment a = plan_process(d, builtin_components(), p);
     EXPECT_EQ(a.plan.index, ids.at(p)) << p;
