@@ -25,9 +25,9 @@ Override lost_bursts(const std::string& topic, const std::string& consumers, dou
                              ", start: 1}}}"};
 }
 
-testing::FinishedRun run(Overrides o, const Overrides& more = {}) {
+testing::FinishedRun run(Overrides o, const Overrides& more = {}, const std::string& deployment = "paper.yaml") {
   o.insert(o.end(), more.begin(), more.end());
-  testing::FinishedRun r = testing::run_to_files("paper.yaml", "held_samples", o);
+  testing::FinishedRun r = testing::run_to_files(deployment, "held_samples", o);
   std::filesystem::remove_all(r.dir);
   return r;
 }
@@ -64,6 +64,27 @@ TEST(HeldSamples, TheAdrcBaselinePredictedKeepsTheFunnelThroughBurstsThatReusedT
   EXPECT_LT(predicted.summary["max_funnel_ratio"].get<double>(), 1.0);
   EXPECT_NE(reused.summary["verdict"], "held") << "the bursts no longer throw the reusing ADRC out: the test shows nothing";
   EXPECT_GT(reused.summary["max_funnel_ratio"].get<double>(), 1.0);
+}
+
+// The PID baseline carries a held reference forward too (its held
+// measurement it reuses: it has no estimate). Measured: through the bursts
+// below the predicting PID keeps its funnel ratio of the run without losses
+// (0.955), the reusing one leaves the funnel (1.97).
+TEST(HeldSamples, ThePidBaselineCarriesAHeldReferenceForwardAndKeepsTheFunnelThatReusingItLeaves) {
+  const Override fault = lost_bursts("reference", "[controller]", 0.016);
+  const Override reuse = {"components.controller.params.held_inputs", "reuse"};
+  const testing::FinishedRun predicted = run({fault}, {}, "baseline-pid.yaml");
+  const testing::FinishedRun reused = run({fault, reuse}, {}, "baseline-pid.yaml");
+  EXPECT_EQ(predicted.summary["verdict"], "held");
+  EXPECT_LT(predicted.summary["max_funnel_ratio"].get<double>(), 1.0);
+  EXPECT_GT(predicted.summary["faults"]["lost"]["active_steps"].get<int64_t>(), 1000);
+  EXPECT_NE(reused.summary["verdict"], "held") << "the bursts no longer throw the reusing PID out: the test shows nothing";
+  EXPECT_GT(reused.summary["max_funnel_ratio"].get<double>(), 1.0);
+  // Nothing lost: the two settings are the same bits.
+  const testing::FinishedRun all_predicted = run({set_duration(5.0)}, {}, "baseline-pid.yaml");
+  const testing::FinishedRun all_reused = run({set_duration(5.0), reuse}, {}, "baseline-pid.yaml");
+  ASSERT_EQ(all_predicted.recording.rows.size(), 5000u);
+  EXPECT_EQ(all_predicted.recording.rows, all_reused.recording.rows);
 }
 
 // A held measurement is the last one moved along with the estimate: at a
