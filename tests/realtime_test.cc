@@ -371,7 +371,13 @@ int32_t host_cpu_latency_us() {  // the PM QoS value in force: the smallest requ
 // PM QoS request its process holds open for the run (and reports), the
 // observer's holds none. Both DDS implementations, and with the recorder
 // after the run (each process logs its samples). Needs root (CI is).
-TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
+// The threads on the loop's path get a component's realtime settings: the
+// loop thread, the receive threads that run steps (the controller's), and
+// those that only take in samples (the plant's: the torque its release
+// reads; left at SCHED_OTHER, the VM agent held it ~0.9 ms while the
+// plant's FIFO loop thread waited, docs/distributed.md). The other DDS
+// threads keep the default.
+TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsOnTheLoopsPathOnly) {
   if (geteuid() != 0) GTEST_SKIP() << "needs CAP_SYS_NICE and CAP_IPC_LOCK (root)";
   struct Case {
     const char* implementation;
@@ -390,7 +396,7 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
          "--set",
          "components.controller.realtime={priority: 30, cpus: [1], lock_memory: true, cpu_dma_latency_us: 0, "
          "required: true}",
-         "--quiet"},
+         "--set", "components.plant.realtime={priority: 31, cpus: [0], required: true}", "--quiet"},
         dir + "/launch.log");
     // Running (after_run writes no recording until the end): a status file, then steps on the receive threads.
     testing::wait_for_file(dir + "/out/processes/controller.status", 1, 30);
@@ -420,6 +426,25 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
     EXPECT_GE(fifo_receive_threads, 1) << "the receive thread that runs the steps (step_on_receive)";
     EXPECT_GT(other_threads, 2) << "the DDS threads that do not run steps keep the default";
     EXPECT_EQ(view_of(observer[0]).policy, SCHED_OTHER) << "a component without settings keeps the default";
+    // The plant's steps run on its loop thread at each release (its torque is
+    // the previous step's: it waits for no sample); a receive thread brings it.
+    const auto plant = component_processes("plant", dir + "/out");
+    ASSERT_EQ(plant.size(), 1u);
+    EXPECT_EQ(view_of(plant[0]).policy, SCHED_FIFO);
+    int plant_fifo_receive_threads = 0, plant_other_threads = 0;
+    for (pid_t tid : threads_of(plant[0])) {
+      if (tid == plant[0]) continue;
+      const ThreadView t = view_of(tid);
+      if (t.policy == SCHED_FIFO) {
+        ++plant_fifo_receive_threads;
+        EXPECT_EQ(t.priority, 31) << "thread " << tid;
+        EXPECT_EQ(t.cpus, std::vector<int>{0}) << "thread " << tid;
+      } else {
+        ++plant_other_threads;
+      }
+    }
+    EXPECT_GE(plant_fifo_receive_threads, 1) << "the receive thread that takes in the torque";
+    EXPECT_GT(plant_other_threads, 2) << "the plant's DDS threads off the loop's path keep the default";
     // The launcher's status line and host timeline yield to the loop, on a
     // thread of their own: the thread that starts the processes keeps the default.
     EXPECT_EQ(view_of(launcher).policy, SCHED_OTHER);
@@ -434,7 +459,14 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsThatRunStepsOnly) {
     EXPECT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
     // The threads given the scheduling are the ones the process says ran its steps.
     const auto result = nlohmann::json::parse(testing::read_file(dir + "/out/processes/controller.json"));
-    EXPECT_GE(result["loop_resumes"]["receive_threads"].get<int>(), fifo_receive_threads) << result["loop_resumes"];
+    EXPECT_GE(result["loop_resumes"]["scheduled_receive_threads"].get<int>(), fifo_receive_threads)
+        << result["loop_resumes"];
+    EXPECT_GE(result["loop_resumes"]["scheduled_receive_threads"].get<int>(),
+              result["loop_resumes"]["receive_threads"].get<int>())
+        << "a thread that runs a step delivered its sample first";
+    const auto plant_result = nlohmann::json::parse(testing::read_file(dir + "/out/processes/plant.json"));
+    EXPECT_GE(plant_result["loop_resumes"]["scheduled_receive_threads"].get<int>(), plant_fifo_receive_threads)
+        << plant_result["loop_resumes"];
     EXPECT_EQ(result.value("cpu_dma_latency_us", -1), 0);
     EXPECT_FALSE(nlohmann::json::parse(testing::read_file(dir + "/out/processes/observer.json"))
                      .contains("cpu_dma_latency_us"));

@@ -206,7 +206,8 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
                          {"on_loop_thread", stats.loop_resumes_on_loop_thread},
                          {"loop_thread_rearmed", stats.loop_thread_rearmed},
                          {"loop_thread_idle_wakeups", stats.loop_thread_idle_wakeups},
-                         {"receive_threads", stats.loop_receive_threads}};
+                         {"receive_threads", stats.loop_receive_threads},
+                         {"scheduled_receive_threads", stats.loop_scheduled_receive_threads}};
   }
   if (stats.writes_throttled >= 0)
     j["writes_throttled"] = {{"writes", stats.writes_throttled}, {"seconds", stats.seconds_throttled}};

@@ -3,8 +3,8 @@
 // components' `realtime:` settings (runtime/realtime.h): SCHED_FIFO at
 // `priority`, CPU affinity `cpus`, and mlockall for `lock_memory`. Applied
 // in mode realtime after the transport and the components are built, to
-// the loop thread, and by each receive thread that runs a step
-// (dds.step_on_receive) the first time it does - so the other threads they
+// the loop thread, and by each receive thread that delivers a sample or
+// runs a step (dds.step_on_receive) the first time it does - so the other threads they
 // started (DDS event and discovery threads, the recorder's writer) keep the
 // default policy and do not inherit FIFO: priorities are designed per
 // thread, not inherited by every thread of the process (measured:

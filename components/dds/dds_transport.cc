@@ -628,6 +628,7 @@ TransportStats DdsTransport::stats() const {
     s.loop_thread_rearmed = r.driver_rearmed;
     s.loop_thread_idle_wakeups = r.driver_idle_wakeups;
     s.loop_receive_threads = r.middleware_threads;
+    s.loop_scheduled_receive_threads = r.setup_threads;
   }
   for (const Impl::Endpoint& e : impl_->endpoints) {
     if (e.writer == nullptr) continue;

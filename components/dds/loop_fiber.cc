@@ -169,12 +169,20 @@ void LoopFiber::arm_driver(int64_t ns) {
 }
 
 void LoopFiber::first_run_on_this_thread() {
-  // Which fiber this thread last set itself up for (a process has one; tests
+  // Which fiber this thread last counted itself for (a process has one; tests
   // have many, and a new one may take the address of one destroyed before).
-  thread_local uint64_t set_up_for = 0;
-  if (set_up_for == id_) return;
-  set_up_for = id_;
+  thread_local uint64_t counted_for = 0;
+  if (counted_for == id_) return;
+  counted_for = id_;
   middleware_threads_.fetch_add(1, std::memory_order_relaxed);
+  set_up_this_thread();
+}
+
+void LoopFiber::set_up_this_thread() {
+  thread_local uint64_t set_up_for = 0;  // as counted_for above
+  if (set_up_for == id_ || !has_thread_setup_.load(std::memory_order_acquire)) return;
+  set_up_for = id_;
+  setup_threads_.fetch_add(1, std::memory_order_relaxed);
   if (thread_setup_) thread_setup_();
 }
 
@@ -195,6 +203,12 @@ void LoopFiber::sleep_until(SteadyClock::time_point t) {
 }
 
 void LoopFiber::samples_arrived() {
+  // A thread that takes in samples is on the loop's path even if it never
+  // runs a step: the plant's receive thread takes in the torque its release
+  // reads. Left at the default policy, a busier task on its CPU (the VM
+  // agent at nice -10) held it ~0.9 ms while the plant's FIFO loop thread
+  // waited (docs/distributed.md, "The plant's receive thread").
+  set_up_this_thread();
   arrivals_.fetch_add(1);
   try_resume(false);
 }

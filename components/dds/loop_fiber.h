@@ -55,9 +55,15 @@ class LoopFiber {
   // what it threw. The calling thread is the driver.
   RunOutcome run(const std::function<RunOutcome()>& loop);
 
-  // Run once by each middleware thread before it first runs the loop (the
-  // loop thread's scheduling for the threads that step). Before run().
-  void set_thread_setup(std::function<void()> setup) { thread_setup_ = std::move(setup); }
+  // Run once by each middleware thread before it first delivers a sample or
+  // runs the loop (the loop thread's scheduling for the threads on the
+  // loop's path). Before run().
+  // Samples may arrive before it is set: a thread is set up at its first
+  // sample after it.
+  void set_thread_setup(std::function<void()> setup) {
+    thread_setup_ = std::move(setup);
+    has_thread_setup_.store(true, std::memory_order_release);
+  }
 
   // From a middleware thread: samples arrived (they can be taken now).
   void samples_arrived();
@@ -85,10 +91,11 @@ class LoopFiber {
     int64_t driver_rearmed = 0;
     int64_t driver_idle_wakeups = 0;
     int64_t middleware_threads = 0;  // distinct middleware threads that ran the loop
+    int64_t setup_threads = 0;       // distinct middleware threads set up (delivered a sample or ran the loop)
   };
   Resumes resumes() const {
-    return {by_driver_.load(), by_middleware_.load(), driver_rearmed_.load(), driver_idle_wakeups_.load(),
-            middleware_threads_.load()};
+    return {by_driver_.load(),          by_middleware_.load(),      driver_rearmed_.load(),
+            driver_idle_wakeups_.load(), middleware_threads_.load(), setup_threads_.load()};
   }
 
  private:
@@ -100,6 +107,7 @@ class LoopFiber {
   Wait resume_locked(bool driver);
   void arm_driver(int64_t ns);
   void first_run_on_this_thread();
+  void set_up_this_thread();  // thread_setup_, once per thread
   void suspend(Wait w, SteadyClock::time_point until);
 
   struct Context;                    // the fiber and the context that resumed it (Boost.Context)
@@ -119,8 +127,9 @@ class LoopFiber {
   int64_t armed_ns_ = kUnarmed;
   std::exception_ptr error_;
   std::atomic<int64_t> by_driver_{0}, by_middleware_{0}, driver_rearmed_{0}, driver_idle_wakeups_{0},
-      middleware_threads_{0};
-  std::function<void()> thread_setup_;
+      middleware_threads_{0}, setup_threads_{0};
+  std::function<void()> thread_setup_;  // written once, before has_thread_setup_
+  std::atomic<bool> has_thread_setup_{false};
 };
 
 // Whether this build can run loops as fibers (not under ASan/TSan, which

@@ -66,6 +66,9 @@ struct TransportStats {
   int64_t loop_thread_idle_wakeups = -1;
   // ... and how many threads other than the loop thread ran it.
   int64_t loop_receive_threads = -1;
+  // ... and how many middleware threads were given the loop thread's
+  // scheduling (real time: each that delivered a sample or ran the loop).
+  int64_t loop_scheduled_receive_threads = -1;
   // Writes that blocked until readers acknowledged, over all data writers,
   // and the time they blocked (-1: the middleware does not count them).
   int64_t writes_throttled = -1;
