@@ -326,6 +326,27 @@ std::vector<pid_t> threads_of(pid_t pid) {
   }
   return out;
 }
+// The threads of `pid` other than its main one: how many are SCHED_FIFO -
+// each expected at `priority` on `cpus` - and how many at SCHED_OTHER.
+struct ReceiveThreads {
+  int fifo = 0, other = 0;
+};
+ReceiveThreads receive_threads_of(pid_t pid, int priority, const std::vector<int>& cpus) {
+  ReceiveThreads n;
+  for (pid_t tid : threads_of(pid)) {
+    if (tid == pid) continue;
+    const ThreadView t = view_of(tid);
+    if (t.policy == SCHED_FIFO) {
+      ++n.fifo;
+      EXPECT_EQ(t.priority, priority) << "thread " << tid;
+      EXPECT_EQ(t.cpus, cpus) << "thread " << tid;
+    } else {
+      ++n.other;
+      EXPECT_EQ(t.policy, SCHED_OTHER) << "thread " << tid;
+    }
+  }
+  return n;
+}
 int64_t locked_kb(pid_t pid) {  // VmLck of /proc/PID/status
   std::ifstream in("/proc/" + std::to_string(pid) + "/status");
   for (std::string line; std::getline(in, line);)
@@ -410,41 +431,20 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsOnTheLoopsPathOnly) {
     EXPECT_EQ(loop.priority, 30);
     EXPECT_EQ(loop.cpus, std::vector<int>{1});
     EXPECT_GT(locked_kb(controller[0]), 1000) << "mlockall: the process's memory is locked";
-    int fifo_receive_threads = 0, other_threads = 0;
-    for (pid_t tid : threads_of(controller[0])) {
-      if (tid == controller[0]) continue;
-      const ThreadView t = view_of(tid);
-      if (t.policy == SCHED_FIFO) {
-        ++fifo_receive_threads;
-        EXPECT_EQ(t.priority, 30) << "thread " << tid;
-        EXPECT_EQ(t.cpus, std::vector<int>{1}) << "thread " << tid;
-      } else {
-        ++other_threads;
-        EXPECT_EQ(t.policy, SCHED_OTHER) << "thread " << tid;
-      }
-    }
+    const ReceiveThreads controller_threads = receive_threads_of(controller[0], 30, {1});
+    const int fifo_receive_threads = controller_threads.fifo;
     EXPECT_GE(fifo_receive_threads, 1) << "the receive thread that runs the steps (step_on_receive)";
-    EXPECT_GT(other_threads, 2) << "the DDS threads that do not run steps keep the default";
+    EXPECT_GT(controller_threads.other, 2) << "the DDS threads off the loop's path keep the default";
     EXPECT_EQ(view_of(observer[0]).policy, SCHED_OTHER) << "a component without settings keeps the default";
     // The plant's steps run on its loop thread at each release (its torque is
     // the previous step's: it waits for no sample); a receive thread brings it.
     const auto plant = component_processes("plant", dir + "/out");
     ASSERT_EQ(plant.size(), 1u);
     EXPECT_EQ(view_of(plant[0]).policy, SCHED_FIFO);
-    int plant_fifo_receive_threads = 0, plant_other_threads = 0;
-    for (pid_t tid : threads_of(plant[0])) {
-      if (tid == plant[0]) continue;
-      const ThreadView t = view_of(tid);
-      if (t.policy == SCHED_FIFO) {
-        ++plant_fifo_receive_threads;
-        EXPECT_EQ(t.priority, 31) << "thread " << tid;
-        EXPECT_EQ(t.cpus, std::vector<int>{0}) << "thread " << tid;
-      } else {
-        ++plant_other_threads;
-      }
-    }
+    const ReceiveThreads plant_threads = receive_threads_of(plant[0], 31, {0});
+    const int plant_fifo_receive_threads = plant_threads.fifo;
     EXPECT_GE(plant_fifo_receive_threads, 1) << "the receive thread that takes in the torque";
-    EXPECT_GT(plant_other_threads, 2) << "the plant's DDS threads off the loop's path keep the default";
+    EXPECT_GT(plant_threads.other, 2) << "the plant's DDS threads off the loop's path keep the default";
     // The launcher's status line and host timeline yield to the loop, on a
     // thread of their own: the thread that starts the processes keeps the default.
     EXPECT_EQ(view_of(launcher).policy, SCHED_OTHER);
