@@ -3,9 +3,9 @@
 // components' `realtime:` settings (runtime/realtime.h): SCHED_FIFO at
 // `priority`, CPU affinity `cpus`, and mlockall for `lock_memory`. Applied
 // in mode realtime after the transport and the components are built, to
-// the loop thread, and by each receive thread that delivers a sample or
-// runs a step (dds.step_on_receive) the first time it does - so the other threads they
-// started (DDS event and discovery threads, the recorder's writer) keep the
+// the loop thread, and by each receive thread the first time it delivers a
+// sample (dds.step_on_receive: it may then run steps) - so the other threads
+// they started (DDS event and discovery threads, the recorder's writer) keep the
 // default policy and do not inherit FIFO: priorities are designed per
 // thread, not inherited by every thread of the process (measured:
 // `chrt -f 50` on a whole launch made 1 kHz worse, docs/distributed.md).

@@ -175,7 +175,7 @@ void LoopFiber::first_run_on_this_thread() {
   if (counted_for == id_) return;
   counted_for = id_;
   middleware_threads_.fetch_add(1, std::memory_order_relaxed);
-  set_up_this_thread();
+  // Already set up: a middleware thread resumes the loop only from samples_arrived().
 }
 
 void LoopFiber::set_up_this_thread() {

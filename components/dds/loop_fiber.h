@@ -55,11 +55,10 @@ class LoopFiber {
   // what it threw. The calling thread is the driver.
   RunOutcome run(const std::function<RunOutcome()>& loop);
 
-  // Run once by each middleware thread before it first delivers a sample or
-  // runs the loop (the loop thread's scheduling for the threads on the
-  // loop's path). Before run().
-  // Samples may arrive before it is set: a thread is set up at its first
-  // sample after it.
+  // Run once by each middleware thread when it first delivers a sample (the
+  // loop thread's scheduling for the threads on the loop's path), so before
+  // it can run the loop. Set it before run(); a thread that delivered
+  // samples before it was set is set up at its next one.
   void set_thread_setup(std::function<void()> setup) {
     thread_setup_ = std::move(setup);
     has_thread_setup_.store(true, std::memory_order_release);
