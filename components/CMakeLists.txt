@@ -62,10 +62,17 @@ pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen Threads::Threads
                       PRIVATE ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4 nlohmann_json::nlohmann_json spdlog::spdlog)
 
+# Measuring this machine (CPU shares, kernel threads, DAMON, the wake-up probe)
+# and putting threads on it (real-time scheduling).
+add_library(sbw_host STATIC host/host_cpu.cc host/host_cpu_timeline.cc host/host_damon.cc host/host_measurement.cc host/host_snapshot.cc
+  host/kernel_threads.cc host/realtime_scheduling.cc host/wakeup_probe.cc)
+target_include_directories(sbw_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sbw_host PUBLIC sbw_runtime nlohmann_json::nlohmann_json PRIVATE fmt::fmt spdlog::spdlog)
+
 # Running deployments in one process, the registry of built-in component types.
 add_library(sbw_app STATIC app/builtin_components.cc app/graph_builder.cc app/output_directory.cc app/result_json.cc
-  app/miss_log.cc app/pause_clock.cc app/realtime_scheduling.cc app/run.cc app/timing_histograms.cc)
-target_link_libraries(sbw_app PUBLIC sbw_components nlohmann_json::nlohmann_json spdlog::spdlog)
+  app/miss_log.cc app/pause_clock.cc app/run.cc app/timing_histograms.cc)
+target_link_libraries(sbw_app PUBLIC sbw_components sbw_host nlohmann_json::nlohmann_json spdlog::spdlog)
 
 # Cyclone DDS type support: idlc's C types of our IDL, and a table of their
 # descriptors (every struct of the IDL file) for lookup by type name.
@@ -110,12 +117,7 @@ add_library(sbw_distributed STATIC
   app/builtin_transports.cc
   app/component_process.cc
   app/domain_lock.cc
-  app/host_cpu.cc
-  app/host_cpu_timeline.cc
-  app/host_damon.cc
-  app/kernel_threads.cc
   app/idle_ticker.cc
-  app/wakeup_probe.cc
   app/launcher.cc
   app/live_status.cc
   app/participant_ports.cc

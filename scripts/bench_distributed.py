@@ -97,7 +97,7 @@ def launch(sbw, deployment, out, domain, duration=None, sets=(), must_complete=T
         cmd += ["--duration", str(duration)]
     for s in sets:
         cmd += ["--set", s]
-    if probe:  # the machine's own wake-ups in the same seconds (app/wakeup_probe.h)
+    if probe:  # the machine's own wake-ups in the same seconds (host/wakeup_probe.h)
         cmd += ["--wakeup-probe"]
     print("  $", " ".join(cmd), flush=True)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -192,7 +192,7 @@ def ddsperf_round_trip(seconds):
 
 def host_steal_percent(summary):
     """The share of this host's CPU time its hypervisor took while the run's processes ran (summary.json
-    "host_cpu", app/host_cpu.h): a real-time deadline can be missed because the vCPU was not running at all.
+    "host_cpu", host/host_cpu.h): a real-time deadline can be missed because the vCPU was not running at all.
     None where the launcher could not read /proc/stat."""
     return (summary.get("host_cpu") or {}).get("steal_percent")
 
@@ -202,7 +202,7 @@ KERNEL_BUSY_MS = 3.0  # a second in which the kernel's own threads ran more than
 
 
 def misses_split(out, summary, column, threshold):
-    """From a real-time launch's host_cpu.csv (app/host_cpu_timeline.h): the deadline misses (every
+    """From a real-time launch's host_cpu.csv (host/host_cpu_timeline.h): the deadline misses (every
     component's) in the seconds whose `column` is above `threshold`, and in the others - up to the
     second after the run's last step (a diverged run's survivors go on missing deadlines on held
     inputs until the end; those seconds say nothing). The misses come from status files up to a
@@ -315,7 +315,7 @@ def writes_throttled(summary):
 
 
 def kernel_threads(summary):
-    """The kernel's own threads' CPU over the run (summary.json kernel_threads, app/kernel_threads.h):
+    """The kernel's own threads' CPU over the run (summary.json kernel_threads, host/kernel_threads.h):
     milliseconds per second, and the thread that ran most; None if not reported."""
     k = summary.get("kernel_threads")
     if not k or not k.get("over_seconds"):

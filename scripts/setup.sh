@@ -26,6 +26,7 @@ packages=(
   libboost-context-dev                                     # the step loop as a fiber its receive thread resumes (dds/loop_fiber.h)
   rt-tests                                                 # cyclictest: the machine's wake-up latency in bench_distributed.py
   linux-perf                                               # perf sched traces: what held the CPUs at a miss (bench_miss_causes.py)
+  stress-ng                                                # scripts/test.sh --stress: busy loops beside the suite
 )
 
 # Node.js runs the MCAP test's readers (npm @mcap/core, @foxglove/omgidl-*),

@@ -18,7 +18,10 @@ function(sbw_add_test name)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE sbw_test_support GTest::gtest GTest::gtest_main)
   add_dependencies(${name} sbw)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL ${serial})
+  # A GTEST_SKIP (a condition the host could not provide, with its measured
+  # reason) counts as skipped, not passed: scripts/test.sh lists them.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL ${serial}
+                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
 # A topic type and a component defined in the test tree only (tests/extension/).
@@ -55,8 +58,8 @@ target_link_libraries(campaign_tests PRIVATE sbw_campaign)
 sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_test.cc recording_checksum_test.cc overrides_test.cc
   extension_test.cc runtime_contract_test.cc faults_test.cc held_samples_test.cc actuation_delay_test.cc crash_report_test.cc)
 # Multi-process tests over DDS (each test on its own domain id).
-sbw_add_test(distributed_tests distributed_test.cc ${C}/app/host_cpu_test.cc ${C}/app/kernel_threads_test.cc ${C}/app/host_damon_test.cc
-             ${C}/app/wakeup_probe_test.cc)
+sbw_add_test(distributed_tests distributed_test.cc ${C}/host/host_cpu_test.cc ${C}/host/kernel_threads_test.cc ${C}/host/host_damon_test.cc
+             ${C}/host/wakeup_probe_test.cc)
 target_link_libraries(distributed_tests PRIVATE sbw_distributed)  # the planner, tested directly
 # DDS Security: a participant outside the run (tests/tools/dds_intruder.cc) and the tests that use it.
 add_executable(dds_intruder tools/dds_intruder.cc)

@@ -14,9 +14,8 @@
 
 #include "app/component_process.h"
 #include "app/domain_lock.h"
-#include "app/host_cpu_timeline.h"
-#include "app/host_damon.h"
 #include "app/idle_ticker.h"
+#include "host/host_measurement.h"
 #include "app/live_status.h"
 #include "app/exit_codes.h"
 #include "app/output_directory.h"
@@ -156,57 +155,25 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   std::vector<std::string> local_processes;
   for (const ChildSpec& c : children) local_processes.push_back(c.name);
   LiveStatusPrinter status(options.out_dir + "/" + kProcessDir, local_processes, 1.0);
-  std::optional<WakeupProbe> probe;  // the machine's wake-ups in the same seconds as the loop
-  std::optional<HostCpuTimeline> host_timeline;
-  std::optional<std::vector<std::string>> damon_running;  // real time: the host's DAMON, which slows the loop
-  if (d.mode == "realtime") {
-    damon_running = running_kdamonds();
-    if (!damon_running->empty()) spdlog::warn("[launch] {}", damon_warning(*damon_running));
-    if (options.wakeup_probe) {
-      probe.emplace(true, allowed_cpus());
-      if (!probe->fifo())
-        spdlog::warn("[launch] --wakeup-probe runs at SCHED_OTHER (SCHED_FIFO needs root): the loop's own load "
-                     "is in its figures");
-    }
-    host_timeline.emplace(options.out_dir + "/" + kHostCpuTimelineFile, probe ? &*probe : nullptr);
-  }
-  const std::optional<HostCpuTicks> cpu_before = read_host_cpu();
-  const std::map<int, KernelThreadTime> kernel_before = read_kernel_threads();
-  const auto supervised_from = Clock::now();
-  const WakeupCounts wakeups_before = probe ? probe->total() : WakeupCounts{};
-  const int64_t probe_from_ns = WakeupProbe::now_ns();
-  std::optional<WakeupCounts> wakeups;
-  std::optional<WakeupSpan> wakeup_span;
-  bool probe_fifo = false;
+  HostMeasurement host({d.mode == "realtime", options.wakeup_probe, options.out_dir + "/" + kHostCpuTimelineFile,
+                        options.out_dir + "/" + kWakeupProbeFile});
+  const auto misses_so_far = [&status] { return status.deadline_misses(); };
+  host.start();
   std::vector<ChildExit> exits;
   {
     // Real time: the status line and the host timeline on a thread the loop's threads preempt.
     std::optional<IdleTicker> ticker;
     if (d.mode == "realtime")
       ticker.emplace(
-          [&status, &host_timeline, print = options.status_line] {
+          [&status, &host, &misses_so_far, print = options.status_line] {
             if (print) status.tick();
-            if (host_timeline) host_timeline->tick([&status] { return status.deadline_misses(); });
+            host.tick(misses_so_far);
           },
           std::chrono::milliseconds(20));
     exits = supervise(children, policy);
   }
-  if (probe) {
-    const WakeupCounts after = probe->total();
-    const int64_t probe_to_ns = WakeupProbe::now_ns();
-    wakeups = WakeupCounts{after.wakeups - wakeups_before.wakeups, after.late - wakeups_before.late, after.max_late_ns};
-    probe_fifo = probe->fifo();
-    host_timeline.reset();  // it reads the probe
-    probe->stop();          // its threads no longer wake beside the after-run observers
-    wakeup_span = probe->between(probe_from_ns, probe_to_ns);
-    write_late_wakeups(options.out_dir + "/" + kWakeupProbeFile, wakeup_span->late);
-    probe.reset();
-  }
-  const double supervised_seconds = std::chrono::duration<double>(Clock::now() - supervised_from).count();
-  const std::optional<HostCpuShares> host_cpu = host_cpu_between(cpu_before, read_host_cpu());
-  std::optional<KernelThreadsCpu> kernel_threads;
-  if (!kernel_before.empty()) kernel_threads = kernel_threads_between(kernel_before, read_kernel_threads());
-  status.finish();
+  host.finish(misses_so_far);
+  if (d.mode == "realtime" && options.status_line) status.finish();
   if (transport.cleanup) transport.cleanup(d, options.host.empty());
   if (!after_children.empty()) {
     // Not stopped by a stop request: they only read the logs, and record the steps that ran.
@@ -236,45 +203,13 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   report.run.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   report.run.real_time_factor = report.run.wall_seconds > 0 ? report.run.simulated_seconds / report.run.wall_seconds : 0;
   report.launch_to_step0_seconds = merged.launch_to_step0_seconds;
-  report.host_cpu = host_cpu;
-  report.kernel_threads = kernel_threads;
-  report.supervised_seconds = supervised_seconds;
-  report.wakeups = wakeups;
-  report.wakeups_fifo = probe_fifo;
-  report.wakeup_span = wakeup_span;
+  report.host = host.figures();
   Json extra;
   extra["transport"] = d.transport;
   extra["launch_to_step0_seconds"] = report.launch_to_step0_seconds;
   extra["launcher_pid"] = static_cast<int64_t>(getpid());  // its threads in a trace (scripts/attribute_misses.py)
   extra["processes"] = merged.processes;
-  if (host_cpu)
-    extra["host_cpu"] = {{"cpus", host_cpu->cpus},
-                         {"busy_percent", host_cpu->busy_percent},
-                         {"idle_percent", host_cpu->idle_percent},
-                         {"steal_percent", host_cpu->steal_percent}};
-  if (report.wakeups)
-    extra["wakeup_probe"] = {{"policy", wakeup_probe_policy(probe_fifo)},
-                             {"wakeups", report.wakeups->wakeups},
-                             {"later_than_500us", report.wakeups->late},
-                             {"max_late_us", 1e-3 * static_cast<double>(report.wakeups->max_late_ns)}};
-  if (wakeup_span) {
-    Json per_cpu = Json::array();
-    for (const WakeupSpan::Cpu& c : wakeup_span->per_cpu)
-      per_cpu.push_back({{"cpu", c.cpu},
-                         {"later_than_500us", c.late},
-                         {"max_late_us", 1e-3 * static_cast<double>(c.max_late_ns)}});
-    extra["wakeup_probe"]["per_cpu"] = per_cpu;
-    extra["wakeup_probe"]["periods"] = wakeup_span->periods;
-    extra["wakeup_probe"]["periods_with_a_late_wakeup"] = wakeup_span->periods_with_a_late_wakeup;
-    extra["wakeup_probe"]["late_wakeups_file"] = kWakeupProbeFile;
-  }
-  if (damon_running) extra["host_damon"] = {{"kdamonds_on", *damon_running}};
-  if (kernel_threads) {
-    Json top = Json::array();
-    for (std::size_t i = 0; i < std::min<std::size_t>(5, kernel_threads->by_name.size()); ++i)
-      top.push_back({{"name", kernel_threads->by_name[i].first}, {"seconds", kernel_threads->by_name[i].second}});
-    extra["kernel_threads"] = {{"seconds", kernel_threads->seconds}, {"over_seconds", supervised_seconds}, {"top", top}};
-  }
+  host.add_to_summary(extra);
   write_json(options.out_dir + "/" + kSummaryFile, summary_json(d, report.run, extra));
   out.complete();
   report.exit_code = exit_code_of(report.run.verdict());

@@ -10,10 +10,8 @@
 #include <optional>
 #include <string>
 
-#include "app/host_cpu.h"
-#include "app/kernel_threads.h"
+#include "host/host_measurement.h"
 #include "app/run.h"
-#include "app/wakeup_probe.h"
 #include "runtime/deployment.h"
 #include "runtime/registry.h"
 #include "runtime/transport_registry.h"
@@ -37,7 +35,7 @@ struct LaunchOptions {
   // given to every process: the one that holds run_metrics uses them.
   std::string golden, save_trajectory;
   // A real-time run measures the machine's own wake-ups beside the loop
-  // (app/wakeup_probe.h): host_cpu.csv's probe columns, summary.json's wakeup_probe.
+  // (host/wakeup_probe.h): host_cpu.csv's probe columns, summary.json's wakeup_probe.
   bool wakeup_probe = false;
 };
 
@@ -45,16 +43,8 @@ struct LaunchReport {
   RunReport run;
   int exit_code = 0;
   double launch_to_step0_seconds = -1;  // slowest process, from launch to starting step 0
-  // This host's CPUs while the processes on the network ran (busy, idle,
-  // stolen by the hypervisor); nullopt without /proc/stat.
-  std::optional<HostCpuShares> host_cpu;
-  // ... the kernel's own threads' CPU time over the same span (app/kernel_threads.h),
-  // and that span; nullopt without /proc.
-  std::optional<KernelThreadsCpu> kernel_threads;
-  double supervised_seconds = 0;
-  std::optional<WakeupCounts> wakeups;  // the wakeup probe's, over the same span, all its CPUs
-  std::optional<WakeupSpan> wakeup_span;  // ... per CPU, and the periods late on some CPU
-  bool wakeups_fifo = false;            // ... measured at SCHED_FIFO 99
+  // This host while the processes on the network ran (host/host_measurement.h).
+  HostFigures host;
 };
 
 LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/text_file.h"
+#include "runtime/text_file.h"
 #include "runtime/transport.h"  // steady_seconds
 
 namespace sbw {
@@ -175,8 +175,13 @@ void LiveStatusPrinter::tick() {
 }
 
 void LiveStatusPrinter::finish() {
-  if (printed_in_place_) std::fprintf(stderr, "\n");
+  // The final figures (each process's last status is its result's), also
+  // where the ticker never got a CPU during the run.
+  const std::string text = line();
+  if (terminal_ && (printed_in_place_ || !text.empty())) std::fprintf(stderr, "\r%s\033[K\n", text.c_str());
+  else if (!text.empty()) std::fprintf(stderr, "%s\n", text.c_str());
   printed_in_place_ = false;
+  std::fflush(stderr);
 }
 
 }  // namespace sbw

@@ -20,7 +20,7 @@
 #include <utility>
 #include <vector>
 
-#include "app/host_cpu.h"
+#include "host/host_cpu.h"
 #include "runtime/realtime.h"
 #include "runtime/run_observer.h"
 
@@ -64,14 +64,14 @@ class LiveStatusWriter final : public RunObserver {
 
 // The launcher's side: one line for the whole run from every process's status
 // file, and the share of this host's CPU time the hypervisor took since the
-// line before (app/host_cpu.h).
+// line before (host/host_cpu.h).
 class LiveStatusPrinter {
  public:
   LiveStatusPrinter(std::string processes_dir, std::vector<std::string> processes, double period_s);
   // Call often; prints when a period has passed (to stderr: in place on a
   // terminal, else a line every 5 periods).
   void tick();
-  // Ends the line printed in place (a terminal); call once after the run.
+  // Prints the final line (in place on a terminal, then a new line); call once after the run.
   void finish();
   // The line for the status files as they are now ("" before any exists).
   std::string line() const;

@@ -3,7 +3,7 @@
 // consecutive steps that were deadline misses (an input needed for the step
 // was late) or overruns (the step finished after its deadline), with the
 // release time of each run's first step on the host's CLOCK_MONOTONIC - the
-// clock of the wake-up probe's wakeup_probe.csv (app/wakeup_probe.h), so
+// clock of the wake-up probe's wakeup_probe.csv (host/wakeup_probe.h), so
 // scripts/attribute_misses.py can tell which misses fell where the machine
 // itself woke a thread late. Written by each process of a launch as
 // processes/<process>.misses.csv and by `sbw run` as misses.csv:

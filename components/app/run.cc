@@ -12,7 +12,7 @@
 #include "app/graph_builder.h"
 #include "app/output_directory.h"
 #include "app/pause_clock.h"
-#include "app/realtime_scheduling.h"
+#include "host/realtime_scheduling.h"
 #include "app/miss_log.h"
 #include "app/timing_histograms.h"
 #include "app/progress_observer.h"

@@ -57,7 +57,7 @@ std::string summary_text(const Deployment& d, const RunReport& r);
 // Names of the files a run writes into its output directory.
 inline constexpr const char* kResolvedDeploymentFile = "deployment.resolved.yaml";
 inline constexpr const char* kSummaryFile = "summary.json";
-// A real-time launch: this host's CPU shares, second by second (app/host_cpu_timeline.h).
+// A real-time launch: this host's CPU shares, second by second (host/host_cpu_timeline.h).
 inline constexpr const char* kHostCpuTimelineFile = "host_cpu.csv";
 inline constexpr const char* kWakeupProbeFile = "wakeup_probe.csv";  // sbw launch --wakeup-probe: its late wake-ups
 

@@ -151,6 +151,12 @@ void print_result_files(const std::string& out_dir, const sbw::RunReport& r) {
   fmt::print("  results: {}{}/{}, {}/{}\n", files, out_dir, sbw::kSummaryFile, out_dir, sbw::kResolvedDeploymentFile);
 }
 
+int64_t total_deadline_misses(const sbw::RunReport& r) {
+  int64_t misses = 0;
+  for (const auto& [component, t] : r.timing) misses += t.deadline_misses;
+  return misses;
+}
+
 int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = sbw::load_deployment(a.deployment, sbw::builtin_components(), overrides_from(cmd, a));
   install_stop_handlers();
@@ -162,24 +168,7 @@ int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
                                                       !a.quiet, a.golden, a.save_trajectory, a.wakeup_probe});
   fmt::print("{}", sbw::summary_text(d, r.run));
   fmt::print("  launch to step 0: {:.3f} s\n", r.launch_to_step0_seconds);
-  if (r.host_cpu)
-    fmt::print("  this host's {} CPUs during the run: busy {:.1f} %, idle {:.1f} %, stolen by the hypervisor {:.1f} %\n",
-               r.host_cpu->cpus, r.host_cpu->busy_percent, r.host_cpu->idle_percent, r.host_cpu->steal_percent);
-  if (r.kernel_threads) fmt::print("  {}\n", sbw::kernel_threads_line(*r.kernel_threads, r.supervised_seconds));
-  if (r.wakeups) {
-    const sbw::WakeupCounts& w = *r.wakeups;
-    fmt::print("  the machine's own wake-ups (--wakeup-probe, 1 kHz, {}): {} of {} later than 500 us ({:.3f} %), "
-               "latest {:.0f} us\n",
-               sbw::wakeup_probe_policy(r.wakeups_fifo), w.late, w.wakeups,
-               100.0 * static_cast<double>(w.late) / static_cast<double>(std::max<int64_t>(1, w.wakeups)),
-               1e-3 * static_cast<double>(w.max_late_ns));
-    if (r.wakeup_span && r.wakeup_span->per_cpu.size() > 1)
-      fmt::print("  periods in which one of its {} CPUs' threads woke late (a loop on every CPU is held by any): "
-                 "{} of {} ({:.3f} %)\n",
-                 r.wakeup_span->per_cpu.size(), r.wakeup_span->periods_with_a_late_wakeup, r.wakeup_span->periods,
-                 100.0 * static_cast<double>(r.wakeup_span->periods_with_a_late_wakeup) /
-                     static_cast<double>(std::max<int64_t>(1, r.wakeup_span->periods)));
-  }
+  fmt::print("{}", sbw::host_figures_text(r.host, total_deadline_misses(r.run)));
   print_result_files(a.out_dir, r.run);
   return r.exit_code;
 }

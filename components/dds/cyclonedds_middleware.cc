@@ -186,6 +186,10 @@ constexpr const char* kWhcHighBytes = "512kB";
 // Cyclone's configuration of one process: its interface and participant
 // index, the run's peers, unicast only, our lease, the writers' limit above,
 // and whether writes are batched (dds.batch_writes; flushed by the transport).
+// Batched in lockstep only: in real time a sample leaves when it is written,
+// also when the process is behind and runs steps without waiting between them.
+bool batches(const DdsSettings& s, const ProcessPlan& plan) { return s.batch_writes && !plan.realtime; }
+
 std::string cyclone_config(const DdsSettings& s, const ProcessPlan& plan) {
   std::string peers;
   for (const ProcessPeer& peer : plan.peers)
@@ -202,13 +206,14 @@ std::string cyclone_config(const DdsSettings& s, const ProcessPlan& plan) {
       "<WhcAdaptive>false</WhcAdaptive></Watermarks><WriteBatch>{}</WriteBatch></Internal>"
       "</Domain></CycloneDDS>",
       plan.address, plan.index, peers, static_cast<int64_t>(std::min(500.0, lease * 250.0)),
-      static_cast<int64_t>(lease * 1000.0), kWhcLowBytes, kWhcHighBytes, kWhcHighBytes, s.batch_writes);
+      static_cast<int64_t>(lease * 1000.0), kWhcLowBytes, kWhcHighBytes, kWhcHighBytes, batches(s, plan));
 }
 
 class CycloneMiddleware final : public Middleware {
  public:
   CycloneMiddleware(const DdsSettings& settings, const ProcessPlan& plan)
-      : settings_(settings), self_(plan.self), peer_count_(plan.peers.size()), realtime_(plan.realtime) {
+      : settings_(settings), self_(plan.self), peer_count_(plan.peers.size()), realtime_(plan.realtime),
+        batches_(batches(settings, plan)) {
     if (settings.security.enabled)
       throw std::runtime_error(fmt::format(
           "process '{}': dds.security is not available with Cyclone DDS (dds.implementation cyclonedds); "
@@ -229,12 +234,12 @@ class CycloneMiddleware final : public Middleware {
   ~CycloneMiddleware() override { dds_delete(domain_); }  // and everything in it
 
   std::string name() const override { return "cyclonedds"; }
-  bool batches_writes() const override { return settings_.batch_writes; }
+  bool batches_writes() const override { return batches_; }
 
   std::unique_ptr<MiddlewareWriter> create_writer(const std::string& topic_name, const TopicType& type,
                                                   TopicKind kind) override {
     const dds_topic_descriptor_t& d = descriptor_of(type);
-    const Batching batching = !settings_.batch_writes      ? Batching::kOff
+    const Batching batching = !batches_                    ? Batching::kOff
                               : kind == TopicKind::kProgress ? Batching::kFlushedEachWrite
                                                              : Batching::kHeldUntilFlush;
     return std::make_unique<CycloneWriter>(endpoint(topic_name, d, kind, true), type, d, batching);
@@ -300,6 +305,7 @@ class CycloneMiddleware final : public Middleware {
   const std::string self_;
   const std::size_t peer_count_;
   const bool realtime_;
+  const bool batches_;
   dds_entity_t domain_ = 0, participant_ = 0;
   std::map<std::string, dds_entity_t> topics_;
 };

@@ -5,16 +5,19 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include "dds/loop_fiber.h"
 #include "dds/middleware.h"
+#include "runtime/text_file.h"
 #include "runtime/topic_type.h"
 
 // Run control is a topic of this library only.
@@ -660,13 +663,65 @@ void remove_shared_memory_ports(int64_t domain_id) {
   }
 }
 
+namespace {
+
+using SystemClock = std::chrono::system_clock;
+
+int64_t system_ns_now() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(SystemClock::now().time_since_epoch()).count();
+}
+
+// This boot of this machine's kernel: processes that share it share CLOCK_MONOTONIC.
+std::string boot_id() {
+  const std::optional<std::string> text = read_text_file("/proc/sys/kernel/random/boot_id");
+  if (!text) return "";
+  std::string id = *text;
+  while (!id.empty() && std::isspace(static_cast<unsigned char>(id.back()))) id.pop_back();
+  return id;
+}
+
+// A system-clock instant on this process's steady clock. The two clocks are
+// read one after the other: of a few tries the pair read closest together,
+// its steady reading taken halfway, so a preemption between the two reads
+// does not move the result.
+Clock::time_point system_to_steady(int64_t system_ns) {
+  Clock::time_point best_steady{};
+  int64_t best_system = 0;
+  Clock::duration best_gap = Clock::duration::max();
+  for (int i = 0; i < 8; ++i) {
+    const Clock::time_point before = Clock::now();
+    const int64_t sys = system_ns_now();
+    const Clock::time_point after = Clock::now();
+    if (after - before < best_gap) {
+      best_gap = after - before;
+      best_steady = before + (after - before) / 2;
+      best_system = sys;
+    }
+  }
+  return best_steady + std::chrono::nanoseconds(system_ns - best_system);
+}
+
+// "start SYSTEM_NS MONOTONIC_NS BOOT_ID": the release of step 0 on the
+// system clock (for other hosts, which need synchronised clocks) and on
+// the proposer's CLOCK_MONOTONIC (for the processes of its host, exactly).
+std::string start_message(int64_t system_ns, Clock::time_point steady, const std::string& boot) {
+  return fmt::format("start {} {} {}", system_ns, steady_ns(steady), boot);
+}
+
+Clock::time_point start_of(const std::string& message, const std::string& our_boot) {
+  std::istringstream in(message.substr(6));
+  int64_t system_ns = 0, monotonic_ns = 0;
+  std::string boot;
+  in >> system_ns >> monotonic_ns >> boot;
+  if (!our_boot.empty() && boot == our_boot) return Clock::time_point(std::chrono::nanoseconds(monotonic_ns));
+  return system_to_steady(system_ns);
+}
+
+}  // namespace
+
 SteadyClock::time_point DdsTransport::agree_start_time(double delay_s) {
   Impl& m = *impl_;
-  using System = std::chrono::system_clock;
-  auto to_steady = [](int64_t system_ns) {
-    const int64_t now_sys = std::chrono::duration_cast<std::chrono::nanoseconds>(System::now().time_since_epoch()).count();
-    return Clock::now() + std::chrono::nanoseconds(system_ns - now_sys);
-  };
+  const std::string our_boot = boot_id();
   // The process of the lowest index proposes (after-run processes are not peers).
   std::string proposer;
   int proposer_index = m.plan.index;
@@ -676,17 +731,17 @@ SteadyClock::time_point DdsTransport::agree_start_time(double delay_s) {
       proposer = p.process;
     }
   if (proposer.empty()) {
-    const int64_t start = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                              (System::now() + std::chrono::duration<double>(delay_s)).time_since_epoch())
-                              .count();
-    m.publish_progress(-1, kRunning, "start " + std::to_string(start));
-    return to_steady(start);
+    const auto delay = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(delay_s));
+    const Clock::time_point start = Clock::now() + delay;
+    const int64_t start_system = system_ns_now() + std::chrono::duration_cast<std::chrono::nanoseconds>(delay).count();
+    m.publish_progress(-1, kRunning, start_message(start_system, start, our_boot));
+    return start;
   }
   const auto deadline = Clock::now() + std::chrono::duration<double>(m.settings.match_timeout);
   for (;;) {
     m.poll_progress();
     const std::string& msg = m.peer_states[proposer].message;
-    if (msg.rfind("start ", 0) == 0) return to_steady(std::stoll(msg.substr(6)));
+    if (msg.rfind("start ", 0) == 0) return start_of(msg, our_boot);
     if (m.stop_requested()) throw std::runtime_error("before step 0: interrupted (stop requested)");
     if (Clock::now() > deadline)
       throw std::runtime_error(fmt::format("no start time from '{}' within {} s", proposer, m.settings.match_timeout));

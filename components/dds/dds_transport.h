@@ -38,8 +38,10 @@ class DdsTransport final : public Transport {
   // Blocks until every endpoint is matched and every peer is ready; a failed
   // outcome names who is missing after match_timeout.
   RunOutcome connect() override;
-  // The process with index 0 proposes "now + delay" on the system clock; on
-  // several hosts this needs synchronised clocks (NTP/PTP).
+  // The process with index 0 proposes "now + delay", on its monotonic clock
+  // (which the processes of its host use: the same instant to the
+  // nanosecond) and on the system clock (which the other hosts use: this
+  // needs synchronised clocks, NTP/PTP).
   SteadyClock::time_point agree_start_time(double delay_s) override;
   bool before_step(int64_t step, RunOutcome& failure) override;
   void after_step(int64_t step) override;

@@ -18,7 +18,7 @@ struct RealtimePolicy {
   // output is repeated instead; fail_safe: all-zero output; abort: stop.
   enum class Overrun { kPublish, kHold, kFailSafe, kAbort } overrun = Overrun::kPublish;
   int64_t stale_limit = 50;  // steps: an input with a fail-safe older than this is replaced by it
-  // Scheduling of the thread that steps the component (app/realtime_scheduling.h),
+  // Scheduling of the thread that steps the component (host/realtime_scheduling.h),
   // applied at process start in mode realtime. For a process of several
   // components: the highest priority, the union of the CPUs, any lock_memory
   // or required of its members.

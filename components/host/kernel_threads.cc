@@ -1,4 +1,4 @@
-#include "app/kernel_threads.h"
+#include "host/kernel_threads.h"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "app/text_file.h"
+#include "runtime/text_file.h"
 
 namespace sbw {
 namespace {

@@ -1,4 +1,4 @@
-#include "app/wakeup_probe.h"
+#include "host/wakeup_probe.h"
 
 #include <gtest/gtest.h>
 #include <pthread.h>

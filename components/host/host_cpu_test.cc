@@ -1,4 +1,4 @@
-#include "app/host_cpu.h"
+#include "host/host_cpu.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

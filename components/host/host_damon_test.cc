@@ -1,4 +1,4 @@
-#include "app/host_damon.h"
+#include "host/host_damon.h"
 
 #include <gtest/gtest.h>
 

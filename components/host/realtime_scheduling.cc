@@ -1,4 +1,4 @@
-#include "app/realtime_scheduling.h"
+#include "host/realtime_scheduling.h"
 
 #include <fcntl.h>
 #include <fmt/format.h>

@@ -1,6 +1,6 @@
-#include "app/host_cpu.h"
+#include "host/host_cpu.h"
 
-#include "app/text_file.h"
+#include "runtime/text_file.h"
 
 #include <sys/resource.h>
 #include <time.h>

@@ -1,4 +1,4 @@
-#include "app/wakeup_probe.h"
+#include "host/wakeup_probe.h"
 
 #include <fmt/format.h>
 #include <pthread.h>

@@ -1,4 +1,4 @@
-#include "app/kernel_threads.h"
+#include "host/kernel_threads.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

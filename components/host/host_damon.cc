@@ -1,11 +1,11 @@
-#include "app/host_damon.h"
+#include "host/host_damon.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <filesystem>
 
-#include "app/text_file.h"
+#include "runtime/text_file.h"
 
 namespace sbw {
 
