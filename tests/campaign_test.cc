@@ -253,8 +253,10 @@ TEST(CampaignRunner, KilledPartWayAndStartedAgainItStoresEveryRunExactlyOnceWith
   testing::wait_process(pid, 30);
   const std::size_t before = campaign::RunStore(db).stored().size();
   EXPECT_LT(before, 34u) << "killed part-way";
-  // Its workers died with it.
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // Its workers die with it (PR_SET_PDEATHSIG): gone within a bounded wait, however slow the host.
+  const auto gone_by = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!testing::find_processes({"campaign", file}).empty() && std::chrono::steady_clock::now() < gone_by)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_TRUE(testing::find_processes({"campaign", file}).empty());
   // The same command again: it resumes.
   const int status = testing::wait_process(testing::start_process(argv, dir + "/second.log"), 120);

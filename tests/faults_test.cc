@@ -334,6 +334,11 @@ TEST(FaultErrors, EachNamesTheFaultAndTheKey) {
   EXPECT_TRUE(starts(e, "faults.f.kind: timing faults act in mode: realtime only")) << e;
   e = error_of("{kind: sensor.bias, target: measurement.y, schedule: {sometimes: {}}}");
   EXPECT_TRUE(starts(e, "faults.f.schedule.sometimes: unknown schedule (known: once, periodic, random, ramp)")) << e;
+  // A stray key beside the schedule's form is named, and so are two forms.
+  e = error_of("{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 0}, every: 2}}");
+  EXPECT_TRUE(starts(e, "faults.f.schedule.every: unknown key (a schedule is exactly one of: once, periodic")) << e;
+  e = error_of("{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 0}, ramp: {start: 1, duration: 1}}}");
+  EXPECT_TRUE(starts(e, "faults.f.schedule: has once and ramp: a schedule is exactly one of")) << e;
   e = error_of("{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 0}}, params: {offset: 1}}");
   EXPECT_TRUE(starts(e, "faults.f.params.offset: unknown key (known keys here: bias)")) << e;
   e = error_of("{kind: environment.friction, target: sensor, schedule: {once: {start: 0}}}");

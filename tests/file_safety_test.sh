@@ -135,9 +135,9 @@ echo "5. SIGKILL of a lockstep run mid-recording, three times"
 for delay in 0 0.2 0.4; do
   signal_when_recording "$work/run5" KILL "$work/5.log" $delay \
     "$SBW" run "$SRC/deployment/paper.yaml" --out "$work/run5" --duration 3000 --quiet
-  # The guard process cuts the file once the writer is gone: allow it a moment.
-  for _ in $(seq 50); do
-    [ "$(tail -c 1 "$work/run5/recording.csv" | od -An -c | tr -d ' ')" = '\n' ] && break
+  # The guard process (a child with the run's command line) cuts the file once the writer is gone, then ends.
+  for _ in $(seq 300); do
+    pgrep -f -- "--out $work/run5" > /dev/null || break
     sleep 0.1
   done
   check_csv "$work/run5/recording.csv"

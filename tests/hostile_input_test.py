@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""Hostile input is bounded (issue 10): every case of the corpus below - bad
-deployment files and bad command lines, the ones measured in the issue among
-them - must exit non-zero (not by a timeout or a signal) within 2 s and
-200 MB of memory, with a message that names the key or the option.
+"""Hostile input is bounded: every case of the corpus below - bad deployment
+files and bad command lines - must exit non-zero (not by a signal) within
+2 s of CPU time and 200 MB of memory, with a message that names the key or
+the option. CPU time, not wall time: what the code spends on the input,
+whatever else the machine does (a hang is caught by a 60 s wall-time
+backstop; the refusals take 0.01-0.3 s of CPU).
 
 The files are made from deployment/paper.yaml at test time (the big ones are
 not committed). Usage: hostile_input_test.py SBW SOURCE_DIR
@@ -12,12 +14,12 @@ import resource
 import subprocess
 import sys
 import tempfile
-import time
 
 SBW, SRC = sys.argv[1], sys.argv[2]
 PAPER = open(os.path.join(SRC, "deployment", "paper.yaml")).read()
 work = tempfile.mkdtemp(prefix="sbw_hostile_")
-MAX_SECONDS, MAX_MB = 2.0, 200
+MAX_SECONDS, MAX_MB = 2.0, 200  # CPU seconds, resident MB
+HANG_SECONDS = 60.0  # wall time: only a backstop for a hang
 
 
 def edited(old, new):
@@ -115,23 +117,22 @@ def limit_memory():
 
 failures = []
 for name, args, expect in cases:
-    start = time.monotonic()
     try:
-        r = subprocess.run(["/usr/bin/time", "-f", "maxrss_kb=%M", SBW] + args, capture_output=True, text=True,
-                           errors="replace", timeout=MAX_SECONDS + 3, preexec_fn=limit_memory)
+        r = subprocess.run(["/usr/bin/time", "-f", "maxrss_kb=%M cpu_s=%U+%S", SBW] + args, capture_output=True,
+                           text=True, errors="replace", timeout=HANG_SECONDS, preexec_fn=limit_memory)
     except subprocess.TimeoutExpired:
-        failures.append("%s: still running after %.0f s" % (name, MAX_SECONDS + 3))
+        failures.append("%s: still running after %.0f s" % (name, HANG_SECONDS))
         continue
-    seconds = time.monotonic() - start
     text = r.stdout + r.stderr
-    rss = [int(l.split("=")[1]) for l in r.stderr.splitlines() if l.startswith("maxrss_kb=")]
-    rss_mb = rss[-1] / 1024 if rss else -1
+    usage = [l for l in r.stderr.splitlines() if l.startswith("maxrss_kb=")]
+    rss_mb = int(usage[-1].split()[0].split("=")[1]) / 1024 if usage else -1
+    seconds = sum(float(x) for x in usage[-1].split()[1].split("=")[1].split("+")) if usage else -1
     exit_line = [l for l in r.stderr.splitlines() if l.startswith("Command exited with non-zero status")]
     code = int(exit_line[-1].split()[-1]) if exit_line else (0 if "Command terminated" not in r.stderr else -1)
-    ok = code not in (0, -1) and seconds <= MAX_SECONDS and 0 <= rss_mb <= MAX_MB and expect in text
-    print("%-24s exit %3d  %5.2f s  %6.1f MB  %s" % (name, code, seconds, rss_mb, "ok" if ok else "FAIL"))
+    ok = code not in (0, -1) and 0 <= seconds <= MAX_SECONDS and 0 <= rss_mb <= MAX_MB and expect in text
+    print("%-24s exit %3d  %5.2f s CPU  %6.1f MB  %s" % (name, code, seconds, rss_mb, "ok" if ok else "FAIL"))
     if not ok:
-        failures.append("%s: exit %d, %.2f s, %.1f MB, expected %r in:\n%s" % (name, code, seconds, rss_mb, expect,
+        failures.append("%s: exit %d, %.2f s CPU, %.1f MB, expected %r in:\n%s" % (name, code, seconds, rss_mb, expect,
                                                                              text[-600:]))
 print("%d cases" % len(cases))
 if len(cases) < 40:

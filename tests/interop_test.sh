@@ -93,7 +93,11 @@ first=$(echo "$result" | sed 's/.*plant_state:first=\([0-9]*\).*/\1/')
 echo "3. an outside participant on participant index 0's port"
 CYCLONEDDS_URI=$(cyclone_config 48 0) "$LISTENER" "$work/squat.txt" 1 20 > /dev/null 2>&1 &
 pids+=($!)
-sleep 1
+for _ in $(seq 300); do  # until the listener holds the port (bounded: 30 s), however slow the host
+  [ -n "$(ss -Hlun 'sport = :19410')" ] && break
+  sleep 0.1
+done
+[ -n "$(ss -Hlun 'sport = :19410')" ] || fail "the squatting listener never bound UDP port 19410"
 "$SBW" launch "$SRC/deployment/paper-distributed.yaml" --out "$work/collide" --duration 2 --domain-id 48 --quiet \
   > "$work/collide.log" 2>&1
 rc=$?

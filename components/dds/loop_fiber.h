@@ -78,6 +78,10 @@ class LoopFiber {
   void wait_for_samples(SteadyClock::time_point until);
   // Inside the loop: returns at `t`, on the driver thread.
   void sleep_until(SteadyClock::time_point t);
+  // From outside the loop: it is suspended in wait_for_samples() (no thread runs it).
+  bool suspended_for_samples() const {
+    return wait_.load() == Wait::kSamples && runner_.load() == std::thread::id{};
+  }
 
   // How often the loop was resumed by the driver and by middleware threads;
   // how often a middleware thread that ran it moved the driver's timer

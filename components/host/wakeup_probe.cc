@@ -51,7 +51,7 @@ bool WakeupProbe::fifo() const {
 }
 
 void WakeupProbe::stop() {
-  stop_ = true;
+  if (stop_ns_.load() == 0) stop_ns_ = monotonic_ns();
   for (auto& t : threads_)
     if (t->thread.joinable()) t->thread.join();
 }
@@ -70,10 +70,15 @@ void WakeupProbe::loop(Thread& t) {
   if (!want_fifo_ || pthread_setschedparam(pthread_self(), SCHED_FIFO, &top) != 0) all_fifo_ = false;
   ++started_;
   int64_t next = first_ns_;
-  while (!stop_.load(std::memory_order_relaxed)) {
-    const timespec at{static_cast<time_t>(next / 1000000000), static_cast<long>(next % 1000000000)};
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) != 0) {
-    }  // EINTR: sleep on to the same time
+  for (;;) {
+    if (stop_ns_.load(std::memory_order_relaxed) == 0) {
+      const timespec at{static_cast<time_t>(next / 1000000000), static_cast<long>(next % 1000000000)};
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) != 0) {
+      }  // EINTR: sleep on to the same time
+    }
+    // Stopping: every period due before the stop is counted (those not woken for yet as late), none after.
+    const int64_t stop_ns = stop_ns_.load(std::memory_order_relaxed);
+    if (stop_ns != 0 && next >= stop_ns) break;
     const int64_t late_ns = std::max<int64_t>(0, monotonic_ns() - next);
     wakeups_.fetch_add(1, std::memory_order_relaxed);
     if (late_ns > kLateNs) {

@@ -75,8 +75,14 @@ class WakeupProbe {
   WakeupCounts total() const;
   // Whether every thread runs at SCHED_FIFO 99 (known once they have started: waits for that).
   bool fifo() const;
-  // Stops the threads; then between() may be read.
+  // Stops the threads; then between() may be read. Each thread has then
+  // counted one wake-up for every period due before the stop (those it
+  // had not woken for yet, late ones), and none after: total().wakeups is
+  // the number of threads times the periods due from the first to the stop.
   void stop();
+  int64_t stopped_at_ns() const { return stop_ns_.load(); }  // 0 before stop()
+  int64_t first_due_ns() const { return first_ns_; }
+  std::size_t threads() const { return threads_.size(); }
   // The figures of the periods due in [from_ns, to_ns) of CLOCK_MONOTONIC (after stop()).
   WakeupSpan between(int64_t from_ns, int64_t to_ns) const;
   static int64_t now_ns();  // CLOCK_MONOTONIC, the probe's clock
@@ -88,7 +94,7 @@ class WakeupProbe {
   const int64_t first_ns_;       // every thread's first wake-up is due then: their periods line up
   std::atomic<int> started_{0};  // threads that have set their policy
   std::atomic<bool> all_fifo_{true};
-  std::atomic<bool> stop_{false};
+  std::atomic<int64_t> stop_ns_{0};  // when stop() was asked (CLOCK_MONOTONIC), 0 before
   std::atomic<int64_t> wakeups_{0}, late_{0}, max_late_ns_{0};  // since the start, all threads
   WakeupCounts taken_;  // total() at the last take()
   std::atomic<int64_t> max_since_take_ns_{0};

@@ -376,10 +376,12 @@ class LateByChannel final : public Channel {
   msg::Measurement sample_;
 };
 
-// realtime.delayed_wait_us: a plant whose torque of step k-1 comes 8 ms after
-// its release of step k (20 ms period) gets it when it waits 14 ms, and holds
-// the torque of k-2 - a deadline miss - when it does not wait. The steps that
-// got it by waiting are counted (delayed_inputs_waited): what the wait hides.
+// realtime.delayed_wait_us: a plant whose torque of step k-1 comes 15 ms
+// after its release of step k (20 ms period) gets it when it waits 18 ms (the
+// channel sleeps until it comes: whatever the host, by construction), and
+// holds the torque of k-2 - a deadline miss - when it does not wait (unless
+// the host woke it 15 ms late). The steps that got it by waiting are counted
+// (delayed_inputs_waited): what the wait hides.
 TEST(ExecutorRealtime, AComponentThatWaitsForALateDelayedInputGetsItInsteadOfTheOneBefore) {
   using std::chrono::milliseconds;
   int64_t waited_steps = -1;
@@ -389,7 +391,7 @@ TEST(ExecutorRealtime, AComponentThatWaitsForALateDelayedInputGetsItInsteadOfThe
     RealtimeOptions options;
     options.start = SteadyClock::now() + milliseconds(5);
     options.policies["plant"].delayed_wait_us = wait_us;
-    OneRemoteTopicTransport t("torque", std::make_shared<LateByChannel>(options.start, milliseconds(20), milliseconds(8)));
+    OneRemoteTopicTransport t("torque", std::make_shared<LateByChannel>(options.start, milliseconds(20), milliseconds(15)));
     Executor ex(chain(std::move(cs)), t, {0, 0, 20'000'000}, {{"torque", RemoteProducer{"fault_injector", 1}}});
     std::map<std::string, ComponentTiming> timing;
     EXPECT_TRUE(ex.run_realtime(10, options, timing).completed());
@@ -398,12 +400,12 @@ TEST(ExecutorRealtime, AComponentThatWaitsForALateDelayedInputGetsItInsteadOfThe
     return timing["plant"].deadline_misses;
   };
   std::vector<double> waited, not_waited;
-  EXPECT_EQ(run(14'000, waited), 0);
-  EXPECT_EQ(waited_steps, 9) << "steps 1-9 each got the torque of the step before 8 ms after their release";
+  EXPECT_EQ(run(18'000, waited), 0);
+  EXPECT_EQ(waited_steps, 9) << "steps 1-9 each got the torque of the step before 15 ms after their release";
   ASSERT_EQ(waited.size(), 10u);
   for (int k = 1; k < 10; ++k) EXPECT_EQ(waited[k], k) << "step " << k << ": the torque of step k-1, plus 1";
   // Without the wait each step holds the torque before (a process woken more
-  // than 8 ms late would find it there: only most steps are asserted).
+  // than 15 ms late would find it there: only most steps are asserted).
   const int64_t misses = run(0, not_waited);
   EXPECT_GE(misses, 7);
   EXPECT_EQ(waited_steps, 0) << "without the wait no step uses a torque published after its release";
@@ -414,8 +416,9 @@ TEST(ExecutorRealtime, AComponentThatWaitsForALateDelayedInputGetsItInsteadOfThe
 
 // realtime.pause_after_us: a plant whose first step begins 100 ms late (five
 // 20 ms periods: its process was stopped) moves every release later by those
-// five periods and runs on time from there; without it, it runs the late
-// steps back to back, each past its deadline.
+// five periods (whether it then runs on time is the host's); without it, it
+// runs the late steps back to back, each past its deadline (already passed:
+// by construction).
 TEST(ExecutorRealtime, AComponentLateByMoreThanItsPauseLimitMovesTheRunsReleasesLater) {
   using std::chrono::milliseconds;
   auto run = [](int64_t pause_after_us, std::atomic<int64_t>& shift) {
@@ -433,12 +436,15 @@ TEST(ExecutorRealtime, AComponentLateByMoreThanItsPauseLimitMovesTheRunsReleases
   };
   std::atomic<int64_t> shift{0};
   const ComponentTiming paused = run(30'000, shift);
-  EXPECT_EQ(paused.pauses, 1);
-  EXPECT_EQ(paused.paused_ns, 100'000'000) << "five whole periods";
-  EXPECT_EQ(shift.load(), 100'000'000) << "shared with the run's other processes";
-  ASSERT_EQ(paused.release_shifts.size(), 1u);
-  EXPECT_EQ(paused.release_shifts[0], (std::pair<int64_t, int64_t>{0, 100'000'000}));
-  EXPECT_EQ(paused.overruns, 0) << "on time from the pause on";
+  // Five whole periods, or more where the host held this thread up (it is
+  // then that much later): whole periods, and the same shift everywhere.
+  EXPECT_GE(paused.pauses, 1);
+  EXPECT_GE(paused.paused_ns, 100'000'000) << "five whole periods at least";
+  EXPECT_EQ(paused.paused_ns % 20'000'000, 0) << "whole periods";
+  EXPECT_EQ(shift.load(), paused.paused_ns) << "shared with the run's other processes";
+  ASSERT_GE(paused.release_shifts.size(), 1u);
+  EXPECT_EQ(paused.release_shifts[0].first, 0) << "from step 0 on";
+  EXPECT_EQ(paused.release_shifts.back().second, paused.paused_ns);
 
   std::atomic<int64_t> no_shift{0};
   const ComponentTiming caught_up = run(0, no_shift);

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
+#include <vector>
 
 #include "runtime/rng.h"
 
@@ -35,8 +37,22 @@ int64_t to_steps(double seconds, int64_t period_ns, const ConfigLocation& where,
 }  // namespace
 
 ScheduleSpec ScheduleSpec::parse(const YAML::Node& node, const ConfigLocation& where) {
-  if (!node.IsDefined() || !node.IsMap() || node.size() != 1)
+  static const std::set<std::string> kForms = {"once", "periodic", "random", "ramp"};
+  if (!node.IsDefined() || !node.IsMap() || node.size() == 0)
     throw_config_error(where, "must be a mapping with exactly one of: once, periodic, random, ramp");
+  if (node.size() != 1) {
+    // Name what is wrong: a key that is no schedule, or two schedules.
+    std::vector<std::string> forms;
+    for (const auto& kv : node) {
+      const std::string key = kv.first.as<std::string>();
+      if (!kForms.count(key))
+        throw_config_error(where.child(key, kv.second, kv.first),
+                           "unknown key (a schedule is exactly one of: once, periodic, random, ramp)");
+      forms.push_back(key);
+    }
+    throw_config_error(where, fmt::format("has {}: a schedule is exactly one of: once, periodic, random, ramp",
+                                          fmt::join(forms, " and ")));
+  }
   const std::string form = node.begin()->first.as<std::string>();
   const YAML::Node body = node.begin()->second;
   const ConfigLocation at = where.child(form, body, node.begin()->first);

@@ -50,7 +50,11 @@ for _ in $(seq 600); do
 done
 kill -KILL $pid
 wait $pid 2>/dev/null
-sleep 0.3  # the guard acts once the writer is gone
+# The guard (a child with the run's command line) cuts the file once the writer is gone, then ends.
+for _ in $(seq 300); do
+  pgrep -f -- "--out $work/killed" > /dev/null || break
+  sleep 0.1
+done
 node "$here/check_mcap.mjs" --cut "$work/killed/recording.mcap" || fail "the killed run's MCAP file is not cut at a chunk"
 # sbw recover gives the cut file its summary back: @mcap/core's indexed
 # reader (Foxglove's) then reads exactly the cut file's messages.
