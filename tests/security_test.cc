@@ -5,6 +5,7 @@
 // valid identity cannot publish what its permissions do not grant; missing
 // or foreign credentials are named. Each test has its own DDS domain id.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 
 #include <filesystem>
@@ -177,22 +178,59 @@ TEST(Security, EveryLaunchHasItsOwnRunIdSoSamplesForgedFromTheDeploymentAreRejec
     r.intruder.log = testing::read_file(out + "/intruder.log");
     r.counts = intruder_counts(r.intruder.log);
     if (fs::exists(out + "/run/recording.csv")) r.recording = testing::read_file(out + "/run/recording.csv");
-    long long rejected = 0;
-    if (fs::exists(out + "/run/summary.json")) {
-      const nlohmann::json summary = nlohmann::json::parse(testing::read_file(out + "/run/summary.json"));
-      for (const auto& p : summary["processes"]) rejected += p.value("rejected_samples", 0LL);
-    }
-    return std::make_pair(r, rejected);
+    long long discarded = 0;
+    if (fs::exists(out + "/run/summary.json"))
+      discarded = nlohmann::json::parse(testing::read_file(out + "/run/summary.json"))
+                      .value("foreign_samples_discarded", 0LL);
+    return std::make_pair(r, discarded);
   };
   const std::string expected = one_process_recording(duration);
-  auto [with_nonce, rejected] = blind_attack({}, "nonce");
+  auto [with_nonce, discarded] = blind_attack({}, "nonce");
   ASSERT_EQ(with_nonce.launch.code, 0) << with_nonce.launch.log;
   EXPECT_GT(with_nonce.counts["matched"], 0) << "the forged writer reached the run\n" << with_nonce.intruder.log;
-  EXPECT_GT(rejected, 0) << "the forged samples were delivered and rejected by their run id";
+  EXPECT_GT(discarded, 0) << "the forged samples arrived and were discarded by their run id";
   EXPECT_TRUE(with_nonce.recording == expected);
   auto [without_nonce, ignored] = blind_attack({"--host", "localhost", "--run-nonce", "0"}, "no_nonce");
   EXPECT_FALSE(without_nonce.launch.code == 0 && without_nonce.recording == expected)
       << "with the run id of hash and seed alone, the forged samples should have been taken";
+}
+
+// A blind flood - 50 forged samples a millisecond, of another run id -
+// against an unsecured lockstep run, Fast DDS and Cyclone DDS: every reader
+// discards them where they arrive (dds/middleware.h), so none reaches a
+// reader's history or the step loop (no sample is rejected there), the run
+// completes with the bits of one process, and the summary counts and shows
+// the flood.
+TEST(Security, ABlindFloodOfForgedSamplesIsDiscardedOnArrivalAndTheRunCompletes) {
+  const double duration = 2.0;
+  const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
+  const std::string expected = one_process_recording(duration);
+  for (const std::string implementation : {"fastdds", "cyclonedds"}) {
+    SCOPED_TRACE(implementation);
+    const std::string out = testing::make_temp_dir("flood_" + implementation);
+    const pid_t intruder =
+        testing::start_process({SBW_INTRUDER_BINARY, file, "--domain", "65", "--seconds", "120", "--duration",
+                                std::to_string(duration), "--publish-actuation", "300", "--blind", "--per-ms", "50"},
+                               out + "/intruder.log");
+    // The flood is on before the run starts: it must not hold it at step 0.
+    testing::wait_for_file(out + "/intruder.log", 0, 30);
+    std::vector<std::string> argv = launch_argv("paper-distributed.yaml", out + "/run", 65, "", duration);
+    argv.insert(argv.end(), {"--set", "dds.implementation=" + implementation});
+    const Exit e = run(argv, out + "/launch.log", 180);
+    kill(intruder, SIGTERM);
+    testing::wait_process(intruder, 30);
+    ASSERT_EQ(e.code, 0) << e.log;
+    EXPECT_TRUE(testing::read_file(out + "/run/recording.csv") == expected) << "the recording differs from one process";
+    const nlohmann::json summary = nlohmann::json::parse(testing::read_file(out + "/run/summary.json"));
+    const long long discarded = summary.value("foreign_samples_discarded", 0LL);
+    EXPECT_GT(discarded, 1000) << "the flood was discarded where it arrived";
+    long long rejected = 0;
+    for (const auto& p : summary["processes"]) rejected += p.value("rejected_samples", 0LL);
+    EXPECT_EQ(rejected, 0) << "no forged sample got as far as the step loop";
+    EXPECT_NE(e.log.find("discarded " + std::to_string(discarded) + " samples of another run"), std::string::npos)
+        << e.log;
+    fs::remove_all(out);
+  }
 }
 
 TEST(Security, AValidIdentityCannotPublishWhatItsPermissionsDoNotGrant) {

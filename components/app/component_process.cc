@@ -200,6 +200,7 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   j["steps_completed"] = outcome.steps_completed;
   j["rejected_samples"] = stats.rejected_samples;
   j["first_rejection"] = stats.first_rejection;
+  if (!stats.middleware.empty()) j["foreign_samples_discarded"] = stats.foreign_samples_discarded;
   if (!stats.middleware.empty()) j["dds_implementation"] = stats.middleware;
   if (stats.loop_resumes_on_receive >= 0) {
     j["loop_resumes"] = {{"on_receive_thread", stats.loop_resumes_on_receive},

@@ -207,6 +207,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   Json extra;
   extra["transport"] = d.transport;
   extra["launch_to_step0_seconds"] = report.launch_to_step0_seconds;
+  extra["foreign_samples_discarded"] = report.run.foreign_samples_discarded;
   extra["launcher_pid"] = static_cast<int64_t>(getpid());  // its threads in a trace (scripts/attribute_misses.py)
   extra["processes"] = merged.processes;
   host.add_to_summary(extra);

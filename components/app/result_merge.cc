@@ -127,6 +127,7 @@ MergedRun merge_process_results(const Deployment& d, const std::vector<ChildExit
         run.realtime = true;
       }
     merged.launch_to_step0_seconds = std::max(merged.launch_to_step0_seconds, p.value("seconds_to_step0", -1.0));
+    run.foreign_samples_discarded += p.value("foreign_samples_discarded", int64_t{0});
     outcomes[i] = read_outcome(p);
     if (!died) steps = std::min<int64_t>(steps, outcomes[i].steps_completed);
     if (!outcomes[i].completed()) {

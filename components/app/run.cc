@@ -131,6 +131,10 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
                               d.name, outcome_code_name(r.outcome.code), r.outcome.steps_completed, d.steps,
                               r.simulated_seconds, r.wall_seconds * 1e3, r.real_time_factor);
   if (!r.outcome.completed()) s += fmt::format("  stopped by '{}': {}\n", r.outcome.component, r.outcome.message);
+  if (r.foreign_samples_discarded > 0)
+    s += fmt::format("  discarded {} samples of another run where they arrived (another launch on this DDS domain, or "
+                     "forged: docs/security.md)\n",
+                     r.foreign_samples_discarded);
   if (r.results.recording && r.results.recording->rows != r.outcome.steps_completed)
     s += fmt::format("  recording: {} rows for {} steps{}\n", r.results.recording->rows, r.outcome.steps_completed,
                      r.realtime ? " (a real-time recorder writes a row once each of its inputs has delivered)" : "");

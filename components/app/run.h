@@ -36,6 +36,7 @@ struct RunReport {
   double simulated_seconds = 0;
   bool realtime = false;
   std::map<std::string, TimingSummary> timing;  // real-time mode, by component
+  int64_t foreign_samples_discarded = 0;         // over DDS: samples of another run (dds/middleware.h)
 
   Verdict verdict() const { return verdict_of(outcome, results); }
   // The run's metrics; throws std::logic_error if it had no run_metrics component.

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <map>
 #include <stdexcept>
 #include <vector>
@@ -213,7 +214,8 @@ class CycloneMiddleware final : public Middleware {
  public:
   CycloneMiddleware(const DdsSettings& settings, const ProcessPlan& plan)
       : settings_(settings), self_(plan.self), peer_count_(plan.peers.size()), realtime_(plan.realtime),
-        batches_(batches(settings, plan)) {
+        batches_(batches(settings, plan)),
+        run_id_(plan.run_id) {
     if (settings.security.enabled)
       throw std::runtime_error(fmt::format(
           "process '{}': dds.security is not available with Cyclone DDS (dds.implementation cyclonedds); "
@@ -234,6 +236,7 @@ class CycloneMiddleware final : public Middleware {
   ~CycloneMiddleware() override { dds_delete(domain_); }  // and everything in it
 
   std::string name() const override { return "cyclonedds"; }
+  int64_t foreign_samples_discarded() const override { return discarded_.load(std::memory_order_relaxed); }
   bool batches_writes() const override { return batches_; }
 
   std::unique_ptr<MiddlewareWriter> create_writer(const std::string& topic_name, const TopicType& type,
@@ -254,7 +257,7 @@ class CycloneMiddleware final : public Middleware {
  private:
   // A writer or reader of `sbw_<topic_name>` with the QoS of its kind.
   dds_entity_t endpoint(const std::string& topic_name, const dds_topic_descriptor_t& d, TopicKind kind, bool writer) {
-    const dds_entity_t t = topic(topic_name, d);
+    const dds_entity_t t = writer ? topic(topic_name, d) : filtered_topic(topic_name, d);
     dds_qos_t* q = qos(kind, writer);
     const dds_entity_t e = writer ? dds_create_writer(participant_, t, q, nullptr)
                                   : dds_create_reader(participant_, t, q, nullptr);
@@ -293,6 +296,32 @@ class CycloneMiddleware final : public Middleware {
     return q;
   }
 
+  // The run-id filter of every reader (middleware.h): Cyclone runs a topic's
+  // filter on each received sample before it enters a reader's history, for
+  // the readers of that topic entity - one of the readers' own (a writer of a
+  // filtered topic entity would filter its writes). Every topic type begins
+  // with its header and the header with its run id.
+  static bool of_this_run(const void* sample, void* self) {
+    auto* m = static_cast<CycloneMiddleware*>(self);
+    if (*static_cast<const uint64_t*>(sample) == m->run_id_) return true;
+    m->discarded_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  dds_entity_t filtered_topic(const std::string& name, const dds_topic_descriptor_t& d) {
+    auto it = reader_topics_.find(name);
+    if (it != reader_topics_.end()) return it->second;
+    const dds_entity_t t = dds_create_topic(participant_, &d, ("sbw_" + name).c_str(), nullptr, nullptr);
+    if (t < 0) throw std::runtime_error(fmt::format("Cyclone DDS: cannot create topic sbw_{}: {}", name, dds_error(t)));
+    dds_topic_filter filter{};
+    filter.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+    filter.f.sample_arg = &CycloneMiddleware::of_this_run;
+    filter.arg = this;
+    if (const dds_return_t rc = dds_set_topic_filter_extended(t, &filter); rc != DDS_RETCODE_OK)
+      throw std::runtime_error(fmt::format("Cyclone DDS: cannot set the run-id filter of topic sbw_{}: {}", name,
+                                           dds_error(rc)));
+    return reader_topics_[name] = t;
+  }
+
   dds_entity_t topic(const std::string& name, const dds_topic_descriptor_t& d) {
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
@@ -306,8 +335,10 @@ class CycloneMiddleware final : public Middleware {
   const std::size_t peer_count_;
   const bool realtime_;
   const bool batches_;
+  const uint64_t run_id_;
+  std::atomic<int64_t> discarded_{0};
   dds_entity_t domain_ = 0, participant_ = 0;
-  std::map<std::string, dds_entity_t> topics_;
+  std::map<std::string, dds_entity_t> topics_, reader_topics_;
 };
 
 }  // namespace

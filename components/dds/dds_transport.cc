@@ -621,6 +621,7 @@ void DdsTransport::finish(const RunOutcome& outcome) {
 TransportStats DdsTransport::stats() const {
   TransportStats s;
   s.rejected_samples = impl_->rejected;
+  s.foreign_samples_discarded = impl_->middleware->foreign_samples_discarded();
   s.first_rejection = impl_->first_rejection;
   s.peer_failure = impl_->peer_failure;
   s.middleware = impl_->middleware->name();

@@ -13,6 +13,9 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/IContentFilter.hpp>
+#include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
@@ -21,6 +24,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <functional>
@@ -42,6 +46,54 @@ Duration_t seconds(double s) {
   const double whole = std::floor(s);
   return Duration_t(static_cast<int32_t>(whole), static_cast<uint32_t>((s - whole) * 1e9));
 }
+
+// The run-id filter of every reader (middleware.h): a custom content filter,
+// which Fast DDS evaluates on each serialized sample where it is received,
+// before the reader's history. Every topic type begins with its header and
+// the header with its run id: the 8 bytes after the 4-byte encapsulation.
+constexpr const char* kRunIdFilterClass = "SBW_RUN_ID";
+
+class RunIdFilter final : public dds::IContentFilter {
+ public:
+  RunIdFilter(uint64_t run_id, std::atomic<int64_t>& discarded) : run_id_(run_id), discarded_(discarded) {}
+  bool evaluate(const SerializedPayload& payload, const FilterSampleInfo&, const GUID_t&) const override {
+    if (payload.length >= 12) {
+      const bool little_endian = (payload.data[1] & 1) != 0;  // CDR_LE 0x0001, CDR_BE 0x0000
+      uint64_t id = 0;
+      for (int i = 0; i < 8; ++i) id |= static_cast<uint64_t>(payload.data[4 + (little_endian ? i : 7 - i)]) << (8 * i);
+      if (id == run_id_) return true;
+    }
+    discarded_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+
+ private:
+  const uint64_t run_id_;
+  std::atomic<int64_t>& discarded_;
+};
+
+// Makes the filters from their expression: the run id, in decimal.
+class RunIdFilterFactory final : public dds::IContentFilterFactory {
+ public:
+  explicit RunIdFilterFactory(std::atomic<int64_t>& discarded) : discarded_(discarded) {}
+  ReturnCode_t create_content_filter(const char*, const char*, const dds::TopicDataType*, const char* expression,
+                                     const ParameterSeq&, dds::IContentFilter*& filter) override {
+    if (expression == nullptr) return filter != nullptr ? ReturnCode_t::RETCODE_OK : ReturnCode_t::RETCODE_BAD_PARAMETER;
+    char* end = nullptr;
+    const uint64_t run_id = std::strtoull(expression, &end, 10);
+    if (end == expression || *end != '\0') return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    delete static_cast<RunIdFilter*>(filter);
+    filter = new RunIdFilter(run_id, discarded_);
+    return ReturnCode_t::RETCODE_OK;
+  }
+  ReturnCode_t delete_content_filter(const char*, dds::IContentFilter* filter) override {
+    delete static_cast<RunIdFilter*>(filter);
+    return ReturnCode_t::RETCODE_OK;
+  }
+
+ private:
+  std::atomic<int64_t>& discarded_;
+};
 
 class FastDdsWriter final : public MiddlewareWriter {
  public:
@@ -104,7 +156,12 @@ class FastDdsReader final : public MiddlewareReader {
 class FastDdsMiddleware final : public Middleware {
  public:
   FastDdsMiddleware(const DdsSettings& settings, const ProcessPlan& plan)
-      : settings_(settings), self_(plan.self), peer_count_(plan.peers.size()), realtime_(plan.realtime) {
+      : settings_(settings),
+        self_(plan.self),
+        peer_count_(plan.peers.size()),
+        realtime_(plan.realtime),
+        run_id_(plan.run_id),
+        run_id_filters_(discarded_) {
     const DdsSettings& s = settings;
     dds::DomainParticipantQos pq = dds::PARTICIPANT_QOS_DEFAULT;
     pq.name(plan.self);
@@ -165,6 +222,8 @@ class FastDdsMiddleware final : public Middleware {
     if (participant_ == nullptr)
       throw std::runtime_error(fmt::format("DDS: cannot create the participant of '{}' on domain {} (address {})",
                                            plan.self, s.domain_id, plan.address));
+    if (participant_->register_content_filter_factory(kRunIdFilterClass, &run_id_filters_) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error(fmt::format("DDS: cannot register the run-id filter of '{}'", plan.self));
     publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   }
@@ -178,6 +237,7 @@ class FastDdsMiddleware final : public Middleware {
   }
 
   std::string name() const override { return "fastdds"; }
+  int64_t foreign_samples_discarded() const override { return discarded_.load(std::memory_order_relaxed); }
 
   std::unique_ptr<MiddlewareWriter> create_writer(const std::string& topic_name, const TopicType& type,
                                                   TopicKind kind) override {
@@ -215,7 +275,7 @@ class FastDdsMiddleware final : public Middleware {
       data_limits(q);
       q.durability().kind = dds::VOLATILE_DURABILITY_QOS;
     }
-    dds::DataReader* r = subscriber_->create_datareader(topic(topic_name, type), q);
+    dds::DataReader* r = subscriber_->create_datareader(filtered_topic(topic_name, type), q);
     if (r == nullptr) throw std::runtime_error(refused(topic_name, false));
     listeners_.push_back(std::make_unique<SampleListener>());
     return std::make_unique<FastDdsReader>(r, *listeners_.back());
@@ -262,6 +322,18 @@ class FastDdsMiddleware final : public Middleware {
     return t;
   }
 
+  // What a reader reads: the topic through this run's run-id filter.
+  dds::ContentFilteredTopic* filtered_topic(const std::string& name, const TopicType& type) {
+    dds::Topic* related = topic(name, type);
+    const std::string filtered_name = "sbw_" + name + "_of_this_run";
+    if (dds::TopicDescription* d = participant_->lookup_topicdescription(filtered_name))
+      return static_cast<dds::ContentFilteredTopic*>(d);
+    dds::ContentFilteredTopic* t = participant_->create_contentfilteredtopic(
+        filtered_name, related, std::to_string(run_id_), {}, kRunIdFilterClass);
+    if (t == nullptr) throw std::runtime_error("DDS: cannot create the run-id filter of topic sbw_" + name);
+    return t;
+  }
+
   std::string refused(const std::string& topic_name, bool publish) const {
     return settings_.security.enabled ? permissions_hint(settings_.security, self_, "sbw_" + topic_name, publish)
                                       : fmt::format("DDS: cannot create the {} of topic sbw_{}",
@@ -272,6 +344,9 @@ class FastDdsMiddleware final : public Middleware {
   const std::string self_;
   const std::size_t peer_count_;
   const bool realtime_;
+  const uint64_t run_id_;
+  std::atomic<int64_t> discarded_{0};
+  RunIdFilterFactory run_id_filters_;  // outlives the participant (destructor body)
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;

@@ -72,6 +72,12 @@ class Middleware {
  public:
   virtual ~Middleware() = default;
   virtual std::string name() const = 0;  // "fastdds" | "cyclonedds"
+  // Every reader discards a sample whose header's run id is not the plan's
+  // as it arrives, on the middleware's receive path - before it takes a
+  // place in the reader's history or costs the step loop anything (a flood
+  // of another run's samples, a forger who does not know this launch's
+  // nonce). How many, over all readers so far:
+  virtual int64_t foreign_samples_discarded() const = 0;
   // Whether data writers hold their samples until flush() (dds.batch_writes).
   virtual bool batches_writes() const { return false; }
   // Topic `sbw_<topic>`. Throw std::runtime_error naming the topic (and, under

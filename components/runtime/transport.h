@@ -52,8 +52,11 @@ class Channel {
 
 // Counters a transport reports at the end of a process's run.
 struct TransportStats {
-  int64_t rejected_samples = 0;  // of another run, or with a non-finite field
+  int64_t rejected_samples = 0;  // of another deployment, or with a non-finite field
   std::string first_rejection;
+  // Samples of another run discarded where they arrived (dds/middleware.h):
+  // another launch's on the same domain, or forged without this launch's nonce.
+  int64_t foreign_samples_discarded = 0;
   std::string peer_failure;      // real time: the first failure a peer reported (the run went on)
   std::string middleware;        // what carried the samples ("fastdds", "cyclonedds"; "" in one process)
   // dds.step_on_receive: how often the step loop was resumed by the thread

@@ -11,8 +11,8 @@
 // --blind       : never copy the header from samples: forge it from the
 //                 deployment alone (run id from hash and seed, --duration as
 //                 the run was launched with), cycling through every step of
-//                 the run, 5 steps per millisecond (faster floods the run:
-//                 a denial of service, not what this participant tests).
+//                 the run, N steps per millisecond (--per-ms, 5 by default;
+//                 50 is a flood: the run must not stall on it).
 // --as PROCESS  : use that process's identity and permissions (security on);
 //                 without it the participant has no credentials at all.
 // --try-publish : only try to create a writer of TOPIC; exit 0 if created, 3 if refused.
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   }
   std::string deployment = argv[1], as, try_publish, security_dir, duration;
   bool blind = false;
-  int64_t domain = 0;
+  int64_t domain = 0, per_ms = 5;
   double seconds = 5, inject_u = 0;
   bool inject = false;
   for (int i = 2; i < argc; i += 2) {
@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
     else if (k == "--try-publish") try_publish = v;
     else if (k == "--security-dir") security_dir = v;
     else if (k == "--duration") duration = v;
+    else if (k == "--per-ms") per_ms = std::stoll(v);
     else return fmt::print(stderr, "unknown option {}\n", k), 2;
   }
   sbw::Overrides overrides = {sbw::set_domain_id(domain)};
@@ -146,6 +147,8 @@ int main(int argc, char** argv) {
   const sbw::TopicType& actuation_type = *topics.producer.at("actuation").type;
   fdds::DataWriter* writer = inject ? pub->create_datawriter(topic("actuation", actuation_type), wq) : nullptr;
   if (inject && writer == nullptr) fmt::print("writer of actuation: refused\n");
+  if (writer != nullptr) fmt::print("publishing forged actuation samples\n");
+  std::fflush(stdout);
 
   sbw::msg::Actuation forged;
   forged.header().run_id(d.run_id);
@@ -193,7 +196,7 @@ int main(int argc, char** argv) {
       // The coming steps: right after the newest one seen (what an attacker
       // who reads the samples does), or - blind - the first steps of the run.
       if (blind) {
-        for (int i = 0; i < 5; ++i, ++blind_next) {
+        for (int64_t i = 0; i < per_ms; ++i, ++blind_next) {
           forged.header().step(blind_next % d.steps);
           if (writer->write(&forged)) ++injected;
         }
