@@ -14,7 +14,12 @@
 #   6-8. the same for `launch` over DDS (domain 44, lockstep): a full disk (exit 4 naming
 #      the recorder and the file, every process file complete), SIGTERM (a
 #      complete "interrupted" summary), SIGKILL of the launcher (no process
-#      left, no stale summary, the CSV at a row boundary, JSON complete or absent).
+#      left, no stale summary, the CSV at a row boundary, JSON complete or absent);
+#   9. a full disk with the recorder after the run, filled by the processes'
+#      logs: exit 4, a complete summary naming the log that filled it (its
+#      space set aside at the start), the recording empty or at a row boundary;
+#  10. SIGKILL of the recorder's process mid-launch: exit 4, the summary names
+#      it, the merged CSV at a row boundary.
 # Needs root for the small tmpfs; exits 77 (skipped) otherwise.
 # Usage: file_safety_test.sh SBW SOURCE_DIR
 set -u
@@ -186,4 +191,46 @@ check_all_json "$work/launch"
 [ -e "$work/launch/RUNNING" ] || fail "no RUNNING marker after a killed launch"
 no_temporaries "$work/launch"
 echo "   ok"
+echo "9. launch: disk full with the recorder after the run (the processes' logs fill it)"
+"${LAUNCH[@]}" --out "$mnt/after" --set dds.observers=after_run > "$work/9.log" 2>&1
+rc=$?
+tail -4 "$work/9.log"
+[ $rc = 4 ] || fail "launch exit $rc, expected 4"
+# The summary's space was set aside at the start: it is complete, says failed and names the full file.
+[ -s "$mnt/after/summary.json" ] || fail "no summary after a full disk"
+check_all_json "$mnt/after"
+python3 - "$mnt/after/summary.json" <<'PY' || fail "the summary does not name the file that filled the disk"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["outcome"] == "failed", s["outcome"]
+assert "No space left on device" in s["message"] and ".outputs.mcap" in s["message"], s["message"]
+PY
+grep -q "stopped by '[a-z_]*':.*No space left on device" "$work/9.log" || fail "the launch's summary does not name the cause"
+[ ! -s "$mnt/after/recording.csv" ] || check_csv "$mnt/after/recording.csv"
+[ ! -e "$mnt/after/RUNNING" ] || fail "RUNNING left beside a summary"
+no_temporaries "$mnt"
+echo "   ok"
+rm -rf "$mnt/after"
+
+echo "10. launch: SIGKILL of the recorder's process mid-run"
+"${LAUNCH[@]}" --out "$work/killed" --duration 600 --set dds.input_timeout=2 > "$work/10.log" 2>&1 &
+launcher=$!
+wait_for_recording "$work/killed/recording.csv" 500000
+recorder=$(pgrep -o -f -- "process recorder --deployment .* --out $work/killed") || fail "no recorder process"
+kill -KILL "$recorder"
+wait $launcher
+rc=$?
+tail -3 "$work/10.log"
+[ $rc = 4 ] || fail "launch exit $rc after its recorder was killed, expected 4"
+python3 - "$work/killed/summary.json" <<'PY' || fail "the summary does not say the recorder was killed"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["outcome"] == "failed" and s["stopped_by"] == "recorder" and "signal 9" in s["message"], s
+PY
+# Its row-boundary guard (recorder/row_boundary_guard.h) cut the file; the launcher waited for the guard.
+check_csv "$work/killed/recording.csv"
+check_all_json "$work/killed"
+no_process_left "$work/killed"
+echo "   ok"
+
 echo "file safety: all passed"

@@ -33,7 +33,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void write_json(const std::string& path, const Json& j) { write_file_atomically(path, j.dump(2) + "\n"); }
+// A process's result is 1-2 kB; a larger one is written the ordinary way.
+constexpr std::size_t kResultReserveBytes = 64 * 1024;
 
 }  // namespace
 
@@ -55,6 +56,10 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   assignment.plan.stop = options.stop;
 
   std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
+  // The result file's space, set aside now: a disk that fills up during the
+  // run (with the recording, or this process's log) does not also lose the
+  // result that names the file (runtime/atomic_file.h).
+  ReservedFile result_file(options.out_dir + "/" + kProcessDir + "/" + self + ".json", kResultReserveBytes);
 
   RunResults results;
   double step0_seconds = -1;
@@ -190,6 +195,15 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
     results = graph.results();
   }
 
+  // The timing files first: one that cannot be written fails the process, and the result says which.
+  if (realtime) {
+    try {
+      write_timing_histograms(options.out_dir + "/" + kProcessDir + "/" + self + ".timing.csv", timing);
+      write_miss_log(options.out_dir + "/" + kProcessDir + "/" + self + ".misses.csv", timing, release0, d.period_ns);
+    } catch (const std::exception& e) {
+      if (outcome.completed()) outcome = RunOutcome::failure(FailureKind::kFinishFailed, -1, self, e.what());
+    }
+  }
   Json j;
   j["process"] = self;
   j["pid"] = static_cast<int64_t>(getpid());  // to tell its threads in a trace (scripts/attribute_misses.py)
@@ -221,12 +235,8 @@ int run_component_process(const Deployment& deployment, const ComponentRegistry&
   j["results"] = results_json(results);
   // In real time a failed peer does not stop the run; say so in the result.
   if (outcome.completed() && !stats.peer_failure.empty()) j["peer_failure"] = stats.peer_failure;
-  if (realtime) {
-    write_timing_histograms(options.out_dir + "/" + kProcessDir + "/" + self + ".timing.csv", timing);
-    write_miss_log(options.out_dir + "/" + kProcessDir + "/" + self + ".misses.csv", timing, release0, d.period_ns);
-  }
   for (auto& [name, t] : timing) j["timing"][name] = timing_json(summarize(t));
-  write_json(options.out_dir + "/" + kProcessDir + "/" + self + ".json", j);
+  result_file.write(j.dump(2) + "\n");
   if (!outcome.completed()) spdlog::error("[{}] {}: {}", self, outcome_code_name(outcome.code), outcome.message);
   return exit_code_of(verdict_of(outcome, RunResults{}));
 }

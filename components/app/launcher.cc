@@ -32,7 +32,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void write_json(const std::string& path, const std::string& text) { write_file_atomically(path, text); }
 
 // A recorder whose process died (killed, crashed) leaves its MCAP recording
 // cut back to its last complete chunk, without the summary that indexed
@@ -211,8 +210,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   extra["launcher_pid"] = static_cast<int64_t>(getpid());  // its threads in a trace (scripts/attribute_misses.py)
   extra["processes"] = merged.processes;
   host.add_to_summary(extra);
-  write_json(options.out_dir + "/" + kSummaryFile, summary_json(d, report.run, extra));
-  out.complete();
+  out.write_summary(summary_json(d, report.run, extra));
   report.exit_code = exit_code_of(report.run.verdict());
   return report;
 }

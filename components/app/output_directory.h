@@ -4,8 +4,14 @@
 // never sits beside a new recording; the marker goes when the summary is
 // written. A directory with RUNNING in it holds a run in progress, or one
 // that was killed (its recording ends at a complete row, it has no summary).
+// The summary's space is set aside at the start (runtime/atomic_file.h,
+// ReservedFile): a disk that fills up during the run still gets the summary
+// that names the file it filled with.
 
+#include <memory>
 #include <string>
+
+#include "runtime/atomic_file.h"
 
 namespace sbw {
 
@@ -15,11 +21,12 @@ class OutputDirectory {
  public:
   // Creates `dir` if needed; throws FileWriteError if it cannot be written.
   OutputDirectory(const std::string& dir, const std::string& what);
-  // The summary is written: remove the marker.
-  void complete();
+  // Writes summary.json (complete or absent; throws FileWriteError) and removes the marker.
+  void write_summary(const std::string& json);
 
  private:
   std::string dir_;
+  std::unique_ptr<ReservedFile> summary_;
 };
 
 }  // namespace sbw

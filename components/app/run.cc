@@ -92,8 +92,7 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
   report.real_time_factor = report.wall_seconds > 0 ? report.simulated_seconds / report.wall_seconds : 0.0;
   report.results = graph.results();
   if (out) {
-    write_text_file(options.out_dir + "/" + kSummaryFile, summary_json(d, report));
-    out->complete();
+    out->write_summary(summary_json(d, report));
   }
   return report;
 }

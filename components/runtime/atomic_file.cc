@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <utility>
 
 namespace sbw {
 
@@ -59,6 +60,53 @@ void commit_file(const std::string& tmp, const std::string& path) {
     ::fsync(dfd);
     ::close(dfd);
   }
+}
+
+ReservedFile::ReservedFile(std::string path, std::size_t bytes)
+    : path_(std::move(path)), reserve_(reserve_of(path_)), bytes_(bytes) {
+  fd_ = ::open(reserve_.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) return;
+  if (::posix_fallocate(fd_, 0, static_cast<off_t>(bytes_)) != 0) {  // no space even now: write() falls back
+    ::close(fd_);
+    ::unlink(reserve_.c_str());
+    fd_ = -1;
+  }
+}
+
+ReservedFile::~ReservedFile() {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  ::unlink(reserve_.c_str());
+}
+
+void ReservedFile::write(const std::string& content) {
+  if (fd_ < 0 || content.size() > bytes_) {
+    write_file_atomically(path_, content);
+    return;
+  }
+  const int fd = fd_;
+  fd_ = -1;
+  // Into the blocks set aside: no allocation, so no ENOSPC; then cut to size.
+  for (std::size_t done = 0; done < content.size();) {
+    const ssize_t n = ::pwrite(fd, content.data() + done, content.size() - done, static_cast<off_t>(done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = ENOSPC;
+      const int e = errno;
+      ::close(fd);
+      errno = e;
+      fail_writing(path_, reserve_, "write");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::ftruncate(fd, static_cast<off_t>(content.size())) != 0) {
+    const int e = errno;
+    ::close(fd);
+    errno = e;
+    fail_writing(path_, reserve_, "truncate");
+  }
+  if (::close(fd) != 0) fail_writing(path_, reserve_, "close");
+  commit_file(reserve_, path_);
 }
 
 }  // namespace sbw
