@@ -46,10 +46,10 @@ add_subdirectory(components)
 
 if(SBW_FUZZ)
   add_executable(fuzz_deployment tests/fuzz/fuzz_deployment.cc)
-  target_link_libraries(fuzz_deployment PRIVATE sbw_app)
+  target_link_libraries(fuzz_deployment PRIVATE sbw_builtin sbw_run)
   target_link_options(fuzz_deployment PRIVATE -fsanitize=fuzzer)
   add_executable(fuzz_mcap_reader tests/fuzz/fuzz_mcap_reader.cc)
-  target_link_libraries(fuzz_mcap_reader PRIVATE sbw_components)
+  target_link_libraries(fuzz_mcap_reader PRIVATE sbw_recording)
   target_link_options(fuzz_mcap_reader PRIVATE -fsanitize=fuzzer)
 endif()
 

@@ -1,32 +1,59 @@
-# Runtime core: ports, topic types, graph, executor, transport interface,
-# local transport, config, deployment loading.
+# One library per room, each depending only on the rooms listed before it
+# (a room never includes a header of a room after it):
+#
+#   runtime       the component API: ports, topic types, graph, step rule, executor, transport
+#                 interface and local transport, parameters (visit), faults API, run outcomes
+#   control_math  numerics shared by the observer and the controller
+#   recording     file formats: CSV, MCAP writer/reader/recovery, the row-boundary guard
+#   components    one folder per component type (reference ... recorder)
+#   dds_settings  the `dds:` section of a deployment (dds/dds_settings.h)
+#   deployment    deployment files: the model, the loader, overrides, transport types
+#   host          measuring this machine and putting threads on it
+#   run           one-process runs: a deployment's graph built once, the run, its result files
+#   dds           the DDS transport (Fast DDS, Cyclone DDS)
+#   launch        multi-process runs: planner, component processes, supervisor, merge, replay
+#   builtin       the composition root: the built-in component types and transports
+#   campaign      fault-injection campaigns
+#   cli           the sbw program
+
 add_library(sbw_runtime STATIC
-  runtime/component.cc
   runtime/atomic_file.cc
   runtime/command.cc
+  runtime/component.cc
   runtime/config.cc
   runtime/config_file.cc
-  runtime/deployment.cc
   runtime/executor.cc
   runtime/fault_schedule.cc
   runtime/fault_set.cc
   runtime/graph.cc
   runtime/local_transport.cc
-  runtime/overrides.cc
   runtime/registry.cc
   runtime/run_outcome.cc
   runtime/step.cc
   runtime/timing_summary.cc
-  runtime/transport_registry.cc
   runtime/verdict.cc)
 target_include_directories(sbw_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sbw_runtime PUBLIC sbw_msgs yaml-cpp fmt::fmt)
 
-# Numerics shared by the observer and the controller.
 add_library(sbw_control_math STATIC control_math/fuzzy_basis.cc control_math/ppc.cc)
 target_include_directories(sbw_control_math PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-# The components, one folder each.
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # CRC-32 of MCAP chunks and summary
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # MCAP chunk compression
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+add_library(sbw_recording STATIC
+  recording/csv_writer.cc
+  recording/mcap_reader.cc
+  recording/mcap_recovery.cc
+  recording/mcap_writer.cc
+  recording/recorded_channels.cc
+  recording/row_boundary_guard.cc
+  recording/streamed_buffer.cc)
+target_link_libraries(sbw_recording PUBLIC sbw_runtime Threads::Threads
+                      PRIVATE ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4 nlohmann_json::nlohmann_json)
+
 add_library(sbw_components STATIC
   reference/reference.cc
   plant/vehicle_model.cc
@@ -35,7 +62,6 @@ add_library(sbw_components STATIC
   observer/fuzzy_observer.cc
   controller/first_virtual_control.cc
   controller/ppc_backstepping_controller.cc
-  controller/observer_agreement.cc
   controller/pid_controller.cc
   controller/adrc_controller.cc
   fault_injector/fault_injector.cc
@@ -45,34 +71,24 @@ add_library(sbw_components STATIC
   metrics/fault_windows.cc
   metrics/metrics_accumulator.cc
   metrics/run_metrics.cc
-  recorder/csv_writer.cc
-  recorder/row_boundary_guard.cc
-  recorder/mcap_writer.cc
-  recorder/streamed_buffer.cc
-  recorder/mcap_reader.cc
-  recorder/mcap_recovery.cc
-  recorder/recorded_channels.cc
   recorder/live_server.cc
   recorder/recorder.cc)
-find_package(Threads REQUIRED)
-find_package(ZLIB REQUIRED)  # CRC-32 of MCAP chunks and summary
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)  # MCAP chunk compression
-pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
-target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math Eigen3::Eigen Threads::Threads
-                      PRIVATE ZLIB::ZLIB PkgConfig::ZSTD PkgConfig::LZ4 nlohmann_json::nlohmann_json spdlog::spdlog)
+target_link_libraries(sbw_components PUBLIC sbw_runtime sbw_control_math sbw_recording Eigen3::Eigen Threads::Threads
+                      PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog)
 
-# Measuring this machine (CPU shares, kernel threads, DAMON, the wake-up probe)
-# and putting threads on it (real-time scheduling).
-add_library(sbw_host STATIC host/host_cpu.cc host/host_cpu_timeline.cc host/host_damon.cc host/host_measurement.cc host/host_snapshot.cc
-  host/kernel_threads.cc host/realtime_scheduling.cc host/wakeup_probe.cc)
-target_include_directories(sbw_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sbw_host PUBLIC sbw_runtime nlohmann_json::nlohmann_json PRIVATE fmt::fmt spdlog::spdlog)
+add_library(sbw_dds_settings STATIC dds/dds_settings.cc)
+target_link_libraries(sbw_dds_settings PUBLIC sbw_runtime)
 
-# Running deployments in one process, the registry of built-in component types.
-add_library(sbw_app STATIC app/builtin_components.cc app/graph_builder.cc app/output_directory.cc app/result_json.cc
-  app/miss_log.cc app/pause_clock.cc app/run.cc app/timing_histograms.cc)
-target_link_libraries(sbw_app PUBLIC sbw_components sbw_host nlohmann_json::nlohmann_json spdlog::spdlog)
+add_library(sbw_deployment STATIC deployment/deployment.cc deployment/overrides.cc deployment/transport_registry.cc)
+target_link_libraries(sbw_deployment PUBLIC sbw_runtime sbw_dds_settings)
+
+add_library(sbw_host STATIC host/host_cpu.cc host/host_cpu_timeline.cc host/host_damon.cc host/host_measurement.cc
+  host/host_snapshot.cc host/kernel_threads.cc host/realtime_scheduling.cc host/wakeup_probe.cc)
+target_link_libraries(sbw_host PUBLIC sbw_deployment nlohmann_json::nlohmann_json PRIVATE fmt::fmt spdlog::spdlog)
+
+add_library(sbw_run STATIC run/deployment_graph.cc run/miss_log.cc run/output_directory.cc run/result_json.cc
+  run/run.cc run/timing_histograms.cc)
+target_link_libraries(sbw_run PUBLIC sbw_deployment sbw_host nlohmann_json::nlohmann_json spdlog::spdlog)
 
 # Cyclone DDS type support: idlc's C types of our IDL, and a table of their
 # descriptors (every struct of the IDL file) for lookup by type name.
@@ -108,29 +124,30 @@ target_link_libraries(sbw_cyclone_types PUBLIC CycloneDDS::ddsc)
 find_package(Boost 1.74 REQUIRED COMPONENTS context)
 add_library(sbw_dds STATIC dds/dds_transport.cc dds/dds_security.cc dds/middleware.cc dds/fastdds_middleware.cc
   dds/cyclonedds_middleware.cc dds/loop_fiber.cc)
-target_link_libraries(sbw_dds PUBLIC sbw_runtime PRIVATE fastrtps sbw_cyclone_types fmt::fmt spdlog::spdlog
-                      Boost::context)
+target_link_libraries(sbw_dds PUBLIC sbw_runtime sbw_dds_settings PRIVATE fastrtps sbw_cyclone_types fmt::fmt
+                      spdlog::spdlog Boost::context)
 
-# Multi-process runs: planning, component processes, supervision, merging, the launcher;
-# and the replay of one component (planned as a process of its own).
-add_library(sbw_distributed STATIC
-  app/builtin_transports.cc
-  app/component_process.cc
-  app/domain_lock.cc
-  app/idle_ticker.cc
-  app/launcher.cc
-  app/live_status.cc
-  app/participant_ports.cc
-  app/output_log.cc
-  app/process_planner.cc
-  app/lookahead_gates.cc
-  app/recorded_topics.cc
-  app/replay.cc
-  app/result_merge.cc
-  app/security_init.cc
-  app/supervisor.cc
-  app/crash_report.cc)
-target_link_libraries(sbw_distributed PUBLIC sbw_app sbw_dds spdlog::spdlog)
+add_library(sbw_launch STATIC
+  launch/component_process.cc
+  launch/crash_report.cc
+  launch/domain_lock.cc
+  launch/idle_ticker.cc
+  launch/launcher.cc
+  launch/live_status.cc
+  launch/lookahead_gates.cc
+  launch/output_log.cc
+  launch/participant_ports.cc
+  launch/pause_clock.cc
+  launch/process_planner.cc
+  launch/recorded_topics.cc
+  launch/replay.cc
+  launch/result_merge.cc
+  launch/security_init.cc
+  launch/supervisor.cc)
+target_link_libraries(sbw_launch PUBLIC sbw_run sbw_recording PRIVATE sbw_dds spdlog::spdlog)
+
+add_library(sbw_builtin STATIC builtin/builtin_components.cc builtin/builtin_transports.cc builtin/observer_agreement.cc)
+target_link_libraries(sbw_builtin PUBLIC sbw_components sbw_deployment PRIVATE sbw_dds)
 
 # Fault-injection campaigns: expansion, worker pool, the store. The only library that links SQLite.
 find_package(SQLite3 REQUIRED)
@@ -141,9 +158,9 @@ add_library(sbw_campaign STATIC
   campaign/run_store.cc
   campaign/single_run.cc
   campaign/worker_pool.cc)
-target_link_libraries(sbw_campaign PUBLIC sbw_app PRIVATE SQLite::SQLite3 fmt::fmt)
+target_link_libraries(sbw_campaign PUBLIC sbw_run PRIVATE SQLite::SQLite3 fmt::fmt)
 target_compile_definitions(sbw_campaign PRIVATE SBW_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 
 add_executable(sbw cli/main.cc)
-target_link_libraries(sbw PRIVATE sbw_distributed sbw_campaign CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(sbw PRIVATE sbw_builtin sbw_launch sbw_campaign CLI11::CLI11 spdlog::spdlog)
 set_target_properties(sbw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

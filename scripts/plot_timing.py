@@ -5,7 +5,7 @@ Usage: scripts/plot_timing.py RUN_DIR [--out DIR]
 
 Reads the 1-us histograms a real-time run writes (RUN_DIR/timing.csv from
 `sbw run`, RUN_DIR/processes/*.timing.csv from `sbw launch`; format in
-components/app/timing_histograms.h) and writes:
+components/run/timing_histograms.h) and writes:
   timing_input_age.png  per component: the distribution of the age of its
                         oldest input when it computed (publication -> use),
                         as a complementary CDF on log axes, so the tail

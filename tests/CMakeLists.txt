@@ -1,7 +1,7 @@
 # Shared helpers for tests and benchmarks.
 add_library(sbw_test_support STATIC test_support/deployments.cc test_support/processes.cc)
 target_include_directories(sbw_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sbw_test_support PUBLIC sbw_app)
+target_link_libraries(sbw_test_support PUBLIC sbw_builtin sbw_launch)
 target_compile_definitions(sbw_test_support PUBLIC SBW_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                    SBW_BINARY="$<TARGET_FILE:sbw>")
 
@@ -42,9 +42,9 @@ sbw_add_test(unit_tests
   ${C}/sensor/sensor_test.cc
   ${C}/controller/pid_controller_test.cc
   ${C}/controller/adrc_controller_test.cc
-  ${C}/recorder/row_boundary_guard_test.cc
-  ${C}/recorder/streamed_buffer_test.cc
-  ${C}/recorder/mcap_recovery_test.cc)
+  ${C}/recording/row_boundary_guard_test.cc
+  ${C}/recording/streamed_buffer_test.cc
+  ${C}/recording/mcap_recovery_test.cc)
 
 # The DDS transport's own pieces (the loop fiber).
 sbw_add_test(dds_unit_tests ${C}/dds/loop_fiber_test.cc)
@@ -60,12 +60,12 @@ sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_te
 # Multi-process tests over DDS (each test on its own domain id).
 sbw_add_test(distributed_tests distributed_test.cc ${C}/host/host_cpu_test.cc ${C}/host/kernel_threads_test.cc ${C}/host/host_damon_test.cc
              ${C}/host/wakeup_probe_test.cc)
-target_link_libraries(distributed_tests PRIVATE sbw_distributed)  # the planner, tested directly
+target_link_libraries(distributed_tests PRIVATE sbw_launch sbw_host)  # the planner, the host measurement, tested directly
 # DDS Security: a participant outside the run (tests/tools/dds_intruder.cc) and the tests that use it.
 add_executable(dds_intruder tools/dds_intruder.cc)
-target_link_libraries(dds_intruder PRIVATE sbw_distributed fastrtps)
+target_link_libraries(dds_intruder PRIVATE sbw_test_support sbw_dds fastrtps)
 sbw_add_test(security_tests security_test.cc)
-target_link_libraries(security_tests PRIVATE sbw_distributed)
+target_link_libraries(security_tests PRIVATE sbw_launch)
 target_compile_definitions(security_tests PRIVATE SBW_INTRUDER_BINARY="$<TARGET_FILE:dds_intruder>")
 add_dependencies(security_tests dds_intruder)
 # A Cyclone DDS participant outside the run (interop test), built from our IDL with idlc.

@@ -101,7 +101,7 @@ TEST(ConfigErrors, YamlSyntaxError) {
 TEST(ConfigErrors, UnknownRemapPortIsReportedAtLoad) {
   const Deployment d = testing::parse_text("components:\n  sensor:\n    type: sensor\n    remap: {nope: x}\n");
   try {
-    build_components(d, builtin_components(), "");
+    DeploymentGraph(d, builtin_components(), BuildOptions{"", {}, "", /*check_wiring=*/false});
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("components.sensor.remap.nope: component type 'sensor' has no port 'nope'"),
@@ -137,7 +137,7 @@ TEST(ConfigErrors, ControllerAndObserverMustAgree) {
   const Deployment d =
       testing::load_repo_deployment("paper.yaml", {{"components.controller.params.observer_gains", "[100.0, 3600.0]"}});
   try {
-    build_components(d, builtin_components(), "");
+    DeploymentGraph(d, builtin_components(), BuildOptions{"", {}, "", /*check_wiring=*/false});
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("components.controller.params: observer_gains [100, 3600] must equal the "

@@ -1,5 +1,5 @@
 // A process that dies abnormally says why before it goes: the crash report
-// (app/crash_report.h) prints the signal and a backtrace to stderr and the
+// (launch/crash_report.h) prints the signal and a backtrace to stderr and the
 // process still dies by that signal, so the launcher's "killed by signal N"
 // stays true and its log holds the reason.
 #include <gtest/gtest.h>

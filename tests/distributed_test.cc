@@ -11,10 +11,10 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "app/process_planner.h"
-#include "app/result_json.h"
-#include "app/result_merge.h"
-#include "recorder/mcap_reader.h"
+#include "launch/process_planner.h"
+#include "run/result_json.h"
+#include "launch/result_merge.h"
+#include "recording/mcap_reader.h"
 #include "test_support/deployments.h"
 #include "test_support/processes.h"
 
@@ -638,7 +638,7 @@ TEST(Distributed, AfterRunProcessesAreThoseNoOtherProcessReadsFromAndTheirProduc
   EXPECT_TRUE(after_run_processes(live, map_topics(live, builtin_components())).empty());
 }
 
-// Participant ids (app/process_planner.h participant_ids): the processes no
+// Participant ids (launch/process_planner.h participant_ids): the processes no
 // other process reads from (the recorder's) take the last ids, so that a
 // writer's sends to the readers the loop waits for go out before the
 // recorder's; the others keep the deployment's order. Every process's plan
@@ -665,7 +665,7 @@ TEST(Distributed, ProcessesNoOtherProcessReadsFromTakeTheLastParticipantIds) {
   EXPECT_EQ(hil_ids.at("logger"), static_cast<int>(hil.processes().size()) - 1);
 }
 
-// Lockstep's lookahead (app/lookahead_gates.h): a process waits for a peer's
+// Lockstep's lookahead (launch/lookahead_gates.h): a process waits for a peer's
 // progress only if that peer reads its topics and no path of topics from the
 // peer back to it holds it within `lookahead` steps. In the paper's loop every
 // process but the reference is held by its inputs (the plant's actuation is

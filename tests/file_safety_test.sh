@@ -227,7 +227,7 @@ import json, sys
 s = json.load(open(sys.argv[1]))
 assert s["outcome"] == "failed" and s["stopped_by"] == "recorder" and "signal 9" in s["message"], s
 PY
-# Its row-boundary guard (recorder/row_boundary_guard.h) cut the file; the launcher waited for the guard.
+# Its row-boundary guard (recording/row_boundary_guard.h) cut the file; the launcher waited for the guard.
 check_csv "$work/killed/recording.csv"
 check_all_json "$work/killed"
 no_process_left "$work/killed"

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "runtime/overrides.h"
+#include "deployment/overrides.h"
 #include "test_support/deployments.h"
 
 namespace sbw {

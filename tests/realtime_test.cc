@@ -91,7 +91,7 @@ int64_t longest_run(const std::vector<MissRun>& log, const std::string& componen
 }
 
 // The release of step 0 of every component in a real-time launch into
-// `out`, from its processes' miss logs (app/miss_log.h).
+// `out`, from its processes' miss logs (run/miss_log.h).
 std::map<std::string, int64_t> step0_releases(const std::string& out, const std::vector<std::string>& processes) {
   std::map<std::string, int64_t> release;
   for (const std::string& p : processes)
@@ -283,7 +283,7 @@ void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain,
   // ECU killed while it held a lock in the rig's or the logger's port stalled
   // every sender to that port for 10 s (2 of 8 CI runs of this test).
   EXPECT_EQ(testing::dds_shm_port_files(domain), std::vector<std::string>{}) << "shared-memory ports in real time";
-  // The ECU process, not the guard it forked for its log (recorder/row_boundary_guard.h): the same command line.
+  // The ECU process, not the guard it forked for its log (recording/row_boundary_guard.h): the same command line.
   const std::vector<pid_t> ecu = testing::find_processes_not_forked({"process", "ecu", "--out", dir + "/out"});
   if (ecu.size() != 1u) kill(launcher, SIGTERM);
   ASSERT_EQ(ecu.size(), 1u) << "no ECU process to kill; launch log:\n" << testing::read_file(dir + "/launch.log");
@@ -561,7 +561,7 @@ TEST(Realtime, ARequiredSchedulingSettingThatIsRefusedIsAnErrorNamingIt) {
 namespace sbw {
 namespace {
 
-// The launcher's live status line (app/live_status.h): during a real-time
+// The launcher's live status line (launch/live_status.h): during a real-time
 // launch, every process keeps processes/<name>.status current and the
 // launcher prints "[live] step k/N: deadline misses ..." (to a log: every
 // 5 s). The last status of each process is its final result's. Each
@@ -835,7 +835,7 @@ TEST(Realtime, AProcessFarBehindItsProducerStillGetsTheSamplesOfTheStepsItMissed
   remove_unless_failed(dir);
 }
 
-// The step of `process`'s status file (app/live_status.h), -1 before it is written.
+// The step of `process`'s status file (launch/live_status.h), -1 before it is written.
 int64_t status_step(const std::string& out, const std::string& process) {
   std::ifstream in(out + "/processes/" + process + ".status");
   const auto j = nlohmann::json::parse(in, nullptr, false);

@@ -11,7 +11,7 @@
 #include <set>
 #include <type_traits>
 
-#include "app/exit_codes.h"
+#include "run/exit_codes.h"
 #include "runtime/local_transport.h"
 #include "test_support/component_harness.h"
 #include "test_support/deployments.h"
@@ -61,7 +61,8 @@ TEST(Reset, ARunAfterResetGivesTheBitsOfAFreshProcess) {
     const Deployment d = testing::load_repo_deployment(c.deployment, c.overrides);
     std::filesystem::create_directories(dir + "/again");
     LocalTransport transport;
-    RunGraph graph(d, builtin_components(), transport, dir + "/again");
+    DeploymentGraph built(d, builtin_components(), BuildOptions{dir + "/again", {}, ""});
+    RunGraph graph(built, transport);
     Executor& executor = graph.executor();
     const RunOutcome first = executor.run(d.steps);
     const std::string first_csv = testing::read_file(dir + "/again/recording.csv");

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/security_init.h"
+#include "launch/security_init.h"
 #include "test_support/deployments.h"
 #include "test_support/processes.h"
 

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "runtime/config_file.h"
-#include "runtime/deployment.h"
+#include "deployment/deployment.h"
 #include "runtime/hashing.h"
 
 namespace sbw::campaign {

@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/overrides.h"
+#include "deployment/overrides.h"
 #include "runtime/registry.h"
 
 namespace sbw::campaign {

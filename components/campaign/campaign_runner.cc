@@ -16,7 +16,7 @@
 #include "campaign/run_store.h"
 #include "campaign/single_run.h"
 #include "campaign/worker_pool.h"
-#include "runtime/deployment.h"
+#include "deployment/deployment.h"
 
 namespace sbw::campaign {
 namespace {

@@ -12,8 +12,8 @@
 #include <thread>
 #include <vector>
 
-#include "app/result_json.h"
-#include "app/run.h"
+#include "run/result_json.h"
+#include "run/run.h"
 
 namespace sbw::campaign {
 namespace {

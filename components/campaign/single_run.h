@@ -9,7 +9,7 @@
 #include "campaign/campaign_file.h"
 #include "campaign/expansion.h"
 #include "campaign/run_record.h"
-#include "runtime/deployment.h"
+#include "deployment/deployment.h"
 #include "runtime/registry.h"
 
 namespace sbw::campaign {

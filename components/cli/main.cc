@@ -9,7 +9,7 @@
 //   sbw security init DEPLOYMENT [--set ...] [--force] [--days N]
 //   sbw components
 //
-// Exit codes (app/exit_codes.h): 0 completed inside the funnel, 1 unexpected
+// Exit codes (run/exit_codes.h): 0 completed inside the funnel, 1 unexpected
 // error, 2 configuration error, 3 run diverged, 4 run failed, 5 completed but
 // the tracking error left the funnel (results written for 3, 4 and 5).
 
@@ -25,19 +25,20 @@
 #include <climits>
 #include <filesystem>
 
-#include "app/component_process.h"
-#include "app/crash_report.h"
+#include "builtin/builtin.h"
+#include "launch/component_process.h"
+#include "launch/crash_report.h"
 #include "campaign/campaign_file.h"
 #include "campaign/campaign_runner.h"
-#include "app/exit_codes.h"
-#include "app/launcher.h"
-#include "app/replay.h"
+#include "run/exit_codes.h"
+#include "launch/launcher.h"
+#include "launch/replay.h"
 #include "recorder/live_server.h"
-#include "recorder/mcap_recovery.h"
-#include "app/run.h"
-#include "app/security_init.h"
+#include "recording/mcap_recovery.h"
+#include "run/run.h"
+#include "launch/security_init.h"
 #include "runtime/atomic_file.h"
-#include "runtime/deployment.h"
+#include "deployment/deployment.h"
 #include "runtime/registry.h"
 
 namespace {

@@ -1,5 +1,6 @@
 // The linear ADRC baseline: its ESO estimates a constant disturbance, and the
 // closed loop on the paper scenario (figures in docs/reproduction/README.md).
+#include "builtin/builtin.h"
 #include "controller/adrc_controller.h"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,6 @@
 // The baseline PID: its terms by hand, anti-windup, and the closed loop on
 // the paper scenario (figures quoted in docs/reproduction/README.md).
+#include "builtin/builtin.h"
 #include "controller/pid_controller.h"
 
 #include <gtest/gtest.h>

@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "runtime/command.h"
-#include "runtime/security_files.h"
+#include "dds/security_files.h"
 
 namespace sbw {
 namespace {

@@ -2,13 +2,13 @@
 // DDS Security for a participant of a run (docs/security.md): the builtin
 // PKI-DH authentication, Access-Permissions access control and AES-GCM-GMAC
 // cryptography plugins of Fast DDS, configured from `dds.security` and the
-// files `sbw security init` made (runtime/security_files.h).
+// files `sbw security init` made (dds/security_files.h).
 
 #include <string>
 
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
-#include "runtime/deployment.h"
+#include "deployment/deployment.h"
 
 namespace sbw {
 

@@ -578,7 +578,7 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
 // only comes after this process's next sample. More often costs every peer
 // a wake-up per report (measured, 7 processes: every lookahead/4 steps 1,800
 // steps/s on Cyclone DDS, 800 on Fast DDS; every lookahead/2 2,600 and 1,340).
-// Only a process that some peer waits for reports (app/lookahead_gates.h),
+// Only a process that some peer waits for reports (launch/lookahead_gates.h),
 // and only in lockstep: a paced process waits for no one, and its peers learn
 // of its end or failure from its last report (finish) or its lost participant.
 void DdsTransport::after_step(int64_t step) {
@@ -649,7 +649,7 @@ TransportStats DdsTransport::stats() const {
 }
 
 void remove_shared_memory_ports(int64_t domain_id) {
-  // Fast DDS names a shared-memory port after its port number (runtime/rtps_ports.h).
+  // Fast DDS names a shared-memory port after its port number (dds/rtps_ports.h).
   const int64_t first = rtps_first_port(domain_id), last = first + kRtpsPortsPerDomain;
   std::error_code ec;
   if (!std::filesystem::exists("/dev/shm", ec)) return;
@@ -750,29 +750,17 @@ SteadyClock::time_point DdsTransport::agree_start_time(double delay_s) {
   }
 }
 
-TransportType dds_transport_type() {
-  TransportType t;
-  t.name = "dds";
-  t.summary = "DDS (Fast DDS, or Cyclone DDS: dds.implementation): one process per component (or process group), on "
-              "one host or several";
-  t.connects_processes = true;
-  t.create = [](const Deployment& d, const ProcessPlan& plan) -> std::unique_ptr<Transport> {
-    return std::make_unique<DdsTransport>(d.dds, plan);
-  };
-  t.cleanup = [](const Deployment& d, bool whole_run) {
-    // Only Fast DDS leaves shared memory behind (Cyclone DDS runs over UDP
-    // here); a run without it need not start the `fastdds` tool (a Python
-    // script, a third of a second).
-    const std::vector<std::string> processes = d.processes();
-    if (std::none_of(processes.begin(), processes.end(),
-                     [&d](const std::string& p) { return d.dds.implementation_of(p) == "fastdds"; }))
-      return;
-    // Shared-memory segments of killed processes stay behind otherwise
-    // (`fastdds shm clean` removes only segments no living process holds).
-    if (std::system("fastdds shm clean > /dev/null 2>&1") != 0) spdlog::warn("'fastdds shm clean' failed");
-    if (whole_run) remove_shared_memory_ports(d.dds.domain_id);  // nothing of the run is in use any more
-  };
-  return t;
+void clean_up_after_run(const DdsSettings& s, const std::vector<std::string>& processes, bool whole_run) {
+  // Only Fast DDS leaves shared memory behind (Cyclone DDS runs over UDP
+  // here); a run without it need not start the `fastdds` tool (a Python
+  // script, a third of a second).
+  if (std::none_of(processes.begin(), processes.end(),
+                   [&s](const std::string& p) { return s.implementation_of(p) == "fastdds"; }))
+    return;
+  // Shared-memory segments of killed processes stay behind otherwise
+  // (`fastdds shm clean` removes only segments no living process holds).
+  if (std::system("fastdds shm clean > /dev/null 2>&1") != 0) spdlog::warn("'fastdds shm clean' failed");
+  if (whole_run) remove_shared_memory_ports(s.domain_id);  // nothing of the run is in use any more
 }
 
 }  // namespace sbw

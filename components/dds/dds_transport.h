@@ -19,10 +19,9 @@
 #include <memory>
 #include <string>
 
-#include "runtime/deployment.h"
+#include "dds/dds_settings.h"
 #include "runtime/process_plan.h"
 #include "runtime/transport.h"
-#include "runtime/transport_registry.h"
 
 namespace sbw {
 
@@ -60,8 +59,11 @@ class DdsTransport final : public Transport {
   std::unique_ptr<Impl> impl_;
 };
 
-// The registration of this transport (components/app/builtin_transports.cc).
-TransportType dds_transport_type();
+// After every process of a run on this host has ended (the transport's
+// cleanup, components/builtin/builtin_transports.cc): removes what Fast DDS
+// processes leave in shared memory - `fastdds shm clean`, and with
+// `whole_run` the domain's port files too.
+void clean_up_after_run(const DdsSettings& s, const std::vector<std::string>& processes, bool whole_run);
 
 // Removes the shared-memory port files of a DDS domain. Only safe when no
 // process uses the domain any more: the launcher calls it (through the

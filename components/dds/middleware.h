@@ -12,9 +12,9 @@
 #include <memory>
 #include <string>
 
-#include "runtime/deployment.h"
+#include "deployment/deployment.h"
 #include "runtime/process_plan.h"
-#include "runtime/rtps_ports.h"
+#include "dds/rtps_ports.h"
 #include "runtime/topic_type.h"
 
 namespace sbw {

@@ -1,5 +1,6 @@
 // Schedules of faults in integer steps, and the fault injector's torque
 // (eq. 6-7) under each actuator fault kind, to the step.
+#include "builtin/builtin.h"
 #include "fault_injector/fault_injector.h"
 
 #include <gtest/gtest.h>
@@ -100,10 +101,9 @@ struct Injector {
                              "\ncomponents:\n  fi: {type: fault_injector}\n" +
                              "faults:\n" + faults_yaml;
     d = testing::parse_text(yaml);
-    std::shared_ptr<const FaultSet> faults;
     // The fault injector alone, with the deployment's faults.
-    std::vector<ScheduledComponent> built = build_components(d, builtin_components(), "", "", &faults);
-    for (auto& sc : built)
+    DeploymentGraph graph(d, builtin_components(), BuildOptions{"", {}, "", /*check_wiring=*/false});
+    for (auto& sc : graph.take_components())
       if (sc.component->name() == "fi") h = std::make_unique<testing::ComponentHarness>(std::move(sc.component));
   }
   const msg::Actuation& step(int64_t k, double u_m) {
@@ -157,11 +157,11 @@ TEST(FaultInjector, TotalLossSaturationDriftAndOscillatingBias) {
 
 TEST(FaultInjector, AFaultWithoutAFaultInjectorForItsTopicIsAnError) {
   try {
-    build_components(testing::parse_text(
-                         "components:\n  r: {type: reference}\n"
-                         "faults:\n  f:\n    kind: actuator.stuck\n    target: reference\n    schedule: {once: {start: 0}}\n",
-                         "t.yaml"),
-                     builtin_components(), "");
+    DeploymentGraph(testing::parse_text(
+                        "components:\n  r: {type: reference}\n"
+                        "faults:\n  f:\n    kind: actuator.stuck\n    target: reference\n    schedule: {once: {start: 0}}\n",
+                        "t.yaml"),
+                    builtin_components());
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_STREQ(e.what(), "t.yaml:6: faults.f.target: no fault_injector produces topic 'reference': an actuator fault "

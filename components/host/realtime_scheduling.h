@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "runtime/deployment.h"
+#include "deployment/deployment.h"
 
 namespace sbw {
 

@@ -12,7 +12,7 @@
 // run on every CPU is held up by a stall of any of them: the periods in
 // which some CPU's thread woke late are the loop's floor, and each late
 // wake-up is kept (time, CPU, how late) so that scripts/attribute_misses.py
-// can match the loop's misses (app/miss_log.h) to them. It costs a wake-up
+// can match the loop's misses (run/miss_log.h) to them. It costs a wake-up
 // a millisecond per CPU on the host, which is why it is asked for.
 
 #include <atomic>

@@ -22,7 +22,7 @@ RunMetricsComponent::RunMetricsComponent(std::string name, const Params& params,
   };
   save_trajectory_ = file("save_trajectory");
   const std::string golden = file("golden");
-  if (!golden.empty() && ctx.topics_known) {
+  if (!golden.empty()) {
     std::ifstream in(golden, std::ios::binary);
     if (!in) throw std::runtime_error(fmt::format("cannot read the golden trajectory '{}': {}", golden, std::strerror(errno)));
     double v;

@@ -1,5 +1,6 @@
 // The fuzzy observer (eq. 20): its right-hand side as printed, and what the
 // 2-state variant estimates in the paper scenario (docs/deviations.md).
+#include "builtin/builtin.h"
 #include "observer/fuzzy_observer.h"
 
 #include <gtest/gtest.h>

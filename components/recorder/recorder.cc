@@ -28,8 +28,6 @@ void RecorderComponent::Params::validate(const ConfigLocation& where) const {
 
 RecorderComponent::RecorderComponent(std::string name, const Params& params, const BuildContext& ctx)
     : Component(std::move(name)), params_(params), period_ns_(ctx.period_ns) {
-  // While the deployment's topics are being collected, a recorder reads nothing.
-  if (!ctx.topics_known) return;
   if (!ctx.out_dir.empty())
     path_ = ctx.out_dir + "/" + (params.file.empty() ? "recording." + params.format : params.file);
   std::vector<PublishedTopic> chosen;
@@ -93,8 +91,8 @@ RecorderComponent::RecorderComponent(std::string name, const Params& params, con
     }
   }
   row_.resize(columns_.size());
+  if (auto it = ctx.files.find("live"); it != ctx.files.end()) live_endpoint_ = it->second;
   reset();
-  if (auto it = ctx.files.find("live"); it != ctx.files.end()) open_live(it->second);
 }
 
 RecorderComponent::~RecorderComponent() { finish(); }
@@ -104,14 +102,17 @@ void RecorderComponent::reset() {
   rows_ = 0;
   finished_ = false;
   write_error_.clear();
+}
+
+void RecorderComponent::start() {
   if (path_.empty()) return;
-  writer_.reset();  // closes an earlier file first
+  writer_.reset();  // closes an earlier run's file first
   mcap_.reset();
-  if (params_.format == "mcap") {
+  if (params_.format == "mcap")
     open_mcap();
-    return;
-  }
-  writer_ = std::make_unique<CsvWriter>(path_, fmt::format("{}", fmt::join(columns_, ",")), columns_.size());
+  else
+    writer_ = std::make_unique<CsvWriter>(path_, fmt::format("{}", fmt::join(columns_, ",")), columns_.size());
+  if (!live_endpoint_.empty() && !live_) open_live(live_endpoint_);
 }
 
 std::vector<RecordedChannel> RecorderComponent::channels() const {

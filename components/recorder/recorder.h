@@ -17,7 +17,7 @@
 // and writing happen on a background thread (CsvWriter). Without an output
 // directory (benchmarks) the recorder is idle: not stepped, nothing read.
 //
-// format: mcap (recorder/mcap_writer.h) writes each recorded topic as an MCAP
+// format: mcap (recording/mcap_writer.h) writes each recorded topic as an MCAP
 // channel of that name, schema encoding omgidl (the IDL that defines the type,
 // runtime/idl_sources.h), message encoding cdr: the sample's bytes as they
 // travel on DDS (runtime/cdr_encoding.h), log and publish time = t_k in ns,
@@ -41,10 +41,10 @@
 #include <string>
 #include <vector>
 
-#include "recorder/csv_writer.h"
+#include "recording/csv_writer.h"
 #include "recorder/live_server.h"
-#include "recorder/mcap_writer.h"
-#include "recorder/recorded_channels.h"
+#include "recording/mcap_writer.h"
+#include "recording/recorded_channels.h"
 #include "runtime/cdr_encoding.h"
 #include "runtime/component.h"
 #include "runtime/delivery_chain.h"
@@ -56,6 +56,8 @@ namespace sbw {
 
 class RecorderComponent final : public Component {
  public:
+  // Its inputs are the topics the others publish: built after them.
+  static constexpr bool kReadsEveryTopic = true;
   struct Params {
     std::vector<std::string> topics;  // empty: all
     std::string file;                 // relative to the run's output directory; "": recording.<format>
@@ -78,6 +80,7 @@ class RecorderComponent final : public Component {
   ~RecorderComponent() override;
   StepStatus step(const StepContext& ctx) override;
   void reset() override;
+  void start() override;  // opens the recording (and the live view)
   StepStatus finish() override;
   void write_results(RunResults& results) const override;
 
@@ -111,6 +114,7 @@ class RecorderComponent final : public Component {
   bool live_due();
   std::unique_ptr<McapWriter> mcap_;
   std::vector<uint16_t> mcap_channels_;  // by recorded_channels() index
+  std::string live_endpoint_;  // "[ADDRESS:]PORT" of the live view, "" for none
   std::unique_ptr<LiveServer> live_;
   std::chrono::steady_clock::duration live_interval_ = std::chrono::milliseconds(20);
   std::chrono::steady_clock::time_point last_live_{};

@@ -236,6 +236,11 @@ class Component {
   // Back to the state before step 0, with the same parameters: a built graph
   // then runs again from k = 0 and gives the same bits as a fresh one.
   virtual void reset() = 0;
+  // Before step 0 of every run (after reset() for a run again): open what it
+  // writes - files, a server. Construction writes nothing: a deployment's
+  // components are all built, and so checked, before its output directory
+  // is touched. A failure (std::exception) fails the run before step 0.
+  virtual void start() {}
   // Once after the last step (also after a failed run): flush files. A
   // failure (a file that could not be written) fails the run.
   virtual StepStatus finish() { return StepStatus::ok(); }

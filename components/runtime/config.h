@@ -27,7 +27,7 @@ class ConfigError : public std::runtime_error {
 
 // Nodes of a deployment tree that came from a command-line override
 // (`--set path=value`), with the text of that override: errors in them name
-// the override instead of a line of the file (runtime/overrides.h).
+// the override instead of a line of the file (deployment/overrides.h).
 struct OverrideOrigins {
   std::vector<std::pair<YAML::Node, std::string>> nodes;  // node, "--set path=value"
   // The override `node` came from, or "" if it is from the file.

@@ -62,7 +62,20 @@ RunOutcome Executor::run_steps(int64_t steps, const std::vector<GraphNode*>& ord
   return outcome;
 }
 
+RunOutcome Executor::start_components() {
+  for (GraphNode& node : nodes_) {
+    try {
+      node.component().start();
+    } catch (const std::exception& e) {
+      for (GraphNode& n : nodes_) n.component().finish();
+      return RunOutcome::failure(FailureKind::kStartup, -1, node.component().name(), e.what());
+    }
+  }
+  return {};
+}
+
 RunOutcome Executor::run(int64_t steps, const std::atomic<bool>* stop) {
+  if (RunOutcome started = start_components(); !started.completed()) return started;
   LockstepMode mode;
   std::vector<GraphNode*> order;
   for (GraphNode& node : nodes_) order.push_back(&node);
@@ -113,6 +126,7 @@ bool read_elsewhere(const GraphNode& node, const RealtimeOptions& options) {
 
 RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
                                   std::map<std::string, ComponentTiming>& timing, const std::atomic<bool>* stop) {
+  if (RunOutcome started = start_components(); !started.completed()) return started;
   for (GraphNode& node : nodes_) {
     for (OutputPortBase* out : node.component().outputs()) out->set_keep_previous(true);
     ComponentTiming& t = timing[node.component().name()];

@@ -68,6 +68,8 @@ class Executor {
   std::map<std::string, int64_t> fault_events() const;
 
  private:
+  // Every component's start(); a failure names the component (and finishes those started).
+  RunOutcome start_components();
   template <class Mode, class Release>
   RunOutcome run_steps(int64_t steps, const std::vector<GraphNode*>& order, Mode& mode, const Release& release,
                        const std::atomic<bool>* stop);

@@ -19,8 +19,50 @@ const char* fault_category_name(FaultCategory c) {
   return "environment";
 }
 
-FaultSet::FaultSet(const Deployment& d, const ComponentRegistry& registry, const std::vector<PublishedTopic>& topics)
-    : period_s_(static_cast<double>(d.period_ns) * 1e-9) {
+FaultSet::FaultSet(const std::vector<FaultSpec>& faults, const FaultRun& run, const ComponentRegistry& registry)
+    : specs_(faults), period_s_(static_cast<double>(run.period_ns) * 1e-9) {
+  auto is_component = [&run](const std::string& name) {
+    return std::find(run.components.begin(), run.components.end(), name) != run.components.end();
+  };
+  for (const FaultSpec& spec : specs_) {
+    const ConfigLocation& target_at = spec.target_at;
+    const FaultKindType* kind = registry.find_fault_kind(spec.kind);  // checked when parsed
+    const uint64_t seed = static_cast<uint64_t>(run.seed);
+    FaultInstance f{&spec, kind,
+                    FaultSchedule(spec.schedule, run.period_ns, run.steps, mix64(seed ^ fnv1a64("fault:" + spec.name)),
+                                  spec.schedule_at),
+                    mix64(seed ^ fnv1a64("fault-effect:" + spec.name)), "", ""};
+    switch (kind->category) {
+      case FaultCategory::kActuator:
+      case FaultCategory::kCommunication: f.topic = spec.target; break;
+      case FaultCategory::kSensor: {
+        const std::size_t dot = spec.target.find('.');
+        if (dot == std::string::npos)
+          throw_config_error(target_at, fmt::format("a sensor fault targets a field: TOPIC.FIELD, got '{}'", spec.target));
+        f.topic = spec.target.substr(0, dot);
+        f.field = spec.target.substr(dot + 1);
+        break;
+      }
+      case FaultCategory::kTiming:
+      case FaultCategory::kEnvironment: {
+        if (!is_component(spec.target))
+          throw_config_error(target_at, fmt::format("no component '{}' (components: {})", spec.target,
+                                                    fmt::join(run.components, ", ")));
+        if (kind->category == FaultCategory::kTiming && !run.realtime)
+          throw_config_error(spec.kind_at,
+                             "timing faults act in mode: realtime only (lockstep never reads a clock)");
+        break;
+      }
+    }
+    for (std::size_t i = 0; i < spec.consumers.size(); ++i)
+      if (!is_component(spec.consumers[i]))
+        throw_config_error(spec.consumers_at.item(i, YAML::Node()),
+                           fmt::format("no component '{}'", spec.consumers[i]));
+    faults_.push_back(std::move(f));
+  }
+}
+
+void FaultSet::check_targets(const std::vector<PublishedTopic>& topics) const {
   auto published = [&topics](const std::string& topic) -> const PublishedTopic* {
     for (const PublishedTopic& p : topics)
       if (p.topic == topic) return &p;
@@ -31,53 +73,15 @@ FaultSet::FaultSet(const Deployment& d, const ComponentRegistry& registry, const
     for (const PublishedTopic& p : topics) names.push_back(p.topic);
     return fmt::format("{}", fmt::join(names, ", "));
   };
-  for (const FaultSpec& spec : d.faults) {
-    const ConfigLocation& target_at = spec.target_at;
-    const FaultKindType* kind = registry.find_fault_kind(spec.kind);  // checked when parsed
-    FaultInstance f{&spec, kind,
-                    FaultSchedule(spec.schedule, d.period_ns, d.steps, mix64(static_cast<uint64_t>(d.seed) ^ fnv1a64("fault:" + spec.name)),
-                                  spec.schedule_at),
-                    mix64(static_cast<uint64_t>(d.seed) ^ fnv1a64("fault-effect:" + spec.name)), "", ""};
-    switch (kind->category) {
-      case FaultCategory::kActuator:
-      case FaultCategory::kCommunication: {
-        f.topic = spec.target;
-        if (published(f.topic) == nullptr)
-          throw_config_error(target_at, fmt::format("no component publishes topic '{}' (published: {})", f.topic, topic_names()));
-        break;
-      }
-      case FaultCategory::kSensor: {
-        const std::size_t dot = spec.target.find('.');
-        if (dot == std::string::npos)
-          throw_config_error(target_at, fmt::format("a sensor fault targets a field: TOPIC.FIELD, got '{}'", spec.target));
-        f.topic = spec.target.substr(0, dot);
-        f.field = spec.target.substr(dot + 1);
-        const PublishedTopic* p = published(f.topic);
-        if (p == nullptr)
-          throw_config_error(target_at, fmt::format("no component publishes topic '{}' (published: {})", f.topic, topic_names()));
-        if (p->type->field_index(f.field) < 0)
-          throw_config_error(target_at, fmt::format("topic '{}' ({}) has no field '{}' (fields: {})", f.topic,
-                                                    p->type->name(), f.field, fmt::join(p->type->fields(), ", ")));
-        break;
-      }
-      case FaultCategory::kTiming:
-      case FaultCategory::kEnvironment: {
-        if (d.find(spec.target) == nullptr) {
-          std::vector<std::string> names;
-          for (const ComponentSpec& c : d.components) names.push_back(c.name);
-          throw_config_error(target_at, fmt::format("no component '{}' (components: {})", spec.target, fmt::join(names, ", ")));
-        }
-        if (kind->category == FaultCategory::kTiming && d.mode != "realtime")
-          throw_config_error(spec.kind_at,
-                             "timing faults act in mode: realtime only (lockstep never reads a clock)");
-        break;
-      }
-    }
-    for (std::size_t i = 0; i < spec.consumers.size(); ++i)
-      if (d.find(spec.consumers[i]) == nullptr)
-        throw_config_error(spec.consumers_at.item(i, YAML::Node()),
-                           fmt::format("no component '{}'", spec.consumers[i]));
-    faults_.push_back(std::move(f));
+  for (const FaultInstance& f : faults_) {
+    if (f.topic.empty()) continue;  // a component's (timing, environment)
+    const PublishedTopic* p = published(f.topic);
+    if (p == nullptr)
+      throw_config_error(f.spec->target_at,
+                         fmt::format("no component publishes topic '{}' (published: {})", f.topic, topic_names()));
+    if (!f.field.empty() && p->type->field_index(f.field) < 0)
+      throw_config_error(f.spec->target_at, fmt::format("topic '{}' ({}) has no field '{}' (fields: {})", f.topic,
+                                                        p->type->name(), f.field, fmt::join(p->type->fields(), ", ")));
   }
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // The faults of one run, resolved: each `faults:` entry with its kind, its
 // schedule in steps and its own seed. Built once per process from the
-// deployment, identical in every process of a distributed run.
+// deployment (run/deployment_graph.h), identical in every process of a
+// distributed run.
 
 #include <cstdint>
 #include <map>
@@ -10,7 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "runtime/deployment.h"
 #include "runtime/faults.h"
 #include "runtime/registry.h"
 
@@ -27,11 +27,25 @@ struct FaultInstance {
   FaultCategory category() const { return kind->category; }
 };
 
+// What a fault set needs to know of the run it is for.
+struct FaultRun {
+  int64_t period_ns = 0;
+  int64_t steps = 0;
+  int64_t seed = 0;
+  bool realtime = false;
+  std::vector<std::string> components;  // the run's component names
+};
+
 class FaultSet {
  public:
-  // Resolves every entry; checks the targets against `topics` (the topics the
-  // deployment publishes) and the components. Throws ConfigError at the entry.
-  FaultSet(const Deployment& d, const ComponentRegistry& registry, const std::vector<PublishedTopic>& topics);
+  // Resolves every entry (kind, schedule, seeds) and checks the targets that
+  // name components. Throws ConfigError at the entry.
+  FaultSet(const std::vector<FaultSpec>& faults, const FaultRun& run, const ComponentRegistry& registry);
+  FaultSet(const FaultSet&) = delete;  // its instances point into its own entries
+  FaultSet& operator=(const FaultSet&) = delete;
+  // Checks the targets that name topics against those the run's components
+  // publish (known once they are built). Throws ConfigError at the entry.
+  void check_targets(const std::vector<PublishedTopic>& topics) const;
 
   const std::vector<FaultInstance>& faults() const { return faults_; }
   double period() const { return period_s_; }
@@ -54,6 +68,7 @@ class FaultSet {
 
  private:
   std::vector<FaultInstance> faults_;
+  std::vector<FaultSpec> specs_;  // the entries the instances point to
   double period_s_ = 0;
   mutable std::map<std::string, std::shared_ptr<DeliveryMemo>> memos_;  // by fault
   mutable std::set<std::string> claimed_;

@@ -45,10 +45,14 @@ std::vector<std::size_t> find_cycle(const std::vector<std::vector<std::size_t>>&
   return cycle;
 }
 
-}  // namespace
+// The producers by topic, each input's producer, and the execution order;
+// throws ConfigError as documented for wire_graph().
+struct WiredGraph {
+  std::vector<std::vector<WiredInput>> inputs;  // per component
+  std::vector<std::size_t> order;               // indices into the components
+};
 
-std::vector<GraphNode> wire_graph(std::vector<ScheduledComponent> components, Transport& transport,
-                                  const RunIdentity& identity, const std::map<std::string, RemoteProducer>& remote) {
+WiredGraph wire(const std::vector<ScheduledComponent>& components, const std::map<std::string, RemoteProducer>& remote) {
   const std::size_t n = components.size();
   std::map<std::string, Producer> producers;
   for (std::size_t i = 0; i < n; ++i) {
@@ -65,9 +69,11 @@ std::vector<GraphNode> wire_graph(std::vector<ScheduledComponent> components, Tr
   }
 
   // Same-step dependency graph and the producer rate of each input.
+  WiredGraph w;
   std::vector<std::vector<std::size_t>> consumers(n);
   std::vector<int> pending(n, 0);
-  std::vector<std::vector<WiredInput>> inputs(n);
+  std::vector<std::vector<WiredInput>>& inputs = w.inputs;
+  inputs.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     Component& c = *components[i].component;
     for (InputPortBase* in : c.inputs()) {
@@ -97,7 +103,7 @@ std::vector<GraphNode> wire_graph(std::vector<ScheduledComponent> components, Tr
   }
 
   // Kahn's algorithm, stable: among ready components, declaration order.
-  std::vector<std::size_t> order;
+  std::vector<std::size_t>& order = w.order;
   std::vector<bool> remaining(n, true);
   while (order.size() < n) {
     bool progressed = false;
@@ -117,6 +123,23 @@ std::vector<GraphNode> wire_graph(std::vector<ScheduledComponent> components, Tr
     }
   }
 
+  return w;
+}
+
+}  // namespace
+
+std::vector<std::string> execution_order(const std::vector<ScheduledComponent>& components,
+                                         const std::map<std::string, RemoteProducer>& remote) {
+  std::vector<std::string> names;
+  for (std::size_t i : wire(components, remote).order) names.push_back(components[i].component->name());
+  return names;
+}
+
+std::vector<GraphNode> wire_graph(std::vector<ScheduledComponent> components, Transport& transport,
+                                  const RunIdentity& identity, const std::map<std::string, RemoteProducer>& remote) {
+  WiredGraph w = wire(components, remote);
+  std::vector<std::vector<WiredInput>>& inputs = w.inputs;
+  const std::vector<std::size_t>& order = w.order;
   std::vector<GraphNode> nodes;
   for (std::size_t i : order) {
     Component& c = *components[i].component;

@@ -61,7 +61,12 @@ struct GraphNode {
 // Throws ConfigError on a missing or duplicate producer, a type mismatch, or
 // a same-step cycle (with the names on it). Topics in `remote` are produced
 // in another process and read through the transport. Seals every component.
+// execution_order() checks the same and only orders: the components stay
+// unbound, to be wired later (one build of a deployment's components serves
+// both its check and its run: run/deployment_graph.h).
 std::vector<GraphNode> wire_graph(std::vector<ScheduledComponent> components, Transport& transport,
                                   const RunIdentity& identity, const std::map<std::string, RemoteProducer>& remote);
+std::vector<std::string> execution_order(const std::vector<ScheduledComponent>& components,
+                                         const std::map<std::string, RemoteProducer>& remote = {});
 
 }  // namespace sbw

@@ -16,7 +16,7 @@ namespace sbw {
 struct ProcessPeer {
   std::string process;
   std::string address;  // IPv4 of its host
-  int index = 0;        // its DDS participant id (app/process_planner.h participant_ids)
+  int index = 0;        // its DDS participant id (launch/process_planner.h participant_ids)
 };
 
 // Where one topic of this process comes from and goes to.
@@ -31,12 +31,12 @@ struct TopicRoute {
 
 struct ProcessPlan {
   std::string self;     // this process's name
-  int index = 0;        // its DDS participant id (app/process_planner.h participant_ids)
+  int index = 0;        // its DDS participant id (launch/process_planner.h participant_ids)
   std::string address;  // this host's address
   std::vector<ProcessPeer> peers;  // every other process of the run
   // Lockstep: the peers this process must not run `lookahead` steps ahead of
   // (those its inputs do not hold back already), and whether any peer waits
-  // for this one's running progress reports (app/lookahead_gates.h).
+  // for this one's running progress reports (launch/lookahead_gates.h).
   std::vector<std::string> lookahead_peers;
   bool reports_progress = true;  // on steps_topic(self)
   std::vector<TopicRoute> routes;

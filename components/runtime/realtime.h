@@ -73,7 +73,7 @@ struct RealtimeOptions {
   std::set<std::string> topics_read_elsewhere;
   // How much later than start + k T every release of the run is, after its
   // pauses (realtime.pause_after_us): shared by the run's processes on this
-  // host (app/pause_clock.h). nullptr: no component pauses.
+  // host (launch/pause_clock.h). nullptr: no component pauses.
   std::atomic<int64_t>* pause_shift_ns = nullptr;
 };
 
@@ -94,7 +94,7 @@ struct ComponentTiming {
   int64_t delayed_inputs_waited = 0;
   std::string first_stale;          // which input went stale first, from whom, at which step
   // Which steps: the deadline misses and the overruns above, in step order,
-  // for the miss log (app/miss_log.h) that matches them to the machine's
+  // for the miss log (run/miss_log.h) that matches them to the machine's
   // late wake-ups. A step index is a time: step k was released at start + k T.
   std::vector<int64_t> missed_steps, overrun_steps;
   // Pauses this component made (realtime.pause_after_us), and how long.

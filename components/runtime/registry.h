@@ -1,8 +1,8 @@
 #pragma once
 // Component types by name: how to read their parameters from a deployment
 // file, how to write them back resolved, and how to build one. Adding a
-// component type is one class with a Params struct and one register call in
-// components/builtin_components.cc.
+// component type is one class with a Params struct and one register call
+// (components/builtin/builtin_components.cc for the built-in ones).
 
 #include <functional>
 #include <map>
@@ -51,11 +51,10 @@ struct BuildContext {
   // nor of its identity): "golden" (a golden trajectory to compare with),
   // "save_trajectory" (where to write this run's). run_metrics reads them.
   std::map<std::string, std::string> files;
-  // Every topic the deployment's components publish, in declaration order
-  // (for components that read "all topics", the recorder). Not known yet
-  // (topics_known false) while the deployment's outputs are being collected.
+  // Every topic the other components publish, in declaration order: for a
+  // component type that reads every topic (ComponentType::reads_every_topic,
+  // the recorder), which is built after them; empty for the others.
   std::vector<PublishedTopic> topics;
-  bool topics_known = false;
   ConfigLocation where;     // the component's params, for errors found at build time
   // The deployment's faults: a fault injector applies the actuator faults on
   // its output, the plant the environment faults on it (runtime/fault_set.h).
@@ -68,6 +67,13 @@ struct BuildContext {
     return it == remap.end() ? port : it->second;
   }
 };
+
+// A component class that declares `static constexpr bool kReadsEveryTopic = true`
+// reads the topics the others publish (ComponentType::reads_every_topic).
+template <class C, class = void>
+struct reads_every_topic : std::false_type {};
+template <class C>
+struct reads_every_topic<C, std::void_t<decltype(C::kReadsEveryTopic)>> : std::bool_constant<C::kReadsEveryTopic> {};
 
 template <class P, class = void>
 struct has_validate : std::false_type {};
@@ -83,6 +89,9 @@ struct ComponentType {
   std::string type;
   std::string summary;
   ComponentRole role = ComponentRole::kLoop;
+  // Its inputs are the topics the other components publish (the recorder's
+  // "all topics"): it is built after them, with BuildContext::topics.
+  bool reads_every_topic = false;
   std::function<std::shared_ptr<ParamsBase>(ParamReader&)> parse;
   std::function<std::unique_ptr<Component>(const std::string& name, const ParamsBase&, const BuildContext&)> create;
 };
@@ -164,7 +173,7 @@ class ComponentRegistry {
   void add(const std::string& type, const std::string& summary, ComponentRole role = ComponentRole::kLoop) {
     using P = typename C::Params;
     add(ComponentType{
-        type, summary, role,
+        type, summary, role, reads_every_topic<C>::value,
         [](ParamReader& reader) -> std::shared_ptr<ParamsBase> {
           auto params = std::make_shared<TypedParams<P>>();
           params->value.visit(reader);
@@ -182,8 +191,5 @@ class ComponentRegistry {
   std::map<std::string, FaultKindType> fault_kinds_;
   std::vector<DeploymentCheck> checks_;
 };
-
-// The registry with every built-in component type (components/builtin_components.cc).
-const ComponentRegistry& builtin_components();
 
 }  // namespace sbw

@@ -2,7 +2,7 @@
 // What components contribute to a run's results (summary.json), beyond the
 // outcome: the figures of merit of the run (from run_metrics) and what was
 // recorded (from the recorder). Components fill it in write_results(); the
-// application serialises it once (app/result_json.h), in one process and
+// application serialises it once (run/result_json.h), in one process and
 // across the processes of a distributed run, without knowing who wrote it.
 
 #include <cstdint>

@@ -13,7 +13,7 @@ namespace sbw {
 // Nearest-rank percentiles (the vector is sorted in place).
 Percentiles percentiles(std::vector<float>& values);
 
-// One component's real-time figures: the one struct, serialised once (app/result_json.h).
+// One component's real-time figures: the one struct, serialised once (run/result_json.h).
 struct TimingSummary {
   int64_t steps = 0, deadline_misses = 0, overruns = 0, stale_steps = 0;
   int64_t skipped_steps = 0, injected_steps = 0;  // timing faults

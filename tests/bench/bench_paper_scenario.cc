@@ -16,7 +16,7 @@
 
 #include <filesystem>
 
-#include "app/run.h"
+#include "run/run.h"
 #include "control_math/fuzzy_basis.h"
 #include "plant/vehicle_model.h"
 #include "test_support/deployments.h"

@@ -6,8 +6,9 @@
 #include <cstdint>
 #include <string>
 
+#include "builtin/builtin.h"
 #include "runtime/config.h"
-#include "runtime/deployment.h"
+#include "deployment/deployment.h"
 #include "runtime/registry.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {

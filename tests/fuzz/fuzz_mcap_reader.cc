@@ -13,7 +13,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "recorder/mcap_reader.h"
+#include "recording/mcap_reader.h"
 
 namespace {
 

@@ -99,7 +99,8 @@ FinishedRun run_to_files(const std::string& deployment_file, const std::string& 
 }
 
 SteppedLoop::SteppedLoop(const Deployment& d, int64_t steps_to_run) : steps_(steps_to_run), period_ns_(d.period_ns) {
-  graph_ = std::make_unique<RunGraph>(d, builtin_components(), transport_, "");
+  deployment_graph_ = std::make_unique<DeploymentGraph>(d, builtin_components());
+  graph_ = std::make_unique<RunGraph>(*deployment_graph_, transport_);
   RunOutcome o = graph_->executor().run(steps_to_run);
   if (!o.completed()) throw std::runtime_error("SteppedLoop: run stopped: " + o.message);
 }

@@ -9,8 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/run.h"
-#include "runtime/deployment.h"
+#include "builtin/builtin.h"
+#include "run/run.h"
+#include "deployment/deployment.h"
 #include "runtime/executor.h"
 #include "runtime/local_transport.h"
 
@@ -56,6 +57,7 @@ class SteppedLoop {
 
  private:
   LocalTransport transport_;
+  std::unique_ptr<DeploymentGraph> deployment_graph_;
   std::unique_ptr<RunGraph> graph_;
   int64_t steps_;
   int64_t period_ns_;

@@ -20,7 +20,7 @@ void wait_for_file(const std::string& path, std::uintmax_t bytes, double timeout
 // Pids of processes whose command line contains every one of `parts` (as whole arguments).
 std::vector<pid_t> find_processes(const std::vector<std::string>& parts);
 // The same, without the processes that another of them forked: a recorder's
-// guard (recorder/row_boundary_guard.h) has its process's command line.
+// guard (recording/row_boundary_guard.h) has its process's command line.
 std::vector<pid_t> find_processes_not_forked(const std::vector<std::string>& parts);
 // Fast DDS shared-memory port files in /dev/shm that belong to DDS domain
 // `domain` (ports 7400 + 250 d + [0, 250)). Segment files carry random names

@@ -36,10 +36,11 @@
 #include <string>
 #include <thread>
 
-#include "app/process_planner.h"
+#include "builtin/builtin.h"
+#include "launch/process_planner.h"
 #include "dds/dds_security.h"
 #include "dds/erased_topic_type.h"
-#include "runtime/deployment.h"
+#include "deployment/deployment.h"
 #include "runtime/registry.h"
 #include "runtime/topics.h"
 

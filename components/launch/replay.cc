@@ -1,0 +1,184 @@
+#include "launch/replay.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "run/deployment_graph.h"
+#include "launch/process_planner.h"
+#include "launch/recorded_topics.h"
+#include "run/run.h"
+#include "recording/csv_writer.h"
+#include "runtime/atomic_file.h"
+#include "runtime/cdr_encoding.h"
+#include "runtime/config.h"
+#include "runtime/executor.h"
+
+namespace sbw {
+namespace {
+
+std::size_t first_byte_difference(const char* a, std::size_t size, const std::string& b) {
+  std::size_t i = 0;
+  while (i < size && i < b.size() && a[i] == b[i]) ++i;
+  return i;
+}
+
+}  // namespace
+
+ReplayResult replay_component(const ReplayOptions& o, const ComponentRegistry& registry) {
+  namespace fs = std::filesystem;
+  const std::string resolved = o.run_dir + "/" + kResolvedDeploymentFile;
+  if (!fs::exists(resolved))
+    throw ConfigError(fmt::format("{}: no {} (not the output directory of sbw run or sbw launch)", o.run_dir,
+                                  kResolvedDeploymentFile));
+  const std::string mcap = o.run_dir + "/recording.mcap";
+  if (!fs::exists(mcap))
+    throw ConfigError(fmt::format(
+        "{}: no recording.mcap{}; replay needs a run recorded as MCAP (--set components.recorder.params.format=mcap): "
+        "a CSV row has neither the samples' headers nor the fields outside runtime/topics.h",
+        o.run_dir, fs::exists(o.run_dir + "/recording.csv") ? " (the run was recorded as CSV)" : ""));
+  Deployment d = load_deployment(resolved, registry, o.overrides);
+  std::vector<std::string> names;
+  for (ComponentSpec& c : d.components) {
+    names.push_back(c.name);
+    c.process = c.name;  // the replayed component alone in its process
+  }
+  if (std::find(names.begin(), names.end(), o.component) == names.end())
+    throw ConfigError(fmt::format("--component {}: no such component in {} (components: {})", o.component, resolved,
+                                  fmt::join(names, ", ")));
+  RecordedTopics recorded;
+  read_recorded_topics(mcap, recorded);
+  DeploymentGraph deployment_graph(d, registry, BuildOptions{"", {}, o.component});
+  const ProcessAssignment plan = plan_process(d, deployment_graph.topics(), o.component);
+  std::vector<std::string> recorded_topics;
+  for (const auto& [topic, _] : recorded) recorded_topics.push_back(topic);
+  int64_t steps = d.steps;
+  for (const auto& [topic, producer] : plan.remote) {
+    auto it = recorded.find(topic);
+    if (it == recorded.end() || it->second.empty())
+      throw ConfigError(fmt::format("input topic '{}' of '{}' is not in {} (it holds: {}); record it (the recorder's "
+                                    "topics) to replay this component",
+                                    topic, o.component, mcap, fmt::join(recorded_topics, ", ")));
+    steps = std::min<int64_t>(steps, it->second.rbegin()->first + 1);
+  }
+
+  RecordedTransport transport(recorded, /*realtime=*/false);
+  ReplayResult result;
+  {
+    RunGraph graph(deployment_graph, transport, plan.remote);
+    const RunOutcome outcome = graph.executor().run(steps);
+    result.steps = outcome.steps_completed;
+    if (!outcome.completed())
+      result.text += fmt::format("replay stopped at step {}: {}\n", outcome.step, outcome.message);
+  }
+
+  // Compare and write what was published, topic by topic.
+  const std::string out_dir = o.out_dir.empty() ? o.run_dir + "/replay-" + o.component : o.out_dir;
+  fs::create_directories(out_dir);
+  struct Output {
+    std::string topic;
+    const RecordedTopicChannel* channel;
+  };
+  std::vector<Output> outputs;
+  std::vector<std::string> columns = {"t"};
+  for (const auto& [topic, ch] : transport.channels()) {
+    if (ch->published().empty() || plan.remote.count(topic) > 0) continue;
+    outputs.push_back({topic, ch.get()});
+    for (const std::string& f : ch->type().fields()) {
+      columns.push_back(topic + "." + f);
+      columns.push_back(topic + "." + f + ".recorded");
+    }
+  }
+  result.csv_path = out_dir + "/replay.csv";
+  CsvWriter csv(result.csv_path, fmt::format("{}", fmt::join(columns, ",")), columns.size());
+  std::vector<double> row(columns.size());
+  std::map<std::string, int> reported;
+  for (int64_t k = 0; k < result.steps; ++k) {
+    std::size_t col = 0;
+    row[col++] = static_cast<double>(k * d.period_ns) * 1e-9;
+    bool any = false;
+    for (const Output& out : outputs) {
+      const TopicType& type = out.channel->type();
+      const std::size_t n = type.fields().size();
+      std::vector<double> mine(n, std::nan("")), theirs(n, std::nan(""));
+      auto p = out.channel->published().find(k);
+      const std::string* rec = nullptr;
+      if (out.channel->recorded() != nullptr)
+        if (auto r = out.channel->recorded()->find(k); r != out.channel->recorded()->end()) rec = &r->second;
+      if (p != out.channel->published().end()) {
+        any = true;
+        type.values(p->second.get(), mine.data());
+        if (rec != nullptr) {
+          Sample recorded_sample = make_sample(type);
+          decode_sample(type, *rec, recorded_sample.get());
+          type.values(recorded_sample.get(), theirs.data());
+          // What a replay cannot reproduce comes from the recorded header.
+          Sample again = make_sample(type);
+          type.copy(p->second.get(), again.get());
+          const msg::SampleHeader& h = type.header(recorded_sample.get());
+          type.header(again.get()).run_id(h.run_id());
+          type.header(again.get()).publish_time_ns(h.publish_time_ns());
+          type.header(again.get()).deployment_hash(h.deployment_hash());
+          std::vector<char> bytes(max_encoded_cdr_size(type));
+          const std::size_t size = encode_cdr(type, again.get(), bytes.data(), bytes.size());
+          auto found = std::find_if(result.outputs.begin(), result.outputs.end(),
+                                    [&](const ReplayTopicResult& r) { return r.topic == out.topic; });
+          if (found == result.outputs.end()) {
+            result.outputs.push_back({out.topic});
+            found = result.outputs.end() - 1;
+          }
+          ++found->compared;
+          if (size == rec->size() && std::memcmp(bytes.data(), rec->data(), size) == 0) {
+            ++found->identical;
+          } else {
+            if (found->first_difference < 0) found->first_difference = k;
+            std::string fields;
+            for (std::size_t i = 0; i < n; ++i) {
+              const double diff = std::fabs(mine[i] - theirs[i]);
+              if (std::memcmp(&mine[i], &theirs[i], sizeof(double)) == 0) continue;
+              if (!(diff <= found->max_abs_difference)) {
+                found->max_abs_difference = diff;
+                found->max_field = type.fields()[i];
+              }
+              fields += fmt::format("{}{} {:.17g} -> {:.17g}", fields.empty() ? "" : ", ", type.fields()[i],
+                                    theirs[i], mine[i]);
+            }
+            if (reported[out.topic]++ < o.report_steps)
+              result.text += fmt::format("  {} step {} (t = {:.3f} s): {}\n", out.topic, k,
+                                         static_cast<double>(k * d.period_ns) * 1e-9,
+                                         fields.empty() ? fmt::format("header or a field outside runtime/topics.h "
+                                                                      "(encoded bytes differ from byte {} of {})",
+                                                                      first_byte_difference(bytes.data(), size, *rec),
+                                                                      rec->size())
+                                                        : fields);
+          }
+        }
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        row[col++] = mine[i];
+        row[col++] = theirs[i];
+      }
+    }
+    if (any) csv.add_row(row.data());
+  }
+  const std::string csv_error = csv.close();
+  if (!csv_error.empty()) throw FileWriteError(csv_error);
+  std::string head = fmt::format("replay of '{}' from {}: {} steps\n", o.component, mcap, result.steps);
+  for (const ReplayTopicResult& r : result.outputs) {
+    if (r.identical == r.compared)
+      head += fmt::format("  {}: {} of {} steps bit-identical to the recording\n", r.topic, r.identical, r.compared);
+    else
+      head += fmt::format("  {}: {} of {} steps differ, the first at step {}; largest |difference| {:.3g} in {}\n",
+                          r.topic, r.compared - r.identical, r.compared, r.first_difference, r.max_abs_difference,
+                          r.max_field);
+  }
+  result.text = head + result.text + fmt::format("  replayed and recorded values: {}\n", result.csv_path);
+  return result;
+}
+
+}  // namespace sbw
