@@ -25,6 +25,7 @@
 #include "launch/result_merge.h"
 #include "launch/supervisor.h"
 #include "recording/mcap_recovery.h"
+#include "dds/security_files.h"
 #include "runtime/atomic_file.h"
 
 namespace sbw {
@@ -55,114 +56,148 @@ void recover_cut_recordings(const std::string& out_dir) {
   }
 }
 
-}  // namespace
-
-LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,
-                               const TransportRegistry& transports, const LaunchOptions& options) {
-  const TransportType& transport = transports.of(d);
+// Everything a launch can refuse before it touches the output directory or
+// starts a process: ConfigError, exit 2.
+void check_launchable(const Deployment& d, const TransportType& transport, const LaunchOptions& options) {
   if (!transport.connects_processes)
     throw ConfigError(fmt::format("{}: transport: '{}' cannot connect processes; a multi-process launch needs one "
                                   "that can (dds)",
                                   d.file, d.transport));
   if (!options.host.empty() && d.find_host(options.host) == nullptr)
     throw ConfigError(fmt::format("{}: no host '{}' in hosts", d.file, options.host));
-  // Every component built once, idle: the wiring checked, the topology to plan from.
-  const DeploymentGraph graph(d, components);
-  const std::vector<std::string>& order = graph.order();
-  // dds.observers: after_run: these run once the others are done, on their logs.
-  const DeploymentTopics& topics = graph.topics();
-  const std::set<std::string> after_run = after_run_processes(d, topics);
-  if (!after_run.empty()) {
-    std::set<std::string> hosts;
-    for (const ComponentSpec& c : d.components) hosts.insert(c.host);
-    if (hosts.size() > 1)
-      throw ConfigError(fmt::format("{}: dds.observers: after_run needs every process on one host (the after-run "
-                                    "processes read the others' logs from one output directory); this run uses {}",
-                                    d.file, fmt::join(hosts, ", ")));
+  if (!d.dds.security.enabled) return;
+  // A secured run's files, before any process looks for them (each would fail on its own).
+  const std::string& dir = d.dds.security.resolved_directory;
+  const std::string remedy = fmt::format("create them with: sbw security init {} --set dds.security.directory={}",
+                                         d.file, dir);
+  if (!std::filesystem::is_directory(dir))
+    throw ConfigError(fmt::format("{}: dds.security.directory: {} does not exist; {}", d.file, dir, remedy));
+  for (const std::string& process : d.processes()) {
+    if (!options.host.empty() && d.members(process).front()->host != options.host) continue;
+    const SecurityFiles f = security_files(dir, process, d.dds.security.protection);
+    for (const auto& [what, path] : {std::pair<const char*, const std::string*>{"the CA certificate", &f.ca_certificate},
+                                     {"the governance document", &f.governance},
+                                     {"the identity certificate", &f.certificate},
+                                     {"the private key", &f.private_key},
+                                     {"the permissions document", &f.permissions}})
+      if (!std::filesystem::exists(*path))
+        throw ConfigError(fmt::format("process '{}': {} {} is missing; {}", process, what, *path, remedy));
   }
-  // The process of the last component in execution order that runs live
-  // (the sink: the recorder, typically) prints the run's progress; the others are quiet.
+}
+
+// dds.observers: after_run - the after-run processes read the others' logs from one output directory.
+void check_after_run_placement(const Deployment& d, const std::set<std::string>& after_run) {
+  if (after_run.empty()) return;
+  std::set<std::string> hosts;
+  for (const ComponentSpec& c : d.components) hosts.insert(c.host);
+  if (hosts.size() > 1)
+    throw ConfigError(fmt::format("{}: dds.observers: after_run needs every process on one host (the after-run "
+                                  "processes read the others' logs from one output directory); this run uses {}",
+                                  d.file, fmt::join(hosts, ", ")));
+}
+
+// The process of the first recorder, which serves --live ("" without --live).
+std::string live_view_process(const Deployment& d, const LaunchOptions& options, const std::set<std::string>& after_run) {
+  if (options.live.empty()) return "";
+  std::string process;
+  for (const ComponentSpec& c : d.components)
+    if (c.type == "recorder" && process.empty()) process = c.process;
+  if (process.empty())
+    throw ConfigError(fmt::format("--live: '{}' has no recorder component to serve the live view", d.name));
+  if (after_run.count(process))
+    throw ConfigError(fmt::format("--live: the recorder's process '{}' runs after the run (dds.observers: "
+                                  "after_run); for a live view set dds.observers=live",
+                                  process));
+  return process;
+}
+
+// The process of the last component in execution order that runs live (the
+// sink: the recorder, typically): it prints the run's progress, the others are quiet.
+std::string reporter_process(const Deployment& d, const std::vector<std::string>& order,
+                             const std::set<std::string>& after_run) {
   std::string reporter;
   for (const std::string& c : order)
     if (!after_run.count(d.find(c)->process)) reporter = d.find(c)->process;
-  const DomainLock domain(d.dds.domain_id, options.host, options.out_dir);
-  check_participant_ports_free(d, participant_ids(d, topics), options.host);
-  OutputDirectory out(options.out_dir, "sbw launch " + d.file);
-  std::filesystem::remove_all(options.out_dir + "/" + kProcessDir);  // an earlier run's: never side by side
-  std::filesystem::remove(options.out_dir + "/" + kHostCpuTimelineFile);
-  std::filesystem::create_directories(options.out_dir + "/" + kProcessDir);
-  if (d.mode == "realtime" && deployment_pauses(d))  // before any process maps it
-    PauseClock::create(options.out_dir + "/" + kProcessDir + "/" + kPauseClockFile);
-  const std::string resolved = options.out_dir + "/" + kResolvedDeploymentFile;
-  write_file_atomically(resolved, d.resolved_yaml);
+  return reporter;
+}
 
-  uint64_t nonce = options.run_nonce;
-  if (nonce == 0 && options.host.empty()) {
-    std::random_device entropy;
-    nonce = (static_cast<uint64_t>(entropy()) << 32 | entropy()) | 1;  // never 0
-  }
-  const auto start = Clock::now();
-  std::string live_process;  // the first process with a recorder
-  for (const ComponentSpec& c : d.components)
-    if (c.type == "recorder" && live_process.empty()) live_process = c.process;
-  if (!options.live.empty() && live_process.empty())
-    throw ConfigError(fmt::format("--live: '{}' has no recorder component to serve the live view", d.name));
-  if (!options.live.empty() && after_run.count(live_process))
-    throw ConfigError(fmt::format("--live: the recorder's process '{}' runs after the run (dds.observers: "
-                                  "after_run); for a live view set dds.observers=live",
-                                  live_process));
-  std::vector<ChildSpec> children, after_children;
-  std::vector<std::string> result_files, after_result_files;
+// An earlier run's process files never sit beside this run's; returns the resolved deployment the processes load.
+std::string prepare_output_directory(const Deployment& d, const std::string& out_dir) {
+  std::filesystem::remove_all(out_dir + "/" + kProcessDir);
+  std::filesystem::remove(out_dir + "/" + kHostCpuTimelineFile);
+  std::filesystem::create_directories(out_dir + "/" + kProcessDir);
+  if (d.mode == "realtime" && deployment_pauses(d))  // before any process maps it
+    PauseClock::create(out_dir + "/" + kProcessDir + "/" + kPauseClockFile);
+  const std::string resolved = out_dir + "/" + kResolvedDeploymentFile;
+  write_file_atomically(resolved, d.resolved_yaml);
+  return resolved;
+}
+
+// The run-id nonce of the children (launch/component_process.h): random for
+// a launch of every process; with --host, the one given (the hosts of one run must agree).
+uint64_t launch_nonce(const LaunchOptions& options) {
+  if (options.run_nonce != 0 || !options.host.empty()) return options.run_nonce;
+  std::random_device entropy;
+  return (static_cast<uint64_t>(entropy()) << 32 | entropy()) | 1;  // never 0
+}
+
+// The processes a launch starts on this host: those on the network now, and
+// the after-run ones later; each with the file of its result.
+struct LaunchPlan {
+  std::vector<ChildSpec> live, after;
+  std::vector<std::string> live_results, after_results;
+};
+
+LaunchPlan plan_children(const Deployment& d, const LaunchOptions& options, const std::set<std::string>& after_run,
+                         const std::string& reporter, const std::string& live_process, const std::string& resolved,
+                         uint64_t nonce) {
+  LaunchPlan plan;
   // The trajectory files go to every process: the one with run_metrics uses them.
   std::vector<std::string> trajectory_args;
   if (!options.golden.empty()) trajectory_args.insert(trajectory_args.end(), {"--golden", options.golden});
   if (!options.save_trajectory.empty())
     trajectory_args.insert(trajectory_args.end(), {"--save-trajectory", options.save_trajectory});
+  // On a terminal the live status line of a real-time run is the progress
+  // (the reporter's progress lines would break it); in a log, both.
+  const bool status_in_place = d.mode == "realtime" && options.status_line && ::isatty(STDERR_FILENO) == 1;
   for (const std::string& process : d.processes()) {
-    const std::vector<const ComponentSpec*> members = d.members(process);
-    if (!options.host.empty() && members.front()->host != options.host) continue;
-    if (after_run.count(process)) {
-      after_children.push_back({process,
-                                {options.executable, "process", process, "--deployment", resolved, "--out",
-                                 options.out_dir, "--run-nonce", std::to_string(nonce), "--quiet"}});
-      after_children.back().argv.insert(after_children.back().argv.end(), trajectory_args.begin(),
-                                        trajectory_args.end());
-      after_result_files.push_back(options.out_dir + "/" + kProcessDir + "/" + process + ".json");
-      continue;
-    }
+    if (!options.host.empty() && d.members(process).front()->host != options.host) continue;
     ChildSpec child{process,
                     {options.executable, "process", process, "--deployment", resolved, "--out", options.out_dir,
                      "--run-nonce", std::to_string(nonce)}};
-    // On a terminal the live status line of a real-time run is the progress
-    // (the reporter's progress lines would break it); in a log, both.
-    const bool status_in_place = d.mode == "realtime" && options.status_line && ::isatty(STDERR_FILENO) == 1;
-    if (process != reporter || status_in_place) child.argv.push_back("--quiet");
+    const bool after = after_run.count(process) > 0;
+    if (after || process != reporter || status_in_place) child.argv.push_back("--quiet");
     child.argv.insert(child.argv.end(), trajectory_args.begin(), trajectory_args.end());
-    if (!options.live.empty() && process == live_process) {
-      child.argv.push_back("--live");
-      child.argv.push_back(options.live);
-    }
-    children.push_back(child);
-    result_files.push_back(options.out_dir + "/" + kProcessDir + "/" + process + ".json");
+    if (process == live_process) child.argv.insert(child.argv.end(), {"--live", options.live});
+    (after ? plan.after : plan.live).push_back(child);
+    (after ? plan.after_results : plan.live_results).push_back(process_file(options.out_dir, process, ".json"));
   }
+  return plan;
+}
 
-  // After the first abnormal end, the others must stop on their own (they
-  // notice the lost peer); past a grace period they are terminated, then killed.
-  // Lockstep peers stop within input_timeout + lease of a failure; in real time
-  // the survivors keep running (fail-safe) until the end of the run.
+// After the first abnormal end, the others must stop on their own (they
+// notice the lost peer); past a grace period they are terminated, then
+// killed. Lockstep peers stop within input_timeout + lease of a failure; in
+// real time the survivors keep running (fail-safe) until the end of the run.
+SupervisionPolicy supervision_policy(const Deployment& d, const LaunchOptions& options) {
   SupervisionPolicy policy;
-  policy.grace_seconds = d.dds.input_timeout + d.dds.effective_lease() + 5.0 + (d.mode == "realtime" ? d.duration : 0.0);
+  policy.grace_seconds =
+      d.dds.input_timeout + d.dds.effective_lease() + 5.0 + (d.mode == "realtime" ? d.duration : 0.0);
   policy.stop = options.stop;
-  std::vector<std::string> local_processes;
-  for (const ChildSpec& c : children) local_processes.push_back(c.name);
-  LiveStatusPrinter status(options.out_dir + "/" + kProcessDir, local_processes, 1.0);
-  HostMeasurement host({d.mode == "realtime", options.wakeup_probe, options.out_dir + "/" + kHostCpuTimelineFile,
-                        options.out_dir + "/" + kWakeupProbeFile});
+  return policy;
+}
+
+// The processes on the network, to their end; in real time with the status
+// line and the host's timeline on a thread the loop's threads preempt.
+std::vector<ChildExit> supervise_live(const Deployment& d, const LaunchOptions& options, const LaunchPlan& plan,
+                                      HostMeasurement& host) {
+  std::vector<std::string> names;
+  for (const ChildSpec& c : plan.live) names.push_back(c.name);
+  LiveStatusPrinter status(options.out_dir + "/" + kProcessDir, names, 1.0);
   const auto misses_so_far = [&status] { return status.deadline_misses(); };
   host.start();
   std::vector<ChildExit> exits;
   {
-    // Real time: the status line and the host timeline on a thread the loop's threads preempt.
     std::optional<IdleTicker> ticker;
     if (d.mode == "realtime")
       ticker.emplace(
@@ -171,33 +206,43 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
             host.tick(misses_so_far);
           },
           std::chrono::milliseconds(20));
-    exits = supervise(children, policy);
+    exits = supervise(plan.live, supervision_policy(d, options));
   }
   host.finish(misses_so_far);
   if (d.mode == "realtime" && options.status_line) status.finish();
-  if (transport.cleanup) transport.cleanup(d, options.host.empty());
-  if (!after_children.empty()) {
-    // Not stopped by a stop request: they only read the logs, and record the steps that ran.
-    std::vector<std::string> names;
-    for (const ChildSpec& c : after_children) names.push_back(c.name);
-    spdlog::info("[launch] the run is over; now {} on the processes' logs (dds.observers: after_run)",
-                 fmt::join(names, ", "));
-    SupervisionPolicy after_policy;
-    after_policy.grace_seconds = 5.0;
-    bool all_ok = true;
-    for (const ChildExit& e : supervise(after_children, after_policy)) {
-      all_ok &= e.ok();
-      exits.push_back(e);
-    }
-    result_files.insert(result_files.end(), after_result_files.begin(), after_result_files.end());
-    if (all_ok)  // the recording has them now; kept when something failed, to look at
-      for (const std::string& process : d.processes()) {
-        std::error_code ignored;
-        std::filesystem::remove(output_log_path(options.out_dir, process), ignored);
-      }
-  }
+  return exits;
+}
 
-  recover_cut_recordings(options.out_dir);
+// dds.observers: after_run - the observers on the processes' logs, once the
+// run is over. Not stopped by a stop request: they only read the logs, and
+// record the steps that ran. The logs go once the recording has them; kept
+// when something failed, to look at.
+void supervise_after_run(const Deployment& d, const LaunchOptions& options, const LaunchPlan& plan,
+                         std::vector<ChildExit>& exits) {
+  if (plan.after.empty()) return;
+  std::vector<std::string> names;
+  for (const ChildSpec& c : plan.after) names.push_back(c.name);
+  spdlog::info("[launch] the run is over; now {} on the processes' logs (dds.observers: after_run)",
+               fmt::join(names, ", "));
+  SupervisionPolicy policy;
+  policy.grace_seconds = 5.0;
+  bool all_ok = true;
+  for (const ChildExit& e : supervise(plan.after, policy)) {
+    all_ok &= e.ok();
+    exits.push_back(e);
+  }
+  if (!all_ok) return;
+  for (const std::string& process : d.processes()) {
+    std::error_code ignored;
+    std::filesystem::remove(output_log_path(options.out_dir, process), ignored);
+  }
+}
+
+// The merged result of the processes, written as summary.json.
+LaunchReport report_of(const Deployment& d, const std::vector<ChildExit>& exits, const LaunchPlan& plan,
+                       const HostMeasurement& host, Clock::time_point start, OutputDirectory& out) {
+  std::vector<std::string> result_files = plan.live_results;
+  result_files.insert(result_files.end(), plan.after_results.begin(), plan.after_results.end());
   MergedRun merged = merge_process_results(d, exits, result_files);
   LaunchReport report;
   report.run = merged.report;
@@ -215,6 +260,34 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   out.write_summary(summary_json(d, report.run, extra));
   report.exit_code = exit_code_of(report.run.verdict());
   return report;
+}
+
+}  // namespace
+
+LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& components,
+                               const TransportRegistry& transports, const LaunchOptions& options) {
+  const TransportType& transport = transports.of(d);
+  check_launchable(d, transport, options);
+  // Every component built once, idle: the wiring checked, the topology to plan from.
+  const DeploymentGraph graph(d, components);
+  const std::set<std::string> after_run = after_run_processes(d, graph.topics());
+  check_after_run_placement(d, after_run);
+  const std::string live_process = live_view_process(d, options, after_run);
+  const DomainLock domain(d.dds.domain_id, options.host, options.out_dir);
+  check_participant_ports_free(d, participant_ids(d, graph.topics()), options.host);
+
+  OutputDirectory out(options.out_dir, "sbw launch " + d.file);
+  const std::string resolved = prepare_output_directory(d, options.out_dir);
+  const LaunchPlan plan = plan_children(d, options, after_run, reporter_process(d, graph.order(), after_run),
+                                        live_process, resolved, launch_nonce(options));
+  const auto start = Clock::now();
+  HostMeasurement host({d.mode == "realtime", options.wakeup_probe, options.out_dir + "/" + kHostCpuTimelineFile,
+                        options.out_dir + "/" + kWakeupProbeFile});
+  std::vector<ChildExit> exits = supervise_live(d, options, plan, host);
+  if (transport.cleanup) transport.cleanup(d, options.host.empty());
+  supervise_after_run(d, options, plan, exits);
+  recover_cut_recordings(options.out_dir);
+  return report_of(d, exits, plan, host, start, out);
 }
 
 }  // namespace sbw
