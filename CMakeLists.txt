@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(sbw LANGUAGES C CXX VERSION 0.1.0)  # C: the Cyclone DDS interop listener (tests/tools)
+project(sbw LANGUAGES C CXX VERSION 0.3.0)  # C: the Cyclone DDS interop listener (tests/tools)
 
 # Steer-by-wire component system. See README.md.
 set(CMAKE_CXX_STANDARD 17)

@@ -164,3 +164,4 @@ target_compile_definitions(sbw_campaign PRIVATE SBW_SCRIPTS_DIR="${CMAKE_SOURCE_
 add_executable(sbw cli/main.cc)
 target_link_libraries(sbw PRIVATE sbw_builtin sbw_launch sbw_campaign CLI11::CLI11 spdlog::spdlog)
 set_target_properties(sbw PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_compile_definitions(sbw PRIVATE SBW_VERSION="${PROJECT_VERSION}")

@@ -19,6 +19,7 @@
 #include "launch/process_planner.h"
 #include "host/realtime_scheduling.h"
 #include "run/miss_log.h"
+#include "run/pacing_observer.h"
 #include "run/timing_histograms.h"
 #include "run/progress_observer.h"
 #include "launch/recorded_topics.h"
@@ -171,6 +172,8 @@ void connect_and_run(const Deployment& d, DeploymentGraph& graph, const Transpor
     spdlog::info("[{}] step {}/{} ({:.0f} %)", self, k, total, 100.0 * static_cast<double>(k) / static_cast<double>(total));
   });
   if (options.progress) executor.add_observer(&progress);
+  PacingObserver pacing(d.period_ns, options.pace_rate);
+  if (options.pace_rate > 0 && d.mode != "realtime" && !assignment.after_run) executor.add_observer(&pacing);
   // Real time: the launcher's status line reads this file (launch/live_status.h).
   std::unique_ptr<LiveStatusWriter> status;
   if (realtime) {

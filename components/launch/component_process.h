@@ -30,6 +30,9 @@ struct ComponentProcessOptions {
   uint64_t run_nonce = 0;
   // BuildContext::files of its components (e.g. "live": the recorder's live view).
   std::map<std::string, std::string> files;
+  // Lockstep: at most this many times real time (run/pacing_observer.h: a
+  // watched run); 0: as fast as it goes. Every process waits for this one.
+  double pace_rate = 0;
 };
 
 // Runs one process of `d`; returns its exit code (run/exit_codes.h).

@@ -168,7 +168,8 @@ LaunchPlan plan_children(const Deployment& d, const LaunchOptions& options, cons
     const bool after = after_run.count(process) > 0;
     if (after || process != reporter || status_in_place) child.argv.push_back("--quiet");
     child.argv.insert(child.argv.end(), trajectory_args.begin(), trajectory_args.end());
-    if (process == live_process) child.argv.insert(child.argv.end(), {"--live", options.live});
+    if (process == live_process)
+      child.argv.insert(child.argv.end(), {"--live", options.live, "--live-rate", fmt::format("{}", options.live_rate)});
     (after ? plan.after : plan.live).push_back(child);
     (after ? plan.after_results : plan.live_results).push_back(process_file(options.out_dir, process, ".json"));
   }
@@ -239,13 +240,15 @@ void supervise_after_run(const Deployment& d, const LaunchOptions& options, cons
 }
 
 // The merged result of the processes, written as summary.json.
-LaunchReport report_of(const Deployment& d, const std::vector<ChildExit>& exits, const LaunchPlan& plan,
-                       const HostMeasurement& host, Clock::time_point start, OutputDirectory& out) {
+LaunchReport report_of(const Deployment& d, const LaunchOptions& options, const std::vector<ChildExit>& exits,
+                       const LaunchPlan& plan, const HostMeasurement& host, Clock::time_point start,
+                       OutputDirectory& out) {
   std::vector<std::string> result_files = plan.live_results;
   result_files.insert(result_files.end(), plan.after_results.begin(), plan.after_results.end());
   MergedRun merged = merge_process_results(d, exits, result_files);
   LaunchReport report;
   report.run = merged.report;
+  name_interruption(report.run.outcome, options.stop_signal);
   report.run.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   report.run.real_time_factor = report.run.wall_seconds > 0 ? report.run.simulated_seconds / report.run.wall_seconds : 0;
   report.launch_to_step0_seconds = merged.launch_to_step0_seconds;
@@ -287,7 +290,7 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   if (transport.cleanup) transport.cleanup(d, options.host.empty());
   supervise_after_run(d, options, plan, exits);
   recover_cut_recordings(options.out_dir);
-  return report_of(d, exits, plan, host, start, out);
+  return report_of(d, options, exits, plan, host, start, out);
 }
 
 }  // namespace sbw

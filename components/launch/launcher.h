@@ -23,12 +23,15 @@ struct LaunchOptions {
   std::string host;        // only the processes placed on this host ("" = all)
   std::string executable;  // path of the sbw binary to start children with
   std::atomic<bool>* stop = nullptr;
+  const std::atomic<int>* stop_signal = nullptr;  // the signal that set *stop, named in the summary
   // The run-id nonce of the children (component_process.h). 0: a random one
   // for a launch of every process; with `host`, 0 stays 0 (the hosts of one
   // run must agree: give every host's launch the same --run-nonce).
   uint64_t run_nonce = 0;
-  // "[ADDRESS:]PORT": the process of the first recorder serves the live view.
+  // "[ADDRESS:]PORT": the process of the first recorder serves the live view,
+  // and paces a lockstep run to `live_rate` times real time (0: unpaced).
   std::string live;
+  double live_rate = 1.0;
   // A real-time run prints a live status line (step, deadline misses, worst input age).
   bool status_line = false;
   // The metrics component's trajectory files (--golden, --save-trajectory),

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <csignal>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 
 #include "run/deployment_graph.h"
 #include "run/output_directory.h"
+#include "run/pacing_observer.h"
 #include "host/realtime_scheduling.h"
 #include "run/miss_log.h"
 #include "run/timing_histograms.h"
@@ -34,6 +36,16 @@ std::chrono::steady_clock::time_point realtime_start_soon() {
   return std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
 }
 
+void name_interruption(RunOutcome& outcome, const std::atomic<int>* stop_signal) {
+  if (outcome.kind != FailureKind::kInterrupted || stop_signal == nullptr || stop_signal->load() == 0) return;
+  const int sig = stop_signal->load();
+  const std::string name = sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP"
+                                                                                                  : fmt::format("signal {}", sig);
+  outcome.message = fmt::format("{}interrupted by {}", outcome.step >= 0 ? fmt::format("step {}: ", outcome.step) : "",
+                                name);
+  outcome.component.clear();
+}
+
 std::vector<std::string> check_wiring(const Deployment& d, const ComponentRegistry& registry) {
   return DeploymentGraph(d, registry).order();
 }
@@ -53,6 +65,8 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
   Executor& executor = graph.executor();
   ProgressObserver progress(options.progress);
   if (options.progress) executor.add_observer(&progress);
+  PacingObserver pacing(d.period_ns, options.pace_rate);
+  if (options.pace_rate > 0 && d.mode != "realtime") executor.add_observer(&pacing);
   RunReport report;
   report.order = executor.order();
 
@@ -92,6 +106,7 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
   report.simulated_seconds = static_cast<double>(report.outcome.steps_completed * d.period_ns) * 1e-9;
   report.real_time_factor = report.wall_seconds > 0 ? report.simulated_seconds / report.wall_seconds : 0.0;
   report.results = graph.results();
+  name_interruption(report.outcome, options.stop_signal);
   if (out) {
     out->write_summary(summary_json(d, report));
   }
@@ -130,7 +145,9 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
   std::string s = fmt::format("{}: {} after {} of {} steps ({:.3f} s simulated) in {:.1f} ms wall, {:.0f}x real time\n",
                               d.name, outcome_code_name(r.outcome.code), r.outcome.steps_completed, d.steps,
                               r.simulated_seconds, r.wall_seconds * 1e3, r.real_time_factor);
-  if (!r.outcome.completed()) s += fmt::format("  stopped by '{}': {}\n", r.outcome.component, r.outcome.message);
+  if (!r.outcome.completed())
+    s += r.outcome.component.empty() ? fmt::format("  stopped: {}\n", r.outcome.message)
+                                     : fmt::format("  stopped by '{}': {}\n", r.outcome.component, r.outcome.message);
   if (r.foreign_samples_discarded > 0)
     s += fmt::format("  discarded {} samples of another run where they arrived (another launch on this DDS domain, or "
                      "forged: docs/security.md)\n",

@@ -25,8 +25,15 @@ struct RunOptions {
   // progress(steps_done, steps_total), called about every 10 % of the run.
   std::function<void(int64_t, int64_t)> progress;
   const std::atomic<bool>* stop = nullptr;  // polled between steps (SIGINT/SIGTERM)
+  const std::atomic<int>* stop_signal = nullptr;  // the signal that set *stop, named in the summary
   std::map<std::string, std::string> files;  // BuildContext::files (campaigns: golden trajectories)
+  // Lockstep: at most this many times real time (run/pacing_observer.h); 0: as fast as it goes.
+  double pace_rate = 0;
 };
+
+// An interrupted run's outcome names the signal that stopped it ("step 812:
+// interrupted by SIGINT"); other outcomes stay.
+void name_interruption(RunOutcome& outcome, const std::atomic<int>* stop_signal);
 
 struct RunReport {
   RunOutcome outcome;
