@@ -395,6 +395,163 @@ const ComponentSpec* Deployment::find(const std::string& component) const {
   return nullptr;
 }
 
+namespace {
+
+// The top-level keys into the deployment; the security directory made
+// absolute, so that the resolved deployment (which the processes of a launch
+// load from the output directory) names the same files.
+Deployment from_top_level(TopLevel& top, const std::string& file_label) {
+  Deployment d;
+  d.file = file_label;
+  d.name = top.name;
+  d.description = top.description;
+  d.seed = top.seed;
+  d.period = top.period;
+  d.duration = top.duration;
+  d.mode = top.mode;
+  d.transport = top.transport;
+  top.dds.security.directory = relative_to_file(file_label, top.dds.security.directory);
+  d.dds = top.dds;
+  d.dds.security.resolved_directory = top.dds.security.directory;
+  return d;
+}
+
+// Time is integer nanoseconds; the duration must be a whole number of
+// periods, and at most 10^8 steps (27.8 h at 1 kHz: a typo like 1e12 must
+// not run for years).
+void set_period_and_steps(Deployment& d, const YAML::Node& doc, const ConfigLocation& root) {
+  const double period_ns = d.period * 1e9;
+  d.period_ns = std::llround(period_ns);
+  if (d.period_ns < 1 || std::fabs(period_ns - static_cast<double>(d.period_ns)) > 1e-3)
+    throw_config_error(root.child("period", doc["period"]),
+                       fmt::format("must be a whole number of nanoseconds, got {} s", d.period));
+  const double steps = d.duration / d.period;
+  d.steps = std::llround(steps);
+  constexpr double kMaxSteps = 1e8;
+  if (!(steps <= kMaxSteps))
+    throw_config_error(root.child("duration", doc["duration"]),
+                       fmt::format("{} s at a period of {} s is {:.3g} steps, more than the {:.0e} a run may have",
+                                   d.duration, d.period, steps, kMaxSteps));
+  if (d.steps < 1 || std::fabs(steps - static_cast<double>(d.steps)) > 1e-6)
+    throw_config_error(root.child("duration", doc["duration"]),
+                       fmt::format("must be a whole number of periods ({} s), got {} s", d.period, d.duration));
+}
+
+// A component's placement and real-time settings against the others' and the period.
+void check_component(const Deployment& d, const ComponentSpec& spec, const YAML::Node& node, const ConfigLocation& at) {
+  if (d.find_host(spec.host) == nullptr) {
+    std::vector<std::string> names;
+    for (const HostSpec& h : d.hosts) names.push_back(h.name);
+    throw_config_error(at.child("host", node["host"]),
+                       fmt::format("unknown host '{}' (hosts: {})", spec.host, fmt::join(names, ", ")));
+  }
+  if (d.find(spec.name) != nullptr) throw_config_error(spec.where, "component defined twice");
+  for (const ComponentSpec& other : d.components)
+    if (other.process == spec.process && other.host != spec.host)
+      throw_config_error(spec.where, fmt::format("process '{}' cannot span hosts: '{}' is on '{}', '{}' on '{}'",
+                                                 spec.process, other.name, other.host, spec.name, spec.host));
+  for (const auto& [key, us] : {std::pair<const char*, int64_t>{"offset_us", spec.realtime.offset_us},
+                                {"delayed_wait_us", spec.realtime.delayed_wait_us}})
+    if (static_cast<double>(us) >= d.period * 1e6)
+      throw_config_error(spec.where, fmt::format("realtime.{}: must be less than the period ({} us), got {}", key,
+                                                 d.period * 1e6, us));
+  if (spec.realtime.pause_after_us != 0 && static_cast<double>(spec.realtime.pause_after_us) < 2 * d.period * 1e6)
+    throw_config_error(spec.where, fmt::format("realtime.pause_after_us: must be 0 (never) or at least two periods "
+                                               "({} us), got {}",
+                                               2 * d.period * 1e6, spec.realtime.pause_after_us));
+}
+
+void parse_components(Deployment& d, const YAML::Node& doc, const ConfigLocation& root,
+                      const ComponentRegistry& registry) {
+  YAML::Node comps = doc["components"];
+  ConfigLocation cat = root.child("components", comps);
+  if (!comps.IsDefined() || comps.IsNull()) throw_config_error(root, "missing 'components'");
+  if (!comps.IsMap()) throw_config_error(cat, "must be a mapping of component name to its description");
+  std::vector<std::string> in_file;
+  for (auto it = comps.begin(); it != comps.end(); ++it) {
+    const ConfigLocation at = cat.child(it->first.as<std::string>(), it->second, it->first);
+    if (at.origin.empty() || (it->second.IsMap() && it->second["type"])) in_file.push_back(it->first.as<std::string>());
+  }
+  for (auto it = comps.begin(); it != comps.end(); ++it) {
+    std::string name = it->first.as<std::string>();
+    const ConfigLocation spec_at = cat.child(name, it->second, it->first);
+    // An override of a component the file does not have (a typo): not a new component without a type.
+    if (!spec_at.origin.empty() && !(it->second.IsMap() && it->second["type"]))
+      throw_config_error(spec_at, fmt::format("unknown component '{}' (components: {})", name,
+                                              fmt::join(in_file, ", ")));
+    ComponentSpec spec = parse_component(name, it->second, spec_at, registry);
+    if (spec.host.empty()) spec.host = d.hosts.front().name;
+    check_component(d, spec, it->second, spec_at);
+    d.components.push_back(std::move(spec));
+  }
+}
+
+// A pause moves the releases of every process through a file in the run's
+// directory on this host (launch/pause_clock.h): in real time all of them
+// must be here (lockstep has no releases to move).
+void check_pauses_on_one_host(const Deployment& d) {
+  const auto pauses = std::find_if(d.components.begin(), d.components.end(),
+                                   [](const ComponentSpec& c) { return c.realtime.pause_after_us != 0; });
+  if (d.mode != "realtime" || pauses == d.components.end()) return;
+  for (const ComponentSpec& other : d.components)
+    if (other.host != pauses->host)
+      throw_config_error(pauses->where,
+                         fmt::format("realtime.pause_after_us: every process must be on one host (the pause is shared "
+                                     "through the run's directory), but '{}' is on '{}' and '{}' on '{}'; set it to 0 "
+                                     "to run across hosts",
+                                     pauses->name, pauses->host, other.name, other.host));
+}
+
+void parse_faults(Deployment& d, const YAML::Node& doc, const ConfigLocation& root, const ComponentRegistry& registry) {
+  YAML::Node faults = doc["faults"];
+  if (!faults.IsDefined() || faults.IsNull()) return;
+  const ConfigLocation fat = root.child("faults", faults);
+  if (!faults.IsMap()) throw_config_error(fat, "must be a mapping of fault name to its description");
+  for (auto it = faults.begin(); it != faults.end(); ++it) {
+    const std::string name = it->first.as<std::string>();
+    d.faults.push_back(parse_fault(name, it->second, fat.child(name, it->second, it->first), registry));
+  }
+}
+
+// The processes named to use the other DDS implementation exist, once; DDS Security is Fast DDS's only.
+void check_dds_processes(const Deployment& d, const YAML::Node& doc, const ConfigLocation& root) {
+  const YAML::Node dds_node = doc["dds"];
+  const ConfigLocation dat = root.child("dds", dds_node);
+  std::set<std::string> named;
+  const std::pair<const char*, const std::vector<std::string>*> lists[] = {
+      {"fastdds_processes", &d.dds.fastdds_processes}, {"cyclonedds_processes", &d.dds.cyclonedds_processes}};
+  for (const auto& [key, list] : lists) {
+    for (const std::string& p : *list) {
+      const ConfigLocation at = dat.child(key, dds_node.IsMap() ? dds_node[key] : YAML::Node());
+      if (d.process_index(p) < 0)
+        throw_config_error(at, fmt::format("no process '{}' (processes: {})", p, fmt::join(d.processes(), ", ")));
+      if (!named.insert(p).second) throw_config_error(at, fmt::format("process '{}' is named twice", p));
+    }
+  }
+  if (d.dds.security.enabled)
+    for (const std::string& p : d.processes())
+      if (d.dds.implementation_of(p) == "cyclonedds")
+        throw_config_error(dat, fmt::format("dds.security is available with Fast DDS only, and process '{}' "
+                                            "uses Cyclone DDS (dds.implementation / dds.cyclonedds_processes)",
+                                            p));
+}
+
+// The resolved deployment and the hashes of its identity. The deployment
+// hash leaves out where the security files are (made absolute at load): one
+// deployment checked out at two paths - two hosts of one run - must agree on
+// it, or each rejects the other's samples as another deployment's.
+void set_identity(Deployment& d, const TopLevel& top) {
+  d.resolved_yaml = emit_resolved(top, d.hosts, d.components, d.faults);
+  TopLevel hashed = top;
+  hashed.dds.security.directory = "-";
+  d.hash = fnv1a64(emit_resolved(hashed, d.hosts, d.components, d.faults));
+  d.scenario_text = scenario_text(top, d.components, d.faults);
+  d.scenario_hash = fnv1a64(d.scenario_text);
+  d.run_id = mix64(d.hash ^ static_cast<uint64_t>(d.seed));
+}
+
+}  // namespace
+
 Deployment parse_deployment(const std::string& yaml_text, const std::string& file_label,
                             const ComponentRegistry& registry, const Overrides& overrides) {
   ConfigLocation root;
@@ -411,128 +568,14 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   reader.mark_used("faults");
   reader.finish();
 
-  Deployment d;
-  d.file = file_label;
-  d.name = top.name;
-  d.description = top.description;
-  d.seed = top.seed;
-  d.period = top.period;
-  d.duration = top.duration;
-  d.mode = top.mode;
-  d.transport = top.transport;
-  // Made absolute here, so the resolved deployment (which the processes of a
-  // launch load from the output directory) names the same files.
-  top.dds.security.directory = relative_to_file(file_label, top.dds.security.directory);
-  d.dds = top.dds;
-  d.dds.security.resolved_directory = top.dds.security.directory;
+  Deployment d = from_top_level(top, file_label);
   d.hosts = parse_hosts(doc["hosts"], root);
-
-  // Time is integer nanoseconds; the duration must be a whole number of periods.
-  const double period_ns = top.period * 1e9;
-  d.period_ns = std::llround(period_ns);
-  if (d.period_ns < 1 || std::fabs(period_ns - static_cast<double>(d.period_ns)) > 1e-3)
-    throw_config_error(root.child("period", doc["period"]),
-                       fmt::format("must be a whole number of nanoseconds, got {} s", top.period));
-  const double steps = top.duration / top.period;
-  d.steps = std::llround(steps);
-  // A bound that keeps a typo (1e12) from running for years: 10^8 steps is
-  // 27.8 h at 1 kHz.
-  constexpr double kMaxSteps = 1e8;
-  if (!(steps <= kMaxSteps))
-    throw_config_error(root.child("duration", doc["duration"]),
-                       fmt::format("{} s at a period of {} s is {:.3g} steps, more than the {:.0e} a run may have",
-                                   top.duration, top.period, steps, kMaxSteps));
-  if (d.steps < 1 || std::fabs(steps - static_cast<double>(d.steps)) > 1e-6)
-    throw_config_error(root.child("duration", doc["duration"]),
-                       fmt::format("must be a whole number of periods ({} s), got {} s", top.period, top.duration));
-
-  YAML::Node comps = doc["components"];
-  ConfigLocation cat = root.child("components", comps);
-  if (!comps.IsDefined() || comps.IsNull()) throw_config_error(root, "missing 'components'");
-  if (!comps.IsMap()) throw_config_error(cat, "must be a mapping of component name to its description");
-  for (auto it = comps.begin(); it != comps.end(); ++it) {
-    std::string name = it->first.as<std::string>();
-    const ConfigLocation spec_at = cat.child(name, it->second, it->first);
-    ComponentSpec spec = parse_component(name, it->second, spec_at, registry);
-    if (spec.host.empty()) spec.host = d.hosts.front().name;
-    if (d.find_host(spec.host) == nullptr) {
-      std::vector<std::string> names;
-      for (const HostSpec& h : d.hosts) names.push_back(h.name);
-      throw_config_error(spec_at.child("host", it->second["host"]),
-                         fmt::format("unknown host '{}' (hosts: {})", spec.host, fmt::join(names, ", ")));
-    }
-    if (d.find(spec.name) != nullptr) throw_config_error(spec.where, "component defined twice");
-    for (const ComponentSpec& other : d.components)
-      if (other.process == spec.process && other.host != spec.host)
-        throw_config_error(spec.where, fmt::format("process '{}' cannot span hosts: '{}' is on '{}', '{}' on '{}'",
-                                                   spec.process, other.name, other.host, spec.name, spec.host));
-    for (const auto& [key, us] : {std::pair<const char*, int64_t>{"offset_us", spec.realtime.offset_us},
-                                  {"delayed_wait_us", spec.realtime.delayed_wait_us}})
-      if (static_cast<double>(us) >= top.period * 1e6)
-        throw_config_error(spec.where, fmt::format("realtime.{}: must be less than the period ({} us), got {}", key,
-                                                   top.period * 1e6, us));
-    if (spec.realtime.pause_after_us != 0 && static_cast<double>(spec.realtime.pause_after_us) < 2 * top.period * 1e6)
-      throw_config_error(spec.where, fmt::format("realtime.pause_after_us: must be 0 (never) or at least two periods "
-                                                 "({} us), got {}",
-                                                 2 * top.period * 1e6, spec.realtime.pause_after_us));
-    d.components.push_back(std::move(spec));
-  }
-  // A pause moves the releases of every process through a file in the run's
-  // directory on this host (launch/pause_clock.h): in real time all of them must
-  // be here (lockstep has no releases to move).
-  const auto pauses = std::find_if(d.components.begin(), d.components.end(),
-                                   [](const ComponentSpec& c) { return c.realtime.pause_after_us != 0; });
-  if (top.mode == "realtime" && pauses != d.components.end())
-    for (const ComponentSpec& other : d.components)
-      if (other.host != pauses->host)
-        throw_config_error(pauses->where,
-                           fmt::format("realtime.pause_after_us: every process must be on one host (the pause is shared "
-                                       "through the run's directory), but '{}' is on '{}' and '{}' on '{}'; set it to 0 "
-                                       "to run across hosts",
-                                       pauses->name, pauses->host, other.name, other.host));
-
-  if (YAML::Node faults = doc["faults"]; faults.IsDefined() && !faults.IsNull()) {
-    const ConfigLocation fat = root.child("faults", faults);
-    if (!faults.IsMap()) throw_config_error(fat, "must be a mapping of fault name to its description");
-    for (auto it = faults.begin(); it != faults.end(); ++it) {
-      const std::string name = it->first.as<std::string>();
-      d.faults.push_back(parse_fault(name, it->second, fat.child(name, it->second, it->first), registry));
-    }
-  }
-
-  {
-    // The processes named to use the other DDS implementation must exist, once.
-    const YAML::Node dds_node = doc["dds"];
-    const ConfigLocation dat = root.child("dds", dds_node);
-    std::set<std::string> named;
-    const std::pair<const char*, const std::vector<std::string>*> lists[] = {
-        {"fastdds_processes", &d.dds.fastdds_processes}, {"cyclonedds_processes", &d.dds.cyclonedds_processes}};
-    for (const auto& [key, list] : lists) {
-      for (const std::string& p : *list) {
-        const ConfigLocation at = dat.child(key, dds_node.IsMap() ? dds_node[key] : YAML::Node());
-        if (d.process_index(p) < 0)
-          throw_config_error(at, fmt::format("no process '{}' (processes: {})", p, fmt::join(d.processes(), ", ")));
-        if (!named.insert(p).second) throw_config_error(at, fmt::format("process '{}' is named twice", p));
-      }
-    }
-    if (d.dds.security.enabled)
-      for (const std::string& p : d.processes())
-        if (d.dds.implementation_of(p) == "cyclonedds")
-          throw_config_error(dat, fmt::format("dds.security is available with Fast DDS only, and process '{}' "
-                                              "uses Cyclone DDS (dds.implementation / dds.cyclonedds_processes)",
-                                              p));
-  }
-
-  d.resolved_yaml = emit_resolved(top, d.hosts, d.components, d.faults);
-  // The hash leaves out where the security files are (made absolute above):
-  // one deployment checked out at two paths - two hosts of one run - must
-  // agree on it, or each rejects the other's samples as another deployment's.
-  TopLevel hashed = top;
-  hashed.dds.security.directory = "-";
-  d.hash = fnv1a64(emit_resolved(hashed, d.hosts, d.components, d.faults));
-  d.scenario_text = scenario_text(top, d.components, d.faults);
-  d.scenario_hash = fnv1a64(d.scenario_text);
-  d.run_id = mix64(d.hash ^ static_cast<uint64_t>(d.seed));
+  set_period_and_steps(d, doc, root);
+  parse_components(d, doc, root, registry);
+  check_pauses_on_one_host(d);
+  parse_faults(d, doc, root, registry);
+  check_dds_processes(d, doc, root);
+  set_identity(d, top);
   return d;
 }
 

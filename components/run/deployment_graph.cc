@@ -71,8 +71,13 @@ DeploymentGraph::DeploymentGraph(const Deployment& d, const ComponentRegistry& r
       if (topic_readers) ctx.topics = published;
       built[i] = build_one(d_, spec, *type, ctx);
       if (!topic_readers)
-        for (const OutputPortBase* o : built[i]->outputs())
+        for (const OutputPortBase* o : built[i]->outputs()) {
+          for (const PublishedTopic& p : published)
+            if (p.topic == o->topic())
+              throw ConfigError(fmt::format("topic '{}' is published twice: by '{}' and by output '{}' of '{}'",
+                                            p.topic, p.producer, o->name(), spec.name));
           published.push_back(PublishedTopic{o->topic(), &o->type(), spec.name});
+        }
     }
   }
   // Topics in deployment order (a recorder of "all topics" records them in this order).
