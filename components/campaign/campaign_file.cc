@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -172,6 +173,101 @@ struct ReportSection {
 
 }  // namespace
 
+namespace {
+
+void parse_variants(CampaignSpec& c, const YAML::Node& doc, const ConfigLocation& root) {
+  const YAML::Node v = doc["variants"];
+  if (!v.IsDefined() || v.IsNull()) {
+    c.variants.push_back({"base", {}});
+    return;
+  }
+  const ConfigLocation vat = root.child("variants", v);
+  if (!v.IsMap() || v.size() == 0) throw_config_error(vat, "must be a mapping of variant name to overrides");
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    const std::string name = it->first.as<std::string>();
+    c.variants.push_back({name, overrides_of(it->second, vat.child(name, it->second, it->first))});
+  }
+}
+
+void parse_axes(CampaignSpec& c, const YAML::Node& doc, const ConfigLocation& root) {
+  const YAML::Node a = doc["axes"];
+  if (!a.IsDefined() || a.IsNull()) return;
+  const ConfigLocation aat = root.child("axes", a);
+  if (!a.IsMap()) throw_config_error(aat, "must be a mapping of axis name to {path, values}");
+  for (auto it = a.begin(); it != a.end(); ++it) {
+    const std::string name = it->first.as<std::string>();
+    c.axes.push_back(parse_axis(name, it->second, aat.child(name, it->second, it->first)));
+  }
+}
+
+void parse_sampling(CampaignSpec& c, const YAML::Node& doc, const ConfigLocation& root) {
+  const YAML::Node s = doc["sampling"];
+  if (s.IsDefined() && !s.IsNull()) {
+    const ConfigLocation sat = root.child("sampling", s);
+    if (s.IsScalar() && s.Scalar() == "grid") {
+      c.sampling = CampaignSpec::Sampling::kGrid;
+    } else if (s.IsMap() && s.size() == 1 && (s["random"].IsDefined() || s["latin_hypercube"].IsDefined())) {
+      const bool random = s["random"].IsDefined();
+      const YAML::Node body = random ? s["random"] : s["latin_hypercube"];
+      SampledSection sampled;
+      ParamReader r(body, sat.child(random ? "random" : "latin_hypercube", body));
+      sampled.visit(r);
+      r.finish();
+      c.sampling = random ? CampaignSpec::Sampling::kRandom : CampaignSpec::Sampling::kLatinHypercube;
+      c.samples = sampled.count;
+      c.sampling_seed = static_cast<uint64_t>(sampled.seed);
+    } else {
+      throw_config_error(sat, "must be grid, {random: {count, seed}} or {latin_hypercube: {count, seed}}");
+    }
+  }
+  for (const Axis& a : c.axes)
+    if (a.is_range && c.sampling == CampaignSpec::Sampling::kGrid)
+      throw_config_error(a.where, "a range has no grid: give values, linear or log, or sample (random, latin_hypercube)");
+}
+
+// `dds:` (how many DDS runs at a time, their domains) and `report:` (the heat map's axes).
+void parse_dds_and_report(CampaignSpec& c, const YAML::Node& doc, const ConfigLocation& root) {
+  DdsSection dds;
+  ParamReader dr(doc["dds"], root.child("dds", doc["dds"].IsDefined() ? doc["dds"] : doc));
+  dds.visit(dr);
+  dr.finish();
+  c.dds_max_parallel = dds.max_parallel;
+  c.dds_first_domain = dds.first_domain;
+  ReportSection rep;
+  const ConfigLocation rat = root.child("report", doc["report"].IsDefined() ? doc["report"] : doc);
+  ParamReader rr(doc["report"], rat);
+  rep.visit(rr);
+  rr.finish();
+  auto axis_named = [&c](const std::string& n) {
+    return std::any_of(c.axes.begin(), c.axes.end(), [&n](const Axis& a) { return a.name == n; });
+  };
+  for (const std::string* r : {&rep.x, &rep.y})
+    if (!r->empty() && !axis_named(*r)) throw_config_error(rat, fmt::format("no axis '{}'", *r));
+  c.report_x = !rep.x.empty() ? rep.x : (c.axes.size() > 0 ? c.axes[0].name : "");
+  c.report_y = !rep.y.empty() ? rep.y : (c.axes.size() > 1 ? c.axes[1].name : "");
+}
+
+// Every path against the base deployment: each variant as it is, each axis
+// at one of its values (a path it does not have is an unknown key there).
+void check_paths_against_base(const CampaignSpec& c, const ComponentRegistry& registry) {
+  for (const Variant& v : c.variants) {
+    Overrides o = c.set;
+    o.insert(o.end(), v.overrides.begin(), v.overrides.end());
+    load_deployment(c.base, registry, o);
+  }
+  for (const Axis& a : c.axes) {
+    Overrides o = c.set;
+    const Overrides& first = c.variants.front().overrides;
+    o.insert(o.end(), first.begin(), first.end());
+    Override probe{a.path, format_double(a.is_range ? a.from : a.values.front())};
+    probe.label = fmt::format("{}:{} ({}.path)", a.where.file, a.where.line, a.where.path);
+    o.push_back(probe);
+    load_deployment(c.base, registry, o);
+  }
+}
+
+}  // namespace
+
 CampaignSpec load_campaign(const std::string& path, const ComponentRegistry& registry) {
   CampaignSpec c;
   c.file = path;
@@ -199,82 +295,11 @@ CampaignSpec load_campaign(const std::string& path, const ComponentRegistry& reg
   c.jobs = top.jobs;
   c.transport = top.transport;
   c.set = overrides_of(doc["set"], root.child("set", doc["set"]));
-  if (const YAML::Node v = doc["variants"]; v.IsDefined() && !v.IsNull()) {
-    const ConfigLocation vat = root.child("variants", v);
-    if (!v.IsMap() || v.size() == 0) throw_config_error(vat, "must be a mapping of variant name to overrides");
-    for (auto it = v.begin(); it != v.end(); ++it) {
-      const std::string name = it->first.as<std::string>();
-      c.variants.push_back({name, overrides_of(it->second, vat.child(name, it->second, it->first))});
-    }
-  } else {
-    c.variants.push_back({"base", {}});
-  }
-  if (const YAML::Node a = doc["axes"]; a.IsDefined() && !a.IsNull()) {
-    const ConfigLocation aat = root.child("axes", a);
-    if (!a.IsMap()) throw_config_error(aat, "must be a mapping of axis name to {path, values}");
-    for (auto it = a.begin(); it != a.end(); ++it) {
-      const std::string name = it->first.as<std::string>();
-      c.axes.push_back(parse_axis(name, it->second, aat.child(name, it->second, it->first)));
-    }
-  }
-  if (const YAML::Node s = doc["sampling"]; s.IsDefined() && !s.IsNull()) {
-    const ConfigLocation sat = root.child("sampling", s);
-    if (s.IsScalar() && s.Scalar() == "grid") {
-      c.sampling = CampaignSpec::Sampling::kGrid;
-    } else if (s.IsMap() && s.size() == 1 && (s["random"].IsDefined() || s["latin_hypercube"].IsDefined())) {
-      const bool random = s["random"].IsDefined();
-      const YAML::Node body = random ? s["random"] : s["latin_hypercube"];
-      SampledSection sampled;
-      ParamReader r(body, sat.child(random ? "random" : "latin_hypercube", body));
-      sampled.visit(r);
-      r.finish();
-      c.sampling = random ? CampaignSpec::Sampling::kRandom : CampaignSpec::Sampling::kLatinHypercube;
-      c.samples = sampled.count;
-      c.sampling_seed = static_cast<uint64_t>(sampled.seed);
-    } else {
-      throw_config_error(sat, "must be grid, {random: {count, seed}} or {latin_hypercube: {count, seed}}");
-    }
-  }
-  for (const Axis& a : c.axes)
-    if (a.is_range && c.sampling == CampaignSpec::Sampling::kGrid)
-      throw_config_error(a.where, "a range has no grid: give values, linear or log, or sample (random, latin_hypercube)");
-  DdsSection dds;
-  ParamReader dr(doc["dds"], root.child("dds", doc["dds"].IsDefined() ? doc["dds"] : doc));
-  dds.visit(dr);
-  dr.finish();
-  c.dds_max_parallel = dds.max_parallel;
-  c.dds_first_domain = dds.first_domain;
-  ReportSection rep;
-  const ConfigLocation rat = root.child("report", doc["report"].IsDefined() ? doc["report"] : doc);
-  ParamReader rr(doc["report"], rat);
-  rep.visit(rr);
-  rr.finish();
-  auto axis_named = [&c](const std::string& n) {
-    for (const Axis& a : c.axes)
-      if (a.name == n) return true;
-    return false;
-  };
-  for (const std::string* r : {&rep.x, &rep.y})
-    if (!r->empty() && !axis_named(*r)) throw_config_error(rat, fmt::format("no axis '{}'", *r));
-  c.report_x = !rep.x.empty() ? rep.x : (c.axes.size() > 0 ? c.axes[0].name : "");
-  c.report_y = !rep.y.empty() ? rep.y : (c.axes.size() > 1 ? c.axes[1].name : "");
-
-  // Every path against the base deployment: each variant as it is, each axis
-  // at one of its values (a path it does not have is an unknown key there).
-  for (const Variant& v : c.variants) {
-    Overrides o = c.set;
-    o.insert(o.end(), v.overrides.begin(), v.overrides.end());
-    load_deployment(c.base, registry, o);
-  }
-  for (const Axis& a : c.axes) {
-    Overrides o = c.set;
-    const Overrides& first = c.variants.front().overrides;
-    o.insert(o.end(), first.begin(), first.end());
-    Override probe{a.path, format_double(a.is_range ? a.from : a.values.front())};
-    probe.label = fmt::format("{}:{} ({}.path)", a.where.file, a.where.line, a.where.path);
-    o.push_back(probe);
-    load_deployment(c.base, registry, o);
-  }
+  parse_variants(c, doc, root);
+  parse_axes(c, doc, root);
+  parse_sampling(c, doc, root);
+  parse_dds_and_report(c, doc, root);
+  check_paths_against_base(c, registry);
   return c;
 }
 

@@ -36,6 +36,9 @@ struct CampaignReport {
   double wall_seconds = 0;
 };
 
+// Verdict counts, most first ("412 held, 188 diverged"); "no run yet" for none.
+std::string verdict_counts(const std::map<std::string, int64_t>& verdicts);
+
 // `sbw campaign FILE --dry-run`: the runs of the campaign (or of one shard),
 // every run's deployment loaded and checked, nothing run or written.
 struct CampaignPlan {

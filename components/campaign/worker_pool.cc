@@ -102,91 +102,99 @@ void WorkerPool::retire(std::size_t i) {
   w = Worker{};
 }
 
+void WorkerPool::hand_out(std::deque<int64_t>& queue, const std::atomic<bool>* stop) {
+  for (std::size_t i = 0; i < workers_.size() && !queue.empty(); ++i) {
+    if (workers_[i].job >= 0) continue;
+    if (stop != nullptr && stop->load()) return;
+    const int64_t job = queue.front();
+    if (!write_all(workers_[i].to, &job, sizeof job)) {  // it died idle: replace it and retry
+      retire(i);
+      spawn(i);
+      if (!write_all(workers_[i].to, &job, sizeof job)) throw std::runtime_error("cannot start a worker");
+    }
+    queue.pop_front();
+    workers_[i].job = job;
+    workers_[i].started = now_s();
+    ++running_;
+  }
+}
+
+JobResult WorkerPool::finish(std::size_t i, JobResult::How how, std::string result, std::string why) {
+  Worker& w = workers_[i];
+  JobResult r;
+  r.job = w.job;
+  r.worker = static_cast<int64_t>(i);
+  r.how = how;
+  r.result = std::move(result);
+  r.why = std::move(why);
+  r.wall_seconds = now_s() - w.started;
+  w.job = -1;
+  --running_;
+  return r;
+}
+
+void WorkerPool::replace(std::size_t i, std::string& why, bool kill_it) {
+  Worker& w = workers_[i];
+  if (kill_it) kill(w.pid, SIGKILL);
+  int status = 0;
+  waitpid(w.pid, &status, 0);
+  if (why.empty()) why = describe(status);
+  close(w.to);
+  close(w.from);
+  w.pid = -1;
+  w.to = w.from = -1;
+}
+
+// Waits up to 50 ms for results; ends the jobs that reported, died, ran past the limit or were stopped.
+void WorkerPool::watch(double time_limit_s, const std::function<void(const JobResult&)>& done,
+                       const std::atomic<bool>* stop) {
+  std::vector<pollfd> fds;
+  std::vector<std::size_t> who;
+  for (std::size_t i = 0; i < workers_.size(); ++i)
+    if (workers_[i].job >= 0) {
+      fds.push_back({workers_[i].from, POLLIN, 0});
+      who.push_back(i);
+    }
+  poll(fds.data(), fds.size(), 50);
+  for (std::size_t f = 0; f < fds.size(); ++f) {
+    const std::size_t i = who[f];
+    Worker& w = workers_[i];
+    if (fds[f].revents != 0) {
+      uint64_t n = 0;
+      std::string result;
+      bool ok = read_all(w.from, &n, sizeof n);
+      if (ok) {
+        result.resize(n);
+        ok = read_all(w.from, result.data(), n);
+      }
+      if (ok) {
+        done(finish(i, JobResult::How::kDone, std::move(result), ""));
+      } else {  // the worker died in the job
+        std::string why;
+        replace(i, why, false);
+        done(finish(i, JobResult::How::kCrashed, "", why));
+        spawn(i);
+      }
+      continue;
+    }
+    const bool stopping = stop != nullptr && stop->load();
+    if (stopping || now_s() - w.started > time_limit_s) {
+      std::string why = stopping ? "interrupted" : fmt::format("over the run time limit of {} s", time_limit_s);
+      replace(i, why, true);
+      done(finish(i, stopping ? JobResult::How::kInterrupted : JobResult::How::kTimeout, "", why));
+      spawn(i);
+    }
+  }
+}
+
 void WorkerPool::run(const std::vector<int64_t>& jobs, double time_limit_s,
                      const std::function<void(const JobResult&)>& done, const std::atomic<bool>* stop) {
   std::deque<int64_t> queue(jobs.begin(), jobs.end());
-  std::size_t running = 0;
-  auto hand_out = [&] {
-    for (std::size_t i = 0; i < workers_.size() && !queue.empty(); ++i) {
-      Worker& w = workers_[i];
-      if (w.job >= 0) continue;
-      if (stop != nullptr && stop->load()) return;
-      const int64_t job = queue.front();
-      if (!write_all(w.to, &job, sizeof job)) {  // it died idle: replace it and retry
-        retire(i);
-        spawn(i);
-        if (!write_all(workers_[i].to, &job, sizeof job)) throw std::runtime_error("cannot start a worker");
-      }
-      queue.pop_front();
-      workers_[i].job = job;
-      workers_[i].started = now_s();
-      ++running;
-    }
-  };
-  auto finish = [&](std::size_t i, JobResult::How how, std::string result, std::string why) {
-    Worker& w = workers_[i];
-    JobResult r;
-    r.job = w.job;
-    r.worker = static_cast<int64_t>(i);
-    r.how = how;
-    r.result = std::move(result);
-    r.why = std::move(why);
-    r.wall_seconds = now_s() - w.started;
-    w.job = -1;
-    --running;
-    done(r);
-  };
-  hand_out();
-  while (running > 0) {
-    std::vector<pollfd> fds;
-    std::vector<std::size_t> who;
-    for (std::size_t i = 0; i < workers_.size(); ++i)
-      if (workers_[i].job >= 0) {
-        fds.push_back({workers_[i].from, POLLIN, 0});
-        who.push_back(i);
-      }
-    poll(fds.data(), fds.size(), 50);
-    for (std::size_t f = 0; f < fds.size(); ++f) {
-      const std::size_t i = who[f];
-      Worker& w = workers_[i];
-      if (fds[f].revents != 0) {
-        uint64_t n = 0;
-        std::string result;
-        bool ok = read_all(w.from, &n, sizeof n);
-        if (ok) {
-          result.resize(n);
-          ok = read_all(w.from, result.data(), n);
-        }
-        if (ok) {
-          finish(i, JobResult::How::kDone, std::move(result), "");
-        } else {  // the worker died in the job
-          int status = 0;
-          waitpid(w.pid, &status, 0);
-          const std::string why = describe(status);
-          close(w.to);
-          close(w.from);
-          w.pid = -1;
-          w.to = w.from = -1;
-          finish(i, JobResult::How::kCrashed, "", why);
-          spawn(i);
-        }
-        continue;
-      }
-      const bool stopping = stop != nullptr && stop->load();
-      if (stopping || now_s() - w.started > time_limit_s) {
-        kill(w.pid, SIGKILL);
-        int status = 0;
-        waitpid(w.pid, &status, 0);
-        close(w.to);
-        close(w.from);
-        w.pid = -1;
-        w.to = w.from = -1;
-        finish(i, stopping ? JobResult::How::kInterrupted : JobResult::How::kTimeout, "",
-               stopping ? "interrupted" : fmt::format("over the run time limit of {} s", time_limit_s));
-        spawn(i);
-      }
-    }
-    hand_out();
+  running_ = 0;
+  hand_out(queue, stop);
+  while (running_ > 0) {
+    watch(time_limit_s, done, stop);
+    hand_out(queue, stop);
   }
 }
 

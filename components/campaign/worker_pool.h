@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <string>
 #include <vector>
@@ -49,6 +50,13 @@ class WorkerPool {
   };
   void spawn(std::size_t i);
   void retire(std::size_t i);
+  // One pass of run(): jobs to the idle workers; the end of a job (its result, a crash, the time limit, a stop).
+  void hand_out(std::deque<int64_t>& queue, const std::atomic<bool>* stop);
+  JobResult finish(std::size_t i, JobResult::How how, std::string result, std::string why);
+  // A worker gone (died, or killed here): reaped, its pipes closed; a new one in its place.
+  void replace(std::size_t i, std::string& why, bool kill_it);
+  void watch(double time_limit_s, const std::function<void(const JobResult&)>& done, const std::atomic<bool>* stop);
+  std::size_t running_ = 0;
 
   Work work_;
   std::vector<Worker> workers_;

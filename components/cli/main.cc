@@ -400,10 +400,8 @@ int cmd_campaign(const CampaignArgs& a) {
     spdlog::info("campaign '{}' ({} variants, {} axes{}) into {}", c.name, c.variants.size(), c.axes.size(),
                  a.shard.empty() ? "" : ", shard " + a.shard, a.out_dir);
   const sbw::campaign::CampaignReport r = sbw::campaign::run_campaign(c, sbw::builtin_components(), o);
-  std::string verdicts;
-  for (const auto& [v, n] : r.verdicts) verdicts += fmt::format("{}{} {}", verdicts.empty() ? "" : ", ", n, v);
   fmt::print("{}: {} runs: {} run now ({}), {} stored before; {:.1f} s{}\n", c.name, r.total, r.ran,
-             verdicts.empty() ? "-" : verdicts, r.already_stored, r.wall_seconds,
+             sbw::campaign::verdict_counts(r.verdicts), r.already_stored, r.wall_seconds,
              r.interrupted ? "; interrupted: the same command resumes" : "");
   fmt::print("  results: {}/{}{}\n", a.out_dir, sbw::campaign::kDatabaseFile,
              o.report && !r.interrupted ? ", " + a.out_dir + "/report.html, " + a.out_dir + "/runs.csv" : "");

@@ -132,6 +132,20 @@ class PpcBacksteppingController final : public Component {
 
  private:
   using Vec = std::array<double, kMaxOrder>;
+  using Basis = std::array<control::FuzzyBasis, kMaxOrder>;
+  // One step's signals: error surfaces, virtual controls, DSC filter rates, basis functions.
+  struct Surfaces {
+    Vec z{}, alpha{}, omega_dot{};
+    Basis phi{};
+  };
+
+  // Step 1 (eq. 13-17, 33): the PPC transform and alpha_1, from the measurement or the estimate's rate.
+  FirstVirtualControl first_step(double y, const std::array<double, 4>& x_hat, const msg::Reference& ref) const;
+  // Steps 2..n (eq. 42, 48, 54): error surfaces against the DSC filter (or alpha_{i-1} itself), virtual controls.
+  void later_steps(const std::array<double, 4>& x_hat, double e1, const FirstVirtualControl& first, Surfaces& s);
+  void publish(const Surfaces& s, double u_m, const FirstVirtualControl& first);
+  // The state for the next step: DSC filters (eq. 26), weights (eq. 34, 43, 49, 55), fault estimates (eq. 58-59).
+  void adapt(const Surfaces& s, const FirstVirtualControl& first, double period);
 
   Params params_;
   bool published_;
