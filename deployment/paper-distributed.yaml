@@ -4,21 +4,21 @@
 # paper's own, where paper.yaml has 0.02 s. In real time a torque that
 # reaches the plant late is applied a period late, and with 0.02 s one
 # period of delay throws the loop out of its funnel (tests
-# ActuationDelay.*, docs/distributed.md "Torques applied late"). The
+# ActuationDelay.*, docs/benchmarks/distributed-experiments.md "Torques applied late"). The
 # recording is byte-identical to this deployment run in one process
 # (`--set transport=local`; tests/distributed_test.cc).
 #   sbw launch deployment/paper-distributed.yaml --out runs/paper-distributed
 # To place components on several machines, list the hosts and give each
-# component a `host:` (see docs/distributed.md).
+# component a `host:` (see docs/benchmarks/distributed-experiments.md).
 # In real time (`--set mode=realtime`) the six components of the loop run
 # their steps on CPU 1 (`realtime.cpus`; ignored in lockstep): the chain is
 # sequential anyway, and on one CPU it is held up by the stalls of one vCPU
-# instead of two - measured, half the plant's misses (docs/distributed.md,
+# instead of two - measured, half the plant's misses (docs/benchmarks/distributed-experiments.md,
 # "The chain on one CPU"). `--set components.NAME.realtime.cpus=[]` undoes it.
 # A step of theirs that begins more than 20 ms late (the host stopped that
 # CPU, and the whole loop with it) pauses the run: every release moves later
 # by the whole periods it is behind, instead of the loop running them back to
-# back on held torques, which it does not survive past 50 ms (docs/distributed.md,
+# back on held torques, which it does not survive past 50 ms (docs/benchmarks/distributed-experiments.md,
 # "A stall of the whole loop"). Counted per component (pauses, paused_ms);
 # `pause_after_us=0` undoes it.
 name: paper

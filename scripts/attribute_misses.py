@@ -33,7 +33,7 @@ piece while each such task held another CPU, against their pieces while
 none did (`loop_pace`): the same work taking longer means the loop's CPU
 was slowed from outside without being taken - on this project's VMs the
 host's DAMON thread (kdamond.0) on one vCPU slowed the loop on the other
-(docs/distributed.md, "DAMON's sampling slows the other CPU").
+(docs/benchmarks/distributed-experiments.md, "DAMON's sampling slows the other CPU").
 """
 
 import argparse

@@ -64,7 +64,7 @@ Usage: scripts/bench_distributed.py [--build build] [--realtime-seconds 60]
 (machine rows and loop rows alike) and on again at its end (scripts/kdamond.py;
 root). On this project's VMs DAMON samples physical memory every 500 ms and,
 while it runs on one vCPU, the loop's threads on the other ran 4.5x slower
-without being preempted - cyclictest does not see it (docs/distributed.md,
+without being preempted - cyclictest does not see it (docs/benchmarks/distributed-experiments.md,
 "DAMON's sampling slows the other CPU"). An explicit option, never a default.
 """
 import argparse
@@ -289,7 +289,7 @@ def timeline_ticks(out):
 
 def plant_misses_on_timeline_ticks(out):
     """The plant's misses with the launcher's timeline work in their window (one run of 2026-12-23 had
-    36 of its 74 there: docs/distributed.md, "DAMON's sampling slows the other CPU")."""
+    36 of its 74 there: docs/benchmarks/distributed-experiments.md, "DAMON's sampling slows the other CPU")."""
     return plant_misses_matched(out, timeline_ticks(out))
 
 
@@ -375,12 +375,12 @@ def pipe_chain(build, seconds, hops=5):
 
 
 def late_torques(out, steps):
-    """What precedes a real-time divergence (docs/distributed.md): the share of steps whose applied
+    """What precedes a real-time divergence (docs/benchmarks/distributed-experiments.md): the share of steps whose applied
     torque (tau_motor of step k) is not the fault injector's u of step k-1 - a torque applied one or
     more periods late - over the run and over its last 100 steps. With dds.observers: after_run (every
     producer's own samples) a lower bound: a late torque equal to the one before it (the fault
     injector held a late command, so its u of k-1 repeats its u of k-2) reads as on time; the
-    plant's deadline_misses is the exact count (docs/distributed.md, "The loop thread's wake-up at
+    plant's deadline_misses is the exact count (docs/benchmarks/distributed-experiments.md, "The loop thread's wake-up at
     each release"). A live recorder's rows can be its own held samples too. None without a CSV
     recording."""
     path = os.path.join(out, "recording.csv")

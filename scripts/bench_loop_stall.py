@@ -2,7 +2,7 @@
 """How long a stop of the whole loop a real-time launch survives.
 
 A host that stops the vCPU the loop's processes run on stops all of them at
-once (docs/distributed.md, "The chain on one CPU"). This benchmark does the
+once (docs/benchmarks/distributed-experiments.md, "The chain on one CPU"). This benchmark does the
 same on purpose: at --at seconds into a real-time launch it sends SIGSTOP
 to every process of the loop (the components of `paper-distributed.yaml`
 but the recorder's), waits the stall, and sends SIGCONT. Per stall length

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Two settings of a real-time launch, compared in interleaved pairs.
 
-The machine's noise changes within minutes (docs/distributed.md), so two
+The machine's noise changes within minutes (docs/benchmarks/distributed-experiments.md), so two
 settings are only compared run against run: A, B, A, B, ... in one
 invocation, each pair back to back, with cyclictest (SCHED_OTHER, 1 kHz, 2
 threads) measured before the first and after the last pair. Per run: the

@@ -1,7 +1,7 @@
 """A CPU limit for a benchmark's launches: a host that takes the CPUs away.
 
 The machines this project runs on lose their vCPUs to the host for
-milliseconds at unpredictable times (docs/distributed.md). To compare two
+milliseconds at unpredictable times (docs/benchmarks/distributed-experiments.md). To compare two
 settings under that kind of stall on purpose, and again on another day, a
 launch can run in a CPU cgroup with a CFS bandwidth limit: at most
 `fraction` of one CPU per `period_us`. A run that uses its quota early in a

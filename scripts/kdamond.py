@@ -4,7 +4,7 @@ On the project's test VMs a DAMON context (kdamond.0: physical-address
 monitoring with a "pageout" scheme, sampling every 500 ms) runs bursts of
 2-6 ms every 500 ms, in pieces of up to 3.2 ms that no user thread can
 preempt on their kernel (PREEMPT_NONE) - not even a SCHED_FIFO one
-(docs/distributed.md, "The kernel's share"). To measure how much of a
+(docs/benchmarks/distributed-experiments.md, "The kernel's share"). To measure how much of a
 real-time run's misses are its, a run can be made with the kdamonds off:
 
     with KdamondsPaused() as paused:   # root; nothing to do where none runs

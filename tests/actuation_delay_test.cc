@@ -59,7 +59,7 @@ TEST(ActuationDelay, OnePeriodOfDelayThrowsTheFastFilterOutOfTheFunnelAndNotTheP
 }
 
 // Every other torque, at random, a period late: what a loaded real-time run
-// looks like before it diverges (docs/distributed.md).
+// looks like before it diverges (docs/benchmarks/distributed-experiments.md).
 TEST(ActuationDelay, HalfTheTorquesAPeriodLateThrowTheFastFilterOutAndNotThePapersOwn) {
   const nlohmann::json paper =
       expect_only_the_fast_filter_diverges(late_torques("communication.drop", "{probability: 0.5}"));

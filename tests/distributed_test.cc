@@ -59,7 +59,7 @@ std::string one_process_recording(const std::string& file, double duration, Over
 // The merged report counts the steps the processes ran, not the recording's
 // rows: a live real-time recorder writes its first row only once each input
 // has delivered, and a run whose every process did all 1000 steps must not
-// read "completed after 993 of 1000 steps" (it did, until 2026-12-18). No
+// read "completed after 993 of 1000 steps". No
 // process is started: the per-process results are written here.
 TEST(Distributed, TheMergedReportCountsTheProcessesStepsNotTheRecordingsRows) {
   const Deployment d = testing::load_repo_deployment("paper-hil.yaml", {{"duration", "1.0"}, {"mode", "realtime"}});
@@ -565,7 +565,7 @@ TEST(Distributed, StepsRunOnTheReceiveThreadAndEitherWayGiveTheBitsOfOneProcess)
 // Cyclone DDS writer blocks once its unacknowledged bytes pass its high-water
 // mark, and then waits for acknowledgments only it could have processed:
 // with Cyclone's default marks (30 kB growing to 500 kB) 3 of 30 ping-pongs
-// beside a CPU-heavy run stalled for the input timeout and failed (2026-12-18).
+// beside a CPU-heavy run stalled for the input timeout and failed.
 // Busy threads here (three per CPU) take the CPUs from the ping-pong's
 // processes, so that acknowledgments are late; no write may block, and every
 // run completes. With Cyclone's default marks this test failed 3 of 6 times,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Results survive a full disk and a stop signal (issue 10, files):
+# Results survive a full disk and a stop signal:
 #   1. the disk fills up during the recording: exit 4, the message names
 #      recording.csv and the errno text, the CSV ends at a complete row with
 #      every row whole, summary.json is complete, no temporary file is left;
@@ -175,7 +175,7 @@ echo "   ok"
 rm -rf "$mnt/launch"
 
 # Lockstep: a 7-process real-time run on a loaded 2-core machine can
-# diverge on held commands before the signal (issue 13), which is not what
+# diverge on held commands before the signal, which is not what
 # this test is about.
 echo "7. launch: SIGTERM during a (lockstep) run"
 signal_when_recording "$work/launch" TERM "$work/7.log" 0.5 "${LAUNCH[@]}" --out "$work/launch" --duration 600

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Other DDS vendors on the domain (issue 11): a Cyclone DDS participant
+# Other DDS vendors on the domain: a Cyclone DDS participant
 # (tests/tools/cyclone_listener.c, C, built with idlc from idl/sbw_topics.idl
 # alone) next to a 7-process `sbw launch`, configured as docs/interop.md says.
 #   1. dds.wait_for_readers: the run waits for it at the barrier; started 2 s

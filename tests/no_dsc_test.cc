@@ -139,7 +139,7 @@ TEST_F(WithoutDsc, ClosedLoopStaysInsideTheFunnel) {
   const nlohmann::json& s = run_->summary;
   EXPECT_EQ(s["outcome"], "completed");
   EXPECT_EQ(s["funnel_violations"]["count"], 0);
-  // Figures quoted in docs/reproduction/README.md (measured 2026-12-14).
+  // Figures quoted in docs/reproduction/README.md.
   EXPECT_NEAR(s["max_funnel_ratio"].get<double>(), 0.7256, 0.01);
   EXPECT_NEAR(s["tracking_error"]["rms_after_settle"].get<double>(), 2.927e-3, 0.05 * 2.927e-3);
   EXPECT_NEAR(s["tracking_error"]["max_abs_after_settle"].get<double>(), 3.938e-3, 0.05 * 3.938e-3);

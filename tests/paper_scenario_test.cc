@@ -34,7 +34,7 @@ TEST(PaperScenario, WorkingVariantStaysInsideThePrescribedFunnelAtEveryStep) {
   EXPECT_EQ(at(9.999)[u_k], 5.0);
   EXPECT_EQ(at(10.0)[u_k], 0.0);
   EXPECT_EQ(at(25.0)[eta], 0.8);
-  // Figures quoted in docs/deviations.md (measured 2026-12-14), within a stated tolerance.
+  // Figures quoted in docs/deviations.md, within a stated tolerance.
   EXPECT_NEAR(worst, 0.727, 0.01);
   EXPECT_LT(worst_after_1s, 0.75);
   EXPECT_EQ(r.summary["outcome"], "completed");
@@ -104,8 +104,8 @@ TEST(PaperScenario, PublishedPsiTermWeightLeavesTheFunnel) {
 
 // Campaigns integrate the plant with 5 RK4 substeps per 1 ms step instead of
 // 10 (deployment/campaigns/fault-tolerance.yaml): the closed loop with 5 and
-// with 10 stays within microradians of a 100-substep reference (measured
-// 2026-12-14: 2.6e-6 rad at 5, 1.2e-6 rad at 10) and reaches the same verdict.
+// with 10 stays within microradians of a 100-substep reference
+// (docs/campaigns.md) and reaches the same verdict.
 TEST(PaperScenario, FiveSubstepsStayWithinMicroradiansOfTheReference) {
   FinishedRun reference = run_to_files("paper.yaml", "substeps_100", {{"components.plant.params.substeps", "100"}});
   const std::vector<double> exact = reference.recording.values("delta_f");

@@ -104,7 +104,7 @@ std::map<std::string, int64_t> step0_releases(const std::string& out, const std:
 // itself held it up: the share of the component steps outside steps
 // [from, to) that missed a deadline or overran, from the miss logs of a
 // launch into `out`. This machine's DAMON alone costs about 1 % (a few
-// steps every 512 ms, docs/realtime.md); a host too busy or too stalled for
+// steps every 512 ms, docs/distributed.md, "Deadline misses"); a host too busy or too stalled for
 // a 1 kHz loop costs far more, and such a test then skips, saying how much
 // (the reason is measured). "" if the share was at most `max_share`.
 std::string host_did_not_keep_real_time(const std::string& out, int64_t from, int64_t to, double max_share) {
@@ -257,7 +257,7 @@ TEST(Realtime, ASensorThatSkipsAStepWithoutItsStateKeepsTheFunnelThatOneMeasurin
 }
 
 // On the 3-process split (paper-hil.yaml, robust enough at 1 kHz on 2 cores,
-// see docs/distributed.md): the ECU process dies, the rig goes on.
+// see docs/benchmarks/distributed-experiments.md): the ECU process dies, the rig goes on.
 // Waits (30 s at most) until the recorder has written rows (1024-row chunks
 // of ~1 KB each): every process is then past its first inputs, whatever the load.
 void wait_for_recording(const std::string& csv) { testing::wait_for_file(csv, 100'000, 30); }
@@ -435,7 +435,7 @@ int32_t host_cpu_latency_us() {  // the PM QoS value in force: the smallest requ
   return in ? value : -1;
 }
 
-// Scheduling from the deployment (issue 13): the controller's process gets
+// Scheduling from the deployment: the controller's process gets
 // SCHED_FIFO 30 on CPU 1 with its memory locked - on the threads that run
 // its steps only: the loop thread and, with dds.step_on_receive (the
 // default), the receive threads that ran a step; its other DDS threads stay
@@ -448,7 +448,7 @@ int32_t host_cpu_latency_us() {  // the PM QoS value in force: the smallest requ
 // loop thread, the receive threads that run steps (the controller's), and
 // those that only take in samples (the plant's: the torque its release
 // reads; left at SCHED_OTHER, the VM agent held it ~0.9 ms while the
-// plant's FIFO loop thread waited, docs/distributed.md). The other DDS
+// plant's FIFO loop thread waited, docs/benchmarks/distributed-experiments.md). The other DDS
 // threads keep the default.
 TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsOnTheLoopsPathOnly) {
   if (geteuid() != 0) GTEST_SKIP() << "needs CAP_SYS_NICE and CAP_IPC_LOCK (root)";
@@ -849,7 +849,7 @@ int64_t status_step(const std::string& out, const std::string& process) {
 // dds_transport.cc): with only the lockstep window (36 steps) the plant
 // found none older than the fault injector's last 36 torques and applied its
 // initial one, zero, for a dozen steps, and the run diverged after most such
-// stalls of 50 ms (docs/distributed.md, "A stall of the whole loop").
+// stalls of 50 ms (docs/benchmarks/distributed-experiments.md, "A stall of the whole loop").
 const char* const kLoopComponents[] = {"reference", "plant", "sensor", "observer", "controller", "fault_injector"};
 
 // A 4 s real-time launch of paper-distributed.yaml (these --set overrides

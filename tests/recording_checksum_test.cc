@@ -1,10 +1,10 @@
 // The recorded values of the paper scenario do not change when the runtime
 // changes: tests/data/paper_recording_columns.txt holds, for every column of
 // deployment/paper.yaml's recording.csv as it was before the runtime
-// refactoring (issue 8), the FNV-1a 64 hash of the column's text (written by
+// refactoring, the FNV-1a 64 hash of the column's text (written by
 // scripts/column_checksums.py). New columns may appear; no old one may change
 // or disappear. Re-baselined once, on purpose: the plant's stage cosines from
-// one sin/cos pair per step (plant/cosine_near.h, issue 12) moved 27 of the 66
+// one sin/cos pair per step (plant/cosine_near.h) moved 27 of the 66
 // columns by at most 5e-13 of their range; the verdict and every summary
 // figure printed to 4 digits stayed the same.
 #include <gtest/gtest.h>

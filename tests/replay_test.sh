@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# sbw replay (issue 11): every component of the paper run, replayed against
+# sbw replay: every component of the paper run, replayed against
 # the inputs its MCAP recording holds, gives outputs bit-identical to the
 # recorded ones; a changed controller gain gives a reported difference
 # (exit 1) from the first step on; a CSV-recorded run and an unknown

@@ -1,6 +1,7 @@
 #pragma once
 // adrc_controller: linear active disturbance rejection control (Gao's
-// bandwidth parameterisation), the robust baseline of issue #4.
+// bandwidth parameterisation), a robust baseline beside the paper's controller
+// (docs/reproduction/README.md).
 //
 // Ports
 // | port        | dir | topic       | type            | timing |

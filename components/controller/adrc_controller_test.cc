@@ -37,7 +37,7 @@ TEST(AdrcController, PaperScenarioClosedLoop) {
   const RunReport r =
       run_deployment(testing::load_repo_deployment("baseline-adrc.yaml"), builtin_components(), RunOptions{dir, {}});
   ASSERT_TRUE(r.outcome.completed()) << r.outcome.message;
-  // Measured 2026-12-14 (docs/reproduction/README.md), tolerance 5 %.
+  // The figures of docs/reproduction/README.md, within 5 %.
   EXPECT_EQ(r.metrics().funnel_violations, 0);
   EXPECT_NEAR(r.metrics().max_funnel_ratio, 0.770, 0.05 * 0.770);
   EXPECT_NEAR(r.metrics().rms_error_after, 6.975e-4, 0.05 * 6.975e-4);

@@ -1,6 +1,6 @@
 #pragma once
 // pid_controller: baseline PID on the measured steering angle, for comparison
-// with the paper's controller on the same loop (issue #4).
+// with the paper's controller on the same loop (docs/reproduction/README.md).
 //
 // Ports
 // | port        | dir | topic       | type            | timing |

@@ -59,7 +59,7 @@ TEST(PidController, PaperScenarioClosedLoop) {
   ASSERT_TRUE(r.outcome.completed()) << r.outcome.message;
   const testing::Recording rec = testing::read_recording(dir + "/recording.csv");
   for (const auto& row : rec.rows) ASSERT_LT(std::fabs(row[rec.column("chi_1")]), row[rec.column("mu")]);
-  // Measured 2026-12-14 (docs/reproduction/README.md), tolerance 5 %.
+  // The figures of docs/reproduction/README.md, within 5 %.
   EXPECT_NEAR(r.metrics().max_funnel_ratio, 0.955, 0.05 * 0.955);
   EXPECT_NEAR(r.metrics().rms_error_after, 1.816e-3, 0.05 * 1.816e-3);
   EXPECT_NEAR(r.metrics().max_abs_error_after, 9.548e-3, 0.05 * 9.548e-3);

@@ -173,14 +173,13 @@ class CycloneReader final : public MiddlewareReader {
 // A writer whose unacknowledged bytes pass WhcHigh blocks in dds_write until
 // the readers acknowledge. With dds.step_on_receive the write runs on the
 // receive thread, the thread that would process those acknowledgments: it
-// blocks until the input timeout and the run fails. With Cyclone's defaults
-// (30 kB, growing to 500 kB only while writes overflow it) 3 of 30 ten
-// thousand-step ping-pongs beside a CPU-heavy run failed so (2026-12-18).
-// The writer asks for acknowledgments once half of WhcHigh is unacknowledged;
-// a fixed 512 kB leaves 256 kB - thousands of our samples of at most 300
-// bytes - for the answer to come back. Larger costs step time: at 4 MB the
-// seven-process lockstep step took 276 us of CPU against 189 (the samples
-// held churn memory); 256 kB and 512 kB cost what the defaults did.
+// blocks until the input timeout and the run fails - which Cyclone's default
+// mark (small, growing only while writes overflow it) let happen beside a
+// busy run. The writer asks for acknowledgments once half of WhcHigh is
+// unacknowledged; a fixed 512 kB leaves half of it - thousands of our
+// samples of at most 300 bytes - for the answer to come back. Much larger
+// costs step time: the samples held churn memory (docs/benchmarks/distributed-experiments.md,
+// "A write that waited for itself").
 constexpr const char* kWhcLowBytes = "1kB";
 constexpr const char* kWhcHighBytes = "512kB";
 

@@ -2,8 +2,9 @@
 // Eclipse Cyclone DDS (Debian cyclonedds-dev, 0.10) as the DDS transport's
 // middleware (dds/middleware.h), `dds.implementation: cyclonedds`.
 //
-// Measured here (docs/distributed.md): a Cyclone ping-pong round trip is at
-// the machine's floor (a pipe's), Fast DDS 2.9's is 6-8x it.
+// Why a second implementation: its round trip is at the machine's floor
+// where Fast DDS 2.9's is several times it (docs/benchmarks/distributed-experiments.md,
+// "Fast DDS and Cyclone DDS side by side").
 //
 // - Type support: the C types and descriptors idlc generates from the
 //   project's IDL (CMake, at build time), looked up by type name. Samples

@@ -37,7 +37,7 @@ struct DdsSettings {
   int64_t domain_id = 0;          // keep <= ~100 (higher ids reach the ephemeral port range)
   bool shared_memory = true;      // SHM between processes of one host (UDP is always on)
   // Fast DDS data-sharing delivery between the processes of one host; off
-  // by default (slower than the shared-memory transport here: docs/realtime.md).
+  // by default (slower than the shared-memory transport here: docs/benchmarks/distributed-experiments.md).
   bool data_sharing = false;
   // Steps run on the middleware thread that received the sample the loop
   // waits for (dds/loop_fiber.h): one wake-up per hop instead of two.

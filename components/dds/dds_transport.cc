@@ -35,11 +35,11 @@ double seconds_until(TimePoint deadline) {
 }
 
 // A step begun after its deadline, run by the receive thread, waits this long
-// for what that thread has received meanwhile (read_newest). Measured with a
-// sensor held up 50-100 ms (test Realtime.AProcessFarBehindItsProducerStillGets...):
-// with no wait it skipped every step it was behind on; with 100 us it caught
-// up, then skipped 13 in a row; with 1 ms it skipped none in the runs inspected.
-// It is spent only while neither the sample nor a later one has come.
+// for what that thread has received meanwhile (read_newest): without it a
+// process far behind its producer skips every step it is behind on, with
+// too short a wait it still skips runs of them (test
+// Realtime.AProcessFarBehindItsProducerStillGets...). It is spent only while
+// neither the sample nor a later one has come.
 constexpr std::chrono::microseconds kReceivedDeliveryWait{1000};
 
 // How long the barrier holds after readers outside the run matched (connect()).
@@ -81,9 +81,8 @@ struct DdsTransport::Impl {
   // Run control: ready, end and failure on `progress`, which every process
   // reads. The running step reports of lockstep go on a topic of their own
   // per reporter, `steps_<process>` (steps_topic), read only by the peers
-  // that wait for it: on `progress` every report woke every peer (measured
-  // 2026-12-18, seven processes: 0.6 of the 9.8 datagrams of a step, for one
-  // reader in five that wanted them).
+  // that wait for it: on `progress` every report woke every peer, most of
+  // which never wanted it.
   std::unique_ptr<MiddlewareWriter> progress_writer;
   std::unique_ptr<MiddlewareReader> progress_reader;
   std::unique_ptr<MiddlewareWriter> steps_writer;  // if a peer waits for us (plan.reports_progress)
@@ -490,9 +489,9 @@ RunOutcome DdsTransport::connect() {
       if (reader->matched_writers().current < 1)
         missing.push_back(fmt::format("topic '{}': no writer ({})", steps_topic(peer), peer));
     // A reader outside the run can match our writer before it has discovered
-    // the writer itself, and then drops what arrives meanwhile (measured: a
-    // Cyclone reader lost the first 50-90 steps). So once every reader is
-    // matched, the barrier holds a settle time before this process is ready.
+    // the writer itself, and then drops what arrives meanwhile (a Cyclone
+    // reader lost the first steps so). So once every reader is matched, the
+    // barrier holds a settle time before this process is ready.
     bool matched = missing.empty();
     if (matched && has_outside_readers) {
       if (outside_matched_at == Clock::time_point{}) outside_matched_at = Clock::now();
@@ -576,8 +575,7 @@ bool DdsTransport::before_step(int64_t step, RunOutcome& failure) {
 // Progress every lookahead/2 steps: a peer's known step lags by less than
 // half the lookahead, so the lookahead wait never waits for a report that
 // only comes after this process's next sample. More often costs every peer
-// a wake-up per report (measured, 7 processes: every lookahead/4 steps 1,800
-// steps/s on Cyclone DDS, 800 on Fast DDS; every lookahead/2 2,600 and 1,340).
+// a wake-up per report (docs/benchmarks/distributed-experiments.md, "fewer step reports").
 // Only a process that some peer waits for reports (launch/lookahead_gates.h),
 // and only in lockstep: a paced process waits for no one, and its peers learn
 // of its end or failure from its last report (finish) or its lost participant.

@@ -192,7 +192,7 @@ class FastDdsMiddleware final : public Middleware {
     // leaves that lock taken, and every sender to the port then waits on it
     // (a timed lock, 1 s here) until the watchdog below declares the port dead:
     // 10 s in which the plant did not step and the recorder got nothing from
-    // it (docs/distributed.md, "A killed peer's shared-memory lock").
+    // it (docs/benchmarks/distributed-experiments.md, "A killed peer's shared-memory lock").
     // Real time never waits for a peer; UDP has no lock shared with one.
     if (s.shared_memory && !realtime_) {
       auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
@@ -298,7 +298,7 @@ class FastDdsMiddleware final : public Middleware {
   // ends can); run control never. Not in real time, like the shared-memory
   // transport (constructor): a writer notifies each reader under a mutex in
   // that reader's segment, which a reader killed at the wrong moment keeps
-  // (the mechanism measured for the transport; not measured for this).
+  // (the mechanism seen for the transport; assumed for this).
   template <class Qos>
   void data_sharing(Qos& q, TopicKind kind) const {
     if (settings_.data_sharing && kind == TopicKind::kData && !realtime_)

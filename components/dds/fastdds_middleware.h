@@ -5,7 +5,7 @@
 //   (dds/erased_topic_type.h), so a new topic type needs no line here.
 // - Receive path: WaitSet + take_next_sample (no listener callbacks).
 // - QoS: reliable, keep-all with bounded resource limits, 100 ms heartbeat,
-//   synchronous publish, data-sharing off (see docs/distributed.md).
+//   synchronous publish, data-sharing off (see docs/benchmarks/distributed-experiments.md).
 // - Discovery: unicast only. Every participant has a fixed participant id
 //   (its process's index in the deployment), so the initial peers are exact
 //   (host address, metatraffic port) pairs; no multicast is sent.

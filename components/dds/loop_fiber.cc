@@ -206,8 +206,8 @@ void LoopFiber::samples_arrived() {
   // A thread that takes in samples is on the loop's path even if it never
   // runs a step: the plant's receive thread takes in the torque its release
   // reads. Left at the default policy, a busier task on its CPU (the VM
-  // agent at nice -10) held it ~0.9 ms while the plant's FIFO loop thread
-  // waited (docs/distributed.md, "The plant's receive thread").
+  // agent at nice -10) held it while the plant's FIFO loop thread waited
+  // (docs/benchmarks/distributed-experiments.md, "The plant's receive thread").
   set_up_this_thread();
   arrivals_.fetch_add(1);
   try_resume(false);

@@ -4,10 +4,10 @@
 //
 // Why: with the loop in a thread of its own, every sample costs two
 // wake-ups - the middleware's receive thread, then the loop thread it
-// signals. Measured on this VM (Cyclone DDS ping-pong round trip): 55-70 us
-// our loop, 33 us ddsperf with a wait set, 15 us ddsperf answering from its
-// receive thread. Here the receive thread runs the step itself when a sample
-// arrives while the loop waits for one: one wake-up per hop.
+// signals - where a DDS tool answering from its receive thread needs one
+// (docs/benchmarks/distributed-experiments.md, "Steps on the receive thread"). Here the receive
+// thread runs the step itself when a sample arrives while the loop waits
+// for one: one wake-up per hop.
 //
 // Who runs the loop: one thread at a time (whoever holds run_mutex_), until
 // the loop waits again (wait_for_samples, sleep_until); then it returns to
@@ -28,8 +28,8 @@
 // The loop's code does not know which thread it is on; nothing in it may
 // keep a thread's identity across a wait. The compiler may: glibc declares
 // pthread_self() and errno's address const, so a function that asks before
-// and after a wait can be given the old thread's answer (measured: an
-// inlined in_loop() did). in_loop() is therefore out of line.
+// and after a wait can be given the old thread's answer (an inlined
+// in_loop() was). in_loop() is therefore out of line.
 
 #include <atomic>
 #include <cstdint>

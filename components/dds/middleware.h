@@ -100,14 +100,13 @@ constexpr int kDataHistory = 4096;
 // In real time a data topic keeps the newest samples only (KEEP_LAST), and a
 // reader's cache (dds_transport.cc) as many: half a second at 1 kHz, the
 // longest stall after which a reader behind its producer still finds every
-// sample of the steps it missed (docs/distributed.md, "A stall of the whole
+// sample of the steps it missed (docs/benchmarks/distributed-experiments.md, "A stall of the whole
 // loop"). Not every unacknowledged one (KEEP_ALL): a reader that died
-// acknowledges nothing until its lease ends (5 s), and a KEEP_ALL writer
-// blocked once kDataHistory samples waited for it - the rig's plant stopped
-// 4.1 s after the ECU was killed (Fast DDS: the write failed at step 5,507 of
-// a 12 s run; Cyclone DDS, whose limit is in bytes, stood 1.3 s). Not 4096
-// either: the lease's end, dropping that many unacknowledged samples, held
-// the Fast DDS writer 29-31 ms (docs/distributed.md, "A dead reader's
+// acknowledges nothing until its lease ends, and a KEEP_ALL writer blocks
+// once kDataHistory samples wait for it - the rig's plant stopped seconds
+// after the ECU was killed. Not 4096 either: the lease's end, dropping that
+// many unacknowledged samples, held the Fast DDS writer for tens of
+// milliseconds (docs/benchmarks/distributed-experiments.md, "A dead reader's
 // acknowledgments"). Lockstep waits for every sample and keeps KEEP_ALL.
 constexpr int kRealtimeDataHistory = 512;
 

@@ -3,16 +3,16 @@
 // (/proc/stat, the "cpu" line, in USER_HZ ticks): the share busy, idle, and
 // stolen - time a virtual CPU was ready to run but its hypervisor ran
 // something else. A real-time run's deadline misses can be the run's own or
-// the host's; the steal share tells them apart (docs/distributed.md, "The
+// the host's; the steal share tells them apart (docs/benchmarks/distributed-experiments.md, "The
 // host's share"). Zero steal on bare metal.
 //
 // How exact: the kernel adds the hypervisor's own steal clock to "steal"
 // (PARAVIRT_TIME_ACCOUNTING) and, with a tickless idle (NO_HZ), measures
 // "idle" exactly too; but it counts user and system time by sampling at its
-// tick (250 Hz here), and a loop that wakes in step with the tick escapes
-// the samples: measured on a KVM guest, a 10 s three-process run at 1 kHz
-// sampled as 0.19 CPU-seconds busy while its processes took 1.64. So the
-// busy share is what the wall clock leaves: CPUs x elapsed - idle - steal.
+// tick, and a loop that wakes in step with the tick escapes the samples (on
+// a KVM guest a three-process run at 1 kHz sampled as a small fraction of
+// the CPU its processes took: docs/benchmarks/distributed-experiments.md, "The host's share").
+// So the busy share is what the wall clock leaves: CPUs x elapsed - idle - steal.
 // The CPU time of a process is exact (process_cpu_now below).
 
 #include <cstdint>

@@ -31,7 +31,7 @@ std::string damon_warning(const std::vector<std::string>& running) {
   return fmt::format(
       "the host's DAMON is on ({}): on the project's VMs it slowed the loop's CPU while it ran on the other "
       "and the loop missed 4-8x as often; for real-time runs switch it off as root (echo off > each state "
-      "file above) - docs/distributed.md, \"DAMON's sampling slows the other CPU\"",
+      "file above) - docs/benchmarks/distributed-experiments.md, \"DAMON's sampling slows the other CPU\"",
       fmt::join(running, ", "));
 }
 

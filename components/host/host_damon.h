@@ -1,10 +1,9 @@
 #pragma once
 // Whether the host's DAMON (the kernel's data access monitor) runs, read
-// from its sysfs interface. On the project's test VMs a DAMON context
-// samples physical memory every 500 ms, and while its kernel thread runs on
-// one vCPU the loop's threads on the other run their pieces 4.5x as long
-// without being preempted - a seven-process real-time loop missed 4-8x as
-// often with it on, and cyclictest does not see it (docs/distributed.md,
+// from its sysfs interface. While a DAMON context samples memory, the
+// loop's threads on the other vCPU of a VM run their pieces much longer
+// without being preempted, the loop misses several times as often, and
+// cyclictest does not see it (docs/benchmarks/distributed-experiments.md,
 // "DAMON's sampling slows the other CPU"). A real-time launch warns when it
 // is on and says so in summary.json (`host_damon`).
 

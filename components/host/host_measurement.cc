@@ -118,7 +118,7 @@ std::string host_figures_text(const HostFigures& f, int64_t deadline_misses) {
                           "hypervisor {:.1f} %\n",
                           f.cpu->cpus, f.cpu->busy_percent, f.cpu->idle_percent, f.cpu->steal_percent);
     if (f.kernel_threads) text += fmt::format("  {}\n", kernel_threads_line(*f.kernel_threads, f.seconds));
-    text += "  (what the host did while the loop missed deadlines: docs/realtime.md, \"Deadline misses\")\n";
+    text += "  (what the host did while the loop missed deadlines: docs/distributed.md, \"Deadline misses\")\n";
   }
   if (f.wakeups) {
     const WakeupCounts& w = *f.wakeups;

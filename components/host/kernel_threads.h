@@ -3,9 +3,9 @@
 // ksoftirqd, rcu, kdamond, ...) took while a run ran, exact to the
 // nanosecond from /proc/PID/schedstat. A kernel thread on a kernel without
 // preemption (PREEMPT_NONE, as on the project's test VMs) is not preempted
-// by a woken user thread - not even a SCHED_FIFO one - until it yields: one
-// 3.2 ms run of kdamond.0 (DAMON's memory monitor, every 500 ms there) held
-// a CPU while the chain's next hop waited on it (docs/distributed.md, "The
+// by a woken user thread - not even a SCHED_FIFO one - until it yields: a
+// run of kdamond.0 (DAMON's memory monitor) held a CPU for milliseconds
+// while the chain's next hop waited on it (docs/benchmarks/distributed-experiments.md, "The
 // kernel's share"). The summary reports the threads that ran most.
 
 #include <cstdint>
@@ -31,9 +31,8 @@ struct KernelThreadTime {
 std::optional<KernelThreadTime> parse_kernel_thread(const std::string& stat, const std::string& schedstat);
 
 // Every kernel thread now, by pid (empty where /proc cannot be read). Reads
-// two files of every process: about 1.7 ms of CPU on the project's test VM
-// (61 kernel threads among about 80 processes), once a second in a real-time
-// launch's host_cpu.csv.
+// two files of every process - some milliseconds of CPU - once a second in
+// a real-time launch's host_cpu.csv.
 std::map<int, KernelThreadTime> read_kernel_threads(const std::string& proc = "/proc");
 
 // CPU time of kernel threads between two readings, by their name in the

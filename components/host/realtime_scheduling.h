@@ -7,8 +7,8 @@
 // sample (dds.step_on_receive: it may then run steps) - so the other threads
 // they started (DDS event and discovery threads, the recorder's writer) keep the
 // default policy and do not inherit FIFO: priorities are designed per
-// thread, not inherited by every thread of the process (measured:
-// `chrt -f 50` on a whole launch made 1 kHz worse, docs/distributed.md).
+// thread, not inherited by every thread of the process (`chrt -f 50` on a
+// whole launch made it worse: docs/benchmarks/distributed-experiments.md, "Priorities where the steps run").
 //
 // Needs CAP_SYS_NICE (FIFO, affinity outside the allowed set) and
 // CAP_IPC_LOCK or a large RLIMIT_MEMLOCK (mlockall); root has both. Without
@@ -16,9 +16,9 @@
 //
 // And for the whole host while the process runs: `cpu_dma_latency_us`, a
 // PM QoS request (CpuLatencyRequest) - the kernel keeps every CPU's exit
-// from idle within it; 0 makes an idle CPU poll rather than halt. Measured
-// on a KVM guest here: a pipe round trip 61 us without, 7 us with it
-// (docs/distributed.md, "Idle CPUs that halt").
+// from idle within it; 0 makes an idle CPU poll rather than halt, which on
+// a KVM guest cut a pipe round trip by most of its time
+// (docs/benchmarks/distributed-experiments.md, "Idle CPUs that halt").
 
 #include <string>
 #include <vector>

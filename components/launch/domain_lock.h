@@ -5,7 +5,7 @@
 // whole life; a second launch on the same domain is refused with the pid and
 // output directory of the first. The kernel drops the lock when the holder
 // dies, however it dies. Other hosts on the network are not seen by this
-// check (docs/distributed.md).
+// check (docs/benchmarks/distributed-experiments.md).
 
 #include <cstdint>
 #include <string>

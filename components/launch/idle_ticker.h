@@ -2,10 +2,10 @@
 // Work a launcher does while a real-time run goes on (status line, host CPU
 // timeline), on a thread of its own at SCHED_IDLE: any waking thread of the
 // loop preempts it at once. At the default policy this work - status files,
-// /proc/stat, the kernel threads' times, 3-4 ms of CPU a second on the
-// project's VMs - ran in pieces of up to 1 ms that held a CPU from the
-// loop's threads, seen in a trace as plant misses every second
-// (docs/distributed.md, "What held the CPUs"). A thread of its own rather
+// /proc/stat, the kernel threads' times, milliseconds of CPU a second - ran
+// in pieces that held a CPU from the loop's threads, seen in a trace as
+// plant misses every second
+// (docs/benchmarks/distributed-experiments.md, "What held the CPUs"). A thread of its own rather
 // than the launcher's at SCHED_IDLE: the processes it starts would inherit
 // that policy (SCHED_RESET_ON_FORK does not reset it), and leaving
 // SCHED_IDLE again needs a privilege (RLIMIT_NICE); this thread just ends.

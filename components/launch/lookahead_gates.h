@@ -10,8 +10,8 @@
 // be more than d steps ahead of Q. P waits for Q's progress reports only if
 // no such path has d <= lookahead - in the paper's loop only the reference,
 // which reads nothing. A process no peer waits for sends no running progress
-// (each report is a datagram to every peer and a wake-up there: measured, a
-// third of the datagrams of a seven-process lockstep step). Edges into or out
+// (each report is a datagram to every peer and a wake-up there: a good part
+// of a lockstep step's datagrams). Edges into or out
 // of a component that runs less often than every step (`every` > 1) count as
 // no bound. The start, the end and failures are reported to every peer as
 // before.

@@ -2,8 +2,8 @@
 // Before a launch starts anything: the UDP ports its DDS participants will
 // bind must be free. Our participants use the RTPS well-known ports of their
 // participant ids 0 .. processes-1 (dds/rtps_ports.h).
-// A DDS tool outside the run that took one of them first (measured: Cyclone
-// DDS with participant index 0 or "auto") makes the run fail at step 0 with
+// A DDS tool outside the run that took one of them first (Cyclone DDS with
+// participant index 0 or "auto" does) makes the run fail at step 0 with
 // a misleading timeout; this check names the port and what to do instead
 // (docs/interop.md).
 

@@ -36,9 +36,7 @@ std::set<std::string> after_run_processes(const Deployment& d, const DeploymentT
 // a sample to its readers' unicast locators in the order of their ports,
 // and on loopback each send runs that reader's receive side in the
 // sender's system call, so a reader that nothing waits for, ahead of one
-// the loop waits for, delays the loop. Measured (seven-process lockstep,
-// recorder live, Cyclone DDS, interleaved pairs): 12-28 % more steps a
-// second with the recorder's participant last (docs/distributed.md,
+// the loop waits for, delays the loop (docs/benchmarks/distributed-experiments.md,
 // "Participant ids").
 std::map<std::string, int> participant_ids(const Deployment& d, const DeploymentTopics& topics);
 

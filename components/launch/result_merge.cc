@@ -13,8 +13,8 @@ namespace {
 // Among reports of a peer, those that name a peer that sent nothing
 // (input_timeout, peer_lost) before those that only saw a peer stop or fall
 // behind (peer_failed, peer_stalled): a peer waiting for a stalled one falls
-// behind too, and may be reported first (measured: the reference's stall
-// check fired 16 ms before the observer's input timeout on the sensor).
+// behind too, and may be reported first (the reference's stall check can
+// fire before the observer's input timeout on the stalled sensor).
 int cause_rank(const RunOutcome& o, bool died) {
   if (died) return 0;
   if (!is_consequence(o.kind)) return 1;

@@ -47,11 +47,10 @@ constexpr const char* kDomains = "<domains><id_range><min>0</min><max>232</max><
 // encrypt: payloads, submessages (metadata: data, heartbeats, acknacks),
 // discovery and liveliness encrypted with AES-GCM; sign: the same with GMAC,
 // except that the payload is protected through its submessage only (Fast DDS
-// 2.9 never matches endpoints with data_protection_kind SIGN: measured);
+// 2.9 never matches endpoints with data_protection_kind SIGN);
 // none: authentication and access control only. Whole-message (rtps)
 // protection stays off in every level: on top of the others it only hides
-// the RTPS headers, and it cost another ~30 % of the step time here
-// (docs/security.md).
+// the RTPS headers, at a cost in step time (docs/security.md).
 std::string governance_xml(const std::string& protection) {
   const std::string kind = protection == "encrypt" ? "ENCRYPT" : protection == "sign" ? "SIGN" : "NONE";
   const std::string data_kind = protection == "encrypt" ? "ENCRYPT" : "NONE";

@@ -27,8 +27,8 @@
 // late, or from a slower sensor: runtime/held_inputs.h) uses the prediction
 // y = x_hat_1 + e_1 of the last step that had one, i.e. the old measurement
 // moved along with the estimate, instead of the old y as if it were current:
-// with k_2 = 3600 a y a few periods old drives x_hat_2 away (measured in
-// docs/faults.md, "Held samples"). reuse: the old y as it is. Identical
+// with k_2 = 3600 a y a few periods old drives x_hat_2 away
+// (docs/faults.md, "Held samples"). reuse: the old y as it is. Identical
 // whenever every measurement arrives.
 
 #include <array>

@@ -3,7 +3,8 @@
 //
 // The plant evaluates cos(delta_f) four times per RK4 substep (eq. 2-4), 20
 // to 40 times per control step, at angles within a few milliradians of the
-// angle at the start of the step: it was 26 % of a run (issue 12). Here
+// angle at the start of the step: a large share of a run's time
+// (docs/benchmarks/performance.md). Here
 //   cos(d0 + e) = cos(d0) cos(e) - sin(d0) sin(e)
 // with cos(e), sin(e) by their Taylor series to e^6 and e^7: for |e| <= 1/64
 // the first omitted terms (e^8/8!, e^9/9!) are below 1e-19, so the result is

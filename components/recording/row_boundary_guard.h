@@ -1,7 +1,7 @@
 #pragma once
 // Keeps a file that grows by whole records (CSV rows, MCAP chunks) ending at
-// a record boundary even when the writing process is killed with SIGKILL
-// (issue 10, files): the last newline, or the last length the writer
+// a record boundary even when the writing process is killed with SIGKILL:
+// the last newline, or the last length the writer
 // committed (commit()) if it ever did.
 //
 // A SIGKILL can stop a large write() part-way (the kernel checks for a fatal

@@ -18,9 +18,9 @@
 //     hold the last measurement, know it is held and predict it
 //     (runtime/held_inputs.h);
 //   measure - it measures the newest state it has and publishes that as step
-//     k's measurement (the behaviour before 2026-12-18): an old value stamped
-//     as new, which the consumers use as current. Measured, a 7-step run of
-//     those preceded a seven-process divergence (docs/distributed.md).
+//     k's measurement: an old value stamped as new, which the consumers use
+//     as current; a run of those preceded a divergence
+//     (docs/benchmarks/distributed-experiments.md, "The sensor's late state").
 
 #include <string>
 

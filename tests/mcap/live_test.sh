@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The live view (issue 11): a Foxglove WebSocket client (npm
+# The live view: a Foxglove WebSocket client (npm
 # @foxglove/ws-protocol) watches `sbw run` (real time, one process) and
 # `sbw launch` (lockstep, seven processes over DDS, domain 46) with --live;
 # it must get every topic advertised with its IDL schema and samples of many

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# MCAP recordings read back by readers the project did not write (issue 11):
+# MCAP recordings read back by readers the project did not write:
 # the paper run recorded as CSV and as MCAP (zstd + index, lz4 without
 # index, uncompressed), each MCAP file read by @mcap/core (stream and
 # indexed), its messages decoded with the IDL schema it carries

@@ -1,4 +1,4 @@
-/* A Cyclone DDS participant outside the run (issue 11, interop): built only
+/* A Cyclone DDS participant outside the run: built only
  * from idl/sbw_topics.idl (idlc) and Cyclone's C API, it reads the
  * measurement and plant_state topics of a live `sbw launch` and prints every
  * sample it gets, one line each, "TOPIC STEP VALUE..." with %.17g, so the
