@@ -381,7 +381,7 @@ def late_torques(out, steps):
     producer's own samples) a lower bound: a late torque equal to the one before it (the fault
     injector held a late command, so its u of k-1 repeats its u of k-2) reads as on time; the
     plant's deadline_misses is the exact count (docs/benchmarks/distributed-experiments.md, "The loop thread's wake-up at
-    each release"). A live recorder's rows can be its own held samples too. None without a CSV
+    each release"). A live recorder's rows can be its own missed samples too. None without a CSV
     recording."""
     path = os.path.join(out, "recording.csv")
     if not os.path.exists(path):

@@ -56,7 +56,7 @@ target_link_libraries(campaign_tests PRIVATE sbw_campaign)
 
 # Whole-system tests.
 sbw_add_test(system_tests config_errors_test.cc paper_scenario_test.cc no_dsc_test.cc recording_checksum_test.cc overrides_test.cc
-  extension_test.cc runtime_contract_test.cc faults_test.cc held_samples_test.cc actuation_delay_test.cc crash_report_test.cc)
+  extension_test.cc runtime_contract_test.cc faults_test.cc missed_samples_test.cc actuation_delay_test.cc crash_report_test.cc)
 # Multi-process tests over DDS (each test on its own domain id).
 sbw_add_test(distributed_tests distributed_test.cc ${C}/host/host_cpu_test.cc ${C}/host/kernel_threads_test.cc ${C}/host/host_damon_test.cc
              ${C}/host/wakeup_probe_test.cc)

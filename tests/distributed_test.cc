@@ -538,8 +538,9 @@ TEST(Distributed, StepsRunOnTheReceiveThreadAndEitherWayGiveTheBitsOfOneProcess)
     for (const auto& p : on.summary["processes"]) {
       ASSERT_TRUE(p.contains("loop_resumes")) << p.dump();
       const int64_t received = p["loop_resumes"]["on_receive_thread"], loop = p["loop_resumes"]["on_loop_thread"];
-      // Every step waits for a sample at least once (the logger's ten a step).
-      EXPECT_GE(received + loop, 10000) << implementation << " " << p.dump();
+      // A step whose samples all came while the loop still ran resumes
+      // nothing, so the count is not one a step; but receive threads ran steps.
+      EXPECT_GT(received, 0) << implementation << ": no step ran on a receive thread: " << p.dump();
       // The loop thread only starts the loop and resumes it when a wait
       // times out, after 50 ms at least (dds_transport.cc, wait_until): at
       // most once per 50 ms of the run - the steps ran on the receive threads.
@@ -589,10 +590,12 @@ TEST(Distributed, WritesOnTheReceiveThreadNeverWaitForAcknowledgmentsUnderLoad) 
     EXPECT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << implementation << "\n" << l.log;
     ASSERT_EQ(l.summary["processes"].size(), 2u) << l.log;
     for (const auto& p : l.summary["processes"]) {
-      // Each of the 20 000 steps waits for the other relay's sample; the loop
-      // thread resumes the loop only after a 50 ms wait (as above).
+      // A step waits for the other relay's sample unless it came while the
+      // loop still ran (then no resume): the receive threads must have run
+      // steps, else no write below came from one. The loop thread resumes
+      // the loop only after a 50 ms wait (as above).
       const int64_t received = p["loop_resumes"]["on_receive_thread"], loop = p["loop_resumes"]["on_loop_thread"];
-      EXPECT_GE(received + loop, 20000) << p.dump();
+      EXPECT_GT(received, 0) << "no step ran on a receive thread: " << p.dump();
       EXPECT_LE(loop, 2 + p["run_seconds"].get<double>() / 0.05) << "the steps ran on the receive thread: " << p.dump();
       if (std::string(implementation) == "fastdds") {
         EXPECT_FALSE(p.contains("writes_throttled")) << "Fast DDS does not count them: " << p.dump();

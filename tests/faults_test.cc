@@ -276,7 +276,7 @@ TEST(EnvironmentFaults, FrictionAndSpeed) {
 // --- schedules -----------------------------------------------------------------------------
 
 TEST(FaultSchedules, ARampRisesLinearlyAndIsRecorded) {
-  const FaultRun r = with_fault("{kind: sensor.bias, target: measurement.y, schedule: {ramp: {start: 0.5, duration: 0.1, hold: 0.2}}, "
+  const FaultRun r = with_fault("{kind: sensor.bias, target: measurement.y, schedule: {ramp: {start: 0.5, duration: 0.1, plateau: 0.2}}, "
                                 "params: {bias: 0.01}}");
   for (int64_t k = 0; k < 2000; ++k) {
     const double level = k < 500 || k >= 800 ? 0.0 : std::min(1.0, static_cast<double>(k - 500 + 1) / 100.0);

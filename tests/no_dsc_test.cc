@@ -70,7 +70,7 @@ class WithoutDsc : public ::testing::Test {
 testing::FinishedRun* WithoutDsc::run_ = nullptr;
 
 TEST_F(WithoutDsc, TheSurfaceIsMeasuredAgainstAlpha1ItselfNoFilter) {
-  ASSERT_EQ(p_.virtual_control_derivative, "exact");
+  ASSERT_EQ(p_.virtual_control_derivative, PpcBacksteppingController::Params::Derivative::kExact);
   ASSERT_EQ(rec().rows.size(), 30000u);
   for (std::size_t k = 0; k < rec().rows.size(); ++k) {
     ASSERT_EQ(at(k, "omega_2"), at(k, "alpha_1")) << "row " << k;

@@ -204,19 +204,19 @@ nlohmann::json paper_realtime_summary(const std::string& tag, Overrides override
   return run.summary;
 }
 
-// A late sensor in real time (docs/faults.md, "Held samples"): bursts of
+// A late sensor in real time (docs/faults.md, "Missed samples"): bursts of
 // skipped sensor steps leave the observer and the controller the measurement
-// they had. Predicted (held_inputs: predict, the default) the loop stays in
+// they had. Predicted (missed_inputs: predict, the default) the loop stays in
 // its funnel; reused as if current, the same bursts throw it out (at 7.8 s
 // here, run after run: the skip schedule is the seed's).
-TEST(Realtime, BurstsOfSkippedSensorStepsThrowOutTheLoopThatReusesHeldMeasurementsNotTheOneThatPredictsThem) {
-  auto run = [](const std::string& held_inputs) {
+TEST(Realtime, BurstsOfSkippedSensorStepsThrowOutTheLoopThatReusesMissedMeasurementsNotTheOneThatPredictsThem) {
+  auto run = [](const std::string& missed_inputs) {
     return paper_realtime_summary(
-        "rt_held_" + held_inputs,
+        "rt_held_" + missed_inputs,
         {{"faults.late_sensor",
           "{kind: timing.skip, target: sensor, schedule: {random: {rate: 10, mean_duration: 0.012, start: 1}}}"},
-         {"components.observer.params.held_inputs", held_inputs},
-         {"components.controller.params.held_inputs", held_inputs}});
+         {"components.observer.params.missed_inputs", missed_inputs},
+         {"components.controller.params.missed_inputs", missed_inputs}});
   };
   const auto predicted = run("predict");
   EXPECT_EQ(predicted["verdict"], "held");

@@ -7,23 +7,23 @@ namespace sbw {
 AdrcController::AdrcController(std::string name, const Params& params, const BuildContext&)
     : Component(std::move(name)),
       params_(params),
-      held_measurement_(params.held_inputs == "predict"),
-      held_reference_(params.held_inputs == "predict") {}
+      missed_measurement_(params.missed_inputs == MissedInputs::kPredict),
+      missed_reference_(params.missed_inputs == MissedInputs::kPredict) {}
 
 void AdrcController::reset() {
-  held_measurement_.reset();
-  held_reference_.reset();
+  missed_measurement_.reset();
+  missed_reference_.reset();
   first_ = true;
   z1_ = z2_ = z3_ = 0;
 }
 
 StepStatus AdrcController::step(const StepContext& ctx) {
   const Params& P = params_;
-  const msg::Reference& ref = held_reference_.at(reference_.get(), ctx);
+  const msg::Reference& ref = missed_reference_.at(reference_.get(), ctx);
   const msg::Measurement& m = measurement_.get();
   if (first_) z1_ = m.y();  // start the observer on the measurement
-  const double y = held_measurement_.y(m, z1_);
-  held_measurement_.remember_innovation(y - z1_);
+  const double y = missed_measurement_.y(m, z1_);
+  missed_measurement_.remember_innovation(y - z1_);
   const double wc = P.controller_bandwidth;
   const double u0 = wc * wc * (ref.y_d() - z1_) + 2.0 * wc * (ref.y_d_dot() - z2_) + ref.y_d_ddot();
   double u = (u0 - z3_) / P.b0;

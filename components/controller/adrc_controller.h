@@ -18,17 +18,17 @@
 // The ESO integrates its own command over each period by `eso_substeps`
 // explicit Euler steps (w_o T = 0.16 at the defaults: stable).
 //
-// held_inputs: predict (default) - a step without a new measurement
-// (runtime/held_inputs.h) uses y = z1 + (y - z1) of the last step that had
+// missed_inputs: predict (default) - a step without a new measurement
+// (runtime/missed_inputs.h) uses y = z1 + (y - z1) of the last step that had
 // one, a step without a new reference carries it along its derivatives;
 // reuse: the old samples as they are. The
-// same bits whenever every sample arrives (docs/faults.md, "Held samples").
+// same bits whenever every sample arrives (docs/faults.md, "Missed samples").
 
 #include <string>
 
 #include "runtime/component.h"
 #include "runtime/config.h"
-#include "runtime/held_inputs.h"
+#include "runtime/missed_inputs.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -41,7 +41,7 @@ class AdrcController final : public Component {
     double observer_bandwidth = 160.0;   // w_o [rad/s]
     int64_t eso_substeps = 10;
     double torque_limit = 0.0;     // [N m]; 0 = none
-    std::string held_inputs = "predict";  // predict | reuse: inputs without a new sample this step
+    MissedInputs missed_inputs = MissedInputs::kPredict;  // predict | reuse: inputs without a new sample this step
 
     template <class V>
     void visit(V& v) {
@@ -50,7 +50,7 @@ class AdrcController final : public Component {
       v("observer_bandwidth", observer_bandwidth, positive());
       v("eso_substeps", eso_substeps, int_between(1, 10000));
       v("torque_limit", torque_limit, non_negative());
-      v("held_inputs", held_inputs, one_of({"predict", "reuse"}));
+      v("missed_inputs", missed_inputs);
     }
   };
 
@@ -62,8 +62,8 @@ class AdrcController final : public Component {
   Params params_;
   bool first_ = true;
   double z1_ = 0, z2_ = 0, z3_ = 0;  // ESO: angle, rate, total disturbance
-  HeldMeasurement held_measurement_;  // held_inputs
-  HeldReference held_reference_;
+  MissedMeasurement missed_measurement_;  // missed_inputs
+  MissedReference missed_reference_;
   InputPort<msg::Reference>& reference_ = declare_input<msg::Reference>("reference", Delay::kSameStep);
   InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
   OutputPort<msg::ActuatorCommand>& out_ = declare_output<msg::ActuatorCommand>("command");

@@ -42,7 +42,7 @@ struct Fed {
 
 PpcBacksteppingController::Params published() {
   PpcBacksteppingController::Params p;
-  p.design = "published";
+  p.design = PpcBacksteppingController::Params::Design::kPublished;
   p.observer_gains = {10, 160, 160, 500};
   p.c = {100, 50, 60, 70};
   p.kappa = {0.1, 0.1, 0.1};

@@ -107,8 +107,8 @@ TEST(FirstVirtualControl, AtZeroErrorTheFiniteTimeTermContributesNoDerivative) {
 
 TEST(FirstVirtualControl, ExactDerivativesAreRefusedForThePublishedDesign) {
   PpcBacksteppingController::Params p;
-  p.design = "published";
-  p.virtual_control_derivative = "exact";
+  p.design = PpcBacksteppingController::Params::Design::kPublished;
+  p.virtual_control_derivative = PpcBacksteppingController::Params::Derivative::kExact;
   p.observer_gains = {10, 160, 160, 500};
   p.c = {100, 50, 60, 70};
   p.kappa = {0.1, 0.1, 0.1};

@@ -5,18 +5,18 @@
 namespace sbw {
 
 PidController::PidController(std::string name, const Params& params, const BuildContext&)
-    : Component(std::move(name)), params_(params), held_reference_(params.held_inputs == "predict") {}
+    : Component(std::move(name)), params_(params), missed_reference_(params.missed_inputs == MissedInputs::kPredict) {}
 
 void PidController::reset() {
   first_ = true;
   previous_error_ = derivative_ = integral_ = 0;
-  held_reference_.reset();
+  missed_reference_.reset();
 }
 
 StepStatus PidController::step(const StepContext& ctx) {
   const Params& P = params_;
   const double T = ctx.period;
-  const msg::Reference& ref = held_reference_.at(reference_.get(), ctx);
+  const msg::Reference& ref = missed_reference_.at(reference_.get(), ctx);
   const double e = ref.y_d() - measurement_.get().y();
   if (first_) previous_error_ = e;  // no derivative kick at k = 0
   derivative_ = (P.derivative_filter * derivative_ + P.kd * (e - previous_error_)) / (P.derivative_filter + T);

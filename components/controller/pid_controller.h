@@ -16,18 +16,18 @@
 //   I_{k+1} = I_k + T (k_i e_k + (u_m - v) / T_t)              back-calculation anti-windup
 // The derivative term starts at 0 (no kick from the initial error).
 //
-// held_inputs: predict (default) - a step without a new reference carries
-// it along its derivatives (runtime/held_inputs.h), as the paper's
+// missed_inputs: predict (default) - a step without a new reference carries
+// it along its derivatives (runtime/missed_inputs.h), as the paper's
 // controller and the ADRC baseline do; reuse: the old sample as it is. A
-// held measurement is reused either way: the PID has no estimate to move it
-// along with (docs/faults.md, "Held samples"). The same bits whenever every
+// missed measurement is reused either way: the PID has no estimate to move it
+// along with (docs/faults.md, "Missed samples"). The same bits whenever every
 // sample arrives.
 
 #include <string>
 
 #include "runtime/component.h"
 #include "runtime/config.h"
-#include "runtime/held_inputs.h"
+#include "runtime/missed_inputs.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -42,7 +42,7 @@ class PidController final : public Component {
     double torque_limit = 0.0;    // u_max [N m]; 0 = none
     double tracking_time = 0.05;  // T_t [s], anti-windup back-calculation
     double feedforward = 0.0;     // k_ff [N m s^2 / rad] on y_d_ddot
-    std::string held_inputs = "predict";  // predict | reuse: a reference without a new sample this step
+    MissedInputs missed_inputs = MissedInputs::kPredict;  // predict | reuse: a reference without a new sample this step
 
     template <class V>
     void visit(V& v) {
@@ -53,7 +53,7 @@ class PidController final : public Component {
       v("torque_limit", torque_limit, non_negative());
       v("tracking_time", tracking_time, positive());
       v("feedforward", feedforward);
-      v("held_inputs", held_inputs, one_of({"predict", "reuse"}));
+      v("missed_inputs", missed_inputs);
     }
   };
 
@@ -65,7 +65,7 @@ class PidController final : public Component {
   Params params_;
   bool first_ = true;
   double previous_error_ = 0, derivative_ = 0, integral_ = 0;
-  HeldReference held_reference_;  // held_inputs
+  MissedReference missed_reference_;  // missed_inputs
   InputPort<msg::Reference>& reference_ = declare_input<msg::Reference>("reference", Delay::kSameStep);
   InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
   OutputPort<msg::ActuatorCommand>& out_ = declare_output<msg::ActuatorCommand>("command");

@@ -15,7 +15,7 @@ void PpcBacksteppingController::Params::validate(const ConfigLocation& where) co
   const std::size_t n = order();
   auto expect = [&](const char* key, const std::vector<double>& v, std::size_t size) {
     if (v.size() != size)
-      throw_config_error(where, fmt::format("{} must have {} entries for design '{}', got {}", key, size, design,
+      throw_config_error(where, fmt::format("{} must have {} entries for design '{}', got {}", key, size, name_of(design),
                                             v.size()));
   };
   expect("observer_gains", observer_gains, n);
@@ -23,27 +23,27 @@ void PpcBacksteppingController::Params::validate(const ConfigLocation& where) co
   expect("kappa", kappa, n - 1);
   expect("gamma", gamma, n);
   expect("sigma", sigma, n);
-  if (virtual_control_derivative == "exact" && design != "relative_degree_2")
+  if (virtual_control_derivative == Derivative::kExact && design != Design::kRelativeDegree2)
     throw_config_error(where, "virtual_control_derivative: exact is implemented for design 'relative_degree_2' only");
 }
 
 PpcBacksteppingController::PpcBacksteppingController(std::string name, const Params& params, const BuildContext&)
     : Component(std::move(name)),
       params_(params),
-      published_(params.design == "published"),
-      exact_derivative_(params.virtual_control_derivative == "exact"),
+      published_(params.design == Params::Design::kPublished),
+      exact_derivative_(params.virtual_control_derivative == Params::Derivative::kExact),
       n_(params.order()),
       ppc_(params.rho_min, params.rho_max),
       exponent_(2.0 * params.p - 1.0),
       first_step_gains_{params.c[0], params.k_psi, 2.0 * params.p - 1.0},
-      held_measurement_(params.held_inputs == "predict"),
-      held_reference_(params.held_inputs == "predict") {
+      missed_measurement_(params.missed_inputs == MissedInputs::kPredict),
+      missed_reference_(params.missed_inputs == MissedInputs::kPredict) {
   reset();
 }
 
 void PpcBacksteppingController::reset() {
-  held_measurement_.reset();
-  held_reference_.reset();
+  missed_measurement_.reset();
+  missed_reference_.reset();
   first_step_ = true;
   omega_ = Vec{};
   w_hat_.fill(0.0);
@@ -127,9 +127,9 @@ void PpcBacksteppingController::adapt(const Surfaces& s, const FirstVirtualContr
 
 StepStatus PpcBacksteppingController::step(const StepContext& ctx) {
   const auto& x_hat = estimate_.get().x_hat();
-  const double y = held_measurement_.y(measurement_.get(), x_hat[0]);
-  held_measurement_.remember_innovation(y - x_hat[0]);
-  const msg::Reference& ref = held_reference_.at(reference_.get(), ctx);
+  const double y = missed_measurement_.y(measurement_.get(), x_hat[0]);
+  missed_measurement_.remember_innovation(y - x_hat[0]);
+  const msg::Reference& ref = missed_reference_.at(reference_.get(), ctx);
 
   // Tracking error, PPC transform (eq. 13-17) and alpha_1 (eq. 33).
   const double e1 = y - x_hat[0];

@@ -40,14 +40,14 @@
 //          kappa is unused. The published n = 4 design would need up to the third
 //          derivative of W_hat-dependent virtual controls and is not offered exact.
 //
-// held_inputs: predict (default) - an input without a new sample this step
-// (lost, late, from a slower producer: runtime/held_inputs.h) is predicted,
+// missed_inputs: predict (default) - an input without a new sample this step
+// (lost, late, from a slower producer: runtime/missed_inputs.h) is predicted,
 // not used as if current: the measurement as y = x_hat_1 + e_1 of the last
 // step that had one (the old y moved along with the estimate), the reference
 // along the derivatives it carries over its age dt:
 //   y_d + y_d' dt + y_d'' dt^2/2, y_d' + y_d'' dt (and mu alike).
 // reuse: the old samples as they are. Identical whenever every sample
-// arrives; measured in docs/faults.md, "Held samples".
+// arrives; measured in docs/faults.md, "Missed samples".
 //
 // fault_compensation: false freezes varpi_hat = varpi_hat_0 and r_hat = 0
 // (the paper's "fuzzy control without fault-tolerant technology").
@@ -63,7 +63,7 @@
 #include "controller/first_virtual_control.h"
 #include "runtime/component.h"
 #include "runtime/config.h"
-#include "runtime/held_inputs.h"
+#include "runtime/missed_inputs.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -74,9 +74,9 @@ class PpcBacksteppingController final : public Component {
   static constexpr std::size_t kRules = control::kFuzzyRules;
 
   struct Params {
-    std::string design = "relative_degree_2";
+    enum class Design { kPublished, kRelativeDegree2 } design = Design::kRelativeDegree2;
     bool fault_compensation = true;
-    std::string virtual_control_derivative = "dsc";
+    enum class Derivative { kDsc, kExact } virtual_control_derivative = Derivative::kDsc;
     double h_bar = 20.0 / 5.6;                  // known control gain (Table 1)
     std::vector<double> observer_gains = {120.0, 3600.0};  // k_i: must equal the observer's gains
     std::vector<double> c = {10.0, 20.0};       // c_i
@@ -95,13 +95,13 @@ class PpcBacksteppingController final : public Component {
     double varpi_min = 1.0;                     // projection bound (relative_degree_2 only)
     double rho_min = 1.0;
     double rho_max = 1.0;
-    std::string held_inputs = "predict";        // predict | reuse: inputs without a new sample this step
+    MissedInputs missed_inputs = MissedInputs::kPredict;        // predict | reuse: inputs without a new sample this step
 
     template <class V>
     void visit(V& v) {
-      v("design", design, one_of({"published", "relative_degree_2"}));
+      v("design", design);
       v("fault_compensation", fault_compensation);
-      v("virtual_control_derivative", virtual_control_derivative, one_of({"dsc", "exact"}));
+      v("virtual_control_derivative", virtual_control_derivative);
       v("h_bar", h_bar, positive());
       v("observer_gains", observer_gains, all_positive());
       v("c", c, all_positive());
@@ -120,10 +120,10 @@ class PpcBacksteppingController final : public Component {
       v("varpi_min", varpi_min, non_negative());
       v("rho_min", rho_min, positive());
       v("rho_max", rho_max, positive());
-      v("held_inputs", held_inputs, one_of({"predict", "reuse"}));
+      v("missed_inputs", missed_inputs);
     }
     void validate(const ConfigLocation& where) const;
-    std::size_t order() const { return design == "published" ? 4 : 2; }
+    std::size_t order() const { return design == Design::kPublished ? 4 : 2; }
   };
 
   PpcBacksteppingController(std::string name, const Params& params, const BuildContext& ctx);
@@ -157,8 +157,8 @@ class PpcBacksteppingController final : public Component {
 
   // Controller state (advanced after each step).
   bool first_step_ = true;
-  HeldMeasurement held_measurement_;  // held_inputs
-  HeldReference held_reference_;
+  MissedMeasurement missed_measurement_;  // missed_inputs
+  MissedReference missed_reference_;
   Vec omega_{};                                   // omega_i in omega_[i-1], i = 2..n
   std::array<double, kMaxOrder * kRules> w_hat_{};  // row i-1: W_hat_i
   double varpi_hat_ = 0;
@@ -170,6 +170,18 @@ class PpcBacksteppingController final : public Component {
   OutputPort<msg::ActuatorCommand>& command_ = declare_output<msg::ActuatorCommand>("command");
   OutputPort<msg::ControllerDiagnostics>& diagnostics_ = declare_output<msg::ControllerDiagnostics>("diagnostics");
   OutputPort<msg::FuzzyWeights>& weights_ = declare_output<msg::FuzzyWeights>("weights");
+};
+
+template <>
+struct EnumNames<PpcBacksteppingController::Params::Design> {
+  using D = PpcBacksteppingController::Params::Design;
+  static constexpr std::pair<D, const char*> values[] = {{D::kPublished, "published"},
+                                                         {D::kRelativeDegree2, "relative_degree_2"}};
+};
+template <>
+struct EnumNames<PpcBacksteppingController::Params::Derivative> {
+  using D = PpcBacksteppingController::Params::Derivative;
+  static constexpr std::pair<D, const char*> values[] = {{D::kDsc, "dsc"}, {D::kExact, "exact"}};
 };
 
 }  // namespace sbw

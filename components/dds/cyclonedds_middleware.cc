@@ -56,7 +56,7 @@ class CSample {
 // holds its samples until dds_write_flush: a data writer until the transport
 // flushes it, a progress writer (the start barrier, step reports, the end)
 // after each write.
-enum class Batching { kOff, kHeldUntilFlush, kFlushedEachWrite };
+enum class Batching { kOff, kKeptUntilFlush, kFlushedEachWrite };
 
 class CycloneWriter final : public MiddlewareWriter {
  public:
@@ -75,7 +75,7 @@ class CycloneWriter final : public MiddlewareWriter {
     return written;
   }
   void flush() override {
-    if (batching_ == Batching::kHeldUntilFlush) dds_write_flush(writer_);
+    if (batching_ == Batching::kKeptUntilFlush) dds_write_flush(writer_);
   }
   int matched_readers() override {
     dds_publication_matched_status_t st{};
@@ -83,7 +83,7 @@ class CycloneWriter final : public MiddlewareWriter {
     return static_cast<int>(st.current_count);
   }
   void wait_for_acknowledgments(double s) override {
-    flush();  // a held sample is never acknowledged
+    flush();  // a missed sample is never acknowledged
     dds_wait_for_acks(writer_, nanoseconds(s));
   }
   Throttling throttling() override {
@@ -243,7 +243,7 @@ class CycloneMiddleware final : public Middleware {
     const dds_topic_descriptor_t& d = descriptor_of(type);
     const Batching batching = !batches_                    ? Batching::kOff
                               : kind == TopicKind::kProgress ? Batching::kFlushedEachWrite
-                                                             : Batching::kHeldUntilFlush;
+                                                             : Batching::kKeptUntilFlush;
     return std::make_unique<CycloneWriter>(endpoint(topic_name, d, kind, true), type, d, batching);
   }
 

@@ -359,7 +359,7 @@ class DdsChannel final : public Channel {
     cache_.insert_or_assign(step, std::move(sample));
     // In lockstep readers ask for steps k and k-1 at most `lookahead` behind
     // the newest. In real time, after a stall, a reader can be far behind a
-    // producer that ran ahead on held inputs; the samples it asks for must
+    // producer that ran ahead on missed inputs; the samples it asks for must
     // still be here, or it gets its initial value (the plant: zero torque).
     const int64_t lockstep_keep = 2 * impl_.settings.lookahead + 4;
     // In real time as many as the middleware keeps (middleware.h, kRealtimeDataHistory).

@@ -53,7 +53,7 @@ bool valid_name(const std::string& s) {
 
 // `realtime:` of a component: its overrun policy and stale-input limit.
 struct RealtimeSection {
-  std::string overrun = "publish";
+  RealtimePolicy::Overrun overrun = RealtimePolicy::Overrun::kPublish;
   int64_t stale_limit = 50;
   int64_t priority = 0;
   std::vector<int64_t> cpus;
@@ -61,12 +61,12 @@ struct RealtimeSection {
   bool required = false;
   int64_t offset_us = 0;
   int64_t delayed_wait_us = 0;
-  std::string wake = "input";
+  RealtimePolicy::Wake wake = RealtimePolicy::Wake::kInput;
   int64_t cpu_dma_latency_us = -1;
   int64_t pause_after_us = 0;
   template <class V>
   void visit(V& v) {
-    v("overrun", overrun, one_of({"publish", "hold", "fail_safe", "abort"}));
+    v("overrun", overrun);
     v("stale_limit", stale_limit, at_least(1));
     // Written out only when set: deployments without scheduling keep their hash.
     const bool writing = std::is_same_v<V, ParamWriter>;
@@ -76,7 +76,7 @@ struct RealtimeSection {
     if (!writing || required) v("required", required);
     if (!writing || offset_us != 0) v("offset_us", offset_us, int_between(0, 1000000));
     if (!writing || delayed_wait_us != 0) v("delayed_wait_us", delayed_wait_us, int_between(0, 1000000));
-    if (!writing || wake != "input") v("wake", wake, one_of({"input", "release"}));
+    if (!writing || wake != RealtimePolicy::Wake::kInput) v("wake", wake);
     if (!writing || cpu_dma_latency_us != -1)
       v("cpu_dma_latency_us", cpu_dma_latency_us, int_between(-1, 2000000000));
     if (!writing || pause_after_us != 0) v("pause_after_us", pause_after_us, int_between(0, 60000000));
@@ -90,10 +90,7 @@ struct RealtimeSection {
   }
   RealtimePolicy policy() const {
     RealtimePolicy p;
-    p.overrun = overrun == "publish"     ? RealtimePolicy::Overrun::kPublish
-                : overrun == "hold"      ? RealtimePolicy::Overrun::kHold
-                : overrun == "fail_safe" ? RealtimePolicy::Overrun::kFailSafe
-                                         : RealtimePolicy::Overrun::kAbort;
+    p.overrun = overrun;
     p.stale_limit = stale_limit;
     p.priority = priority;
     p.cpus = cpus;
@@ -101,17 +98,14 @@ struct RealtimeSection {
     p.required = required;
     p.offset_us = offset_us;
     p.delayed_wait_us = delayed_wait_us;
-    p.wake = wake == "release" ? RealtimePolicy::Wake::kRelease : RealtimePolicy::Wake::kInput;
+    p.wake = wake;
     p.cpu_dma_latency_us = cpu_dma_latency_us;
     p.pause_after_us = pause_after_us;
     return p;
   }
   static RealtimeSection of(const RealtimePolicy& p) {
     RealtimeSection s;
-    s.overrun = p.overrun == RealtimePolicy::Overrun::kPublish    ? "publish"
-                : p.overrun == RealtimePolicy::Overrun::kHold     ? "hold"
-                : p.overrun == RealtimePolicy::Overrun::kFailSafe ? "fail_safe"
-                                                                   : "abort";
+    s.overrun = p.overrun;
     s.stale_limit = p.stale_limit;
     s.priority = p.priority;
     s.cpus = p.cpus;
@@ -119,7 +113,7 @@ struct RealtimeSection {
     s.required = p.required;
     s.offset_us = p.offset_us;
     s.delayed_wait_us = p.delayed_wait_us;
-    s.wake = p.wake == RealtimePolicy::Wake::kRelease ? "release" : "input";
+    s.wake = p.wake;
     s.cpu_dma_latency_us = p.cpu_dma_latency_us;
     s.pause_after_us = p.pause_after_us;
     return s;

@@ -14,7 +14,7 @@ FaultInjectorComponent::FaultInjectorComponent(std::string name, const Params&, 
 
 void FaultInjectorComponent::reset() {
   previous_u_ = 0;
-  for (Applied& a : applied_) a.held = 0;
+  for (Applied& a : applied_) a.stuck_value = 0;
 }
 
 StepStatus FaultInjectorComponent::step(const StepContext& ctx) {
@@ -29,8 +29,8 @@ StepStatus FaultInjectorComponent::step(const StepContext& ctx) {
   double u = terms.eta * u_m + terms.u_k;  // eq. (6)
   for (Applied& a : applied_) {
     if (a.level == 0) continue;
-    if (a.onset == ctx.step) a.held = previous_u_;
-    u = a.effect->after(u, a.level, a.held);
+    if (a.onset == ctx.step) a.stuck_value = previous_u_;
+    u = a.effect->after(u, a.level, a.stuck_value);
   }
   msg::Actuation& out = out_.sample();
   out.u(u);

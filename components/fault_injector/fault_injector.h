@@ -40,7 +40,7 @@ class FaultInjectorComponent final : public Component {
   struct Applied {
     const FaultInstance* fault;
     std::unique_ptr<ActuatorEffect> effect;
-    double held = 0;  // u of the step before the current window
+    double stuck_value = 0;  // u of the step before the current window (actuator.stuck)
     double level = 0;  // this step's
     int64_t onset = 0;
   };

@@ -14,7 +14,7 @@ void ActuatorEffectiveness::affine(ActuatorTerms& t, double level, double) const
 
 double ActuatorTotalLoss::after(double u, double level, double) const { return blend(u, 0.0, level); }
 
-double ActuatorStuck::after(double u, double level, double held) const { return blend(u, held, level); }
+double ActuatorStuck::after(double u, double level, double stuck_value) const { return blend(u, stuck_value, level); }
 
 double ActuatorSaturation::after(double u, double level, double) const {
   // Along a ramp the limit comes down from |u| to its value.

@@ -6,7 +6,7 @@
 // rising along a ramp), tau the time since the window began.
 //   effectiveness     eta *= 1 - s (1 - eta_f),  u_k += s u_k_f      (the paper's fault, eq. 6-7)
 //   total_loss        u = (1 - s) u                                 (no torque at all)
-//   stuck             u = u_held + (1 - s)(u - u_held), u_held = u of the step before the window
+//   stuck             u = u_s + (1 - s)(u - u_s), u_s = u of the step before the window
 //   saturation        u = clamp(u, -L, L), L = limit (along a ramp L comes down from |u| to limit)
 //   drift             u_k += s r tau                                 (bias growing in time)
 //   oscillating_bias  u_k += s A sin(w tau)
@@ -51,7 +51,7 @@ class ActuatorStuck final : public ActuatorEffect {
     void visit(V&) {}
   };
   explicit ActuatorStuck(const Params&) {}
-  double after(double u, double level, double held) const override;
+  double after(double u, double level, double stuck_value) const override;
 };
 
 class ActuatorSaturation final : public ActuatorEffect {

@@ -172,7 +172,7 @@ const void* CommunicationCorrupt::deliver(const void* produced, int64_t step) {
   count();
   const auto field = static_cast<std::size_t>(field_);
   double v = c_.type->value(produced, field);
-  if (p_.mode == "nan") {
+  if (p_.mode == Params::Mode::kNan) {
     v = std::nan("");
   } else {
     uint64_t bits;

@@ -282,12 +282,12 @@ class CommunicationCorrupt final : public SampleManipulator {
  public:
   struct Params {
     std::string field;          // a field of the topic (x_hat_1, u_m, ...)
-    std::string mode = "nan";   // nan | bitflip
+    enum class Mode { kNan, kBitflip } mode = Mode::kNan;
     int64_t bit = 62;           // bitflip: which bit of the IEEE 754 double (0 = least significant)
     template <class V>
     void visit(V& v) {
       v("field", field);
-      v("mode", mode, one_of({"nan", "bitflip"}));
+      v("mode", mode);
       v("bit", bit, at_least(0));
     }
     void validate(const ConfigLocation& where) const;
@@ -319,3 +319,9 @@ class CommunicationReorder final : public SampleManipulator {
 };
 
 }  // namespace sbw::faults
+
+template <>
+struct sbw::EnumNames<sbw::faults::CommunicationCorrupt::Params::Mode> {
+  using M = sbw::faults::CommunicationCorrupt::Params::Mode;
+  static constexpr std::pair<M, const char*> values[] = {{M::kNan, "nan"}, {M::kBitflip, "bitflip"}};
+};

@@ -77,7 +77,7 @@ class RunMetricsComponent final : public Component {
   InputPort<msg::ActuatorCommand>& command_ = declare_input<msg::ActuatorCommand>("command", Delay::kSameStep);
   InputPort<msg::Actuation>& actuation_ = declare_input<msg::Actuation>("actuation", Delay::kSameStep);
   InputPort<msg::StateEstimate>& estimate_ = declare_input<msg::StateEstimate>(
-      "estimate", Delay::kSameStep, msg::StateEstimate{}, WhenStale::kHold, Wiring::kOptional);
+      "estimate", Delay::kSameStep, msg::StateEstimate{}, WhenStale::kKeepLast, Wiring::kOptional);
   OutputPort<msg::Tracking>& out_ = declare_output<msg::Tracking>("tracking");
 };
 

@@ -19,9 +19,9 @@ FuzzyObserverComponent::FuzzyObserverComponent(std::string name, const Params& p
     : Component(std::move(name)),
       params_(params),
       n_(static_cast<std::size_t>(params.states)),
-      held_measurement_(params.held_inputs == "predict") {
+      missed_measurement_(params.missed_inputs == MissedInputs::kPredict) {
   for (std::size_t i = 0; i < n_; ++i) gains_[i] = params.gains[i];
-  if (params.torque_input == "applied")
+  if (params.torque_input == Params::TorqueInput::kApplied)
     actuation_ = &declare_input<msg::Actuation>("actuation", Delay::kDelayed);
   else
     command_ = &declare_input<msg::ActuatorCommand>("command", Delay::kDelayed);
@@ -29,7 +29,7 @@ FuzzyObserverComponent::FuzzyObserverComponent(std::string name, const Params& p
 }
 
 void FuzzyObserverComponent::reset() {
-  held_measurement_.reset();
+  missed_measurement_.reset();
   x_hat_ = Vec{};
   for (std::size_t i = 0; i < n_; ++i)
     if (!params_.initial_estimate.empty()) x_hat_[i] = params_.initial_estimate[i];
@@ -49,7 +49,7 @@ FuzzyObserverComponent::Vec FuzzyObserverComponent::derivative(const Vec& x_hat,
 }
 
 StepStatus FuzzyObserverComponent::step(const StepContext& ctx) {
-  const double y = held_measurement_.y(measurement_.get(), x_hat_[0]);
+  const double y = missed_measurement_.y(measurement_.get(), x_hat_[0]);
   if (ctx.step > 0) {
     const double u = actuation_ != nullptr ? actuation_->get().u() : command_->get().u_m();
     const auto& w = weights_.get().w_hat();
@@ -72,7 +72,7 @@ StepStatus FuzzyObserverComponent::step(const StepContext& ctx) {
   e.n_states(static_cast<uint8_t>(n_));
   e.x_hat(x_hat_);
   e.e_1(y - x_hat_[0]);
-  held_measurement_.remember_innovation(y - x_hat_[0]);
+  missed_measurement_.remember_innovation(y - x_hat_[0]);
   return StepStatus::ok();
 }
 

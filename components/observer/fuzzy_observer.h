@@ -23,12 +23,12 @@
 // x_hat(0) is configured; x_hat(k) integrates over [t_{k-1}, t_k] with
 // y(k), u(k-1) and W_hat(k-1) held, by `substeps` RK4 steps.
 //
-// held_inputs: predict (default) - a step without a new measurement (lost,
-// late, or from a slower sensor: runtime/held_inputs.h) uses the prediction
+// missed_inputs: predict (default) - a step without a new measurement (lost,
+// late, or from a slower sensor: runtime/missed_inputs.h) uses the prediction
 // y = x_hat_1 + e_1 of the last step that had one, i.e. the old measurement
 // moved along with the estimate, instead of the old y as if it were current:
 // with k_2 = 3600 a y a few periods old drives x_hat_2 away
-// (docs/faults.md, "Held samples"). reuse: the old y as it is. Identical
+// (docs/faults.md, "Missed samples"). reuse: the old y as it is. Identical
 // whenever every measurement arrives.
 
 #include <array>
@@ -38,7 +38,7 @@
 #include "control_math/fuzzy_basis.h"
 #include "runtime/component.h"
 #include "runtime/config.h"
-#include "runtime/held_inputs.h"
+#include "runtime/missed_inputs.h"
 #include "runtime/registry.h"
 
 namespace sbw {
@@ -54,8 +54,8 @@ class FuzzyObserverComponent final : public Component {
     std::vector<double> initial_estimate;         // x_hat(0); default zeros
     double h_bar = 20.0 / 5.6;                    // known control gain mu/J_eq (Table 1)
     int64_t substeps = 1;
-    std::string torque_input = "applied";         // applied (u, eq. 20) | commanded (u_m)
-    std::string held_inputs = "predict";          // predict | reuse: a step without a new measurement
+    enum class TorqueInput { kApplied, kCommanded } torque_input = TorqueInput::kApplied;  // u (eq. 20) | u_m
+    MissedInputs missed_inputs = MissedInputs::kPredict;          // predict | reuse: a step without a new measurement
 
     template <class V>
     void visit(V& v) {
@@ -64,8 +64,8 @@ class FuzzyObserverComponent final : public Component {
       v("initial_estimate", initial_estimate);
       v("h_bar", h_bar, positive());
       v("substeps", substeps, int_between(1, 10000));
-      v("torque_input", torque_input, one_of({"applied", "commanded"}));
-      v("held_inputs", held_inputs, one_of({"predict", "reuse"}));
+      v("torque_input", torque_input);
+      v("missed_inputs", missed_inputs);
     }
     void validate(const ConfigLocation& where) const;
   };
@@ -83,15 +83,21 @@ class FuzzyObserverComponent final : public Component {
   std::size_t n_;
   Vec gains_{};
   Vec x_hat_{};
-  HeldMeasurement held_measurement_;  // held_inputs
+  MissedMeasurement missed_measurement_;  // missed_inputs
   InputPort<msg::Measurement>& measurement_ = declare_input<msg::Measurement>("measurement", Delay::kSameStep);
   // One of the two, by torque_input.
   InputPort<msg::Actuation>* actuation_ = nullptr;
   InputPort<msg::ActuatorCommand>* command_ = nullptr;
   // Optional: a controller without fuzzy weights (PID, ADRC) leaves them 0.
   InputPort<msg::FuzzyWeights>& weights_ = declare_input<msg::FuzzyWeights>(
-      "weights", Delay::kDelayed, msg::FuzzyWeights{}, WhenStale::kHold, Wiring::kOptional);
+      "weights", Delay::kDelayed, msg::FuzzyWeights{}, WhenStale::kKeepLast, Wiring::kOptional);
   OutputPort<msg::StateEstimate>& out_ = declare_output<msg::StateEstimate>("estimate");
+};
+
+template <>
+struct EnumNames<FuzzyObserverComponent::Params::TorqueInput> {
+  using T = FuzzyObserverComponent::Params::TorqueInput;
+  static constexpr std::pair<T, const char*> values[] = {{T::kApplied, "applied"}, {T::kCommanded, "commanded"}};
 };
 
 }  // namespace sbw

@@ -12,11 +12,6 @@
 namespace sbw {
 
 void RecorderComponent::Params::validate(const ConfigLocation& where) const {
-  if (format != "csv" && format != "mcap") {
-    ConfigLocation at = where;
-    at.path += ".format";
-    throw_config_error(at, fmt::format("unknown format '{}' (csv, mcap)", format));
-  }
   try {
     McapWriter::compression_of(compression);
   } catch (const std::invalid_argument& e) {
@@ -29,7 +24,7 @@ void RecorderComponent::Params::validate(const ConfigLocation& where) const {
 RecorderComponent::RecorderComponent(std::string name, const Params& params, const BuildContext& ctx)
     : Component(std::move(name)), params_(params), period_ns_(ctx.period_ns) {
   if (!ctx.out_dir.empty())
-    path_ = ctx.out_dir + "/" + (params.file.empty() ? "recording." + params.format : params.file);
+    path_ = ctx.out_dir + "/" + (params.file.empty() ? "recording." + std::string(name_of(params.format)) : params.file);
   std::vector<PublishedTopic> chosen;
   if (params.topics.empty()) {
     chosen = ctx.topics;
@@ -108,7 +103,7 @@ void RecorderComponent::start() {
   if (path_.empty()) return;
   writer_.reset();  // closes an earlier run's file first
   mcap_.reset();
-  if (params_.format == "mcap")
+  if (params_.format == Params::Format::kMcap)
     open_mcap();
   else
     writer_ = std::make_unique<CsvWriter>(path_, fmt::format("{}", fmt::join(columns_, ",")), columns_.size());
@@ -252,7 +247,7 @@ StepStatus RecorderComponent::finish() {
 void RecorderComponent::write_results(RunResults& results) const {
   RecordingResult r;
   r.path = path_;
-  r.format = params_.format;
+  r.format = name_of(params_.format);
   r.rows = rows_;
   results.recording = r;
 }

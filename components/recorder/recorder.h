@@ -61,7 +61,7 @@ class RecorderComponent final : public Component {
   struct Params {
     std::vector<std::string> topics;  // empty: all
     std::string file;                 // relative to the run's output directory; "": recording.<format>
-    std::string format = "csv";       // csv | mcap
+    enum class Format { kCsv, kMcap } format = Format::kCsv;
     std::string compression = "zstd";  // mcap chunks: zstd | lz4 | none
     bool index = true;                 // mcap: message and chunk indexes (seeking by time)
 
@@ -125,6 +125,12 @@ class RecorderComponent final : public Component {
   int64_t rows_ = 0;
   bool finished_ = false;
   std::string write_error_;
+};
+
+template <>
+struct EnumNames<RecorderComponent::Params::Format> {
+  using F = RecorderComponent::Params::Format;
+  static constexpr std::pair<F, const char*> values[] = {{F::kCsv, "csv"}, {F::kMcap, "mcap"}};
 };
 
 }  // namespace sbw

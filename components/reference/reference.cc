@@ -10,7 +10,7 @@ void ReferenceComponent::Params::validate(const ConfigLocation& where) const {
 
 ReferenceComponent::ReferenceComponent(std::string name, const Params& params, const BuildContext&)
     : Component(std::move(name)), params_(params) {
-  shape_ = params.shape == "sine" ? Shape::kSine : params.shape == "cosine" ? Shape::kCosine : Shape::kConstant;
+  shape_ = params.shape;
 }
 
 StepStatus ReferenceComponent::step(const StepContext& ctx) {

@@ -23,8 +23,9 @@ namespace sbw {
 
 class ReferenceComponent final : public Component {
  public:
+  enum class Shape { kSine, kCosine, kConstant };
   struct Params {
-    std::string shape = "sine";
+    Shape shape = Shape::kSine;
     double amplitude = 0.4;   // [rad]
     double frequency = 0.4;   // angular frequency w [rad/s]
     double offset = 0.0;      // [rad]
@@ -34,7 +35,7 @@ class ReferenceComponent final : public Component {
 
     template <class V>
     void visit(V& v) {
-      v("shape", shape, one_of({"sine", "cosine", "constant"}));
+      v("shape", shape);
       v("amplitude", amplitude);
       v("frequency", frequency, non_negative());
       v("offset", offset);
@@ -50,10 +51,16 @@ class ReferenceComponent final : public Component {
   void reset() override {}  // a function of time only: no state
 
  private:
-  enum class Shape { kSine, kCosine, kConstant };
   Params params_;
   Shape shape_;
   OutputPort<msg::Reference>& out_ = declare_output<msg::Reference>("reference");
+};
+
+template <>
+struct EnumNames<ReferenceComponent::Shape> {
+  using S = ReferenceComponent::Shape;
+  static constexpr std::pair<S, const char*> values[] = {{S::kSine, "sine"}, {S::kCosine, "cosine"},
+                                                         {S::kConstant, "constant"}};
 };
 
 }  // namespace sbw

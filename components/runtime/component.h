@@ -27,14 +27,14 @@ namespace sbw {
 // step k-1 (and a declared initial value at k = 0). Same-step edges must form
 // a DAG.
 enum class Delay { kSameStep, kDelayed };
-// Real-time mode: a stale input is held (its newest sample), replaced by its
+// Real-time mode: a stale input keeps its newest sample, is replaced by its
 // initial value, the fail-safe (zero torque, say), or makes the component skip
 // the step. kSkipStep is for a component whose output states what the input
 // was at this step (the sensor measuring the plant's state): published from
 // an older sample, the output would be an old value stamped as new, which its
 // consumers cannot tell from a fresh one. Skipped, nothing is published, and
-// the consumers hold their last sample and know it is held.
-enum class WhenStale { kHold, kFailSafe, kSkipStep };
+// the consumers keep their last sample and know it missed this step.
+enum class WhenStale { kKeepLast, kFailSafe, kSkipStep };
 // An optional input without a producer in the deployment keeps its initial value.
 enum class Wiring { kRequired, kOptional };
 
@@ -119,7 +119,7 @@ class AnyInputPort final : public InputPortBase {
  private:
   friend class Component;
   AnyInputPort(std::string name, const TopicType& type, Delay delay)
-      : InputPortBase(std::move(name), type, delay, WhenStale::kHold, Wiring::kRequired), initial_(type.create()) {
+      : InputPortBase(std::move(name), type, delay, WhenStale::kKeepLast, Wiring::kRequired), initial_(type.create()) {
     set_initial(initial_);
   }
   void* initial_;
@@ -258,7 +258,7 @@ class Component {
  protected:
   template <class T>
   InputPort<T>& declare_input(const std::string& name, Delay delay, T initial = T{},
-                              WhenStale stale = WhenStale::kHold, Wiring wiring = Wiring::kRequired) {
+                              WhenStale stale = WhenStale::kKeepLast, Wiring wiring = Wiring::kRequired) {
     check_declarable(name);
     auto* port = new InputPort<T>(name, delay, std::move(initial), stale, wiring);
     inputs_.emplace_back(port);

@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace sbw {
@@ -69,6 +70,29 @@ Check<std::string> one_of(std::vector<std::string> choices);
 Check<std::string> non_empty();
 Check<std::vector<double>> all_positive();
 
+// A parameter with a fixed set of choices is an enum, parsed once: its names
+// in one table, beside the enum -
+//   enum class Shape { kSine, kConstant };
+//   template <> struct EnumNames<Shape> {
+//     static constexpr std::pair<Shape, const char*> values[] = {{Shape::kSine, "sine"}, {Shape::kConstant, "constant"}};
+//   };
+// - and then `v("shape", shape)` in a visit(): reading accepts the names and
+// lists them in its error, writing gives the name (the resolved YAML and the
+// hashes are those of the string).
+template <class E>
+struct EnumNames;
+template <class E, class = void>
+struct is_named_enum : std::false_type {};
+template <class E>
+struct is_named_enum<E, std::void_t<decltype(EnumNames<E>::values)>> : std::true_type {};
+
+template <class E>
+const char* name_of(E value) {
+  for (const auto& [v, name] : EnumNames<E>::values)
+    if (v == value) return name;
+  return "?";
+}
+
 template <class T, class = void>
 struct has_visit : std::false_type {};
 template <class T>
@@ -109,6 +133,21 @@ class ParamReader {
   static void read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<double>& v);
   static void read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<int64_t>& v);
   static void read_value(const YAML::Node& n, const ConfigLocation& at, std::vector<std::string>& v);
+
+  template <class E, std::enable_if_t<is_named_enum<E>::value, int> = 0>
+  static void read_value(const YAML::Node& n, const ConfigLocation& at, E& v) {
+    std::string text;
+    read_value(n, at, text);
+    std::vector<std::string> names;
+    for (const auto& [value, name] : EnumNames<E>::values) {
+      if (text == name) {
+        v = value;
+        return;
+      }
+      names.emplace_back(name);
+    }
+    throw_config_error(at, one_of(names)(text));
+  }
 
   template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
   static void read_value(const YAML::Node& n, const ConfigLocation& at, S& s) {
@@ -166,6 +205,10 @@ class ParamWriter {
   void write_value(const std::vector<int64_t>& v);
   void write_value(const std::vector<std::string>& v);
 
+  template <class E, std::enable_if_t<is_named_enum<E>::value, int> = 0>
+  void write_value(E v) {
+    write_value(std::string(name_of(v)));
+  }
   template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
   void write_value(const S& s) {
     *yaml_ << YAML::BeginMap;
@@ -187,6 +230,10 @@ class ParamWriter {
   void write_text(const std::vector<double>& v);
   void write_text(const std::vector<int64_t>& v);
   void write_text(const std::vector<std::string>& v);
+  template <class E, std::enable_if_t<is_named_enum<E>::value, int> = 0>
+  void write_text(E v) {
+    write_text(std::string(name_of(v)));
+  }
   template <class S, std::enable_if_t<has_visit<S>::value, int> = 0>
   void write_text(const S& s) {
     const_cast<S&>(s).visit(*this);

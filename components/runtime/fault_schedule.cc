@@ -145,7 +145,8 @@ FaultSchedule::FaultSchedule(const ScheduleSpec& spec, int64_t period_ns, int64_
       ramp_steps_ = to_steps(spec.ramp.duration, period_ns, where, "ramp.duration");
       if (ramp_steps_ < 1) throw_config_error(where, "ramp.duration: must be at least one period");
       int64_t end = steps;
-      if (spec.ramp.hold >= 0) end = std::min(steps, begin + ramp_steps_ + to_steps(spec.ramp.hold, period_ns, where, "ramp.hold"));
+      if (spec.ramp.plateau >= 0)
+        end = std::min(steps, begin + ramp_steps_ + to_steps(spec.ramp.plateau, period_ns, where, "ramp.plateau"));
       windows_.push_back({begin, end});
       ramp_ = true;
       break;

@@ -8,7 +8,7 @@
 //                                        seeded Poisson onsets (rate per second) on [start, end),
 //                                        exponential durations with that mean (at least one step)
 //   ramp:     {start, duration, hold}    active from start; its level rises linearly from 0 to 1
-//                                        over `duration`, then stays 1 for `hold` (default: to the end)
+//                                        over `duration`, then stays 1 for `plateau` (default: to the end)
 // Times are given in seconds and must be whole numbers of base periods; the
 // schedule is then evaluated on integer steps, the same on every host.
 
@@ -57,12 +57,12 @@ struct ScheduleSpec {
   struct Ramp {
     double start = 0;
     double duration = 0;
-    double hold = -1;  // < 0: to the end of the run
+    double plateau = -1;  // < 0: to the end of the run
     template <class V>
     void visit(V& v) {
       v("start", start, non_negative());
       v("duration", duration, positive());
-      v("hold", hold);
+      v("plateau", plateau);
     }
   };
   enum class Form { kOnce, kPeriodic, kRandom, kRamp } form = Form::kOnce;

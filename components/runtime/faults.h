@@ -55,8 +55,8 @@ class ActuatorEffect {
   virtual ~ActuatorEffect() = default;
   // Affine kinds change the terms; `level` in (0, 1], `since_onset` [s] since the window began.
   virtual void affine(ActuatorTerms& terms, double level, double since_onset) const {}
-  // The others change u after it is formed; `held` is u of the step before the window.
-  virtual double after(double u, double level, double held) const { return u; }
+  // The others change u after it is formed; `stuck_value` is u of the step before the window.
+  virtual double after(double u, double level, double stuck_value) const { return u; }
 };
 
 // --- sensor, communication ----------------------------------------------------------

@@ -11,12 +11,14 @@
 #include <utility>
 #include <vector>
 
+#include "runtime/config.h"
+
 namespace sbw {
 
 struct RealtimePolicy {
-  // publish: the late result goes out anyway (counted); hold: the last
-  // output is repeated instead; fail_safe: all-zero output; abort: stop.
-  enum class Overrun { kPublish, kHold, kFailSafe, kAbort } overrun = Overrun::kPublish;
+  // publish: the late result goes out anyway (counted); repeat: the last
+  // output is published again instead; fail_safe: all-zero output; abort: stop.
+  enum class Overrun { kPublish, kRepeat, kFailSafe, kAbort } overrun = Overrun::kPublish;
   int64_t stale_limit = 50;  // steps: an input with a fail-safe older than this is replaced by it
   // Scheduling of the thread that steps the component (host/realtime_scheduling.h),
   // applied at process start in mode realtime. For a process of several
@@ -60,9 +62,23 @@ struct RealtimePolicy {
   // component whose step begins more than this late (a stall of its
   // process, or of the whole loop) moves every release of the run later by
   // the whole periods it is behind, instead of running those steps back to
-  // back on held inputs: the run pauses, and says so (pauses, paused_ns).
+  // back on missed inputs: the run pauses, and says so (pauses, paused_ns).
   // 0: never; it catches up. On one host (RealtimeOptions::pause_shift_ns).
   int64_t pause_after_us = 0;
+};
+
+template <>
+struct EnumNames<RealtimePolicy::Overrun> {
+  static constexpr std::pair<RealtimePolicy::Overrun, const char*> values[] = {
+      {RealtimePolicy::Overrun::kPublish, "publish"},
+      {RealtimePolicy::Overrun::kRepeat, "repeat"},
+      {RealtimePolicy::Overrun::kFailSafe, "fail_safe"},
+      {RealtimePolicy::Overrun::kAbort, "abort"}};
+};
+template <>
+struct EnumNames<RealtimePolicy::Wake> {
+  static constexpr std::pair<RealtimePolicy::Wake, const char*> values[] = {{RealtimePolicy::Wake::kInput, "input"},
+                                                                           {RealtimePolicy::Wake::kRelease, "release"}};
 };
 
 struct RealtimeOptions {

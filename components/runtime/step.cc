@@ -198,7 +198,7 @@ bool RealtimeMode::end_compute(GraphNode& node, const StepContext& ctx, bool ste
     return false;
   }
   for (OutputPortBase* out : c.outputs()) {
-    if (policy_.overrun == RealtimePolicy::Overrun::kHold) out->restore_previous();
+    if (policy_.overrun == RealtimePolicy::Overrun::kRepeat) out->restore_previous();
     if (policy_.overrun == RealtimePolicy::Overrun::kFailSafe) out->set_fail_safe();
   }
   return true;

@@ -77,7 +77,7 @@ struct TransportStats {
   int64_t writes_throttled = -1;
   double seconds_throttled = 0;
   // dds.batch_writes: the samples the data writers wrote and the sends that
-  // carried them - a writer flushed while it held samples, one datagram per
+  // carried them - a writer flushed while it missed samples, one datagram per
   // reader (-1: the middleware does not hold writes back).
   int64_t batched_samples = -1;
   int64_t batch_sends = -1;

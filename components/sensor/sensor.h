@@ -16,7 +16,7 @@
 //   skip (default) - when the plant's state of step k has not arrived by the
 //     deadline, the sensor skips the step and publishes nothing: its consumers
 //     hold the last measurement, know it is held and predict it
-//     (runtime/held_inputs.h);
+//     (runtime/missed_inputs.h);
 //   measure - it measures the newest state it has and publishes that as step
 //     k's measurement: an old value stamped as new, which the consumers use
 //     as current; a run of those preceded a divergence
@@ -36,13 +36,13 @@ class SensorComponent final : public Component {
   struct Params {
     double noise_std = 0.0;     // [rad]
     double quantization = 0.0;  // resolution [rad], 0 = none
-    std::string late_state = "skip";  // skip | measure (real time)
+    enum class LateState { kSkip, kMeasure } late_state = LateState::kSkip;  // real time
 
     template <class V>
     void visit(V& v) {
       v("noise_std", noise_std, non_negative());
       v("quantization", quantization, non_negative());
-      v("late_state", late_state, one_of({"skip", "measure"}));
+      v("late_state", late_state);
     }
   };
 
@@ -56,8 +56,14 @@ class SensorComponent final : public Component {
   Rng rng_;
   InputPort<msg::PlantState>& plant_state_ = declare_input<msg::PlantState>(
       "plant_state", Delay::kSameStep, msg::PlantState{},
-      params_.late_state == "skip" ? WhenStale::kSkipStep : WhenStale::kHold);
+      params_.late_state == Params::LateState::kSkip ? WhenStale::kSkipStep : WhenStale::kKeepLast);
   OutputPort<msg::Measurement>& out_ = declare_output<msg::Measurement>("measurement");
+};
+
+template <>
+struct EnumNames<SensorComponent::Params::LateState> {
+  using L = SensorComponent::Params::LateState;
+  static constexpr std::pair<L, const char*> values[] = {{L::kSkip, "skip"}, {L::kMeasure, "measure"}};
 };
 
 }  // namespace sbw

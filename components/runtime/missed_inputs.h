@@ -1,6 +1,6 @@
 #pragma once
 // Inputs that brought no new sample this step, and what a consumer with
-// `held_inputs: predict` uses instead (docs/faults.md, "Held samples").
+// `missed_inputs: predict` uses instead (docs/faults.md, "Missed samples").
 //
 // When nothing new has arrived for a consumer - a sample lost on the
 // network, one late for a real-time deadline, a communication.drop or .stale
@@ -9,10 +9,10 @@
 // Used as if current, a measurement a few periods old throws the section 5
 // loop out of its funnel (the observer gain is 3600). One rule for the
 // observer, the controller and the ADRC baseline:
-//   - a held measurement: the estimate now plus the innovation (y - estimate)
+//   - a missed measurement: the estimate now plus the innovation (y - estimate)
 //     of the last step that had a new one - the old y moved along with the
 //     estimate;
-//   - a held reference: carried forward along the derivatives it carries.
+//   - a missed reference: carried forward along the derivatives it carries.
 // A new sample is used as it is, however old (a constant delay is not
 // predicted); whenever every sample arrives, predicting changes no bit.
 
@@ -20,9 +20,18 @@
 #include <limits>
 
 #include "runtime/component.h"
+#include "runtime/config.h"
 #include "sbw/msg/sbw_topics.h"
 
 namespace sbw {
+
+// `missed_inputs:` of a consumer - predict a missed sample, or reuse it as if current.
+enum class MissedInputs { kPredict, kReuse };
+template <>
+struct EnumNames<MissedInputs> {
+  static constexpr std::pair<MissedInputs, const char*> values[] = {{MissedInputs::kPredict, "predict"},
+                                                                   {MissedInputs::kReuse, "reuse"}};
+};
 
 // Whether an input brought a new sample: true at the first call and whenever
 // `sample_step` differs from the previous call's (a new sample, even if an
@@ -42,9 +51,9 @@ class NewSampleWatch {
 };
 
 // A measurement input, predicted while it is held.
-class HeldMeasurement {
+class MissedMeasurement {
  public:
-  explicit HeldMeasurement(bool predict) : predict_(predict) {}
+  explicit MissedMeasurement(bool predict) : predict_(predict) {}
   // This step's y: the sample's if it is new (or the consumer reuses), else
   // `estimate` plus the innovation remembered at the last new one.
   double y(const msg::Measurement& m, double estimate) {
@@ -69,9 +78,9 @@ class HeldMeasurement {
 };
 
 // A reference input, carried forward while it is held.
-class HeldReference {
+class MissedReference {
  public:
-  explicit HeldReference(bool predict) : predict_(predict) {}
+  explicit MissedReference(bool predict) : predict_(predict) {}
   // This step's reference: the received sample if it is new (or the consumer
   // reuses), else the received one `(k - its step) T` old, carried along its
   // own derivatives (second order; y_d'' and mu'' held: accurate to

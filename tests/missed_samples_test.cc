@@ -1,6 +1,6 @@
-// Held samples (docs/faults.md, "Held samples"): when no new sample reaches
+// Missed samples (docs/faults.md, "Missed samples"): when no new sample reaches
 // the observer or the controller for a few steps (lost, or late in real
-// time), `held_inputs: predict` - the default - keeps the section 5 loop in
+// time), `missed_inputs: predict` - the default - keeps the section 5 loop in
 // its funnel through bursts that throw it out when the old sample is reused
 // as if current; and whenever every sample arrives the two settings give the
 // same bits.
@@ -14,8 +14,8 @@
 namespace sbw {
 namespace {
 
-const Overrides kReuse = {{"components.observer.params.held_inputs", "reuse"},
-                          {"components.controller.params.held_inputs", "reuse"}};
+const Overrides kReuse = {{"components.observer.params.missed_inputs", "reuse"},
+                          {"components.controller.params.missed_inputs", "reuse"}};
 
 // Bursts of lost samples of `topic` to `consumers`: Poisson onsets, 10 per
 // second from 1 s, exponential lengths of mean `burst` seconds.
@@ -44,19 +44,19 @@ void expect_held_vs_diverged(const Overrides& fault) {
   EXPECT_GT(lost, 1000);
 }
 
-TEST(HeldSamples, PredictedMeasurementsKeepTheLoopInTheFunnelThroughBurstsThatReusedOnesThrowItOutIn) {
+TEST(MissedSamples, PredictedMeasurementsKeepTheLoopInTheFunnelThroughBurstsThatReusedOnesThrowItOutIn) {
   expect_held_vs_diverged({lost_bursts("measurement", "[observer, controller]", 0.008)});
 }
 
-TEST(HeldSamples, APredictedReferenceKeepsTheLoopInTheFunnelThroughBurstsThatAReusedOneThrowsItOutIn) {
+TEST(MissedSamples, APredictedReferenceKeepsTheLoopInTheFunnelThroughBurstsThatAReusedOneThrowsItOutIn) {
   expect_held_vs_diverged({lost_bursts("reference", "[controller]", 0.016)});
 }
 
 // The ADRC baseline predicts the same way, from its extended state
 // observer: y = z1 + (y - z1) of the last step that had a measurement.
-TEST(HeldSamples, TheAdrcBaselinePredictedKeepsTheFunnelThroughBurstsThatReusedThrowItOutOf) {
+TEST(MissedSamples, TheAdrcBaselinePredictedKeepsTheFunnelThroughBurstsThatReusedThrowItOutOf) {
   const std::string adrc = "{type: adrc_controller, params: {controller_bandwidth: 40.0, observer_bandwidth: 160.0, "
-                           "eso_substeps: 10, held_inputs: ";
+                           "eso_substeps: 10, missed_inputs: ";
   const Override fault = lost_bursts("measurement", "[controller]", 0.008);
   const testing::FinishedRun predicted = run({{"components.controller", adrc + "predict}}"}, fault});
   const testing::FinishedRun reused = run({{"components.controller", adrc + "reuse}}"}, fault});
@@ -66,13 +66,13 @@ TEST(HeldSamples, TheAdrcBaselinePredictedKeepsTheFunnelThroughBurstsThatReusedT
   EXPECT_GT(reused.summary["max_funnel_ratio"].get<double>(), 1.0);
 }
 
-// The PID baseline carries a held reference forward too (its held
+// The PID baseline carries a missed reference forward too (its held
 // measurement it reuses: it has no estimate). Measured: through the bursts
 // below the predicting PID keeps its funnel ratio of the run without losses
 // (0.955), the reusing one leaves the funnel (1.97).
-TEST(HeldSamples, ThePidBaselineCarriesAHeldReferenceForwardAndKeepsTheFunnelThatReusingItLeaves) {
+TEST(MissedSamples, ThePidBaselineCarriesAMissedReferenceForwardAndKeepsTheFunnelThatReusingItLeaves) {
   const Override fault = lost_bursts("reference", "[controller]", 0.016);
-  const Override reuse = {"components.controller.params.held_inputs", "reuse"};
+  const Override reuse = {"components.controller.params.missed_inputs", "reuse"};
   const testing::FinishedRun predicted = run({fault}, {}, "baseline-pid.yaml");
   const testing::FinishedRun reused = run({fault, reuse}, {}, "baseline-pid.yaml");
   EXPECT_EQ(predicted.summary["verdict"], "held");
@@ -87,10 +87,10 @@ TEST(HeldSamples, ThePidBaselineCarriesAHeldReferenceForwardAndKeepsTheFunnelTha
   EXPECT_EQ(all_predicted.recording.rows, all_reused.recording.rows);
 }
 
-// A held measurement is the last one moved along with the estimate: at a
+// A missed measurement is the last one moved along with the estimate: at a
 // held step j the observer integrates with y = x_hat_1(j-1) + e_1(k0), k0 the
 // last step with a new measurement, and publishes e_1(j) = y - x_hat_1(j).
-TEST(HeldSamples, AHeldMeasurementIsTheLastOneMovedAlongWithTheEstimate) {
+TEST(MissedSamples, AMissedMeasurementIsTheLastOneMovedAlongWithTheEstimate) {
   const testing::FinishedRun r =
       run({set_duration(3.0), {"faults.lost", "{kind: communication.drop, target: measurement, "
                                               "schedule: {once: {start: 2.0, duration: 0.005}}}"}});
@@ -110,7 +110,7 @@ TEST(HeldSamples, AHeldMeasurementIsTheLastOneMovedAlongWithTheEstimate) {
 
 // Nothing held: the settings are the same bits, also when every sample comes
 // late by the same number of steps (a new sample each step, if an old one).
-TEST(HeldSamples, WhenEverySampleArrivesPredictAndReuseGiveTheSameBits) {
+TEST(MissedSamples, WhenEverySampleArrivesPredictAndReuseGiveTheSameBits) {
   for (const Overrides& fault :
        {Overrides{}, Overrides{{"faults.late", "{kind: communication.delay, target: measurement, "
                                                "schedule: {once: {start: 1.0}}, params: {steps: 3}}"}}}) {
