@@ -124,7 +124,7 @@ struct TopLevel {
   std::string base;
   int64_t repeat = 1;
   bool golden = true;
-  std::string keep = "metrics";
+  CampaignSpec::Keep keep = CampaignSpec::Keep::kMetrics;
   double run_time_limit = 120;
   int64_t jobs = 0;
   std::string transport = "local";
@@ -135,7 +135,7 @@ struct TopLevel {
     v("base", base);
     v("repeat", repeat, at_least(1));
     v("golden", golden);
-    v("keep", keep, one_of({"metrics", "failures", "all"}));
+    v("keep", keep);
     v("run_time_limit", run_time_limit, positive());
     v("jobs", jobs, at_least(0));
     v("transport", transport, one_of({"local", "dds"}));
@@ -288,9 +288,7 @@ CampaignSpec load_campaign(const std::string& path, const ComponentRegistry& reg
   c.base = (std::filesystem::path(path).parent_path() / top.base).lexically_normal().string();
   c.repeat = top.repeat;
   c.golden = top.golden;
-  c.keep = top.keep == "metrics" ? CampaignSpec::Keep::kMetrics
-           : top.keep == "failures" ? CampaignSpec::Keep::kFailures
-                                    : CampaignSpec::Keep::kAll;
+  c.keep = top.keep;
   c.run_time_limit = top.run_time_limit;
   c.jobs = top.jobs;
   c.transport = top.transport;

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "deployment/overrides.h"
+#include "runtime/config.h"
 #include "runtime/registry.h"
 
 namespace sbw::campaign {
@@ -77,3 +78,10 @@ struct CampaignSpec {
 CampaignSpec load_campaign(const std::string& path, const ComponentRegistry& registry);
 
 }  // namespace sbw::campaign
+
+template <>
+struct sbw::EnumNames<sbw::campaign::CampaignSpec::Keep> {
+  using K = sbw::campaign::CampaignSpec::Keep;
+  static constexpr std::pair<K, const char*> values[] = {
+      {K::kMetrics, "metrics"}, {K::kFailures, "failures"}, {K::kAll, "all"}};
+};
