@@ -21,7 +21,7 @@
 # back on held torques, which it does not survive past 50 ms (docs/benchmarks/distributed-experiments.md,
 # "A stall of the whole loop"). Counted per component (pauses, paused_ms);
 # `pause_after_us=0` undoes it.
-name: paper
+name: paper-distributed
 description: Section 5 scenario, working variant, one process per component over DDS
 seed: 1
 period: 0.001        # base period [s]: controller and observer at 1 kHz

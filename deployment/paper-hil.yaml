@@ -7,7 +7,7 @@
 # to this deployment run in one process (`--set transport=local`). Two hops
 # per step instead of five.
 #   sbw launch deployment/paper-hil.yaml --out runs/paper-hil
-name: paper
+name: paper-hil
 description: Section 5 scenario, working variant, three processes (rig, ecu, logger) over DDS
 seed: 1
 period: 0.001        # base period [s]: controller and observer at 1 kHz

@@ -6,7 +6,7 @@
 # recording is byte-identical to the one-process run (tests/security_test.cc).
 #   sbw security init deployment/paper-secure.yaml     # CA, identities, signed documents
 #   sbw launch deployment/paper-secure.yaml --out runs/paper-secure
-name: paper
+name: paper-secure
 description: Section 5 scenario, working variant, one process per component over DDS Security
 seed: 1
 period: 0.001        # base period [s]: controller and observer at 1 kHz

@@ -110,6 +110,24 @@ TEST(ConfigErrors, UnknownRemapPortIsReportedAtLoad) {
   }
 }
 
+// A topic nobody publishes is named at the reader's declaration, and a
+// run that stops on it leaves no output directory behind (no stale RUNNING).
+TEST(ConfigErrors, AnInputNoComponentPublishesNamesTheReadersLineAndWritesNothing) {
+  const std::string dir = testing::make_temp_dir("cli_wiring");
+  const std::string file = dir + "/unwired.yaml";
+  std::ofstream(file) << "name: t\nperiod: 0.001\nduration: 0.01\ncomponents:\n"
+                         "  sensor:\n    type: sensor\n";  // line 5: reads plant_state, which nothing publishes
+  const std::string cmd = std::string(SBW_BINARY) + " run " + file + " --out " + dir + "/out 2>" + dir + "/err.txt";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_EQ(testing::read_file(dir + "/err.txt"),
+            "error: " + file + ":5: components.sensor: input 'plant_state' of component 'sensor' reads topic "
+            "'plant_state', which no component publishes\n");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out")) << "a configuration error writes no output directory";
+  std::filesystem::remove_all(dir);
+}
+
 // The command line: exit code 2 and the message on stderr.
 TEST(ConfigErrors, CommandLineExitsWithCodeTwo) {
   const std::string dir = testing::make_temp_dir("cli_config");

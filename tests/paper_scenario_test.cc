@@ -162,6 +162,23 @@ TEST(Determinism, TheSeedDrivesSensorNoiseReproducibly) {
   EXPECT_FALSE(noisy(7) == noisy(8));
 }
 
+// Times in summary.json are the whole nanoseconds of their step: the
+// second fault window starts at 15, not at 15000 * 1e-9 * 1e6 =
+// 15.000000000000002 (what a reader comparing with the schedule would trip on).
+TEST(Reports, TimesInTheSummaryAreTheWholeNanosecondsOfTheirStep) {
+  FinishedRun r = run_to_files("paper.yaml", "times");
+  const std::string text = testing::read_file(r.dir + "/summary.json");
+  EXPECT_NE(text.find("\"simulated_seconds\": 30.0,"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"metric_last_time\": 29.999,"), std::string::npos) << text;
+  const auto& windows = r.summary["fault_windows"]["windows"];
+  ASSERT_EQ(windows.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(windows[i]["start"].get<double>(), 5.0 + 10.0 * i) << windows[i].dump();
+    EXPECT_EQ(windows[i]["end"].get<double>(), 10.0 + 10.0 * i) << windows[i].dump();
+  }
+  std::filesystem::remove_all(r.dir);
+}
+
 TEST(CommandLine, RunPrintsTheSummaryAndWritesTheFiles) {
   const std::string dir = testing::make_temp_dir("cli_run");
   const std::string cmd = std::string(SBW_BINARY) + " run " + testing::repo_deployment_path("paper.yaml") +

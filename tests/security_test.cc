@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -315,8 +316,35 @@ TEST(SecurityInit, PermissionsFollowTheWiringAndAnExistingCaIsKept) {
   const Exit again = run({SBW_BINARY, "security", "init", testing::repo_deployment_path("paper-secure.yaml"), "--set",
                           "dds.security.directory=" + sec},
                          sec + "/../init2.log", 60);
-  EXPECT_EQ(again.code, 1);
+  EXPECT_EQ(again.code, 2);
   EXPECT_NE(again.log.find("already holds a CA"), std::string::npos) << again.log;
+}
+
+// Private keys one `git add .` from a commit: init refuses a directory in a
+// git work tree that git does not ignore, writes nothing there, and says
+// why; an ignored directory, or --force, is accepted.
+TEST(SecurityInit, RefusesToWriteKeysIntoAGitWorkTreeThatDoesNotIgnoreThem) {
+  if (std::system("git --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "git is not installed";
+  const std::string tree = testing::make_temp_dir("secure_git_tree");
+  ASSERT_EQ(std::system(("git init -q " + tree).c_str()), 0);
+  auto init = [&](const std::string& dir, bool force) {
+    std::vector<std::string> argv = {SBW_BINARY, "security", "init", testing::repo_deployment_path("paper-secure.yaml"),
+                                     "--set", "dds.security.directory=" + dir};
+    if (force) argv.push_back("--force");
+    return run(argv, tree + ".log", 60);
+  };
+  const Exit refused = init(tree + "/keys", false);
+  EXPECT_EQ(refused.code, 2) << refused.log;
+  EXPECT_NE(refused.log.find("is inside the git work tree " + tree + " and not ignored by it"), std::string::npos)
+      << refused.log;
+  EXPECT_FALSE(fs::exists(tree + "/keys")) << "nothing may be written where it was refused";
+
+  std::ofstream(tree + "/.gitignore") << "/ignored/\n";
+  EXPECT_EQ(init(tree + "/ignored/keys", false).code, 0);
+  EXPECT_TRUE(fs::exists(tree + "/ignored/keys/ca.key.pem"));
+  EXPECT_EQ(init(tree + "/keys", true).code, 0) << "--force writes there anyway";
+  EXPECT_TRUE(fs::exists(tree + "/keys/plant.key.pem"));
+  fs::remove_all(tree);
 }
 
 }  // namespace

@@ -342,9 +342,10 @@ int cmd_validate(const CLI::App& cmd, const RunArgs& a) {
 int cmd_security_init(const CLI::App& cmd, const RunArgs& a, const sbw::SecurityInitOptions& options) {
   const sbw::Deployment d = load(cmd, a);
   const sbw::SecurityInitResult r = sbw::init_security(d, sbw::builtin_components(), options);
-  fmt::print("{}: DDS Security files of '{}' written to {}\n  CA: ca.cert.pem (key ca.key.pem, keep it private); "
-             "governance-encrypt.p7s, -sign.p7s, -none.p7s (the deployment uses: {})\n  identities and permissions "
-             "of {} processes: {}\n",
+  fmt::print("{}: DDS Security files of '{}' written to {}\n  CA: ca.cert.pem; governance-encrypt.p7s, -sign.p7s, "
+             "-none.p7s (the deployment uses: {})\n  identities and permissions of {} processes: {}\n"
+             "  private keys, to keep off shared storage and out of version control: ca.key.pem and one "
+             "PROCESS.key.pem each\n",
              a.deployment, d.name, r.directory, d.dds.security.protection, r.processes.size(),
              fmt::join(r.processes, ", "));
   if (!d.dds.security.enabled)

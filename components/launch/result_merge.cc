@@ -1,4 +1,5 @@
 #include "launch/result_merge.h"
+#include "runtime/step_time.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -158,7 +159,7 @@ MergedRun merge_process_results(const Deployment& d, const std::vector<ChildExit
   }
   run.outcome.steps_completed = steps;
   for (const ComponentSpec& c : d.components) run.order.push_back(c.name);
-  run.simulated_seconds = static_cast<double>(steps * d.period_ns) * 1e-9;
+  run.simulated_seconds = seconds_of_ns(steps * d.period_ns);
   return merged;
 }
 

@@ -116,12 +116,42 @@ std::string permissions_xml(const std::string& subject, const std::vector<std::s
                      fmt::arg("sub", topic_list(subscribe)));
 }
 
+namespace {
+
+// The nearest existing directory at or above `path` (git needs one to run in).
+fs::path existing_ancestor(fs::path path) {
+  path = fs::absolute(path).lexically_normal();
+  std::error_code ec;
+  while (!path.empty() && !fs::is_directory(path, ec) && path != path.root_path()) path = path.parent_path();
+  return path;
+}
+
+// Private keys must not be one `git add .` away from a commit: a directory
+// inside a git work tree that git does not ignore is refused unless forced.
+// Without git installed there is no work tree to protect.
+void refuse_tracked_directory(const std::string& dir, bool force) {
+  if (force) return;
+  const std::string from = existing_ancestor(dir).string();
+  const CommandResult top = run_command({"git", "-C", from, "rev-parse", "--show-toplevel"});
+  if (top.exit_code != 0) return;  // not in a work tree (or no git)
+  const CommandResult ignored = run_command({"git", "-C", from, "check-ignore", "-q", fs::absolute(dir).string()});
+  if (ignored.exit_code == 0) return;
+  throw ConfigError(fmt::format(
+      "security init: {} is inside the git work tree {} and not ignored by it: the private keys could be committed. "
+      "Point dds.security.directory outside it or at an ignored path (the shipped deployments use runs/security/), "
+      "or pass --force",
+      dir, top.output.substr(0, top.output.find('\n'))));
+}
+
+}  // namespace
+
 SecurityInitResult init_security(const Deployment& d, const ComponentRegistry& registry,
                                  const SecurityInitOptions& options) {
   const std::string dir = d.dds.security.resolved_directory;
+  refuse_tracked_directory(dir, options.force);
   const SecurityFiles ca = security_files(dir, "");
   if (!options.force && fs::exists(ca.ca_certificate))
-    throw std::runtime_error(fmt::format(
+    throw ConfigError(fmt::format(
         "security init: {} already holds a CA ({}); --force makes a new CA and new identities (copy the directory "
         "to every host again)",
         dir, ca.ca_certificate));

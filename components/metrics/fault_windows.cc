@@ -1,4 +1,5 @@
 #include "metrics/fault_windows.h"
+#include "runtime/step_time.h"
 
 #include <algorithm>
 #include <cmath>
@@ -21,7 +22,7 @@ double FaultWindows::recovery(const Tracker& tr, int64_t until, double period) {
 
 void FaultWindows::add(int64_t k, double t, double period, double e, double ratio) {
   if (faults_ == nullptr) return;
-  t = std::round(t * 1e9) * 1e-9;  // whole nanoseconds: 15, not 15.000000000000002
+  t = round_to_ns(t);
   last_step_ = k;
   last_t_ = t;
   period_ = period;

@@ -1,4 +1,5 @@
 #include "metrics/metrics_accumulator.h"
+#include "runtime/step_time.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +11,7 @@ namespace sbw {
 void MetricsAccumulator::add(double t, double period, double ratio, double e, double u_m) {
   if (std::isfinite(ratio)) m_.max_funnel_ratio = std::max(m_.max_funnel_ratio, ratio);
   if (!(ratio < 1.0)) {
-    if (m_.funnel_violations == 0) m_.first_violation_time = t;
+    if (m_.funnel_violations == 0) m_.first_violation_time = round_to_ns(t);
     ++m_.funnel_violations;
     m_.time_outside_funnel += period;
   }
@@ -27,7 +28,7 @@ void MetricsAccumulator::add(double t, double period, double ratio, double e, do
   }
   m_.peak_abs_u_m = std::max(m_.peak_abs_u_m, std::fabs(u_m));
   ++m_.steps;
-  m_.last_time = t;
+  m_.last_time = round_to_ns(t);
 }
 
 RunMetrics MetricsAccumulator::result() const {

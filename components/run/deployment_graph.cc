@@ -87,7 +87,15 @@ DeploymentGraph::DeploymentGraph(const Deployment& d, const ComponentRegistry& r
   faults_->check_targets(topics);
   for (std::size_t i = 0; i < built.size(); ++i) built_.push_back(ScheduledComponent{std::move(built[i]),
                                                                                      d_.components[i].every});
-  if (options_.check_wiring) order_ = execution_order(built_);
+  if (options_.check_wiring) {
+    try {
+      order_ = execution_order(built_);
+    } catch (const WiringError& e) {
+      const ComponentSpec* spec = d_.find(e.component());
+      if (spec == nullptr) throw;
+      throw ConfigError(spec->where.prefix() + ": " + e.what());
+    }
+  }
   // Every fault must act somewhere: sensor and communication faults on some consumer's input.
   std::set<std::string> delivered;
   for (const ScheduledComponent& sc : built_)

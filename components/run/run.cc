@@ -1,4 +1,5 @@
 #include "run/run.h"
+#include "runtime/step_time.h"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -103,7 +104,7 @@ RunReport run_deployment(const Deployment& d, const ComponentRegistry& registry,
     report.outcome = executor.run(d.steps, options.stop);
   }
   report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  report.simulated_seconds = static_cast<double>(report.outcome.steps_completed * d.period_ns) * 1e-9;
+  report.simulated_seconds = seconds_of_ns(report.outcome.steps_completed * d.period_ns);
   report.real_time_factor = report.wall_seconds > 0 ? report.simulated_seconds / report.wall_seconds : 0.0;
   report.results = graph.results();
   name_interruption(report.outcome, options.stop_signal);
@@ -142,7 +143,7 @@ std::string summary_json(const Deployment& d, const RunReport& r, const Json& ex
 }
 
 std::string summary_text(const Deployment& d, const RunReport& r) {
-  std::string s = fmt::format("{}: {} after {} of {} steps ({:.3f} s simulated) in {:.1f} ms wall, {:.0f}x real time\n",
+  std::string s = fmt::format("{}: {} after {} of {} steps ({:.3f} s simulated) in {:.1f} ms wall, {:.3g}x real time\n",
                               d.name, outcome_code_name(r.outcome.code), r.outcome.steps_completed, d.steps,
                               r.simulated_seconds, r.wall_seconds * 1e3, r.real_time_factor);
   if (!r.outcome.completed())
@@ -161,8 +162,11 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
                      m.max_funnel_ratio, m.funnel_violations);
     if (m.funnel_violations > 0) s += fmt::format(" (first at t = {:.4f} s)", m.first_violation_time);
     s += "\n";
-    s += fmt::format("  tracking error: rms {:.3e} rad, max {:.3e} rad; after settling: rms {:.3e}, max {:.3e}\n",
-                     m.rms_error, m.max_abs_error, m.rms_error_after, m.max_abs_error_after);
+    s += fmt::format("  tracking error: rms {:.3e} rad, max {:.3e} rad; ", m.rms_error, m.max_abs_error);
+    s += m.last_time >= m.settle_time
+             ? fmt::format("after settling (t >= {:g} s): rms {:.3e}, max {:.3e}\n", m.settle_time, m.rms_error_after,
+                           m.max_abs_error_after)
+             : fmt::format("after settling: none (the run ends before t = {:g} s)\n", m.settle_time);
     s += fmt::format("  peak |u_m| = {:.4g} N m\n", m.peak_abs_u_m);
     if (m.latency_us.count > 0)
       s += fmt::format("  end-to-end latency sensor -> torque: p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us ({} steps)\n",

@@ -1,4 +1,5 @@
 #include "runtime/fault_schedule.h"
+#include "runtime/step_time.h"
 
 #include <fmt/format.h>
 
@@ -20,7 +21,7 @@ int64_t to_steps(double seconds, int64_t period_ns, const ConfigLocation& where,
     ConfigLocation at = where;
     at.path += std::string(".") + key;
     throw_config_error(at, fmt::format("must be a whole number of periods ({} s), got {} s",
-                                       static_cast<double>(period_ns) * 1e-9, seconds));
+                                       seconds_of_ns(period_ns), seconds));
   }
   return whole;
 }
@@ -30,8 +31,7 @@ int64_t to_steps(double seconds, int64_t period_ns, const ConfigLocation& where,
   ConfigLocation at = where;
   at.path += std::string(".") + key;
   throw_config_error(at, fmt::format("starts at {} s, at or after the end of the run ({} s)",
-                                     static_cast<double>(begin * period_ns) * 1e-9,
-                                     static_cast<double>(steps * period_ns) * 1e-9));
+                                     seconds_of_ns(begin * period_ns), seconds_of_ns(steps * period_ns)));
 }
 
 }  // namespace

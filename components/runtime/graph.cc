@@ -62,7 +62,7 @@ WiredGraph wire(const std::vector<ScheduledComponent>& components, const std::ma
       auto [it, fresh] = producers.emplace(out->topic(), Producer{i, out});
       if (!fresh) {
         const Component& other = *components[it->second.node].component;
-        throw ConfigError(fmt::format("topic '{}' is published twice: by output '{}' of '{}' and output '{}' of '{}'",
+        throw WiringError(c.name(), fmt::format("topic '{}' is published twice: by output '{}' of '{}' and output '{}' of '{}'",
                                       out->topic(), it->second.port->name(), other.name(), out->name(), c.name()));
       }
     }
@@ -85,13 +85,13 @@ WiredGraph wire(const std::vector<ScheduledComponent>& components, const std::ma
           continue;
         }
         if (in->optional()) continue;  // keeps its initial value
-        throw ConfigError(fmt::format("input '{}' of component '{}' reads topic '{}', which no component publishes",
+        throw WiringError(c.name(), fmt::format("input '{}' of component '{}' reads topic '{}', which no component publishes",
                                       in->name(), c.name(), in->topic()));
       }
       const Producer& p = it->second;
       const Component& pc = *components[p.node].component;
       if (!p.port->type().same_as(in->type()))
-        throw ConfigError(fmt::format(
+        throw WiringError(c.name(), fmt::format(
             "type mismatch on topic '{}': output '{}' of '{}' publishes {}, input '{}' of '{}' expects {}", in->topic(),
             p.port->name(), pc.name(), p.port->type().name(), in->name(), c.name(), in->type().name()));
       inputs[i].push_back(WiredInput{in, components[p.node].every, pc.name()});

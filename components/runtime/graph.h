@@ -58,7 +58,19 @@ struct GraphNode {
   Component& component() const { return *scheduled.component; }
 };
 
-// Throws ConfigError on a missing or duplicate producer, a type mismatch, or
+// A wiring problem of one component's ports: the deployment layer, which
+// knows where that component is declared, names the file and line.
+class WiringError : public ConfigError {
+ public:
+  WiringError(std::string component, const std::string& message)
+      : ConfigError(message), component_(std::move(component)) {}
+  const std::string& component() const { return component_; }
+
+ private:
+  std::string component_;
+};
+
+// Throws WiringError on a missing or duplicate producer, a type mismatch, or
 // a same-step cycle (with the names on it). Topics in `remote` are produced
 // in another process and read through the transport. Seals every component.
 // execution_order() checks the same and only orders: the components stay

@@ -1,4 +1,5 @@
 #include "runtime/step.h"
+#include "runtime/step_time.h"
 
 #include <fmt/format.h>
 
@@ -8,7 +9,7 @@ namespace {
 RunOutcome step_failure(const Component& c, const StepContext& ctx, const StepStatus& status) {
   return RunOutcome::failure(status.code == StepStatus::Code::kDiverged ? FailureKind::kDiverged
                                                                         : FailureKind::kStepFailed,
-                             ctx.step, c.name(), fmt::format("step {} (t = {} s): {}", ctx.step, ctx.time, status.message));
+                             ctx.step, c.name(), fmt::format("step {} (t = {} s): {}", ctx.step, round_to_ns(ctx.time), status.message));
 }
 
 // Stamps, checks and publishes the outputs of a step; true if all went out.
@@ -18,7 +19,7 @@ bool publish_outputs(Component& c, const StepContext& ctx, int64_t publish_time_
     if (out->stamp(ctx.step, publish_time_ns)) continue;
     failure = RunOutcome::failure(FailureKind::kNonFinite, ctx.step, c.name(),
                                   fmt::format("step {} (t = {} s): output '{}' field '{}' is not finite", ctx.step,
-                                              ctx.time, out->name(), out->first_non_finite()));
+                                              round_to_ns(ctx.time), out->name(), out->first_non_finite()));
     return false;
   }
   for (OutputPortBase* out : c.outputs()) {
@@ -38,7 +39,7 @@ StepStatus call_step(Component& c, const StepContext& ctx, RunOutcome& failure, 
   } catch (const std::exception& e) {
     threw = true;
     failure = RunOutcome::failure(FailureKind::kException, ctx.step, c.name(),
-                                  fmt::format("step {} (t = {} s): threw: {}", ctx.step, ctx.time, e.what()));
+                                  fmt::format("step {} (t = {} s): threw: {}", ctx.step, round_to_ns(ctx.time), e.what()));
     return StepStatus::ok();
   }
 }
