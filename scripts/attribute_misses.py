@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Which of a real-time run's deadline misses fell where the machine was busy elsewhere.
 
     scripts/attribute_misses.py RUN_DIR [--component plant] [--perf-script FILE] [--json]

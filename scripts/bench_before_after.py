@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Side-by-side benchmark of two builds of the project (before / after a change).
 
 Runs `bench_paper_scenario` of each build alternately, `--rounds` times, so

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Campaign throughput, measured side by side in one run (issue 12).
 
 1. `sbw campaign` of N runs of the 30 s paper scenario (repeat: N, derived

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """How a chain's misses grow with its hops, beside the machine's own late wake-ups in the same seconds.
 
 A period of the seven-process loop is a chain of wake-ups in sequence: the plant's release, then five

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Benchmarks of distributed runs, measured side by side in one invocation.
 
 Sections 1-4 run once per variant (VARIANTS: Fast DDS, Cyclone DDS -

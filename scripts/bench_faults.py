@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The cost of fault application, measured side by side in one run.
 
 Runs BM_FaultCost of build/bench_paper_scenario: the 30 s paper scenario

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Does watching a real-time run cost it deadlines? (issue 11)
 
 The paper run in real time (paper.yaml, mode realtime, 1 kHz, one process)

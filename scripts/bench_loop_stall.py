@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """How long a stop of the whole loop a real-time launch survives.
 
 A host that stops the vCPU the loop's processes run on stops all of them at

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """What held the CPUs when a real-time launch missed: runs, traces, attributes.
 
     scripts/bench_miss_causes.py [--deployment deployment/paper-distributed.yaml]

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Two settings of a real-time launch, compared in interleaved pairs.
 
 The machine's noise changes within minutes (docs/benchmarks/distributed-experiments.md), so two

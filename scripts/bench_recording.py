@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Recording formats side by side (issue 11): the paper run (paper.yaml,
 30 s, lockstep, one process) recorded as CSV and as MCAP (zstd with
 indexes - the default -, zstd without indexes, lz4, uncompressed). Each variant runs

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The cost of DDS Security, measured side by side in one invocation.
 
 For deployment/paper-distributed.yaml (7 processes) and paper-hil.yaml

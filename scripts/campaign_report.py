@@ -7,9 +7,10 @@ tables), from DIR/campaign.sqlite.
 Usage: scripts/campaign_report.py DIR      (what `sbw report DIR` runs)
 
 The page has: the campaign; the outcome counts per variant; per variant a
-heat map of the worst max |chi_1|/mu over the report's two axes (x, y of the
-campaign file; worst over the other axes and repeats), with the bound's
-contour |chi_1|/mu = 1; the bound's contours of all variants in one plot;
+map of the worst verdict per cell over the report's two axes (x, y of the
+campaign file; worst over the other axes and repeats), held cells shaded by
+their worst max |chi_1|/mu, with the edge of the held region; the held
+regions of all variants in one plot;
 per-fault-window recovery; the worst runs with their parameters and, where
 the recording was kept, its tracking error. Uses Debian's python3-matplotlib
 and the standard library only.
@@ -45,7 +46,8 @@ def figure_html(fig, alt):
 
 
 def load(dir_):
-    db = sqlite3.connect(os.path.join(dir_, "campaign.sqlite"))
+    # Read-only: a report never creates or changes the database.
+    db = sqlite3.connect("file:%s?mode=ro" % os.path.abspath(os.path.join(dir_, "campaign.sqlite")), uri=True)
     db.row_factory = sqlite3.Row
     campaign = {r["key"]: r["value"] for r in db.execute("SELECT key, value FROM campaign")}
     runs = [dict(r) for r in db.execute("SELECT * FROM runs ORDER BY run_index")]
@@ -71,69 +73,165 @@ def ratio_of(run):
     return CLIP if r is None else min(r, CLIP)
 
 
+# A cell shows the worst verdict of its runs. A diverged run stops soon after
+# it leaves the funnel, so its max |chi_1|/mu is near 1 like a held run's:
+# the verdict, not the ratio, tells them apart.
+SEVERITY = {"held": 0, "completed": 0, "violated": 1, "diverged": 2, "failed": 3, "timeout": 3, "crashed": 3}
+CELL_STYLE = {  # verdict class -> (face colour, hatch, legend text)
+    1: ("#f4a442", "", "violated: left the funnel, completed"),
+    2: ("#b2182b", "///", "diverged"),
+    3: ("#7f7f7f", "xx", "failed, timed out or crashed"),
+}
+# Units of the deployment keys campaigns vary, by the last part of the path.
+UNITS = {"u_k": "N m", "torque_limit": "N m", "period": "s", "duration": "s", "start": "s", "phase": "s",
+         "mean_duration": "s", "rate": "1/s", "noise_std": "rad", "eta": "-"}
+
+
+def axis_label(axis):
+    unit = UNITS.get(axis.get("path", "").split(".")[-1])
+    return "%s [%s]" % (axis["name"], unit) if unit else axis["name"]
+
+
+HELD_CMAP = plt.get_cmap("Greens_r")
+HELD_NORM = colors.Normalize(vmin=0.0, vmax=1.6)  # ratio 0 dark green, 1 pale (1.6 keeps it visible)
+
+
+def cell_style(severity, ratio):
+    """(face colour, hatch, text) of a cell with this worst verdict class and worst ratio."""
+    if severity == 0:
+        return HELD_CMAP(HELD_NORM(ratio)), "", "%.2f" % ratio
+    face, hatch, _ = CELL_STYLE[severity]
+    if severity == 1:
+        return face, hatch, ">%g" % CLIP if ratio >= CLIP else "%.2f" % ratio
+    return face, hatch, {2: "div", 3: "fail"}[severity]
+
+
+def cell_grid(mine, col, xname, yname, xs, ys):
+    """Per cell (row y, column x): the worst verdict class and the worst ratio of its runs."""
+    worst = [[None] * len(xs) for _ in ys]
+    ratio = [[math.nan] * len(xs) for _ in ys]
+    for r in mine:
+        i, j = ys.index(r[col[yname]]), xs.index(r[col[xname]])
+        sev = SEVERITY.get(r["verdict"], 3)
+        worst[i][j] = sev if worst[i][j] is None else max(worst[i][j], sev)
+        ratio[i][j] = ratio_of(r) if math.isnan(ratio[i][j]) else max(ratio[i][j], ratio_of(r))
+    return worst, ratio
+
+
+def held_outline(worst, xe, ye):
+    """The edges between held cells and the others (or the grid's border): one
+    staircase line per variant, never broken up as a contour of ratios is."""
+    segs = []
+    rows, cols = len(worst), len(worst[0])
+    held = lambda i, j: 0 <= i < rows and 0 <= j < cols and worst[i][j] == 0
+    for i in range(rows):
+        for j in range(cols):
+            if not held(i, j):
+                continue
+            if not held(i, j - 1):
+                segs.append(((xe[j], xe[j]), (ye[i], ye[i + 1])))
+            if not held(i, j + 1):
+                segs.append(((xe[j + 1], xe[j + 1]), (ye[i], ye[i + 1])))
+            if not held(i - 1, j):
+                segs.append(((xe[j], xe[j + 1]), (ye[i], ye[i])))
+            if not held(i + 1, j):
+                segs.append(((xe[j], xe[j + 1]), (ye[i + 1], ye[i + 1])))
+    return segs
+
+
+def pad_limits(ax, xe, ye):
+    """The grid's extent and a little more, so that an outline on its border is not cut by the frame."""
+    dx, dy = 0.02 * (xe[-1] - xe[0]), 0.02 * (ye[-1] - ye[0])
+    ax.set_xlim(xe[0] - dx, xe[-1] + dx)
+    ax.set_ylim(ye[0] - dy, ye[-1] + dy)
+
+
+def verdict_legend(fig, extra=()):
+    from matplotlib.patches import Patch
+    handles = [Patch(facecolor=HELD_CMAP(0.35), label="held: shade = worst max |chi_1|/mu")]
+    handles += [Patch(facecolor=c, hatch=h, edgecolor="w" if h else None, label=t) for c, h, t in CELL_STYLE.values()]
+    handles += list(extra)
+    # Below the axes, so that it covers no cell and no line.
+    fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=7, frameon=False)
+
+
 def heatmaps(campaign, runs, axes):
-    """Per variant: the worst ratio over (x, y), and the bound's contour."""
+    """Per variant: each cell's worst verdict (colour and hatching), the worst
+    ratio of held cells as shade and number, and the outline of the held region;
+    then the held regions of all variants in one plot."""
     xname, yname = campaign.get("report_x", ""), campaign.get("report_y", "")
     col = {a["name"]: a["column"] for a in axes}
+    by_name = {a["name"]: a for a in axes}
     if xname not in col or yname not in col:
         return "", ""
     xs = sorted({r[col[xname]] for r in runs if r[col[xname]] is not None})
     ys = sorted({r[col[yname]] for r in runs if r[col[yname]] is not None})
     variants = json.loads(campaign["variants"])
     grid_like = len(xs) * len(ys) <= len([r for r in runs if not r["golden"]]) and len(xs) <= 60 and len(ys) <= 60
-    parts, curves = [], []
-    cmap = plt.get_cmap("RdYlGn_r")
-    norm = colors.Normalize(vmin=0.0, vmax=CLIP)
+    parts, outlines = [], []
+    from matplotlib.patches import Rectangle
     for v in variants:
         mine = [r for r in runs if r["variant"] == v and not r["golden"]]
         if not mine:
             continue
-        fig, ax = plt.subplots(figsize=(5.2, 4))
+        fig, ax = plt.subplots(figsize=(5.6, 5.2))
+        fig.subplots_adjust(bottom=0.27)
         if grid_like:
-            z = [[math.nan] * len(xs) for _ in ys]
-            for r in mine:
-                i, j = ys.index(r[col[yname]]), xs.index(r[col[xname]])
-                z[i][j] = max(z[i][j], ratio_of(r)) if not math.isnan(z[i][j]) else ratio_of(r)
-            mesh = ax.pcolormesh(edges(xs), edges(ys), z, cmap=cmap, norm=norm, shading="flat")
-            if len(xs) <= 12 and len(ys) <= 12:  # small grids: the numbers too
-                for i, yv in enumerate(ys):
-                    for j, xv in enumerate(xs):
-                        if not math.isnan(z[i][j]):
-                            ax.text(xv, yv, "%.2f" % z[i][j], ha="center", va="center", fontsize=7)
-            if len(xs) > 1 and len(ys) > 1:
-                cs = ax.contour(xs, ys, z, levels=[1.0], colors="k", linewidths=1.5)
-                curves.append((v, xs, ys, z))
-                if cs.allsegs and cs.allsegs[0]:
-                    ax.clabel(cs, fmt={1.0: "bound"}, fontsize=8)
+            worst, ratio = cell_grid(mine, col, xname, yname, xs, ys)
+            xe, ye = edges(xs), edges(ys)
+            for i in range(len(ys)):
+                for j in range(len(xs)):
+                    sev = worst[i][j]
+                    if sev is None:
+                        continue
+                    face, hatch, text = cell_style(sev, ratio[i][j])
+                    ax.add_patch(Rectangle((xe[j], ye[i]), xe[j + 1] - xe[j], ye[i + 1] - ye[i], facecolor=face,
+                                           hatch=hatch, edgecolor="w", linewidth=0.5))
+                    if len(xs) <= 12 and len(ys) <= 12:  # small grids: the numbers too
+                        ax.text(xs[j], ys[i], text, ha="center", va="center", fontsize=7,
+                                color="w" if sev >= 2 or ratio[i][j] < 0.5 else "k")
+            segs = held_outline(worst, xe, ye)
+            for sx, sy in segs:
+                ax.plot(sx, sy, color="k", lw=2, solid_capstyle="projecting")
+            outlines.append((v, segs))
+            pad_limits(ax, xe, ye)
+            sm = plt.cm.ScalarMappable(norm=HELD_NORM, cmap=HELD_CMAP)
+            fig.colorbar(sm, ax=ax, label="held cells: worst max |chi_1|/mu", shrink=0.8)
+            from matplotlib.lines import Line2D
+            verdict_legend(fig, [Line2D([], [], color="k", lw=2, label="edge of the held region")])
         else:
-            mesh = ax.scatter([r[col[xname]] for r in mine], [r[col[yname]] for r in mine],
-                              c=[ratio_of(r) for r in mine], cmap=cmap, norm=norm, s=18)
-        for r in mine:
-            if r["verdict"] in ("timeout", "crashed"):
-                ax.plot(r[col[xname]], r[col[yname]], "kx", ms=6)
-        fig.colorbar(mesh, ax=ax, label="worst max |chi_1|/mu (clipped at %g)" % CLIP)
-        ax.set_xlabel(xname)
-        ax.set_ylabel(yname)
-        ax.set_title("%s: max |chi_1|/mu (>= 1: left the funnel)" % v, fontsize=10)
+            for sev in sorted({SEVERITY.get(r["verdict"], 3) for r in mine}):
+                pts = [r for r in mine if SEVERITY.get(r["verdict"], 3) == sev]
+                face = HELD_CMAP(0.35) if sev == 0 else CELL_STYLE[sev][0]
+                ax.scatter([r[col[xname]] for r in pts], [r[col[yname]] for r in pts], color=face, s=18,
+                           marker="o" if sev == 0 else "x" if sev >= 2 else "s")
+            verdict_legend(fig)
+        ax.set_xlabel(axis_label(by_name[xname]))
+        ax.set_ylabel(axis_label(by_name[yname]))
+        ax.set_title("%s: worst verdict per cell" % v, fontsize=10)
         parts.append('<figure>%s<figcaption>%s</figcaption></figure>' % (
             figure_html(fig, "heat map " + v), html.escape(v)))
     boundary = ""
-    crossing = [c for c in curves if min(min(row) for row in c[3]) < 1.0 <= max(max(row) for row in c[3])]
-    if curves and not crossing:
-        boundary = "<p>No variant crosses the bound inside the grid: each is inside (or outside) the funnel everywhere.</p>"
-    if crossing:
-        curves = crossing
-        fig, ax = plt.subplots(figsize=(6, 4.5))
-        for k, (v, xs_, ys_, z) in enumerate(curves):
+    bounded = [o for o in outlines if o[1]]
+    if outlines and not bounded:
+        boundary = "<p>No variant holds anywhere in the grid.</p>"
+    if bounded:
+        fig, ax = plt.subplots(figsize=(6, 5.2))
+        fig.subplots_adjust(bottom=0.22)
+        xe, ye = edges(xs), edges(ys)
+        for k, (v, segs) in enumerate(bounded):
             color = plt.get_cmap("tab10")(k % 10)
-            cs = ax.contour(xs_, ys_, z, levels=[1.0], colors=[color], linewidths=2)
-            ax.plot([], [], color=color, label=v)
-        ax.set_xlabel(xname)
-        ax.set_ylabel(yname)
-        ax.set_title("Where each variant first leaves the funnel (|chi_1|/mu = 1)", fontsize=10)
-        ax.legend(fontsize=8)
+            off = (k - (len(bounded) - 1) / 2) * 0.012 * (xe[-1] - xe[0])  # side by side where outlines coincide
+            for sx, sy in segs:
+                ax.plot([x + off for x in sx], [y + off for y in sy], color=color, lw=2)
+            ax.plot([], [], color=color, lw=2, label=v)
+        pad_limits(ax, xe, ye)
+        ax.set_xlabel(axis_label(by_name[xname]))
+        ax.set_ylabel(axis_label(by_name[yname]))
+        ax.set_title("The held region of each variant (every run of a cell held)", fontsize=10)
+        fig.legend(loc="lower center", ncol=min(4, len(bounded)), fontsize=8, frameon=False)
         ax.grid(alpha=0.3)
-        boundary = figure_html(fig, "boundary curves")
+        boundary = figure_html(fig, "held regions")
     return "\n".join(parts), boundary
 
 
@@ -216,7 +314,14 @@ def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     dir_ = sys.argv[1]
-    campaign, runs, windows = load(dir_)
+    if not os.path.isfile(os.path.join(dir_, "campaign.sqlite")):
+        sys.stderr.write("error: %s is not a campaign directory (no campaign.sqlite)\n" % dir_)
+        sys.exit(2)
+    try:
+        campaign, runs, windows = load(dir_)
+    except sqlite3.Error as e:
+        sys.stderr.write("error: %s/campaign.sqlite is not a campaign database: %s\n" % (dir_, e))
+        sys.exit(2)
     write_csv(dir_, runs)
     axes = json.loads(campaign.get("axes", "[]"))
     variants = json.loads(campaign.get("variants", "[]"))
@@ -278,12 +383,21 @@ pre { background: #f6f6f6; padding: 1em; overflow-x: auto; }
 <p>%(nruns)d runs in <code>campaign.sqlite</code> (all of them in <code>runs.csv</code>); base deployment
 <code>%(base)s</code>; campaign file hash <code>%(hash)s</code>.</p>
 <h2>Outcomes per variant</h2>%(counts)s
-<h2>Worst max |chi_1|/mu over %(x)s and %(y)s</h2>
-<p>Per cell the worst run over the other axes and repeats; the black line is the bound |chi_1|/mu = 1,
-x marks a run that timed out or crashed.</p>
+<h2>Verdicts over %(x)s and %(y)s</h2>
+<p>Each cell shows the worst verdict of its runs (over the other axes and repeats): a held cell is green,
+darker for a lower worst max |chi_1|/mu (the number in it); a violated one orange, with its ratio; a diverged
+one red and hatched, marked <i>div</i>; a failed, timed-out or crashed one grey, marked <i>fail</i>. A diverged
+run stops soon after it leaves the funnel, so its own ratio is close to 1: the verdict tells it apart. The black
+line is the edge of the region where every run held.</p>
 %(maps)s
-<h2>The bound, all variants</h2>%(boundary)s
-<h2>Recovery after fault onsets</h2>%(recovery)s
+<h2>The held regions, all variants</h2>%(boundary)s
+<h2>Recovery after fault onsets</h2>
+<p>Per fault window: <i>recovered</i> - the tracking error |e| left the recovery band (the run_metrics
+component's <code>recovery_band</code>, 5 mrad by default) and was back within it for good before the next onset;
+<i>never left the band</i> - |e| stayed within the band the whole window, so there was nothing to recover from;
+<i>not back by the next onset</i> - still outside it when the next window began or the run ended. The median
+is over the recovered windows: from the onset until |e| was back for good.</p>
+%(recovery)s
 <h2>The worst runs</h2>%(worst)s
 <h2>The campaign file</h2><pre>%(text)s</pre>
 <script>

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Per-column checksums of a recording.csv: one line "COLUMN FNV1A64" per column.
 
 The hash is FNV-1a 64 over the column's text fields exactly as written in the

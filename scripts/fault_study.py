@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Where fault compensation matters: the fault-tolerant controller against the
 same law without compensation, at three actuator fault sizes, for both
 observer inputs (the applied torque u, as in the paper's eq. 20/51, or the

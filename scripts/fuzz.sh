@@ -14,7 +14,7 @@ if [ "$(dpkg-query -W -f='${Status}\n' clang libclang-rt-14-dev 2>/dev/null | gr
   SUDO=""; [ "$(id -u)" = 0 ] || SUDO=sudo
   $SUDO apt-get update -qq && $SUDO apt-get install -y -qq --no-install-recommends clang libclang-rt-14-dev
 fi
-cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DSBW_SANITIZE=address,undefined -DSBW_FUZZ=ON -DSBW_BUILD_TESTS=OFF -DSBW_BUILD_BENCHMARKS=OFF > /dev/null
 cmake --build build-fuzz -j2 --target fuzz_deployment fuzz_mcap_reader
 mkdir -p build-fuzz/corpus build-fuzz/corpus_mcap build-fuzz/findings

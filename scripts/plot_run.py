@@ -17,6 +17,7 @@ Uses Debian's python3-matplotlib (run with /usr/bin/python3).
 import argparse
 import csv
 import os
+import sys
 
 import matplotlib
 
@@ -24,8 +25,19 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def fail(message):
+    """A usage error: the message, exit 2 (as the sbw command's configuration errors)."""
+    sys.stderr.write("error: " + message + "\n")
+    sys.exit(2)
+
+
 def read(run_dir):
     path = os.path.join(run_dir, "recording.csv")
+    if not os.path.isfile(path):
+        if os.path.isfile(os.path.join(run_dir, "recording.mcap")):
+            fail("%s was recorded as MCAP, and this script reads recording.csv: open recording.mcap in "
+                     "Foxglove, or run again with the recorder's format: csv (the default)" % run_dir)
+        fail("%s: no recording.csv (the --out directory of `sbw run` or `sbw launch`)" % run_dir)
     with open(path) as f:
         rows = list(csv.reader(f))
     names = rows[0]

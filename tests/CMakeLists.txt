@@ -125,6 +125,10 @@ add_test(NAME Files.FullDiskAndStopSignalsLeaveCompleteFiles
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/file_safety_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
 set_tests_properties(Files.FullDiskAndStopSignalsLeaveCompleteFiles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# The campaign report's verdict map: a diverged cell unlike a held one whatever their ratios, a closed outline, units.
+add_test(NAME Report.DivergedAndHeldCellsAreDrawnApartWithAClosedOutlineAndUnits
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/campaign_report_test.py ${CMAKE_SOURCE_DIR})
+
 # Hostile input is bounded: 50+ bad files and command lines, each refused within 2 s and 200 MB, naming the key or option.
 add_test(NAME Input.HostileFilesAndCommandLinesAreRefusedQuicklyAndClearly
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/hostile_input_test.py $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})

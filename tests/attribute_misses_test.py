@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """scripts/attribute_misses.py on a run made up here: which misses it puts on the
 probe's late wake-ups and on tasks outside the loop, and which it does not.
 

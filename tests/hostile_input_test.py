@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Hostile input is bounded: every case of the corpus below - bad deployment
 files and bad command lines - must exit non-zero (not by a signal) within
 2 s of CPU time and 200 MB of memory, with a message that names the key or

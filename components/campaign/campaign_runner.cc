@@ -275,7 +275,8 @@ int64_t merge_shards(const std::string& out_dir, const std::vector<std::string>&
   int64_t added = 0;
   for (const std::string& dir : shard_dirs) {
     const std::string path = dir + "/" + kDatabaseFile;
-    if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no campaign database");
+    if (!std::filesystem::exists(path))
+      throw ConfigError(path + ": no campaign database (each argument is the --out of one `sbw campaign --shard`)");
     RunStore shard(path);
     target.adopt_campaign_of(shard, path);
     for (const RunRecord& r : shard.runs()) added += target.insert(r) ? 1 : 0;

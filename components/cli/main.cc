@@ -418,6 +418,15 @@ int cmd_campaign_merge(const CampaignArgs& a) {
 }
 
 int cmd_report(const CampaignArgs& a) {
+  const std::string db = a.report_dir + "/" + sbw::campaign::kDatabaseFile;
+  if (!std::filesystem::is_directory(a.report_dir))
+    throw sbw::ConfigError(fmt::format("{}: no such directory (sbw report renders the report of a campaign's --out)",
+                                       a.report_dir));
+  if (!std::filesystem::exists(db))
+    throw sbw::ConfigError(fmt::format(
+        "{} is not a campaign directory (no {}): sbw report renders a campaign's report; a run's figures are in its "
+        "summary.json, and scripts/plot_run.py {} draws them",
+        a.report_dir, sbw::campaign::kDatabaseFile, a.report_dir));
   sbw::campaign::render_report(a.report_dir);
   fmt::print("{}/report.html, {}/runs.csv\n", a.report_dir, a.report_dir);
   return 0;

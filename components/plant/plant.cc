@@ -130,7 +130,7 @@ StepStatus PlantComponent::step(const StepContext& ctx) {
     }
     for (int j = 0; j < 4; ++j)
       if (!(std::fabs(x_[j]) <= params_.divergence_limit))
-        return StepStatus::diverged(fmt::format("plant state {} = {} exceeds the divergence limit {}", kStateNames[j],
+        return StepStatus::diverged(fmt::format("plant state {} = {:.6g} exceeds the divergence limit {:g}", kStateNames[j],
                                                 x_[j], params_.divergence_limit));
   }
   const plant::VehicleParams& p = vehicle_;
