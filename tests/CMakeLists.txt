@@ -125,6 +125,12 @@ add_test(NAME Files.FullDiskAndStopSignalsLeaveCompleteFiles
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/file_safety_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
 set_tests_properties(Files.FullDiskAndStopSignalsLeaveCompleteFiles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# A new user's first hour: the command line, errors for misplaced arguments, the paced live view, a refused
+# secure launch, the report and plot scripts on the wrong directory, an interrupted run, campaign verdicts.
+add_test(NAME FirstHour.TheRoughEdgesANewUserHitStaySmoothed
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/first_hour_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
+set_tests_properties(FirstHour.TheRoughEdgesANewUserHitStaySmoothed PROPERTIES TIMEOUT 300)
+
 # The campaign report's verdict map: a diverged cell unlike a held one whatever their ratios, a closed outline, units.
 add_test(NAME Report.DivergedAndHeldCellsAreDrawnApartWithAClosedOutlineAndUnits
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/campaign_report_test.py ${CMAKE_SOURCE_DIR})

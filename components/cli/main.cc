@@ -289,10 +289,8 @@ int cmd_run(const CLI::App& cmd, const RunArgs& a) {
 int cmd_launch(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = load(cmd, a);
   install_stop_handlers();
-  if (!a.quiet)
-    spdlog::info("launching '{}' ({} components, DDS domain {}) into {}", d.name, d.components.size(),
-                 d.dds.domain_id, a.out_dir);
   sbw::LaunchOptions o;
+  o.announce = !a.quiet;
   o.out_dir = a.out_dir;
   o.host = a.host;
   o.executable = self_executable();

@@ -279,6 +279,9 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   const DomainLock domain(d.dds.domain_id, options.host, options.out_dir);
   check_participant_ports_free(d, participant_ids(d, graph.topics()), options.host);
 
+  if (options.announce)
+    spdlog::info("launching '{}' ({} components, DDS domain {}) into {}", d.name, d.components.size(),
+                 d.dds.domain_id, options.out_dir);
   OutputDirectory out(options.out_dir, "sbw launch " + d.file);
   const std::string resolved = prepare_output_directory(d, options.out_dir);
   const LaunchPlan plan = plan_children(d, options, after_run, reporter_process(d, graph.order(), after_run),

@@ -34,6 +34,9 @@ struct LaunchOptions {
   double live_rate = 1.0;
   // A real-time run prints a live status line (step, deadline misses, worst input age).
   bool status_line = false;
+  // Logs "launching ..." once the deployment passed the checks a launch makes
+  // before it starts a process (so that a refused launch says only why).
+  bool announce = false;
   // The metrics component's trajectory files (--golden, --save-trajectory),
   // given to every process: the one that holds run_metrics uses them.
   std::string golden, save_trajectory;
