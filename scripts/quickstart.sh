@@ -10,3 +10,6 @@ out=${2:-runs/$(basename "$deployment" .yaml)}
 bash scripts/setup.sh
 bash scripts/build.sh
 ./build/sbw run "$deployment" --out "$out"
+echo
+echo "sbw is $PWD/build/sbw. To call it as 'sbw' (README.md's examples) in this shell:"
+echo "  export PATH=\"$PWD/build:\$PATH\""

@@ -27,6 +27,8 @@ packages=(
   rt-tests                                                 # cyclictest: the machine's wake-up latency in bench_distributed.py
   linux-perf                                               # perf sched traces: what held the CPUs at a miss (bench_miss_causes.py)
   stress-ng                                                # scripts/test.sh --stress: busy loops beside the suite
+  git                                                      # the tour test: the source tree is left clean
+  clang-format clang-tidy                                  # scripts/lint.sh: the format check and the static checks
 )
 
 # Node.js runs the MCAP test's readers (npm @mcap/core, @foxglove/omgidl-*),

@@ -125,6 +125,13 @@ add_test(NAME Files.FullDiskAndStopSignalsLeaveCompleteFiles
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/file_safety_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
 set_tests_properties(Files.FullDiskAndStopSignalsLeaveCompleteFiles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# The README's tour and the examples of sbw --help, run as written in a copy of the source tree: documented exit
+# codes, no traceback or uncaught exception, nothing left in the tree, no stale RUNNING. DDS domains 43 and 44
+# (the defaults of paper-secure.yaml and paper-hil.yaml): no other test uses them.
+add_test(NAME Tour.TheReadmesTourRunsAsWritten
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tour_test.sh $<TARGET_FILE:sbw> ${CMAKE_SOURCE_DIR})
+set_tests_properties(Tour.TheReadmesTourRunsAsWritten PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
 # A new user's first hour: the command line, errors for misplaced arguments, the paced live view, a refused
 # secure launch, the report and plot scripts on the wrong directory, an interrupted run, campaign verdicts.
 add_test(NAME FirstHour.TheRoughEdgesANewUserHitStaySmoothed

@@ -707,7 +707,7 @@ TEST(Distributed, OnlyProcessesTheirInputsDoNotHoldBackWaitForPeerProgressAndThe
 
   // A lookahead of 1: the reference may lead the controller by one step only.
   const std::string local = one_process_recording("paper-distributed.yaml", 5.0);
-  Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 43,
+  Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 66,
                     {"--duration", "5", "--set", "dds.implementation=cyclonedds", "--set", "dds.observers=after_run",
                      "--set", "dds.lookahead=1"});
   ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;

@@ -1,7 +1,7 @@
 // A new topic type and a new component, both in the test tree only
 // (tests/extension/): the IDL struct, one SBW_TOPIC line, the component
 // class and one registration - nothing under components/runtime/ or
-// components/app/. The recorder records the new topic like any other.
+// components/builtin/. The recorder records the new topic like any other.
 #include <gtest/gtest.h>
 
 #include <filesystem>

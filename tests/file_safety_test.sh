@@ -11,7 +11,7 @@
 #      start: killed (SIGKILL) part-way, it leaves RUNNING and no stale summary;
 #   5. SIGKILL of a lockstep run at three moments: the recording ends at a row
 #      boundary every time (the RowBoundaryGuard cuts a half-written row);
-#   6-8. the same for `launch` over DDS (domain 44, lockstep): a full disk (exit 4 naming
+#   6-8. the same for `launch` over DDS (domain 67, lockstep): a full disk (exit 4 naming
 #      the recorder and the file, every process file complete), SIGTERM (a
 #      complete "interrupted" summary), SIGKILL of the launcher (no process
 #      left, no stale summary, the CSV at a row boundary, JSON complete or absent);
@@ -150,7 +150,7 @@ for delay in 0 0.2 0.4; do
   rm -rf "$work/run5"
 done
 
-LAUNCH=("$SBW" launch "$SRC/deployment/paper-distributed.yaml" --domain-id 44 --quiet)
+LAUNCH=("$SBW" launch "$SRC/deployment/paper-distributed.yaml" --domain-id 67 --quiet)
 no_process_left() {  # none of the launch's processes still runs (bounded wait)
   for _ in $(seq 50); do
     pgrep -f -- "--out $1" > /dev/null || pgrep -f -- "$1/" > /dev/null || return 0

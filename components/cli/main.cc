@@ -67,6 +67,16 @@ constexpr const char* kExitCodes =
     "1 any other error. Results are written for 0, 3, 4 and 5. Campaigns: 0 every run stored, 4 interrupted "
     "(the same command resumes). Replay: 0 identical, 1 differing, 2 refused. See README.md and docs/.";
 
+// Run from the repository's root; tests/tour_test.sh runs each of them.
+constexpr const char* kExamples =
+    "Examples (from the repository's root):\n"
+    "  sbw run deployment/paper.yaml --out runs/paper\n"
+    "  sbw run deployment/paper.yaml --out runs/short --duration 5 --set components.controller.params.c=[12,20]\n"
+    "  sbw validate deployment/paper-distributed.yaml\n"
+    "  sbw launch deployment/paper-hil.yaml --out runs/hil --duration 5\n"
+    "  sbw campaign deployment/campaigns/compensation.yaml --dry-run\n"
+    "  sbw components";
+
 struct RunArgs {
   std::string deployment;
   std::string out_dir;
@@ -617,7 +627,7 @@ int main(int argc, char** argv) {
   CLI::App app{"sbw " SBW_VERSION ": deterministic steer-by-wire component system (README.md, docs/README.md)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "sbw " SBW_VERSION);
-  app.footer(kExitCodes);
+  app.footer(std::string(kExamples) + "\n\n" + kExitCodes);
   RunArgs run_args, launch_args, component_args, process_args, validate_args, security_args;
   sbw::SecurityInitOptions security_options;
   CampaignArgs campaign_args;

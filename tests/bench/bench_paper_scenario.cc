@@ -10,7 +10,7 @@
 //                             (D = 1, paper-no-dsc.yaml): the paper's Table 2. scripts/table2.py runs
 //                             these interleaved and writes docs/reproduction/table2.md.
 //
-// Run: build/bench_paper_scenario  (see README.md "Performance").
+// Run: build/bench_paper_scenario  (docs/benchmarks/performance.md).
 
 #include <benchmark/benchmark.h>
 

@@ -1,7 +1,7 @@
 #pragma once
 // lateral_acceleration: a component and its topic type defined in the test
 // tree only, to show that adding both touches nothing under
-// components/runtime/ or components/app/ (tests/extension_test.cc).
+// components/runtime/ or components/builtin/ (tests/extension_test.cc).
 //
 // Ports
 // | port         | dir | topic        | type                | timing |
