@@ -144,7 +144,8 @@ TEST(CampaignErrors, NameTheFileTheLineAndTheKey) {
   e = error_of("repeat: 0\n");
   EXPECT_NE(e.find("campaign.yaml:2: repeat: must be >= 1, got 0"), std::string::npos) << e;
   e = error_of("keep: everything\n");
-  EXPECT_NE(e.find("campaign.yaml:2: keep: must be one of [metrics, failures, all], got 'everything'"), std::string::npos)
+  EXPECT_NE(e.find("campaign.yaml:2: keep: must be one of [metrics, failures, all], got 'everything'"),
+            std::string::npos)
       << e;
   e = error_of("axes:\n  eta: {path: faults.paper.params.eta, range: {from: 0.1, to: 1}}\n");
   EXPECT_NE(e.find("campaign.yaml:3: axes.eta: a range has no grid"), std::string::npos) << e;
@@ -162,17 +163,17 @@ TEST(CampaignRunner, ACrashAHangAndADivergenceEachGetTheirVerdictWhileTheOthersC
   ComponentRegistry registry = builtin_components();
   registry.add<sbw_ext::Misbehaving>("misbehaving", "aborts or hangs at a step (test)");
   const std::string dir = testing::make_temp_dir("campaign_verdicts");
-  const std::string file = write_campaign(
-      dir,
-      "set: {duration: 1.0, components.plant.params.substeps: 5}\n"
-      "variants:\n"
-      "  fine: {}\n"
-      "  crash: {components.bug: {type: misbehaving, params: {at: 300, how: crash}}}\n"
-      "  hang: {components.bug: {type: misbehaving, params: {at: 300, how: hang}}}\n"
-      "  diverge: {components.controller.params.k_psi: 2.5, duration: 8.0}\n"
-      "axes: {u_k: {path: faults.paper.params.u_k, values: [0, 5]}}\n"
-      "golden: false\n"
-      "run_time_limit: 3\n");
+  const std::string file =
+      write_campaign(dir,
+                     "set: {duration: 1.0, components.plant.params.substeps: 5}\n"
+                     "variants:\n"
+                     "  fine: {}\n"
+                     "  crash: {components.bug: {type: misbehaving, params: {at: 300, how: crash}}}\n"
+                     "  hang: {components.bug: {type: misbehaving, params: {at: 300, how: hang}}}\n"
+                     "  diverge: {components.controller.params.k_psi: 2.5, duration: 8.0}\n"
+                     "axes: {u_k: {path: faults.paper.params.u_k, values: [0, 5]}}\n"
+                     "golden: false\n"
+                     "run_time_limit: 3\n");
   const CampaignSpec c = campaign::load_campaign(file, registry);
   campaign::CampaignOptions o;
   o.out_dir = dir + "/out";
@@ -226,13 +227,13 @@ std::map<std::string, std::string> results_without_timing(const std::string& db)
 
 TEST(CampaignRunner, KilledPartWayAndStartedAgainItStoresEveryRunExactlyOnceWithTheSameResults) {
   const std::string dir = testing::make_temp_dir("campaign_resume");
-  const std::string file = write_campaign(
-      dir,
-      "set: {duration: 6.0, components.plant.params.substeps: 5}\n"
-      "variants: {ftc: {}, no_ftc: {components.controller.params.fault_compensation: false}}\n"
-      "axes: {u_k: {path: faults.paper.params.u_k, linear: {from: 0, to: 30, count: 16}}}\n");
-  const std::vector<std::string> argv = {SBW_BINARY, "campaign", file, "--out", dir + "/killed", "--jobs", "2",
-                                         "--no-report"};
+  const std::string file =
+      write_campaign(dir,
+                     "set: {duration: 6.0, components.plant.params.substeps: 5}\n"
+                     "variants: {ftc: {}, no_ftc: {components.controller.params.fault_compensation: false}}\n"
+                     "axes: {u_k: {path: faults.paper.params.u_k, linear: {from: 0, to: 30, count: 16}}}\n");
+  const std::vector<std::string> argv = {SBW_BINARY,      "campaign", file, "--out",
+                                         dir + "/killed", "--jobs",   "2",  "--no-report"};
   const pid_t pid = testing::start_process(argv, dir + "/first.log");
   // Kill it once about a third of the 34 runs are stored.
   const std::string db = dir + "/killed/" + campaign::kDatabaseFile;

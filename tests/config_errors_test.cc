@@ -14,11 +14,11 @@ namespace {
 
 // A valid minimal deployment with one line replaceable.
 std::string deployment_with(const std::string& extra_top, const std::string& plant_params) {
-  return "name: t\n"                 // line 1
-         "period: 0.001\n"           // 2
-         "duration: 0.01\n" +        // 3
-         extra_top +                 //
-         "components:\n"             // 4 (+ lines of extra_top)
+  return "name: t\n"           // line 1
+         "period: 0.001\n"     // 2
+         "duration: 0.01\n" +  // 3
+         extra_top +           //
+         "components:\n"       // 4 (+ lines of extra_top)
          "  plant:\n"
          "    type: plant\n"
          "    params:\n" +
@@ -35,9 +35,10 @@ std::string error_of(const std::string& yaml) {
 }
 
 TEST(ConfigErrors, UnknownTopLevelKey) {
-  EXPECT_EQ(error_of(deployment_with("sed: 3\n", "      substeps: 4\n")),
-            "deployment/t.yaml:4: sed: unknown key (known keys here: components, dds, description, duration, faults, hosts, "
-            "mode, name, period, seed, transport)");
+  EXPECT_EQ(
+      error_of(deployment_with("sed: 3\n", "      substeps: 4\n")),
+      "deployment/t.yaml:4: sed: unknown key (known keys here: components, dds, description, duration, faults, hosts, "
+      "mode, name, period, seed, transport)");
 }
 
 TEST(ConfigErrors, UnknownParameterKeyNamesTheWholePath) {
@@ -69,7 +70,8 @@ TEST(ConfigErrors, DurationMustBeWholePeriods) {
 TEST(ConfigErrors, UnknownComponentType) {
   const std::string e = error_of("components:\n  c:\n    type: lqr_controller\n");
   EXPECT_EQ(e.rfind("deployment/t.yaml:3: components.c.type: unknown component type 'lqr_controller' (known types: "
-                    "adrc_controller, fault_injector, fuzzy_observer, pid_controller, plant, ppc_controller, recorder, reference, "
+                    "adrc_controller, fault_injector, fuzzy_observer, pid_controller, plant, ppc_controller, recorder, "
+                    "reference, "
                     "relay, run_metrics, sensor)",
                     0),
             0u)
@@ -122,8 +124,9 @@ TEST(ConfigErrors, AnInputNoComponentPublishesNamesTheReadersLineAndWritesNothin
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 2);
   EXPECT_EQ(testing::read_file(dir + "/err.txt"),
-            "error: " + file + ":5: components.sensor: input 'plant_state' of component 'sensor' reads topic "
-            "'plant_state', which no component publishes\n");
+            "error: " + file +
+                ":5: components.sensor: input 'plant_state' of component 'sensor' reads topic "
+                "'plant_state', which no component publishes\n");
   EXPECT_FALSE(std::filesystem::exists(dir + "/out")) << "a configuration error writes no output directory";
   std::filesystem::remove_all(dir);
 }
@@ -202,8 +205,8 @@ TEST(ConfigErrors, ProcessesGivenTheOtherDdsImplementationMustExistOnceAndSecuri
             "deployment/t.yaml:3: dds.cyclonedds_processes: process 's1' is named twice");
   EXPECT_EQ(error_of("transport: dds\ndds:\n  implementation: opendds\n" + components),
             "deployment/t.yaml:3: dds.implementation: must be one of [fastdds, cyclonedds], got 'opendds'");
-  const std::string secured = error_of("transport: dds\ndds:\n  implementation: cyclonedds\n  security: {enabled: true}\n" +
-                                       components);
+  const std::string secured =
+      error_of("transport: dds\ndds:\n  implementation: cyclonedds\n  security: {enabled: true}\n" + components);
   EXPECT_NE(secured.find("dds.security is available with Fast DDS only, and process 's1' uses Cyclone DDS"),
             std::string::npos)
       << secured;
@@ -235,11 +238,12 @@ TEST(ConfigErrors, APauseLimitIsAtLeastTwoPeriodsAndNeedsEveryProcessOnOneHost) 
                 .find("p")
                 ->realtime.pause_after_us,
             20000);
-  EXPECT_EQ(error_of("mode: realtime\nhosts: {a: {address: 10.0.0.1}, b: {address: 10.0.0.2}}\ncomponents:\n"
-                     "  s1: {type: sensor, host: a, realtime: {pause_after_us: 20000}}\n  s2: {type: sensor, host: b}\n"),
-            "deployment/t.yaml:4: components.s1: realtime.pause_after_us: every process must be on one host (the "
-            "pause is shared through the run's directory), but 's1' is on 'a' and 's2' on 'b'; set it to 0 to run "
-            "across hosts");
+  EXPECT_EQ(
+      error_of("mode: realtime\nhosts: {a: {address: 10.0.0.1}, b: {address: 10.0.0.2}}\ncomponents:\n"
+               "  s1: {type: sensor, host: a, realtime: {pause_after_us: 20000}}\n  s2: {type: sensor, host: b}\n"),
+      "deployment/t.yaml:4: components.s1: realtime.pause_after_us: every process must be on one host (the "
+      "pause is shared through the run's directory), but 's1' is on 'a' and 's2' on 'b'; set it to 0 to run "
+      "across hosts");
   // In lockstep nothing pauses: the same placement loads.
   EXPECT_EQ(testing::parse_text("hosts: {a: {address: 10.0.0.1}, b: {address: 10.0.0.2}}\ncomponents:\n"
                                 "  s1: {type: sensor, host: a, realtime: {pause_after_us: 20000}}\n"

@@ -34,8 +34,8 @@ Launch launch(const std::string& deployment, int domain, const std::vector<std::
               double timeout_s = 240) {
   Launch l;
   l.dir = testing::make_temp_dir("launch_d" + std::to_string(domain));
-  std::vector<std::string> argv = {SBW_BINARY, "launch", deployment, "--out", l.dir, "--domain-id",
-                                   std::to_string(domain), "--quiet"};
+  std::vector<std::string> argv = {
+      SBW_BINARY, "launch", deployment, "--out", l.dir, "--domain-id", std::to_string(domain), "--quiet"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   l.status = testing::wait_process(testing::start_process(argv, l.dir + "/launch.log"), timeout_s);
   l.log = testing::read_file(l.dir + "/launch.log");
@@ -79,8 +79,8 @@ TEST(Distributed, TheMergedReportCountsTheProcessesStepsNotTheRecordingsRows) {
     return file;
   };
   const std::vector<ChildExit> exits = {{"rig", 0}, {"ecu", 0}, {"logger", 0}};
-  const MergedRun merged = merge_process_results(
-      d, exits, {result("rig", 1000, -1), result("ecu", 1000, -1), result("logger", 1000, 993)});
+  const MergedRun merged =
+      merge_process_results(d, exits, {result("rig", 1000, -1), result("ecu", 1000, -1), result("logger", 1000, 993)});
   EXPECT_TRUE(merged.report.outcome.completed());
   EXPECT_EQ(merged.report.outcome.steps_completed, 1000);
   ASSERT_TRUE(merged.report.results.recording.has_value());
@@ -89,8 +89,8 @@ TEST(Distributed, TheMergedReportCountsTheProcessesStepsNotTheRecordingsRows) {
   EXPECT_NE(text.find("after 1000 of 1000 steps"), std::string::npos) << text;
   EXPECT_NE(text.find("recording: 993 rows for 1000 steps"), std::string::npos) << text;
   // A process that stopped early still shortens the run.
-  const MergedRun short_run = merge_process_results(
-      d, exits, {result("rig", 1000, -1), result("ecu", 700, -1), result("logger", 1000, 993)});
+  const MergedRun short_run =
+      merge_process_results(d, exits, {result("rig", 1000, -1), result("ecu", 700, -1), result("logger", 1000, 993)});
   EXPECT_EQ(short_run.report.outcome.steps_completed, 700);
   std::filesystem::remove_all(dir);
 }
@@ -159,8 +159,7 @@ TEST(Distributed, ComponentsGroupedInThreeProcessesGiveTheSameBits) {
       EXPECT_EQ(p["components"], nlohmann::json({"reference", "observer", "controller", "fault_injector"}));
     }
   }
-  EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") ==
-              one_process_recording("paper-hil.yaml", 10.0));
+  EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") == one_process_recording("paper-hil.yaml", 10.0));
   std::filesystem::remove_all(l.dir);
 }
 
@@ -223,28 +222,30 @@ TEST(Distributed, ARunMixingFastDdsAndCycloneDdsGivesTheBitsOfOneProcess) {
     const bool cyclone = name == "plant" || name == "controller" || name == "recorder";
     EXPECT_EQ(p["dds_implementation"], cyclone ? "cyclonedds" : "fastdds") << p.dump();
   }
-  EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") ==
-              one_process_recording("paper-distributed.yaml", 10.0))
+  EXPECT_TRUE(testing::read_file(l.dir + "/recording.csv") == one_process_recording("paper-distributed.yaml", 10.0))
       << "recordings differ";
   std::filesystem::remove_all(l.dir);
 }
 
 TEST(Distributed, FaultsGiveTheSameBitsOverDdsAsInOneProcess) {
   const Overrides faults = {
-      {"faults.bias", "{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 1.0, duration: 1.0}}, "
-                      "params: {bias: 0.005}}"},
-      {"faults.noise", "{kind: sensor.noise, target: measurement.y, schedule: {once: {start: 0.5, duration: 2.0}}, "
-                       "params: {std: 0.0005}}"},
-      {"faults.late", "{kind: communication.delay, target: estimate, schedule: {once: {start: 1.5, duration: 1.0}}, "
-                      "params: {steps: 2}}"},
-      {"faults.lossy", "{kind: communication.drop, target: actuation, schedule: {once: {start: 2.0, duration: 1.0}}, "
-                       "params: {probability: 0.2}}"}};
-  Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 27,
-                    [&] {
-                      std::vector<std::string> a = {"--duration", "4"};
-                      for (const std::string& x : testing::set_arguments(faults)) a.push_back(x);
-                      return a;
-                    }());
+      {"faults.bias",
+       "{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 1.0, duration: 1.0}}, "
+       "params: {bias: 0.005}}"},
+      {"faults.noise",
+       "{kind: sensor.noise, target: measurement.y, schedule: {once: {start: 0.5, duration: 2.0}}, "
+       "params: {std: 0.0005}}"},
+      {"faults.late",
+       "{kind: communication.delay, target: estimate, schedule: {once: {start: 1.5, duration: 1.0}}, "
+       "params: {steps: 2}}"},
+      {"faults.lossy",
+       "{kind: communication.drop, target: actuation, schedule: {once: {start: 2.0, duration: 1.0}}, "
+       "params: {probability: 0.2}}"}};
+  Launch l = launch(testing::repo_deployment_path("paper-distributed.yaml"), 27, [&] {
+    std::vector<std::string> a = {"--duration", "4"};
+    for (const std::string& x : testing::set_arguments(faults)) a.push_back(x);
+    return a;
+  }());
   ASSERT_TRUE(WIFEXITED(l.status) && WEXITSTATUS(l.status) == 0) << l.log;
   const std::string distributed = testing::read_file(l.dir + "/recording.csv");
   const std::string local = one_process_recording("paper-distributed.yaml", 4.0, faults);
@@ -279,10 +280,10 @@ TEST(Distributed, MissingPeerIsNamedAfterTheBoundedWait) {
   // Start only the plant: it must give up after match_timeout and name who is missing.
   const std::string dir = testing::make_temp_dir("missing_peer");
   const int status = testing::wait_process(
-      testing::start_process({SBW_BINARY, "component", "plant", "--deployment",
-                              testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir, "--domain-id",
-                              "23", "--set", "dds.match_timeout=1.5", "--quiet"},
-                             dir + "/plant.log"),
+      testing::start_process(
+          {SBW_BINARY, "component", "plant", "--deployment", testing::repo_deployment_path("paper-distributed.yaml"),
+           "--out", dir, "--domain-id", "23", "--set", "dds.match_timeout=1.5", "--quiet"},
+          dir + "/plant.log"),
       60);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 4);
@@ -304,7 +305,8 @@ TEST(Distributed, KilledComponentStopsEveryoneWithinBoundedTimeAndKeepsTheRecord
   // Wait until the run is well under way (the recording grows in 1024-row chunks).
   const auto until = Clock::now() + std::chrono::seconds(60);
   while (Clock::now() < until) {
-    if (std::filesystem::exists(dir + "/recording.csv") && std::filesystem::file_size(dir + "/recording.csv") > 1'500'000)
+    if (std::filesystem::exists(dir + "/recording.csv") &&
+        std::filesystem::file_size(dir + "/recording.csv") > 1'500'000)
       break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -380,7 +382,6 @@ TEST(Distributed, SigtermToTheLauncherStopsEveryProcess) {
   std::filesystem::remove_all(dir);
 }
 
-
 // Waits until the launch writing into `dir` has recorded more than `bytes`.
 void wait_for_recording(const std::string& dir, std::uintmax_t bytes) {
   testing::wait_for_file(dir + "/recording.csv", bytes, 60);
@@ -393,8 +394,14 @@ struct RunningLaunch {
 };
 RunningLaunch start_launch(const std::string& tag, int domain, const std::vector<std::string>& extra = {}) {
   const std::string dir = testing::make_temp_dir(tag);
-  std::vector<std::string> argv = {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"),
-                                   "--out", dir, "--domain-id", std::to_string(domain), "--quiet"};
+  std::vector<std::string> argv = {SBW_BINARY,
+                                   "launch",
+                                   testing::repo_deployment_path("paper-distributed.yaml"),
+                                   "--out",
+                                   dir,
+                                   "--domain-id",
+                                   std::to_string(domain),
+                                   "--quiet"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   const pid_t pid = testing::start_process(argv, dir + "/launch.log");
   wait_for_recording(dir, 100'000);
@@ -406,10 +413,10 @@ RunningLaunch start_launch(const std::string& tag, int domain, const std::vector
 TEST(Distributed, SigtermToTheLauncherStillRecordsTheStepsThatRanWhenTheRecorderRunsAfterTheRun) {
   const std::string file = testing::repo_deployment_path("paper-distributed.yaml");
   const std::string dir = testing::make_temp_dir("sigterm_after_run");
-  const pid_t launcher = testing::start_process({SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "18",
-                                                 "--quiet", "--set", "dds.observers=after_run", "--set",
-                                                 "dds.implementation=cyclonedds"},
-                                                dir + "/launch.log");
+  const pid_t launcher =
+      testing::start_process({SBW_BINARY, "launch", file, "--out", dir, "--domain-id", "18", "--quiet", "--set",
+                              "dds.observers=after_run", "--set", "dds.implementation=cyclonedds"},
+                             dir + "/launch.log");
   testing::wait_for_file(dir + "/processes/plant.outputs.mcap", 300'000, 60);
   nlohmann::json summary;
   ASSERT_NO_FATAL_FAILURE(stop_with_sigterm(launcher, dir, summary));
@@ -455,7 +462,6 @@ TEST(Distributed, ASecondLaunchOnTheSameDomainIsRefusedAndTheFirstIsUndisturbed)
   std::filesystem::remove_all(second.dir);
 }
 
-
 // A peer that stalls (SIGSTOP, a swapped-out VM) for less than the input
 // timeout is late, not lost: the run waits for it and gives the same bits.
 TEST(Distributed, AStallShorterThanTheInputTimeoutCompletesWithTheSameBits) {
@@ -474,8 +480,7 @@ TEST(Distributed, AStallShorterThanTheInputTimeoutCompletesWithTheSameBits) {
                  << " s, not 3, too close to the 5 s input timeout";
   }
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << testing::read_file(dir + "/launch.log");
-  EXPECT_TRUE(testing::read_file(dir + "/recording.csv") ==
-              one_process_recording("paper-distributed.yaml", 8.0))
+  EXPECT_TRUE(testing::read_file(dir + "/recording.csv") == one_process_recording("paper-distributed.yaml", 8.0))
       << "recordings differ";
   std::filesystem::remove_all(dir);
 }
@@ -517,8 +522,7 @@ TEST(Distributed, DataSharingIsInUseWhenConfiguredAndGivesTheSameBits) {
   const int status = testing::wait_process(launcher, 120);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << testing::read_file(dir + "/launch.log");
   EXPECT_GT(during, before) << "no data-sharing segment in /dev/shm during the run";
-  EXPECT_TRUE(testing::read_file(dir + "/recording.csv") ==
-              one_process_recording("paper-distributed.yaml", 10.0))
+  EXPECT_TRUE(testing::read_file(dir + "/recording.csv") == one_process_recording("paper-distributed.yaml", 10.0))
       << "recordings differ";
   std::filesystem::remove_all(dir);
 }
@@ -559,7 +563,6 @@ TEST(Distributed, StepsRunOnTheReceiveThreadAndEitherWayGiveTheBitsOfOneProcess)
     std::filesystem::remove_all(off.dir);
   }
 }
-
 
 // With dds.step_on_receive a step - and its writes - runs on the receive
 // thread, the thread that also processes the readers' acknowledgments. A
@@ -661,7 +664,8 @@ TEST(Distributed, ProcessesNoOtherProcessReadsFromTakeTheLastParticipantIds) {
   for (const std::string& p : d.processes()) {
     const ProcessAssignment a = plan_process(d, builtin_components(), p);
     EXPECT_EQ(a.plan.index, ids.at(p)) << p;
-    for (const ProcessPeer& peer : a.plan.peers) EXPECT_EQ(peer.index, ids.at(peer.process)) << p << " -> " << peer.process;
+    for (const ProcessPeer& peer : a.plan.peers)
+      EXPECT_EQ(peer.index, ids.at(peer.process)) << p << " -> " << peer.process;
   }
   const Deployment hil = load_deployment(testing::repo_deployment_path("paper-hil.yaml"), builtin_components());
   const std::map<std::string, int> hil_ids = participant_ids(hil, map_topics(hil, builtin_components()));

@@ -19,7 +19,9 @@ const char* const kWindow = "{once: {start: 0.5, duration: 0.5}}";
 struct FaultRun {
   testing::Recording rec;
   nlohmann::json summary;
-  double at(int64_t row, const std::string& column) const { return rec.row(static_cast<std::size_t>(row))[rec.column(column)]; }
+  double at(int64_t row, const std::string& column) const {
+    return rec.row(static_cast<std::size_t>(row))[rec.column(column)];
+  }
 };
 
 FaultRun run(const Overrides& overrides, const std::string& tag) {
@@ -58,13 +60,16 @@ void expect_active_column(const FaultRun& r, int64_t onset, int64_t end) {
 template <class F>
 void check_sensor(const std::string& kind, const std::string& params, F expected) {
   SCOPED_TRACE(kind);
-  const FaultRun r = with_fault("{kind: " + kind + ", target: measurement.y, schedule: " + kWindow + ", params: " + params + "}");
+  const FaultRun r =
+      with_fault("{kind: " + kind + ", target: measurement.y, schedule: " + kWindow + ", params: " + params + "}");
   expect_unchanged_before(r, kOnset);
   expect_active_column(r, kOnset, kEnd);
   for (int64_t k = 0; k < 2000; ++k) {
     const double y = r.at(k, "y"), got = r.at(k, "measurement.delivered.y");
-    if (k >= kOnset && k < kEnd) ASSERT_EQ(got, expected(k, y, r)) << k;
-    else ASSERT_EQ(got, y) << "outside the window the consumers get y, step " << k;
+    if (k >= kOnset && k < kEnd)
+      ASSERT_EQ(got, expected(k, y, r)) << k;
+    else
+      ASSERT_EQ(got, y) << "outside the window the consumers get y, step " << k;
   }
   // The loop saw it: the estimate leaves the fault-free run once the window starts.
   EXPECT_NE(r.at(kOnset + 1, "x_hat_1"), baseline().at(kOnset + 1, "x_hat_1"));
@@ -90,15 +95,17 @@ TEST(SensorFaults, Quantization) {
                [](int64_t, double y, const FaultRun&) { return 0.005 * std::round(y / 0.005); });
 }
 TEST(SensorFaults, NoiseBurstIsSeededAndOnlyInsideTheWindow) {
-  const std::string entry = std::string("{kind: sensor.noise, target: measurement.y, schedule: ") + kWindow +
-                            ", params: {std: 0.001}}";
+  const std::string entry =
+      std::string("{kind: sensor.noise, target: measurement.y, schedule: ") + kWindow + ", params: {std: 0.001}}";
   const FaultRun a = with_fault(entry), b = with_fault(entry), c = with_fault(entry, {set_seed(2)});
   expect_unchanged_before(a, kOnset);
   double sum_sq = 0;
   for (int64_t k = 0; k < 2000; ++k) {
     const double d = a.at(k, "measurement.delivered.y") - a.at(k, "y");
-    if (k < kOnset || k >= kEnd) ASSERT_EQ(d, 0.0) << k;
-    else sum_sq += d * d;
+    if (k < kOnset || k >= kEnd)
+      ASSERT_EQ(d, 0.0) << k;
+    else
+      sum_sq += d * d;
     ASSERT_EQ(a.at(k, "measurement.delivered.y"), b.at(k, "measurement.delivered.y")) << "same seed, same bits";
   }
   const double rms = std::sqrt(sum_sq / static_cast<double>(kEnd - kOnset));
@@ -131,7 +138,8 @@ TEST(SensorFaults, SpikesAreRareOutliersOfTheConfiguredSize) {
 template <class F>
 void check_communication(const std::string& kind, const std::string& params, F expected_row) {
   SCOPED_TRACE(kind);
-  const FaultRun r = with_fault("{kind: " + kind + ", target: estimate, schedule: " + kWindow + ", params: " + params + "}");
+  const FaultRun r =
+      with_fault("{kind: " + kind + ", target: estimate, schedule: " + kWindow + ", params: " + params + "}");
   expect_unchanged_before(r, kOnset);
   expect_active_column(r, kOnset, kEnd);
   for (int64_t k = 0; k < 2000; ++k) {
@@ -151,15 +159,16 @@ TEST(CommunicationFaults, StaleRepeatsOneOldSample) {
   check_communication("communication.stale", "{age: 10}", [](int64_t) { return kOnset - 10; });
 }
 TEST(CommunicationFaults, ReorderMakesEveryOtherSampleLate) {
-  check_communication("communication.reorder", "{}",
-                      [](int64_t k) { return (k - kOnset) % 2 == 0 ? k - 1 : k; });
+  check_communication("communication.reorder", "{}", [](int64_t k) { return (k - kOnset) % 2 == 0 ? k - 1 : k; });
 }
 TEST(CommunicationFaults, DuplicatesAreDiscardedByTheStepIndexedReceiver) {
-  const FaultRun r = with_fault(std::string("{kind: communication.duplicate, target: estimate, schedule: ") + kWindow + "}");
+  const FaultRun r =
+      with_fault(std::string("{kind: communication.duplicate, target: estimate, schedule: ") + kWindow + "}");
   const FaultRun& b = baseline();
   for (int64_t k = 0; k < 2000; ++k)
     for (const std::string& c : b.rec.names) ASSERT_EQ(r.at(k, c), b.at(k, c)) << c << " at step " << k;
-  EXPECT_EQ(r.summary["faults"]["f"]["delivery_events"].get<int64_t>(), kEnd - kOnset) << "one copy discarded per sample";
+  EXPECT_EQ(r.summary["faults"]["f"]["delivery_events"].get<int64_t>(), kEnd - kOnset)
+      << "one copy discarded per sample";
 }
 TEST(CommunicationFaults, CorruptNanIsRejectedAndABitFlipGoesThrough) {
   // NaN: the receiver rejects the sample, the controller keeps the last one.
@@ -199,13 +208,16 @@ TEST(CommunicationFaults, ARandomDropProbabilityIsSeeded) {
 template <class F>
 void check_actuator(const std::string& kind, const std::string& params, F expected) {
   SCOPED_TRACE(kind);
-  const FaultRun r = with_fault("{kind: " + kind + ", target: actuation, schedule: " + kWindow + ", params: " + params + "}");
+  const FaultRun r =
+      with_fault("{kind: " + kind + ", target: actuation, schedule: " + kWindow + ", params: " + params + "}");
   expect_unchanged_before(r, kOnset);
   expect_active_column(r, kOnset, kEnd);
   for (int64_t k = 0; k < 2000; ++k) {
     const double u_m = r.at(k, "u_m"), u = r.at(k, "u");
-    if (k >= kOnset && k < kEnd) ASSERT_EQ(u, expected(k, u_m, r)) << k;
-    else ASSERT_EQ(u, u_m) << "outside the window u = u_m, step " << k;
+    if (k >= kOnset && k < kEnd)
+      ASSERT_EQ(u, expected(k, u_m, r)) << k;
+    else
+      ASSERT_EQ(u, u_m) << "outside the window u = u_m, step " << k;
   }
   // The plant applied it: tau_motor of step k + 1 is u of step k.
   for (int64_t k = kOnset; k < kEnd; ++k) ASSERT_EQ(r.at(k + 1, "tau_motor"), r.at(k, "u")) << k;
@@ -231,9 +243,10 @@ TEST(ActuatorFaults, Drift) {
   });
 }
 TEST(ActuatorFaults, OscillatingBias) {
-  check_actuator("actuator.oscillating_bias", "{amplitude: 4, frequency: 30}", [](int64_t k, double u_m, const FaultRun&) {
-    return 1.0 * u_m + (0.0 + 1.0 * 4.0 * std::sin(30.0 * (static_cast<double>(k - kOnset) * 0.001)));
-  });
+  check_actuator("actuator.oscillating_bias", "{amplitude: 4, frequency: 30}",
+                 [](int64_t k, double u_m, const FaultRun&) {
+                   return 1.0 * u_m + (0.0 + 1.0 * 4.0 * std::sin(30.0 * (static_cast<double>(k - kOnset) * 0.001)));
+                 });
 }
 
 // --- environment ------------------------------------------------------------------------
@@ -276,8 +289,9 @@ TEST(EnvironmentFaults, FrictionAndSpeed) {
 // --- schedules -----------------------------------------------------------------------------
 
 TEST(FaultSchedules, ARampRisesLinearlyAndIsRecorded) {
-  const FaultRun r = with_fault("{kind: sensor.bias, target: measurement.y, schedule: {ramp: {start: 0.5, duration: 0.1, plateau: 0.2}}, "
-                                "params: {bias: 0.01}}");
+  const FaultRun r = with_fault(
+      "{kind: sensor.bias, target: measurement.y, schedule: {ramp: {start: 0.5, duration: 0.1, plateau: 0.2}}, "
+      "params: {bias: 0.01}}");
   for (int64_t k = 0; k < 2000; ++k) {
     const double level = k < 500 || k >= 800 ? 0.0 : std::min(1.0, static_cast<double>(k - 500 + 1) / 100.0);
     ASSERT_EQ(r.at(k, "f.level"), level) << k;
@@ -287,8 +301,9 @@ TEST(FaultSchedules, ARampRisesLinearlyAndIsRecorded) {
   }
 }
 TEST(FaultSchedules, RandomWindowsDependOnTheSeed) {
-  const std::string entry = "{kind: sensor.bias, target: measurement.y, schedule: {random: {rate: 5, mean_duration: 0.05}}, "
-                            "params: {bias: 0.01}}";
+  const std::string entry =
+      "{kind: sensor.bias, target: measurement.y, schedule: {random: {rate: 5, mean_duration: 0.05}}, "
+      "params: {bias: 0.01}}";
   auto active = [&](int64_t seed) {
     const FaultRun r = with_fault(entry, {set_seed(seed)});
     std::vector<double> v;
@@ -321,12 +336,14 @@ TEST(FaultErrors, EachNamesTheFaultAndTheKey) {
   std::string e = error_of("{kind: sensor.biass, target: measurement.y, schedule: {once: {start: 0}}}");
   EXPECT_TRUE(starts(e, "faults.f.kind: unknown fault kind 'sensor.biass' (known kinds: actuator.drift")) << e;
   e = error_of("{kind: sensor.bias, target: measurment.y, schedule: {once: {start: 0}}}");
-  EXPECT_TRUE(starts(e, "faults.f.target: no component publishes topic 'measurment' (published: tracking, reference")) << e;
+  EXPECT_TRUE(starts(e, "faults.f.target: no component publishes topic 'measurment' (published: tracking, reference"))
+      << e;
   e = error_of("{kind: sensor.bias, target: measurement.z, schedule: {once: {start: 0}}}");
   EXPECT_TRUE(starts(e, "faults.f.target: topic 'measurement' (Measurement) has no field 'z' (fields: y)")) << e;
   e = error_of("{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 3}}}");
   EXPECT_TRUE(starts(e, "faults.f.schedule.once.start: starts at 3 s, at or after the end of the run (2 s)")) << e;
-  e = error_of("{kind: communication.drop, target: measurement, schedule: {once: {start: 0}}, params: {probability: 1.5}}");
+  e = error_of(
+      "{kind: communication.drop, target: measurement, schedule: {once: {start: 0}}, params: {probability: 1.5}}");
   EXPECT_TRUE(starts(e, "faults.f.params.probability: must be in [0, 1], got 1.5")) << e;
   e = error_of("{kind: actuator.stuck, target: actuation, schedule: {once: {start: 0}}, consumers: [plant]}");
   EXPECT_TRUE(starts(e, "faults.f.consumers: only sensor and communication faults act on consumers")) << e;
@@ -337,13 +354,15 @@ TEST(FaultErrors, EachNamesTheFaultAndTheKey) {
   // A stray key beside the schedule's form is named, and so are two forms.
   e = error_of("{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 0}, every: 2}}");
   EXPECT_TRUE(starts(e, "faults.f.schedule.every: unknown key (a schedule is exactly one of: once, periodic")) << e;
-  e = error_of("{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 0}, ramp: {start: 1, duration: 1}}}");
+  e = error_of(
+      "{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 0}, ramp: {start: 1, duration: 1}}}");
   EXPECT_TRUE(starts(e, "faults.f.schedule: has once and ramp: a schedule is exactly one of")) << e;
   e = error_of("{kind: sensor.bias, target: measurement.y, schedule: {once: {start: 0}}, params: {offset: 1}}");
   EXPECT_TRUE(starts(e, "faults.f.params.offset: unknown key (known keys here: bias)")) << e;
   e = error_of("{kind: environment.friction, target: sensor, schedule: {once: {start: 0}}}");
   EXPECT_TRUE(starts(e, "faults.f.target: component 'sensor' does not take environment faults (a plant does)")) << e;
-  e = error_of("{kind: communication.corrupt, target: estimate, schedule: {once: {start: 0}}, params: {field: x_hat_9}}");
+  e = error_of(
+      "{kind: communication.corrupt, target: estimate, schedule: {once: {start: 0}}, params: {field: x_hat_9}}");
   EXPECT_TRUE(starts(e, "faults.f.params.field: topic type StateEstimate has no field 'x_hat_9'")) << e;
   // The override names itself as the place.
   EXPECT_EQ(e.rfind(f, 0), 0u) << e;

@@ -38,7 +38,8 @@ void expect_held_vs_diverged(const Overrides& fault) {
   EXPECT_EQ(predicted.summary["verdict"], "held");
   EXPECT_LT(predicted.summary["max_funnel_ratio"].get<double>(), 1.0);
   EXPECT_EQ(predicted.summary["steps_completed"], 30000);
-  EXPECT_EQ(reused.summary["verdict"], "diverged") << "the bursts no longer break the loop that reuses: the test shows nothing";
+  EXPECT_EQ(reused.summary["verdict"], "diverged")
+      << "the bursts no longer break the loop that reuses: the test shows nothing";
   // Losses there were, and many: the same in both runs (the schedule is the seed's).
   const int64_t lost = predicted.summary["faults"]["lost"]["active_steps"].get<int64_t>();
   EXPECT_GT(lost, 1000);
@@ -55,14 +56,16 @@ TEST(MissedSamples, APredictedReferenceKeepsTheLoopInTheFunnelThroughBurstsThatA
 // The ADRC baseline predicts the same way, from its extended state
 // observer: y = z1 + (y - z1) of the last step that had a measurement.
 TEST(MissedSamples, TheAdrcBaselinePredictedKeepsTheFunnelThroughBurstsThatReusedThrowItOutOf) {
-  const std::string adrc = "{type: adrc_controller, params: {controller_bandwidth: 40.0, observer_bandwidth: 160.0, "
-                           "eso_substeps: 10, missed_inputs: ";
+  const std::string adrc =
+      "{type: adrc_controller, params: {controller_bandwidth: 40.0, observer_bandwidth: 160.0, "
+      "eso_substeps: 10, missed_inputs: ";
   const Override fault = lost_bursts("measurement", "[controller]", 0.008);
   const testing::FinishedRun predicted = run({{"components.controller", adrc + "predict}}"}, fault});
   const testing::FinishedRun reused = run({{"components.controller", adrc + "reuse}}"}, fault});
   EXPECT_EQ(predicted.summary["verdict"], "held");
   EXPECT_LT(predicted.summary["max_funnel_ratio"].get<double>(), 1.0);
-  EXPECT_NE(reused.summary["verdict"], "held") << "the bursts no longer throw the reusing ADRC out: the test shows nothing";
+  EXPECT_NE(reused.summary["verdict"], "held")
+      << "the bursts no longer throw the reusing ADRC out: the test shows nothing";
   EXPECT_GT(reused.summary["max_funnel_ratio"].get<double>(), 1.0);
 }
 
@@ -78,7 +81,8 @@ TEST(MissedSamples, ThePidBaselineCarriesAMissedReferenceForwardAndKeepsTheFunne
   EXPECT_EQ(predicted.summary["verdict"], "held");
   EXPECT_LT(predicted.summary["max_funnel_ratio"].get<double>(), 1.0);
   EXPECT_GT(predicted.summary["faults"]["lost"]["active_steps"].get<int64_t>(), 1000);
-  EXPECT_NE(reused.summary["verdict"], "held") << "the bursts no longer throw the reusing PID out: the test shows nothing";
+  EXPECT_NE(reused.summary["verdict"], "held")
+      << "the bursts no longer throw the reusing PID out: the test shows nothing";
   EXPECT_GT(reused.summary["max_funnel_ratio"].get<double>(), 1.0);
   // Nothing lost: the two settings are the same bits.
   const testing::FinishedRun all_predicted = run({set_duration(5.0)}, {}, "baseline-pid.yaml");
@@ -91,9 +95,10 @@ TEST(MissedSamples, ThePidBaselineCarriesAMissedReferenceForwardAndKeepsTheFunne
 // held step j the observer integrates with y = x_hat_1(j-1) + e_1(k0), k0 the
 // last step with a new measurement, and publishes e_1(j) = y - x_hat_1(j).
 TEST(MissedSamples, AMissedMeasurementIsTheLastOneMovedAlongWithTheEstimate) {
-  const testing::FinishedRun r =
-      run({set_duration(3.0), {"faults.lost", "{kind: communication.drop, target: measurement, "
-                                              "schedule: {once: {start: 2.0, duration: 0.005}}}"}});
+  const testing::FinishedRun r = run({set_duration(3.0),
+                                      {"faults.lost",
+                                       "{kind: communication.drop, target: measurement, "
+                                       "schedule: {once: {start: 2.0, duration: 0.005}}}"}});
   const testing::Recording& rec = r.recording;
   const std::size_t x1 = rec.column("x_hat_1"), e1 = rec.column("e_1"), active = rec.column("lost.active");
   const int64_t k0 = 1999;  // the last step with a new measurement
@@ -111,9 +116,9 @@ TEST(MissedSamples, AMissedMeasurementIsTheLastOneMovedAlongWithTheEstimate) {
 // Nothing held: the settings are the same bits, also when every sample comes
 // late by the same number of steps (a new sample each step, if an old one).
 TEST(MissedSamples, WhenEverySampleArrivesPredictAndReuseGiveTheSameBits) {
-  for (const Overrides& fault :
-       {Overrides{}, Overrides{{"faults.late", "{kind: communication.delay, target: measurement, "
-                                               "schedule: {once: {start: 1.0}}, params: {steps: 3}}"}}}) {
+  for (const Overrides& fault : {Overrides{}, Overrides{{"faults.late",
+                                                         "{kind: communication.delay, target: measurement, "
+                                                         "schedule: {once: {start: 1.0}}, params: {steps: 3}}"}}}) {
     Overrides o = {set_duration(5.0)};
     o.insert(o.end(), fault.begin(), fault.end());
     const testing::FinishedRun predicted = run(o);
@@ -121,7 +126,8 @@ TEST(MissedSamples, WhenEverySampleArrivesPredictAndReuseGiveTheSameBits) {
     ASSERT_EQ(predicted.recording.names, reused.recording.names);
     ASSERT_EQ(predicted.recording.rows.size(), 5000u);
     for (std::size_t k = 0; k < predicted.recording.rows.size(); ++k)
-      ASSERT_EQ(predicted.recording.rows[k], reused.recording.rows[k]) << "step " << k << (fault.empty() ? "" : " (delayed)");
+      ASSERT_EQ(predicted.recording.rows[k], reused.recording.rows[k])
+          << "step " << k << (fault.empty() ? "" : " (delayed)");
   }
 }
 

@@ -92,9 +92,9 @@ TEST_F(WithoutDsc, ItsDerivativeIsDAlpha1DtAlongTheObserverDynamics) {
     const FirstStepRates r = rates(k, y_dot);
     const double h = 1e-7;
     auto moved = [&](double by) {
-      return first_virtual_control(
-                 ppc_, gains_, {s.y + by * r.y_dot, s.y_d + by * r.y_d_dot, s.y_d_dot + by * r.y_d_ddot,
-                                s.mu + by * r.mu_dot, s.mu_dot + by * r.mu_ddot})
+      return first_virtual_control(ppc_, gains_,
+                                   {s.y + by * r.y_dot, s.y_d + by * r.y_d_dot, s.y_d_dot + by * r.y_d_ddot,
+                                    s.mu + by * r.mu_dot, s.mu_dot + by * r.mu_ddot})
           .alpha_1;
     };
     const double fd = (moved(h) - moved(-h)) / (2 * h);

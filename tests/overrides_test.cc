@@ -41,22 +41,25 @@ TEST(Overrides, UnknownPathIsAnUnknownKeyAtTheOverride) {
       << e;
   EXPECT_EQ(error_of({{"sed", "3"}}).rfind("--set sed=3: sed: unknown key", 0), 0u);
   // A key below a component that takes no such section.
-  EXPECT_EQ(error_of({{"components.sensor.params.nosie_std", "0.1"}})
-                .rfind("--set components.sensor.params.nosie_std=0.1: components.sensor.params.nosie_std: unknown key", 0),
-            0u);
+  EXPECT_EQ(
+      error_of({{"components.sensor.params.nosie_std", "0.1"}})
+          .rfind("--set components.sensor.params.nosie_std=0.1: components.sensor.params.nosie_std: unknown key", 0),
+      0u);
 }
 
 TEST(Overrides, WrongTypeNamesTheOverrideAndThePath) {
-  EXPECT_EQ(error_of({{"components.plant.params.substeps", "ten"}}),
-            "--set components.plant.params.substeps=ten: components.plant.params.substeps: must be an integer, got 'ten'");
+  EXPECT_EQ(
+      error_of({{"components.plant.params.substeps", "ten"}}),
+      "--set components.plant.params.substeps=ten: components.plant.params.substeps: must be an integer, got 'ten'");
   EXPECT_EQ(error_of({{"components.plant.params.initial_state", "0.1"}}),
             "--set components.plant.params.initial_state=0.1: components.plant.params.initial_state: must be a list of "
             "numbers");
 }
 
 TEST(Overrides, OutOfRangeNamesTheOverrideThePathAndTheRule) {
-  EXPECT_EQ(error_of({{"components.plant.params.substeps", "-2"}}),
-            "--set components.plant.params.substeps=-2: components.plant.params.substeps: must be in [1, 10000], got -2");
+  EXPECT_EQ(
+      error_of({{"components.plant.params.substeps", "-2"}}),
+      "--set components.plant.params.substeps=-2: components.plant.params.substeps: must be in [1, 10000], got -2");
   EXPECT_EQ(error_of({{"components.plant.params.initial_state[0]", "nan"}}),
             "--set components.plant.params.initial_state[0]=nan: components.plant.params.initial_state[0]: must be a "
             "finite number, got 'nan'");
@@ -72,8 +75,8 @@ TEST(Overrides, MalformedAssignmentsAreRejectedBeforeAnythingIsRead) {
   EXPECT_EQ(parse_error_of("a..b=1"), "--set a..b=1: empty key in path 'a..b'");
   EXPECT_EQ(parse_error_of("a.=1"), "--set a.=1: empty key in path 'a.'");
   EXPECT_EQ(parse_error_of("a[x]=1"), "--set a[x]=1: bad list index in path 'a[x]' (write name[0])");
-  EXPECT_EQ(error_of({{"components.plant.params.substeps", "[1,"}}).rfind(
-                "--set components.plant.params.substeps=[1,: the value is not valid YAML", 0),
+  EXPECT_EQ(error_of({{"components.plant.params.substeps", "[1,"}})
+                .rfind("--set components.plant.params.substeps=[1,: the value is not valid YAML", 0),
             0u);
   EXPECT_EQ(error_of({{"seed.x", "1"}}), "--set seed.x=1: seed: is a value, it has no key 'x'");
   EXPECT_EQ(error_of({{"components.plant.params.initial_state[7]", "1"}}),
@@ -87,10 +90,12 @@ TEST(Overrides, ALaterOverrideWinsAndTheResolvedDeploymentHoldsIt) {
       "paper.yaml", {{"components.plant.params.substeps", "20"}, {"components.plant.params.substeps", "30"}});
   EXPECT_NE(d.resolved_yaml.find("substeps: 30"), std::string::npos);
   // A parameter the file leaves at its default, in a section the file does not have.
-  const Deployment noisy = testing::load_repo_deployment("paper.yaml", {{"components.sensor.params.noise_std", "0.002"}});
+  const Deployment noisy =
+      testing::load_repo_deployment("paper.yaml", {{"components.sensor.params.noise_std", "0.002"}});
   EXPECT_NE(noisy.resolved_yaml.find("noise_std: 0.002"), std::string::npos);
   // A whole mapping as the value.
-  const Deployment q = testing::load_repo_deployment("paper.yaml", {{"components.sensor.params", "{quantization: 0.001}"}});
+  const Deployment q =
+      testing::load_repo_deployment("paper.yaml", {{"components.sensor.params", "{quantization: 0.001}"}});
   EXPECT_NE(q.resolved_yaml.find("quantization: 0.001"), std::string::npos);
 }
 
@@ -118,8 +123,8 @@ TEST(Overrides, SetGivesTheSameBitsAsTheEquivalentEditedFile) {
   EXPECT_EQ(testing::read_file(dir + "/file/deployment.resolved.yaml"),
             testing::read_file(dir + "/set/deployment.resolved.yaml"));
   // And the unedited run differs: the override did something.
-  const std::string plain = sbw + " run " + testing::repo_deployment_path("paper.yaml") + " --duration 3 --quiet --out " +
-                            dir + "/plain > /dev/null";
+  const std::string plain = sbw + " run " + testing::repo_deployment_path("paper.yaml") +
+                            " --duration 3 --quiet --out " + dir + "/plain > /dev/null";
   ASSERT_EQ(std::system(plain.c_str()), 0);
   EXPECT_FALSE(testing::read_file(dir + "/plain/recording.csv") == a);
   std::filesystem::remove_all(dir);
@@ -136,7 +141,8 @@ TEST(Overrides, CommandLineReportsABadOverrideWithExitCodeTwo) {
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 2) << command;
     EXPECT_EQ(testing::read_file(dir + "/err.txt"),
-              "error: --set components.plant.params.substeps=-2: components.plant.params.substeps: must be in [1, 10000], got "
+              "error: --set components.plant.params.substeps=-2: components.plant.params.substeps: must be in [1, "
+              "10000], got "
               "-2\n")
         << command;
   }

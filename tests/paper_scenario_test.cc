@@ -71,8 +71,7 @@ TEST(PaperScenario, WithoutFaultCompensationTheErrorDuringFaultsIsLarger) {
   EXPECT_EQ(without.summary["outcome"], "completed");
   // Max |delta_f - y_d| over the fault windows after the first one.
   auto max_error_in_faults = [](const testing::Recording& rec) {
-    const std::size_t t = rec.column("t"), d = rec.column("delta_f"), yd = rec.column("y_d"),
-                      eta = rec.column("eta");
+    const std::size_t t = rec.column("t"), d = rec.column("delta_f"), yd = rec.column("y_d"), eta = rec.column("eta");
     double m = 0;
     for (const auto& row : rec.rows)
       if (row[t] >= 10.0 && row[eta] < 1.0) m = std::max(m, std::fabs(row[d] - row[yd]));
@@ -92,8 +91,7 @@ TEST(PaperScenario, WithoutFaultCompensationTheErrorDuringFaultsIsLarger) {
 // docs/deviations.md: the (4+tau)/2 psi z_1 term of (33) with its published
 // weight destabilises the 1 kHz loop once the funnel narrows.
 TEST(PaperScenario, PublishedPsiTermWeightLeavesTheFunnel) {
-  const Deployment d =
-      testing::load_repo_deployment("paper.yaml", {{"components.controller.params.k_psi", "2.5"}});
+  const Deployment d = testing::load_repo_deployment("paper.yaml", {{"components.controller.params.k_psi", "2.5"}});
   const std::string dir = testing::make_temp_dir("kpsi");
   const RunReport r = run_deployment(d, builtin_components(), RunOptions{dir, {}});
   EXPECT_EQ(r.outcome.code, RunOutcome::Code::kDiverged);
@@ -110,7 +108,8 @@ TEST(PaperScenario, FiveSubstepsStayWithinMicroradiansOfTheReference) {
   FinishedRun reference = run_to_files("paper.yaml", "substeps_100", {{"components.plant.params.substeps", "100"}});
   const std::vector<double> exact = reference.recording.values("delta_f");
   for (int substeps : {5, 10}) {
-    FinishedRun r = run_to_files("paper.yaml", "substeps", {{"components.plant.params.substeps", std::to_string(substeps)}});
+    FinishedRun r =
+        run_to_files("paper.yaml", "substeps", {{"components.plant.params.substeps", std::to_string(substeps)}});
     const std::vector<double> delta_f = r.recording.values("delta_f");
     ASSERT_EQ(delta_f.size(), exact.size());
     double worst = 0;
@@ -142,7 +141,8 @@ TEST(Determinism, TheResolvedDeploymentRepeatsTheRunExactly) {
   const std::string dir = testing::make_temp_dir("resolved_b");
   run_deployment(again, builtin_components(), RunOptions{dir, {}});
   EXPECT_TRUE(testing::read_file(a.dir + "/recording.csv") == testing::read_file(dir + "/recording.csv"));
-  EXPECT_EQ(testing::read_file(a.dir + "/deployment.resolved.yaml"), testing::read_file(dir + "/deployment.resolved.yaml"))
+  EXPECT_EQ(testing::read_file(a.dir + "/deployment.resolved.yaml"),
+            testing::read_file(dir + "/deployment.resolved.yaml"))
       << "resolving is idempotent";
   std::filesystem::remove_all(a.dir);
   std::filesystem::remove_all(dir);
@@ -181,8 +181,8 @@ TEST(Reports, TimesInTheSummaryAreTheWholeNanosecondsOfTheirStep) {
 
 TEST(CommandLine, RunPrintsTheSummaryAndWritesTheFiles) {
   const std::string dir = testing::make_temp_dir("cli_run");
-  const std::string cmd = std::string(SBW_BINARY) + " run " + testing::repo_deployment_path("paper.yaml") +
-                          " --out " + dir + "/out --duration 1 --quiet > " + dir + "/stdout.txt";
+  const std::string cmd = std::string(SBW_BINARY) + " run " + testing::repo_deployment_path("paper.yaml") + " --out " +
+                          dir + "/out --duration 1 --quiet > " + dir + "/stdout.txt";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);

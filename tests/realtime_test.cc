@@ -167,8 +167,9 @@ TEST(Realtime, TimingFaultsProduceTheOverrunsAndSkippedStepsTheyInject) {
       "paper.yaml",
       {{"mode", "realtime"},
        set_duration(1.0),
-       {"faults.slow", "{kind: timing.overrun, target: controller, schedule: {once: {start: 0.3, duration: 0.1}}, "
-                       "params: {extra: 0.0015}}"},
+       {"faults.slow",
+        "{kind: timing.overrun, target: controller, schedule: {once: {start: 0.3, duration: 0.1}}, "
+        "params: {extra: 0.0015}}"},
        {"faults.gap", "{kind: timing.skip, target: sensor, schedule: {once: {start: 0.6, duration: 0.05}}}"}});
   const std::string dir = testing::make_temp_dir("rt_timing_faults");
   const RunReport r = run_deployment(d, builtin_components(), RunOptions{dir, {}, nullptr});
@@ -253,7 +254,8 @@ TEST(Realtime, ASensorThatSkipsAStepWithoutItsStateKeepsTheFunnelThatOneMeasurin
   EXPECT_EQ(skipped["realtime"]["plant"]["stale_skipped_steps"], 0);
   const auto measured = run("measure");
   EXPECT_EQ(measured["realtime"]["sensor"]["stale_skipped_steps"], 0);
-  EXPECT_EQ(measured["verdict"], "diverged") << "the bursts no longer break the loop fed old states: the test shows nothing";
+  EXPECT_EQ(measured["verdict"], "diverged")
+      << "the bursts no longer break the loop fed old states: the test shows nothing";
 }
 
 // On the 3-process split (paper-hil.yaml, robust enough at 1 kHz on 2 cores,
@@ -261,7 +263,6 @@ TEST(Realtime, ASensorThatSkipsAStepWithoutItsStateKeepsTheFunnelThatOneMeasurin
 // Waits (30 s at most) until the recorder has written rows (1024-row chunks
 // of ~1 KB each): every process is then past its first inputs, whatever the load.
 void wait_for_recording(const std::string& csv) { testing::wait_for_file(csv, 100'000, 30); }
-
 
 // dds.observers: live (the recorder's process on the network) or after_run
 // (it runs on the others' logs once they are done): either way the recording
@@ -277,8 +278,10 @@ void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain,
        "--set", "dds.implementation=" + implementation, "--quiet"},
       dir + "/launch.log");
   // Kill the ECU (reference, observer, controller, fault injector) once it is running.
-  if (observers == "live") wait_for_recording(dir + "/out/recording.csv");
-  else testing::wait_for_file(dir + "/out/processes/ecu.outputs.mcap", 300'000, 30);  // ~0.3 s of its outputs
+  if (observers == "live")
+    wait_for_recording(dir + "/out/recording.csv");
+  else
+    testing::wait_for_file(dir + "/out/processes/ecu.outputs.mcap", 300'000, 30);  // ~0.3 s of its outputs
   // Real time does not use Fast DDS's shared memory (fastdds_middleware.cc): the
   // ECU killed while it held a lock in the rig's or the logger's port stalled
   // every sender to that port for 10 s (2 of 8 CI runs of this test).
@@ -328,8 +331,7 @@ void expect_fail_safe_when_a_peer_dies(const std::string& observers, int domain,
   // overran in a row, Cyclone DDS) or 10 s (Fast DDS's shared memory). A
   // second in a row is far from both - on a host that kept the loop in real
   // time before the kill (after it every plant step misses its torque).
-  const int64_t kill_step =
-      (steady_ns(killed_at) - step0_releases(dir + "/out", {"rig"}).at("plant")) / 1'000'000;
+  const int64_t kill_step = (steady_ns(killed_at) - step0_releases(dir + "/out", {"rig"}).at("plant")) / 1'000'000;
   if (const std::string why = host_did_not_keep_real_time(dir + "/out", kill_step, 8000, 0.03); !why.empty()) {
     remove_unless_failed(dir);
     GTEST_SKIP() << why;
@@ -463,13 +465,27 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsOnTheLoopsPathOnly) {
     SCOPED_TRACE(std::string(implementation) + ", observers " + observers);
     const std::string dir = testing::make_temp_dir("rt_sched");
     const pid_t launcher = testing::start_process(
-        {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"), "--out", dir + "/out",
-         "--domain-id", domain, "--duration", "6", "--set", "mode=realtime", "--set",
-         std::string("dds.implementation=") + implementation, "--set", std::string("dds.observers=") + observers,
+        {SBW_BINARY,
+         "launch",
+         testing::repo_deployment_path("paper-distributed.yaml"),
+         "--out",
+         dir + "/out",
+         "--domain-id",
+         domain,
+         "--duration",
+         "6",
+         "--set",
+         "mode=realtime",
+         "--set",
+         std::string("dds.implementation=") + implementation,
+         "--set",
+         std::string("dds.observers=") + observers,
          "--set",
          "components.controller.realtime={priority: 30, cpus: [1], lock_memory: true, cpu_dma_latency_us: 0, "
          "required: true}",
-         "--set", "components.plant.realtime={priority: 31, cpus: [0], required: true}", "--quiet"},
+         "--set",
+         "components.plant.realtime={priority: 31, cpus: [0], required: true}",
+         "--quiet"},
         dir + "/launch.log");
     // Running (after_run writes no recording until the end): a status file, then steps on the receive threads.
     testing::wait_for_file(dir + "/out/processes/controller.status", 1, 30);
@@ -520,8 +536,8 @@ TEST(Realtime, SchedulingSettingsAreAppliedToTheThreadsOnTheLoopsPathOnly) {
     EXPECT_GE(plant_result["loop_resumes"]["scheduled_receive_threads"].get<int>(), plant_fifo_receive_threads)
         << plant_result["loop_resumes"];
     EXPECT_EQ(result.value("cpu_dma_latency_us", -1), 0);
-    EXPECT_FALSE(nlohmann::json::parse(testing::read_file(dir + "/out/processes/observer.json"))
-                     .contains("cpu_dma_latency_us"));
+    EXPECT_FALSE(
+        nlohmann::json::parse(testing::read_file(dir + "/out/processes/observer.json")).contains("cpu_dma_latency_us"));
     remove_unless_failed(dir);
   }
 }
@@ -534,8 +550,8 @@ TEST(Realtime, ARequiredSchedulingSettingThatIsRefusedIsAnErrorNamingIt) {
   // `section`; returns its exit status and fills `log`.
   auto run_with = [&dir](const std::string& name, const std::string& section, std::string& log) {
     const pid_t pid = testing::start_process(
-        {SBW_BINARY, "run", testing::repo_deployment_path("paper.yaml"), "--out", dir + "/" + name, "--duration",
-         "1", "--set", "mode=realtime", "--set", "components.controller.realtime=" + section},
+        {SBW_BINARY, "run", testing::repo_deployment_path("paper.yaml"), "--out", dir + "/" + name, "--duration", "1",
+         "--set", "mode=realtime", "--set", "components.controller.realtime=" + section},
         dir + "/" + name + ".log");
     const int status = testing::wait_process(pid, 60);
     log = testing::read_file(dir + "/" + name + ".log");
@@ -603,8 +619,10 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
     EXPECT_GE(cpu[share].get<double>(), 0.0) << share << " " << cpu;
     EXPECT_LE(cpu[share].get<double>(), 100.0 + 1e-9) << share << " " << cpu;
   }
-  EXPECT_NEAR(cpu["busy_percent"].get<double>() + cpu["idle_percent"].get<double>() +
-                  cpu["steal_percent"].get<double>(), 100.0, 1e-6) << cpu;
+  EXPECT_NEAR(
+      cpu["busy_percent"].get<double>() + cpu["idle_percent"].get<double>() + cpu["steal_percent"].get<double>(), 100.0,
+      1e-6)
+      << cpu;
   int64_t all_misses = 0;
   for (const auto& p : summary["processes"])
     for (const auto& [component, t] : p["timing"].items()) all_misses += t["deadline_misses"].get<int64_t>();
@@ -644,8 +662,8 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
     while (std::getline(rows, row)) {
       double t, busy, idle, steal, kernel_ms;
       long long misses, tick_ns;
-      ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%lld,%lf,%lld", &t, &busy, &idle, &steal, &misses,
-                            &kernel_ms, &tick_ns),
+      ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%lld,%lf,%lld", &t, &busy, &idle, &steal, &misses, &kernel_ms,
+                            &tick_ns),
                 7)
           << row;
       EXPECT_GT(t, last_t) << row;
@@ -717,8 +735,10 @@ TEST(Realtime, ARealTimeLaunchShowsALiveStatusLineAndWritesItsTimingDistribution
     }
   }
   // scripts/plot_timing.py draws them.
-  const std::string repo = std::filesystem::path(testing::repo_deployment_path("paper.yaml")).parent_path().parent_path();
-  ASSERT_EQ(std::system(("/usr/bin/python3 " + repo + "/scripts/plot_timing.py " + dir + "/out > /dev/null").c_str()), 0);
+  const std::string repo =
+      std::filesystem::path(testing::repo_deployment_path("paper.yaml")).parent_path().parent_path();
+  ASSERT_EQ(std::system(("/usr/bin/python3 " + repo + "/scripts/plot_timing.py " + dir + "/out > /dev/null").c_str()),
+            0);
   for (const char* png : {"/out/timing_input_age.png", "/out/timing_compute.png"})
     EXPECT_GT(std::filesystem::file_size(dir + png), 10000u) << png;
   remove_unless_failed(dir);
@@ -738,8 +758,8 @@ TEST(Realtime, AReleaseOffsetDelaysTheProcessByThatMuch) {
   const std::string dir = testing::make_temp_dir("rt_offset");
   const pid_t pid = testing::start_process(
       {SBW_BINARY, "launch", testing::repo_deployment_path("paper-hil.yaml"), "--out", dir + "/out", "--domain-id",
-       "55", "--duration", "2", "--quiet", "--set", "mode=realtime", "--set", "dds.implementation=cyclonedds",
-       "--set", "components.recorder.realtime={offset_us: 600}", "--set", "components.metrics.realtime={offset_us: 600}"},
+       "55", "--duration", "2", "--quiet", "--set", "mode=realtime", "--set", "dds.implementation=cyclonedds", "--set",
+       "components.recorder.realtime={offset_us: 600}", "--set", "components.metrics.realtime={offset_us: 600}"},
       dir + "/launch.log");
   const int status = testing::wait_process(pid, 60);
   ASSERT_TRUE(WIFEXITED(status)) << testing::read_file(dir + "/launch.log");
@@ -755,9 +775,20 @@ TEST(Realtime, AReleaseOffsetDelaysTheProcessByThatMuch) {
 // DDS for `seconds`, with these --set overrides too.
 std::vector<std::string> realtime_launch(const std::string& out, const char* domain, const char* seconds,
                                          const std::vector<std::string>& sets) {
-  std::vector<std::string> argv = {SBW_BINARY, "launch", testing::repo_deployment_path("paper-distributed.yaml"),
-                                   "--out", out, "--domain-id", domain, "--duration", seconds, "--quiet",
-                                   "--set", "mode=realtime", "--set", "dds.implementation=cyclonedds"};
+  std::vector<std::string> argv = {SBW_BINARY,
+                                   "launch",
+                                   testing::repo_deployment_path("paper-distributed.yaml"),
+                                   "--out",
+                                   out,
+                                   "--domain-id",
+                                   domain,
+                                   "--duration",
+                                   seconds,
+                                   "--quiet",
+                                   "--set",
+                                   "mode=realtime",
+                                   "--set",
+                                   "dds.implementation=cyclonedds"};
   for (const std::string& s : sets) argv.insert(argv.end(), {"--set", s});
   return argv;
 }
@@ -806,7 +837,7 @@ TEST(Realtime, AProcessFarBehindItsProducerStillGetsTheSamplesOfTheStepsItMissed
   const pid_t pid = testing::start_process(
       realtime_launch(dir + "/out", "46", "3",
                       {"dds.observers=after_run",
-                       "components.sensor.realtime.cpus=[0]",          // its busy step must not hold up the plant on CPU 1
+                       "components.sensor.realtime.cpus=[0]",  // its busy step must not hold up the plant on CPU 1
                        "components.sensor.realtime.pause_after_us=0",  // nor pause the run: it catches up
                        "faults.stalled_sensor={kind: timing.overrun, target: sensor, schedule: {once: {start: 1.5, "
                        "duration: 0.002}}, params: {extra: 0.05}}"}),
@@ -857,8 +888,8 @@ const char* const kLoopComponents[] = {"reference", "plant", "sensor", "observer
 // step 1500 (SIGSTOP, SIGCONT), as when the host stops the vCPU they run on.
 // The log is in DIR/launch.log.
 struct StalledLaunch {
-  int status = -1;        // the launcher's wait status
-  double stall_ms = -1;   // how long the processes were stopped, measured (at least `stall`)
+  int status = -1;               // the launcher's wait status
+  double stall_ms = -1;          // how long the processes were stopped, measured (at least `stall`)
   int64_t stopped_at_step = -1;  // the step due when they were stopped (from the miss logs' releases)
 };
 StalledLaunch launch_with_a_stall_of_the_loop(const std::string& dir, const char* domain,
@@ -896,7 +927,8 @@ TEST(Realtime, AfterAStallOfTheWholeLoopEveryReaderStillGetsTheSamplesOfTheSteps
   const std::string dir = testing::make_temp_dir("rt_loop_stall");
   const std::string out = dir + "/out";
   std::vector<std::string> catch_up;  // no pause: each process runs the steps it slept through
-  for (const char* c : kLoopComponents) catch_up.push_back(std::string("components.") + c + ".realtime.pause_after_us=0");
+  for (const char* c : kLoopComponents)
+    catch_up.push_back(std::string("components.") + c + ".realtime.pause_after_us=0");
   const StalledLaunch l = launch_with_a_stall_of_the_loop(dir, "61", std::chrono::milliseconds(40), catch_up);
   const int status = l.status;
   const std::string log = testing::read_file(dir + "/launch.log");
@@ -905,7 +937,8 @@ TEST(Realtime, AfterAStallOfTheWholeLoopEveryReaderStillGetsTheSamplesOfTheSteps
   // The loop survives a stall shorter than its inputs' 50-step limit; a
   // longer one (the test held up), or the host's own stalls on top, are not
   // what this test is about.
-  if (l.stall_ms > 45.0) GTEST_SKIP() << "the loop was stopped " << l.stall_ms << " ms, not 40: this test's process was held up";
+  if (l.stall_ms > 45.0)
+    GTEST_SKIP() << "the loop was stopped " << l.stall_ms << " ms, not 40: this test's process was held up";
   if (const std::string why = host_did_not_keep_real_time(out, l.stopped_at_step, l.stopped_at_step + 300, 0.03);
       !why.empty())
     GTEST_SKIP() << why;

@@ -33,8 +33,7 @@ std::vector<ResetCase> reset_cases() {
           {"paper-as-published.yaml", {}},  // diverges at step 1: reset after a failed run
           {"baseline-pid.yaml", {set_duration(2.0)}},
           {"baseline-adrc.yaml", {set_duration(2.0)}},
-          {"pingpong-dds.yaml",
-           {{"transport", "local"}, set_duration(0.5), {"components.recorder.type", "recorder"}}}};
+          {"pingpong-dds.yaml", {{"transport", "local"}, set_duration(0.5), {"components.recorder.type", "recorder"}}}};
 }
 
 TEST(Reset, EveryBuiltInComponentTypeIsCovered) {
@@ -51,8 +50,8 @@ TEST(Reset, ARunAfterResetGivesTheBitsOfAFreshProcess) {
     SCOPED_TRACE(c.deployment);
     const std::string dir = testing::make_temp_dir("reset");
     // A fresh process: the sbw command.
-    std::string cmd = std::string(SBW_BINARY) + " run " + testing::repo_deployment_path(c.deployment) + " --quiet --out " +
-                      dir + "/fresh";
+    std::string cmd = std::string(SBW_BINARY) + " run " + testing::repo_deployment_path(c.deployment) +
+                      " --quiet --out " + dir + "/fresh";
     for (const std::string& a : testing::set_arguments(c.overrides)) cmd += " '" + a + "'";
     cmd += " > /dev/null";
     const int status = std::system(cmd.c_str());
@@ -117,8 +116,7 @@ TEST(ScenarioHash, IsTheSameInOneProcessAndOverDds) {
   // Anything simulated: another scenario.
   EXPECT_NE(one.scenario_hash, testing::load_repo_deployment("paper.yaml", {set_seed(2)}).scenario_hash);
   EXPECT_NE(one.scenario_hash,
-            testing::load_repo_deployment("paper.yaml", {{"faults.paper.params.u_k", "6"}})
-                .scenario_hash);
+            testing::load_repo_deployment("paper.yaml", {{"faults.paper.params.u_k", "6"}}).scenario_hash);
   EXPECT_NE(one.scenario_hash, testing::load_repo_deployment("paper.yaml", {set_duration(10.0)}).scenario_hash);
 }
 
@@ -132,7 +130,8 @@ TEST(ScenarioHash, IsWrittenToTheSummary) {
 // --- verdict and exit codes --------------------------------------------------------
 
 int sbw_run(const std::string& deployment, const std::vector<std::string>& args, const std::string& out) {
-  std::string cmd = std::string(SBW_BINARY) + " run " + testing::repo_deployment_path(deployment) + " --quiet --out " + out;
+  std::string cmd =
+      std::string(SBW_BINARY) + " run " + testing::repo_deployment_path(deployment) + " --quiet --out " + out;
   for (const std::string& a : args) cmd += " '" + a + "'";
   cmd += " > /dev/null 2>&1";
   const int status = std::system(cmd.c_str());
@@ -179,8 +178,8 @@ TEST(Verdict, FailedRunsAreFailed) {
 // --- ports -------------------------------------------------------------------------
 
 // Ports exist only through declare_input / declare_output: no undeclared port.
-static_assert(!std::is_constructible_v<InputPort<msg::Measurement>, std::string, Delay, msg::Measurement, WhenStale,
-                                       Wiring>);
+static_assert(
+    !std::is_constructible_v<InputPort<msg::Measurement>, std::string, Delay, msg::Measurement, WhenStale, Wiring>);
 static_assert(!std::is_constructible_v<OutputPort<msg::Measurement>, std::string>);
 
 class LateDeclarer final : public Component {

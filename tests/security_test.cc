@@ -48,8 +48,15 @@ std::string init_into(const std::string& tag) {
 
 std::vector<std::string> launch_argv(const std::string& deployment, const std::string& out, int domain,
                                      const std::string& security_dir, double duration) {
-  std::vector<std::string> a = {SBW_BINARY, "launch", testing::repo_deployment_path(deployment), "--out", out,
-                                "--domain-id", std::to_string(domain), "--duration", std::to_string(duration),
+  std::vector<std::string> a = {SBW_BINARY,
+                                "launch",
+                                testing::repo_deployment_path(deployment),
+                                "--out",
+                                out,
+                                "--domain-id",
+                                std::to_string(domain),
+                                "--duration",
+                                std::to_string(duration),
                                 "--quiet"};
   if (!security_dir.empty()) a.insert(a.end(), {"--set", "dds.security.directory=" + security_dir});
   return a;
@@ -96,8 +103,8 @@ AttackResult attack(const std::string& deployment, int domain, const std::string
   AttackResult r;
   const std::string out = testing::make_temp_dir("attack_d" + std::to_string(domain));
   const pid_t intruder = testing::start_process(
-      {SBW_INTRUDER_BINARY, testing::repo_deployment_path(deployment), "--domain", std::to_string(domain),
-       "--seconds", std::to_string(intruder_seconds), "--publish-actuation", "300"},
+      {SBW_INTRUDER_BINARY, testing::repo_deployment_path(deployment), "--domain", std::to_string(domain), "--seconds",
+       std::to_string(intruder_seconds), "--publish-actuation", "300"},
       out + "/intruder.log");
   r.launch = run(launch_argv(deployment, out + "/run", domain, security_dir, duration), out + "/launch.log");
   const int status = testing::wait_process(intruder, intruder_seconds + 60);
@@ -181,8 +188,8 @@ TEST(Security, EveryLaunchHasItsOwnRunIdSoSamplesForgedFromTheDeploymentAreRejec
     if (fs::exists(out + "/run/recording.csv")) r.recording = testing::read_file(out + "/run/recording.csv");
     long long discarded = 0;
     if (fs::exists(out + "/run/summary.json"))
-      discarded = nlohmann::json::parse(testing::read_file(out + "/run/summary.json"))
-                      .value("foreign_samples_discarded", 0LL);
+      discarded =
+          nlohmann::json::parse(testing::read_file(out + "/run/summary.json")).value("foreign_samples_discarded", 0LL);
     return std::make_pair(r, discarded);
   };
   const std::string expected = one_process_recording(duration);
@@ -238,8 +245,8 @@ TEST(Security, AValidIdentityCannotPublishWhatItsPermissionsDoNotGrant) {
   const std::string sec = init_into("secure_permissions");
   auto try_publish = [&](const std::string& as, const std::string& topic) {
     const std::string log = sec + "/try_" + as + "_" + topic + ".log";
-    return run({SBW_INTRUDER_BINARY, testing::repo_deployment_path("paper-secure.yaml"), "--domain", "35",
-                "--seconds", "0", "--as", as, "--try-publish", topic, "--security-dir", sec},
+    return run({SBW_INTRUDER_BINARY, testing::repo_deployment_path("paper-secure.yaml"), "--domain", "35", "--seconds",
+                "0", "--as", as, "--try-publish", topic, "--security-dir", sec},
                log, 60);
   };
   const Exit sensor = try_publish("sensor", "actuation");
@@ -310,8 +317,9 @@ TEST(SecurityInit, PermissionsFollowTheWiringAndAnExistingCaIsKept) {
             "<topic>sbw_steps_*</topic></topics>");
   EXPECT_NE(plant.find("<subject_name>CN=plant,O=sbw</subject_name>"), std::string::npos);
   // Security is transport, not scenario: the identity of what is simulated is paper-distributed.yaml's.
-  EXPECT_EQ(load_deployment(testing::repo_deployment_path("paper-secure.yaml"), builtin_components()).scenario_hash,
-            load_deployment(testing::repo_deployment_path("paper-distributed.yaml"), builtin_components()).scenario_hash);
+  EXPECT_EQ(
+      load_deployment(testing::repo_deployment_path("paper-secure.yaml"), builtin_components()).scenario_hash,
+      load_deployment(testing::repo_deployment_path("paper-distributed.yaml"), builtin_components()).scenario_hash);
   // A second init does not replace the CA silently.
   const Exit again = run({SBW_BINARY, "security", "init", testing::repo_deployment_path("paper-secure.yaml"), "--set",
                           "dds.security.directory=" + sec},
@@ -328,8 +336,9 @@ TEST(SecurityInit, RefusesToWriteKeysIntoAGitWorkTreeThatDoesNotIgnoreThem) {
   const std::string tree = testing::make_temp_dir("secure_git_tree");
   ASSERT_EQ(std::system(("git init -q " + tree).c_str()), 0);
   auto init = [&](const std::string& dir, bool force) {
-    std::vector<std::string> argv = {SBW_BINARY, "security", "init", testing::repo_deployment_path("paper-secure.yaml"),
-                                     "--set", "dds.security.directory=" + dir};
+    std::vector<std::string> argv = {SBW_BINARY, "security",
+                                     "init",     testing::repo_deployment_path("paper-secure.yaml"),
+                                     "--set",    "dds.security.directory=" + dir};
     if (force) argv.push_back("--force");
     return run(argv, tree + ".log", 60);
   };

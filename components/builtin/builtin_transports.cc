@@ -18,8 +18,9 @@ const TransportRegistry& builtin_transports() {
     r.add(local);
     TransportType dds;
     dds.name = "dds";
-    dds.summary = "DDS (Fast DDS, or Cyclone DDS: dds.implementation): one process per component (or process group), "
-                  "on one host or several";
+    dds.summary =
+        "DDS (Fast DDS, or Cyclone DDS: dds.implementation): one process per component (or process group), "
+        "on one host or several";
     dds.connects_processes = true;
     dds.create = [](const Deployment& d, const ProcessPlan& plan) -> std::unique_ptr<Transport> {
       return std::make_unique<DdsTransport>(d.dds, plan);

@@ -28,15 +28,15 @@ void check_observer_agreement(const Deployment& d) {
     ConfigLocation at = c.where;
     at.path += ".params";
     if (ctl->order() != static_cast<std::size_t>(obs.states))
-      throw_config_error(at, fmt::format("design '{}' needs a {}-state observer, but '{}' has states: {}", name_of(ctl->design),
-                                         ctl->order(), observer->name, obs.states));
+      throw_config_error(at, fmt::format("design '{}' needs a {}-state observer, but '{}' has states: {}",
+                                         name_of(ctl->design), ctl->order(), observer->name, obs.states));
     if (ctl->observer_gains != obs.gains)
-      throw_config_error(at, fmt::format("observer_gains [{}] must equal the gains [{}] of observer '{}'",
-                                         fmt::join(ctl->observer_gains, ", "), fmt::join(obs.gains, ", "),
-                                         observer->name));
+      throw_config_error(at,
+                         fmt::format("observer_gains [{}] must equal the gains [{}] of observer '{}'",
+                                     fmt::join(ctl->observer_gains, ", "), fmt::join(obs.gains, ", "), observer->name));
     if (ctl->h_bar != obs.h_bar)
-      throw_config_error(at, fmt::format("h_bar {} must equal h_bar {} of observer '{}'", ctl->h_bar, obs.h_bar,
-                                         observer->name));
+      throw_config_error(
+          at, fmt::format("h_bar {} must equal h_bar {} of observer '{}'", ctl->h_bar, obs.h_bar, observer->name));
   }
 }
 

@@ -70,10 +70,13 @@ Axis parse_axis(const std::string& name, const YAML::Node& node, const ConfigLoc
   int forms = 0;
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string key = it->first.as<std::string>();
-    if (!known.count(key)) throw_config_error(at.child(key, it->second, it->first), "unknown key (known keys here: linear, log, path, range, values)");
+    if (!known.count(key))
+      throw_config_error(at.child(key, it->second, it->first),
+                         "unknown key (known keys here: linear, log, path, range, values)");
     forms += key != "path";
   }
-  if (!node["path"].IsDefined() || !node["path"].IsScalar()) throw_config_error(at, "missing 'path' (a deployment path)");
+  if (!node["path"].IsDefined() || !node["path"].IsScalar())
+    throw_config_error(at, "missing 'path' (a deployment path)");
   a.path = node["path"].Scalar();
   if (forms != 1) throw_config_error(at, "needs exactly one of: values, linear, log, range");
   if (const YAML::Node v = node["values"]; v.IsDefined()) {
@@ -222,7 +225,8 @@ void parse_sampling(CampaignSpec& c, const YAML::Node& doc, const ConfigLocation
   }
   for (const Axis& a : c.axes)
     if (a.is_range && c.sampling == CampaignSpec::Sampling::kGrid)
-      throw_config_error(a.where, "a range has no grid: give values, linear or log, or sample (random, latin_hypercube)");
+      throw_config_error(a.where,
+                         "a range has no grid: give values, linear or log, or sample (random, latin_hypercube)");
 }
 
 // `dds:` (how many DDS runs at a time, their domains) and `report:` (the heat map's axes).

@@ -49,17 +49,17 @@ struct Axis {
 };
 
 struct CampaignSpec {
-  std::string file;        // as given
-  std::string text;        // the file's content
-  uint64_t hash = 0;       // FNV-1a 64 of the text: shards of one campaign share it
+  std::string file;   // as given
+  std::string text;   // the file's content
+  uint64_t hash = 0;  // FNV-1a 64 of the text: shards of one campaign share it
   std::string name;
   std::string description;
-  std::string base;        // the base deployment's path, resolved against the file's directory
+  std::string base;  // the base deployment's path, resolved against the file's directory
   Overrides set;
   std::vector<Variant> variants;
   std::vector<Axis> axes;
   enum class Sampling { kGrid, kRandom, kLatinHypercube } sampling = Sampling::kGrid;
-  int64_t samples = 0;     // random, latin hypercube: how many points
+  int64_t samples = 0;  // random, latin hypercube: how many points
   uint64_t sampling_seed = 1;
   int64_t repeat = 1;
   bool golden = true;

@@ -29,8 +29,7 @@ using Clock = std::chrono::steady_clock;
 class Progress {
  public:
   Progress(int64_t total, bool enabled) : total_(total), enabled_(enabled), terminal_(isatty(2) != 0) {}
-  void update(int64_t done, const std::map<std::string, int64_t>& verdicts, int64_t stored_before,
-              bool final = false) {
+  void update(int64_t done, const std::map<std::string, int64_t>& verdicts, int64_t stored_before, bool final = false) {
     if (!enabled_) return;
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
     const int64_t ran = done - stored_before;
@@ -48,8 +47,8 @@ class Progress {
       if (final) std::fprintf(stderr, "\n");
       last_done_ = done;
     } else {
-      const bool step = percent / 10 != last_percent_ / 10 ||
-                        std::chrono::duration<double>(Clock::now() - last_).count() > 30;
+      const bool step =
+          percent / 10 != last_percent_ / 10 || std::chrono::duration<double>(Clock::now() - last_).count() > 30;
       if (!step && !final) return;
       std::fprintf(stderr, "campaign: %lld/%lld runs (%d %%): %s, ETA %s\n", static_cast<long long>(done),
                    static_cast<long long>(total_), percent, counts.c_str(), clock(eta).c_str());
@@ -128,7 +127,9 @@ std::string prepare_campaign_directory(const CampaignSpec& c, const std::string&
 }
 
 int64_t worker_count(const CampaignSpec& c, const CampaignOptions& o) {
-  int64_t workers = o.jobs > 0 ? o.jobs : c.jobs > 0 ? c.jobs : std::max<int64_t>(1, std::thread::hardware_concurrency());
+  int64_t workers = o.jobs > 0   ? o.jobs
+                    : c.jobs > 0 ? c.jobs
+                                 : std::max<int64_t>(1, std::thread::hardware_concurrency());
   if (c.transport == "dds") workers = std::min(workers, c.dds_max_parallel);
   return workers;
 }
@@ -137,8 +138,7 @@ int64_t worker_count(const CampaignSpec& c, const CampaignOptions& o) {
 // what a worker does with one, and what is stored of its result.
 class CampaignRun {
  public:
-  CampaignRun(const CampaignSpec& c, const ComponentRegistry& registry, const CampaignOptions& o,
-              const std::string& db)
+  CampaignRun(const CampaignSpec& c, const ComponentRegistry& registry, const CampaignOptions& o, const std::string& db)
       : c_(c), runs_(expand(c, base_seed_of(c, registry))), mine_(shard_of(runs_, o.shard, o.shards)) {
     for (const RunSpec& r : mine_) own_.insert(r.index);
     ctx_.campaign = &c;
@@ -228,7 +228,9 @@ class CampaignRun {
     rec.seed = spec.seed;
     rec.point = spec.point;
     rec.scenario_hash = scenario_of(spec, ctx_);
-    rec.verdict = j.how == JobResult::How::kCrashed ? "crashed" : j.how == JobResult::How::kTimeout ? "timeout" : "failed";
+    rec.verdict = j.how == JobResult::How::kCrashed   ? "crashed"
+                  : j.how == JobResult::How::kTimeout ? "timeout"
+                                                      : "failed";
     rec.message = j.how == JobResult::How::kDone ? j.result.substr(1) : j.why;
     rec.worker = j.worker;
     rec.shard = ctx_.shard;

@@ -19,18 +19,18 @@ namespace sbw::campaign {
 
 struct CampaignOptions {
   std::string out_dir;
-  int64_t jobs = 0;                   // 0: the campaign's `jobs`, else the number of cores
-  int64_t shard = 0, shards = 1;      // --shard I/N
+  int64_t jobs = 0;               // 0: the campaign's `jobs`, else the number of cores
+  int64_t shard = 0, shards = 1;  // --shard I/N
   bool progress = true;
   const std::atomic<bool>* stop = nullptr;
-  std::string executable;             // the sbw binary (transport: dds; the report)
-  bool report = true;                 // render report.html at the end
+  std::string executable;  // the sbw binary (transport: dds; the report)
+  bool report = true;      // render report.html at the end
 };
 
 struct CampaignReport {
-  int64_t total = 0;           // runs of this shard
-  int64_t already_stored = 0;  // found in the database at the start
-  int64_t ran = 0;             // run and stored now
+  int64_t total = 0;                        // runs of this shard
+  int64_t already_stored = 0;               // found in the database at the start
+  int64_t ran = 0;                          // run and stored now
   std::map<std::string, int64_t> verdicts;  // of the runs stored now
   bool interrupted = false;
   double wall_seconds = 0;

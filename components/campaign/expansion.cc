@@ -52,7 +52,8 @@ std::vector<std::vector<double>> axis_points(const CampaignSpec& c) {
       std::iota(strata.begin(), strata.end(), 0);
       for (std::size_t i = n; i > 1; --i) std::swap(strata[i - 1], strata[rng.next_u64() % i]);
       for (std::size_t i = 0; i < n; ++i)
-        points[i][j] = at_fraction(c.axes[j], (static_cast<double>(strata[i]) + rng.uniform()) / static_cast<double>(n));
+        points[i][j] =
+            at_fraction(c.axes[j], (static_cast<double>(strata[i]) + rng.uniform()) / static_cast<double>(n));
     }
   }
   return points;
@@ -86,7 +87,8 @@ std::vector<RunSpec> expand(const CampaignSpec& c, int64_t base_seed) {
         s.repeat = r;
         s.seed = repeat_seed(base_seed, r);
         s.overrides = common;
-        for (std::size_t j = 0; j < c.axes.size(); ++j) s.overrides.push_back({c.axes[j].path, format_double(p[j]), ""});
+        for (std::size_t j = 0; j < c.axes.size(); ++j)
+          s.overrides.push_back({c.axes[j].path, format_double(p[j]), ""});
         s.overrides.push_back(set_seed(s.seed));
         runs.push_back(s);
       }

@@ -13,13 +13,13 @@
 namespace sbw::campaign {
 
 struct RunSpec {
-  int64_t index = 0;        // position in the campaign
+  int64_t index = 0;  // position in the campaign
   std::string variant;
   bool golden = false;
   std::vector<double> point;  // one value per axis (empty for a golden run)
   int64_t repeat = 0;
   int64_t seed = 0;
-  Overrides overrides;      // set, variant, axes, seed (golden: no faults)
+  Overrides overrides;  // set, variant, axes, seed (golden: no faults)
 };
 
 // The points of the axes: the grid (the first axis varies slowest), or

@@ -23,7 +23,7 @@ struct RunRecord {
   // held, violated, diverged, failed (from the run), timeout (over the wall-time
   // limit), crashed (the worker died: a signal, an abort)
   std::string verdict;
-  std::string outcome;        // completed, diverged, failed ("" if the run never reported)
+  std::string outcome;  // completed, diverged, failed ("" if the run never reported)
   std::string failure_kind;
   std::string stopped_by;
   std::string message;
@@ -31,8 +31,8 @@ struct RunRecord {
   std::optional<RunMetrics> metrics;
   double wall_seconds = 0;
   int64_t worker = -1;
-  std::string shard;          // "I/N" or ""
-  std::string recording;      // directory of the kept recording, or ""
+  std::string shard;      // "I/N" or ""
+  std::string recording;  // directory of the kept recording, or ""
 };
 
 }  // namespace sbw::campaign

@@ -19,10 +19,10 @@ struct MetricColumn {
   void (*put)(RunMetrics&, double);
 };
 
-#define SBW_METRIC(column, member)                                                       \
-  MetricColumn {                                                                         \
-    column, [](const RunMetrics& m) { return static_cast<double>(m.member); },           \
-        [](RunMetrics& m, double v) { m.member = static_cast<decltype(m.member)>(v); }   \
+#define SBW_METRIC(column, member)                                                     \
+  MetricColumn {                                                                       \
+    column, [](const RunMetrics& m) { return static_cast<double>(m.member); },         \
+        [](RunMetrics& m, double v) { m.member = static_cast<decltype(m.member)>(v); } \
   }
 const MetricColumn kMetrics[] = {
     SBW_METRIC("max_funnel_ratio", max_funnel_ratio),
@@ -59,8 +59,10 @@ class Statement {
   void bind(int i, const std::string& v) { sqlite3_bind_text(s_, i, v.c_str(), -1, SQLITE_TRANSIENT); }
   void bind(int i, int64_t v) { sqlite3_bind_int64(s_, i, v); }
   void bind(int i, double v) {
-    if (std::isfinite(v)) sqlite3_bind_double(s_, i, v);
-    else sqlite3_bind_null(s_, i);  // JSON-like: no NaN or inf in the store
+    if (std::isfinite(v))
+      sqlite3_bind_double(s_, i, v);
+    else
+      sqlite3_bind_null(s_, i);  // JSON-like: no NaN or inf in the store
   }
   void bind_null(int i) { sqlite3_bind_null(s_, i); }
   bool step() {
@@ -87,16 +89,16 @@ class Statement {
 
 RunStore::RunStore(const std::string& path) : path_(path) {
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK)
-    throw std::runtime_error(fmt::format("{}: cannot open the campaign database: {}", path,
-                                         db_ ? sqlite3_errmsg(db_) : "out of memory"));
+    throw std::runtime_error(
+        fmt::format("{}: cannot open the campaign database: {}", path, db_ ? sqlite3_errmsg(db_) : "out of memory"));
   sqlite3_busy_timeout(db_, 10000);
   use_wal();
 }
 
 RunStore::RunStore(const std::string& path, const CampaignSpec& c) : path_(path) {
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK)
-    throw std::runtime_error(fmt::format("{}: cannot open the campaign database: {}", path,
-                                         db_ ? sqlite3_errmsg(db_) : "out of memory"));
+    throw std::runtime_error(
+        fmt::format("{}: cannot open the campaign database: {}", path, db_ ? sqlite3_errmsg(db_) : "out of memory"));
   sqlite3_busy_timeout(db_, 10000);
   use_wal();
   exec("PRAGMA synchronous=NORMAL");
@@ -106,17 +108,19 @@ RunStore::RunStore(const std::string& path, const CampaignSpec& c) : path_(path)
   const std::string hash = fmt::format("{:016x}", c.hash);
   const std::string stored_hash = campaign_value("hash");
   if (!stored_hash.empty() && stored_hash != hash)
-    throw std::runtime_error(fmt::format("{}: holds another campaign ('{}', file hash {}); this is '{}' (hash {}): "
-                                         "use another --out directory",
-                                         path, campaign_value("name"), stored_hash, c.name, hash));
+    throw std::runtime_error(
+        fmt::format("{}: holds another campaign ('{}', file hash {}); this is '{}' (hash {}): "
+                    "use another --out directory",
+                    path, campaign_value("name"), stored_hash, c.name, hash));
   if (stored_hash.empty()) {
     nlohmann::ordered_json ax = nlohmann::ordered_json::array(), va = nlohmann::ordered_json::array();
     for (const Axis& a : c.axes) ax.push_back({{"name", a.name}, {"path", a.path}, {"column", column_name(a.name)}});
     for (const Variant& v : c.variants) va.push_back(v.name);
-    const std::pair<const char*, std::string> rows[] = {
-        {"name", c.name},         {"description", c.description}, {"file", c.file},  {"hash", hash},
-        {"base", c.base},         {"axes", ax.dump()},            {"variants", va.dump()},
-        {"report_x", c.report_x}, {"report_y", c.report_y},       {"text", c.text}};
+    const std::pair<const char*, std::string> rows[] = {{"name", c.name},         {"description", c.description},
+                                                        {"file", c.file},         {"hash", hash},
+                                                        {"base", c.base},         {"axes", ax.dump()},
+                                                        {"variants", va.dump()},  {"report_x", c.report_x},
+                                                        {"report_y", c.report_y}, {"text", c.text}};
     exec("BEGIN");
     for (const auto& [k, v] : rows) {
       Statement s(db_, "INSERT INTO campaign(key, value) VALUES (?, ?)");
@@ -163,14 +167,16 @@ void RunStore::create_tables(const std::vector<std::string>& axes) {
       "CREATE TABLE IF NOT EXISTS runs (scenario_hash TEXT PRIMARY KEY, run_index INTEGER, variant TEXT, "
       "golden INTEGER, repeat INTEGER, seed INTEGER";
   for (const std::string& a : axes) runs += ", " + column_name(a) + " REAL";
-  runs += ", run_id TEXT, verdict TEXT, outcome TEXT, failure_kind TEXT, stopped_by TEXT, message TEXT, "
-          "steps_completed INTEGER";
+  runs +=
+      ", run_id TEXT, verdict TEXT, outcome TEXT, failure_kind TEXT, stopped_by TEXT, message TEXT, "
+      "steps_completed INTEGER";
   for (const MetricColumn& m : kMetrics) runs += std::string(", ") + m.name + " REAL";
   runs += ", wall_seconds REAL, worker INTEGER, shard TEXT, recording TEXT)";
   exec(runs);
-  exec("CREATE TABLE IF NOT EXISTS fault_windows (scenario_hash TEXT, fault TEXT, window INTEGER, start REAL, "
-       "end REAL, rms_error REAL, max_abs_error REAL, iae REAL, max_funnel_ratio REAL, violations INTEGER, "
-       "recovery_time REAL, PRIMARY KEY (scenario_hash, fault, window))");
+  exec(
+      "CREATE TABLE IF NOT EXISTS fault_windows (scenario_hash TEXT, fault TEXT, window INTEGER, start REAL, "
+      "end REAL, rms_error REAL, max_abs_error REAL, iae REAL, max_funnel_ratio REAL, violations INTEGER, "
+      "recovery_time REAL, PRIMARY KEY (scenario_hash, fault, window))");
 }
 
 std::string RunStore::campaign_value(const std::string& key) const {
@@ -217,8 +223,10 @@ bool RunStore::insert(const RunRecord& r) {
     s.bind(i++, r.repeat);
     s.bind(i++, r.seed);
     for (std::size_t j = 0; j < axes.size(); ++j) {
-      if (j < r.point.size()) s.bind(i++, r.point[j]);
-      else s.bind_null(i++);
+      if (j < r.point.size())
+        s.bind(i++, r.point[j]);
+      else
+        s.bind_null(i++);
     }
     s.bind(i++, r.run_id);
     s.bind(i++, r.verdict);
@@ -228,8 +236,10 @@ bool RunStore::insert(const RunRecord& r) {
     s.bind(i++, r.message);
     s.bind(i++, r.steps_completed);
     for (const MetricColumn& m : kMetrics) {
-      if (r.metrics) s.bind(i++, m.get(*r.metrics));
-      else s.bind_null(i++);
+      if (r.metrics)
+        s.bind(i++, m.get(*r.metrics));
+      else
+        s.bind_null(i++);
     }
     s.bind(i++, r.wall_seconds);
     s.bind(i++, r.worker);
@@ -302,8 +312,9 @@ std::vector<RunRecord> RunStore::runs() const {
     r.shard = s.text(i++);
     r.recording = s.text(i++);
     if (any) {
-      Statement ws(db_, "SELECT fault, window, start, end, rms_error, max_abs_error, iae, max_funnel_ratio, violations, "
-                        "recovery_time FROM fault_windows WHERE scenario_hash = ? ORDER BY fault, window");
+      Statement ws(db_,
+                   "SELECT fault, window, start, end, rms_error, max_abs_error, iae, max_funnel_ratio, violations, "
+                   "recovery_time FROM fault_windows WHERE scenario_hash = ? ORDER BY fault, window");
       ws.bind(1, r.scenario_hash);
       while (ws.step())
         m.windows.push_back({ws.text(0), ws.integer(1), ws.real(2), ws.real(3), ws.real(4), ws.real(5), ws.real(6),

@@ -82,7 +82,9 @@ void launch_over_dds(RunRecord& r, const Deployment& d, const RunContext& ctx, c
 
 }  // namespace
 
-std::string scenario_of(const RunSpec& run, const RunContext& ctx) { return hex(deployment_of(run, ctx).scenario_hash); }
+std::string scenario_of(const RunSpec& run, const RunContext& ctx) {
+  return hex(deployment_of(run, ctx).scenario_hash);
+}
 
 std::string golden_file(const RunContext& ctx, const std::string& golden_hash) {
   return ctx.out_dir + "/golden/" + golden_hash + ".trajectory";

@@ -17,10 +17,10 @@ namespace sbw::campaign {
 struct RunContext {
   const CampaignSpec* campaign = nullptr;
   const ComponentRegistry* registry = nullptr;
-  std::string out_dir;         // the campaign's directory
-  std::string executable;      // the sbw binary (transport: dds)
+  std::string out_dir;     // the campaign's directory
+  std::string executable;  // the sbw binary (transport: dds)
   int64_t worker = 0;
-  std::string shard;           // "I/N" or ""
+  std::string shard;  // "I/N" or ""
 };
 
 // The scenario hash of a run (16 hex digits), from its overrides.

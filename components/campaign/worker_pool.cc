@@ -16,9 +16,7 @@
 namespace sbw::campaign {
 namespace {
 
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 bool write_all(int fd, const void* data, std::size_t n) {
   const char* p = static_cast<const char*>(data);
@@ -45,13 +43,15 @@ bool read_all(int fd, void* data, std::size_t n) {
 }
 
 std::string describe(int status) {
-  if (WIFSIGNALED(status)) return fmt::format("killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
+  if (WIFSIGNALED(status))
+    return fmt::format("killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
   return fmt::format("exited with code {} before reporting", WEXITSTATUS(status));
 }
 
 }  // namespace
 
-WorkerPool::WorkerPool(int64_t workers, Work work) : work_(std::move(work)), workers_(static_cast<std::size_t>(workers)) {
+WorkerPool::WorkerPool(int64_t workers, Work work)
+    : work_(std::move(work)), workers_(static_cast<std::size_t>(workers)) {
   signal(SIGPIPE, SIG_IGN);  // a dead worker's pipe must not kill the coordinator
   for (std::size_t i = 0; i < workers_.size(); ++i) spawn(i);
 }

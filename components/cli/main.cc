@@ -88,9 +88,9 @@ struct RunArgs {
   std::vector<std::string> sets;  // --set path=value, in order
   bool quiet = false;
   bool is_process = false;
-  uint64_t run_nonce = 0;  // launch/process/component: mixed into the run id (0: none / random per launch)
-  std::string live;        // --live [ADDRESS:]PORT: the recorder serves a Foxglove live view
-  double live_rate = 1.0;  // --live-rate: a watched lockstep run at this many times real time (0: unpaced)
+  uint64_t run_nonce = 0;               // launch/process/component: mixed into the run id (0: none / random per launch)
+  std::string live;                     // --live [ADDRESS:]PORT: the recorder serves a Foxglove live view
+  double live_rate = 1.0;               // --live-rate: a watched lockstep run at this many times real time (0: unpaced)
   std::string golden, save_trajectory;  // the metrics component's trajectory files (campaigns)
   bool wakeup_probe = false;            // launch: the machine's wake-ups beside a real-time run
 };
@@ -284,12 +284,14 @@ int cmd_run(const CLI::App& cmd, const RunArgs& a) {
   if (!a.live.empty()) options.pace_rate = a.live_rate;
   if (!a.quiet)
     options.progress = [](int64_t done, int64_t total) {
-      spdlog::info("step {}/{} ({:.0f} %)", done, total, 100.0 * static_cast<double>(done) / static_cast<double>(total));
+      spdlog::info("step {}/{} ({:.0f} %)", done, total,
+                   100.0 * static_cast<double>(done) / static_cast<double>(total));
     };
   if (d.transport != "local")
-    spdlog::info("'{}' is a transport: {} deployment: sbw run runs every component in this process "
-                 "(sbw launch runs one process per component)",
-                 d.name, d.transport);
+    spdlog::info(
+        "'{}' is a transport: {} deployment: sbw run runs every component in this process "
+        "(sbw launch runs one process per component)",
+        d.name, d.transport);
   const sbw::RunReport r = sbw::run_deployment(d, sbw::builtin_components(), options);
   fmt::print("{}", sbw::summary_text(d, r));
   print_result_files(a.out_dir, r);
@@ -340,22 +342,22 @@ int cmd_validate(const CLI::App& cmd, const RunArgs& a) {
   const sbw::Deployment d = load(cmd, a);
   // Building and wiring the components checks ports, types and same-step cycles too.
   const std::vector<std::string> order = sbw::check_wiring(d, sbw::builtin_components());
-  fmt::print("{}: ok: '{}', {} components, {} steps of {} ns, deployment hash {:016x}, scenario hash {:016x}\n"
-             "  execution order: {}\n",
-             a.deployment, d.name, order.size(), d.steps, d.period_ns, d.hash, d.scenario_hash,
-             fmt::join(order, " -> "));
+  fmt::print(
+      "{}: ok: '{}', {} components, {} steps of {} ns, deployment hash {:016x}, scenario hash {:016x}\n"
+      "  execution order: {}\n",
+      a.deployment, d.name, order.size(), d.steps, d.period_ns, d.hash, d.scenario_hash, fmt::join(order, " -> "));
   return 0;
 }
 
 int cmd_security_init(const CLI::App& cmd, const RunArgs& a, const sbw::SecurityInitOptions& options) {
   const sbw::Deployment d = load(cmd, a);
   const sbw::SecurityInitResult r = sbw::init_security(d, sbw::builtin_components(), options);
-  fmt::print("{}: DDS Security files of '{}' written to {}\n  CA: ca.cert.pem; governance-encrypt.p7s, -sign.p7s, "
-             "-none.p7s (the deployment uses: {})\n  identities and permissions of {} processes: {}\n"
-             "  private keys, to keep off shared storage and out of version control: ca.key.pem and one "
-             "PROCESS.key.pem each\n",
-             a.deployment, d.name, r.directory, d.dds.security.protection, r.processes.size(),
-             fmt::join(r.processes, ", "));
+  fmt::print(
+      "{}: DDS Security files of '{}' written to {}\n  CA: ca.cert.pem; governance-encrypt.p7s, -sign.p7s, "
+      "-none.p7s (the deployment uses: {})\n  identities and permissions of {} processes: {}\n"
+      "  private keys, to keep off shared storage and out of version control: ca.key.pem and one "
+      "PROCESS.key.pem each\n",
+      a.deployment, d.name, r.directory, d.dds.security.protection, r.processes.size(), fmt::join(r.processes, ", "));
   if (!d.dds.security.enabled)
     fmt::print("  note: dds.security.enabled is false in this deployment: its runs do not use these files\n");
   return 0;
@@ -428,8 +430,8 @@ int cmd_campaign_merge(const CampaignArgs& a) {
 int cmd_report(const CampaignArgs& a) {
   const std::string db = a.report_dir + "/" + sbw::campaign::kDatabaseFile;
   if (!std::filesystem::is_directory(a.report_dir))
-    throw sbw::ConfigError(fmt::format("{}: no such directory (sbw report renders the report of a campaign's --out)",
-                                       a.report_dir));
+    throw sbw::ConfigError(
+        fmt::format("{}: no such directory (sbw report renders the report of a campaign's --out)", a.report_dir));
   if (!std::filesystem::exists(db))
     throw sbw::ConfigError(fmt::format(
         "{} is not a campaign directory (no {}): sbw report renders a campaign's report; a run's figures are in its "
@@ -513,12 +515,14 @@ Command launch_command(CLI::App& app, RunArgs& a) {
 
 Command process_command(CLI::App& app, RunArgs& a, bool is_process) {
   a.is_process = is_process;
-  CLI::App* cmd = is_process
-                      ? app.add_subcommand("process", "Run one process of a deployment (the components with that "
-                                                      "`process:`), over DDS")
-                      : app.add_subcommand("component", "Run one component of a deployment (with the others of its "
-                                                        "process, if grouped), over DDS");
-  cmd->add_option("name", a.component, is_process ? "Process name in the deployment" : "Component name in the deployment")
+  CLI::App* cmd = is_process ? app.add_subcommand("process",
+                                                  "Run one process of a deployment (the components with that "
+                                                  "`process:`), over DDS")
+                             : app.add_subcommand("component",
+                                                  "Run one component of a deployment (with the others of its "
+                                                  "process, if grouped), over DDS");
+  cmd->add_option("name", a.component,
+                  is_process ? "Process name in the deployment" : "Component name in the deployment")
       ->required();
   add_process_options(*cmd, a);
   return {cmd, [cmd, &a] { return cmd_component(*cmd, a); }};
@@ -535,8 +539,9 @@ Command security_command(CLI::App& app, RunArgs& a, sbw::SecurityInitOptions& o)
   CLI::App* security = app.add_subcommand("security", "DDS Security files of a deployment (docs/security.md)");
   security->require_subcommand(1);
   CLI::App* init = security->add_subcommand(
-      "init", "Make a development CA, one identity per process and the signed governance and permissions "
-              "documents (from the deployment's wiring) in dds.security.directory");
+      "init",
+      "Make a development CA, one identity per process and the signed governance and permissions "
+      "documents (from the deployment's wiring) in dds.security.directory");
   init->add_option("deployment", a.deployment, "Deployment YAML file")->required();
   add_set_option(*init, a.sets);
   init->add_flag("--force", o.force,
@@ -547,8 +552,9 @@ Command security_command(CLI::App& app, RunArgs& a, sbw::SecurityInitOptions& o)
 
 std::vector<Command> campaign_commands(CLI::App& app, CampaignArgs& a) {
   CLI::App* cmd = app.add_subcommand(
-      "campaign", "Run a fault-injection campaign (docs/campaigns.md): all its runs, stored in DIR/campaign.sqlite; "
-                  "killed and started again, it resumes");
+      "campaign",
+      "Run a fault-injection campaign (docs/campaigns.md): all its runs, stored in DIR/campaign.sqlite; "
+      "killed and started again, it resumes");
   cmd->add_option("file", a.file, "Campaign YAML file");
   cmd->add_option("--out,-o", a.out_dir, "Output directory (database, report)")->check(usable_output_directory());
   cmd->add_option("--jobs,-j", a.jobs, "Worker processes (default: the campaign's, else the cores)")
@@ -586,7 +592,9 @@ Command replay_command(CLI::App& app, ReplayArgs& a) {
 Command recover_command(CLI::App& app, RecoverArgs& a) {
   CLI::App* cmd = app.add_subcommand(
       "recover", "Give an MCAP recording cut by a full disk or a kill its summary back, so indexed readers open it");
-  cmd->add_option("file", a.file, "The cut recording (e.g. RUN_DIR/recording.mcap)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("file", a.file, "The cut recording (e.g. RUN_DIR/recording.mcap)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--out,-o", a.out, "Write the recovered file here (default: replace FILE once complete)");
   return {cmd, [&a] { return cmd_recover(a); }};
 }

@@ -8,8 +8,8 @@ namespace sbw::control {
 
 namespace {
 // Centres c_q = (2, 1, 0, -1, -2), q = 1..5, as in section 5 (used in closed form below).
-constexpr double kWidth = 5.0;         // mu(x) = exp(-(x-c)^2 / kWidth)
-constexpr double kInputLimit = 1e6;   // basis is exactly one-hot long before this
+constexpr double kWidth = 5.0;       // mu(x) = exp(-(x-c)^2 / kWidth)
+constexpr double kInputLimit = 1e6;  // basis is exactly one-hot long before this
 }  // namespace
 
 FuzzyBasis fuzzy_basis(const double* x, std::size_t n) {

@@ -30,8 +30,10 @@ double PpcTransform::xi_of_ratio(double r) const { return 0.5 * std::log((r + rh
 bool PpcTransform::limit_ratio(double& r) const {
   if (r > -rho_min_ && r < rho_max_) return true;
   const double margin = kEdgeFraction * (rho_min_ + rho_max_);
-  if (r >= rho_max_) r = rho_max_ - margin;
-  else if (r <= -rho_min_) r = -rho_min_ + margin;
+  if (r >= rho_max_)
+    r = rho_max_ - margin;
+  else if (r <= -rho_min_)
+    r = -rho_min_ + margin;
   // NaN stays NaN: divergence must surface.
   return false;
 }

@@ -13,10 +13,10 @@
 namespace sbw::control {
 
 struct PpcResult {
-  double ratio = 0;   // r = chi_1 / mu, after limiting to the open interval
-  double xi = 0;      // eq. (14)
-  double z1 = 0;      // eq. (16)
-  double psi = 0;     // eq. (15)
+  double ratio = 0;  // r = chi_1 / mu, after limiting to the open interval
+  double xi = 0;     // eq. (14)
+  double z1 = 0;     // eq. (16)
+  double psi = 0;    // eq. (15)
   bool inside = true;
 };
 

@@ -36,11 +36,11 @@ namespace sbw {
 class AdrcController final : public Component {
  public:
   struct Params {
-    double b0 = 20.0 / 5.6;         // control gain h_bar [rad/s^2 per N m]
+    double b0 = 20.0 / 5.6;              // control gain h_bar [rad/s^2 per N m]
     double controller_bandwidth = 40.0;  // w_c [rad/s]
     double observer_bandwidth = 160.0;   // w_o [rad/s]
     int64_t eso_substeps = 10;
-    double torque_limit = 0.0;     // [N m]; 0 = none
+    double torque_limit = 0.0;                            // [N m]; 0 = none
     MissedInputs missed_inputs = MissedInputs::kPredict;  // predict | reuse: inputs without a new sample this step
 
     template <class V>
@@ -61,7 +61,7 @@ class AdrcController final : public Component {
  private:
   Params params_;
   bool first_ = true;
-  double z1_ = 0, z2_ = 0, z3_ = 0;  // ESO: angle, rate, total disturbance
+  double z1_ = 0, z2_ = 0, z3_ = 0;       // ESO: angle, rate, total disturbance
   MissedMeasurement missed_measurement_;  // missed_inputs
   MissedReference missed_reference_;
   InputPort<msg::Reference>& reference_ = declare_input<msg::Reference>("reference", Delay::kSameStep);

@@ -15,8 +15,8 @@ double value_of(const Ad& x) { return x.value(); }
 
 // Eq. (33) for any scalar type; one expression for both controllers.
 template <class S>
-S alpha_1_of(const control::PpcTransform& ppc, const FirstStepGains& g, const S& chi_1, const S& mu,
-             const S& y_d_dot, const S& mu_dot, FirstVirtualControl& out) {
+S alpha_1_of(const control::PpcTransform& ppc, const FirstStepGains& g, const S& chi_1, const S& mu, const S& y_d_dot,
+             const S& mu_dot, FirstVirtualControl& out) {
   S r = chi_1 / mu;
   double limited = value_of(r);
   out.inside = ppc.limit_ratio(limited);

@@ -34,7 +34,7 @@ struct FirstVirtualControl {
   double alpha_1_dot = 0;  // 0 unless computed with rates
   double z_1 = 0;
   double psi = 0;
-  bool inside = true;      // false: the funnel was left, the transform clamped
+  bool inside = true;  // false: the funnel was left, the transform clamped
 };
 
 // alpha_1 alone (the DSC controller filters it instead of differentiating).

@@ -35,13 +35,13 @@ namespace sbw {
 class PidController final : public Component {
  public:
   struct Params {
-    double kp = 940.0;            // [N m / rad]
-    double ki = 4000.0;           // [N m / (rad s)]
-    double kd = 30.0;             // [N m s / rad]
-    double derivative_filter = 0.002;  // T_f [s]
-    double torque_limit = 0.0;    // u_max [N m]; 0 = none
-    double tracking_time = 0.05;  // T_t [s], anti-windup back-calculation
-    double feedforward = 0.0;     // k_ff [N m s^2 / rad] on y_d_ddot
+    double kp = 940.0;                                    // [N m / rad]
+    double ki = 4000.0;                                   // [N m / (rad s)]
+    double kd = 30.0;                                     // [N m s / rad]
+    double derivative_filter = 0.002;                     // T_f [s]
+    double torque_limit = 0.0;                            // u_max [N m]; 0 = none
+    double tracking_time = 0.05;                          // T_t [s], anti-windup back-calculation
+    double feedforward = 0.0;                             // k_ff [N m s^2 / rad] on y_d_ddot
     MissedInputs missed_inputs = MissedInputs::kPredict;  // predict | reuse: a reference without a new sample this step
 
     template <class V>

@@ -15,8 +15,8 @@ void PpcBacksteppingController::Params::validate(const ConfigLocation& where) co
   const std::size_t n = order();
   auto expect = [&](const char* key, const std::vector<double>& v, std::size_t size) {
     if (v.size() != size)
-      throw_config_error(where, fmt::format("{} must have {} entries for design '{}', got {}", key, size, name_of(design),
-                                            v.size()));
+      throw_config_error(
+          where, fmt::format("{} must have {} entries for design '{}', got {}", key, size, name_of(design), v.size()));
   };
   expect("observer_gains", observer_gains, n);
   expect("c", c, n);
@@ -52,7 +52,7 @@ void PpcBacksteppingController::reset() {
 }
 
 FirstVirtualControl PpcBacksteppingController::first_step(double y, const std::array<double, 4>& x_hat,
-                                                           const msg::Reference& ref) const {
+                                                          const msg::Reference& ref) const {
   const FirstStepSignals signals{y, ref.y_d(), ref.y_d_dot(), ref.mu(), ref.mu_dot()};
   if (!exact_derivative_) return first_virtual_control(ppc_, first_step_gains_, signals);
   // y' along the observer (eq. 20, f_1 = 0): x_hat_1' = x_hat_2 + k_1 e_1.
@@ -81,8 +81,9 @@ void PpcBacksteppingController::later_steps(const std::array<double, 4>& x_hat, 
     const double w_phi = fuzzy_output(&w_hat_[i * kRules], s.phi[i]);
     const double k_i = P.observer_gains[i];
     if (!last) {  // eq. (42), (48); (48) ends with + omega_3' (printed + omega_3)
-      s.alpha[i] = -P.c[i] * sig_pow(s.z[i], exponent_) - k_i * e1 - (5.0 + P.tau) / 2.0 * s.z[i] - w_phi + s.omega_dot[i];
-    } else {      // eq. (54) with + h r_hat (printed - h r_hat)
+      s.alpha[i] =
+          -P.c[i] * sig_pow(s.z[i], exponent_) - k_i * e1 - (5.0 + P.tau) / 2.0 * s.z[i] - w_phi + s.omega_dot[i];
+    } else {  // eq. (54) with + h r_hat (printed - h r_hat)
       s.alpha[i] = P.c[i] * sig_pow(s.z[i], exponent_) + k_i * e1 + s.z[i] + w_phi - s.omega_dot[i] + P.h_bar * r_hat_;
     }
   }
@@ -109,9 +110,10 @@ void PpcBacksteppingController::adapt(const Surfaces& s, const FirstVirtualContr
   const std::size_t n = n_;
   const double T = period;
   if (!exact_derivative_)
-    for (std::size_t i = 1; i < n; ++i) omega_[i] += (1.0 - std::exp(-T / P.kappa[i - 1])) * (s.alpha[i - 1] - omega_[i]);
+    for (std::size_t i = 1; i < n; ++i)
+      omega_[i] += (1.0 - std::exp(-T / P.kappa[i - 1])) * (s.alpha[i - 1] - omega_[i]);
   for (std::size_t i = 0; i < n; ++i) {
-    if (i == 0 && !published_) continue;  // f_1 = 0 on the true structure: no W_hat_1
+    if (i == 0 && !published_) continue;                             // f_1 = 0 on the true structure: no W_hat_1
     const double drive = (i == 0) ? first.psi * first.z_1 : s.z[i];  // eq. (34) vs (43, 49, 55)
     double* w = &w_hat_[i * kRules];
     for (std::size_t q = 0; q < kRules; ++q) w[q] += T * (P.gamma[i] * drive * s.phi[i][q] - P.sigma[i] * w[q]);

@@ -9,15 +9,17 @@
 // | measurement | in  | measurement | Measurement     | same step: y(k) |
 // | estimate    | in  | estimate    | StateEstimate   | same step: x_hat(k) |
 // | command     | out | command     | ActuatorCommand | every step: u_m(k) |
-// | diagnostics | out | diagnostics | ControllerDiagnostics | every step: z_i, alpha_i, omega_i, omega_i', psi, varpi_hat, r_hat |
-// | weights     | out | weights     | FuzzyWeights    | every step: W_hat(k), for the observer (eq. 20) |
+// | diagnostics | out | diagnostics | ControllerDiagnostics | every step: z_i, alpha_i, omega_i, omega_i', psi,
+// varpi_hat, r_hat | | weights     | out | weights     | FuzzyWeights    | every step: W_hat(k), for the observer (eq.
+// 20) |
 //
 // Common to both designs (p = 0.95, sig(z) = sign(z)|z|^(2p-1)):
 //   chi_1 = y - y_d;  z_1, psi from the PPC transform (eq. 13-17);  e_1 = y - x_hat_1
 //   DSC filters (eq. 26): kappa_i omega_i' + omega_i = alpha_{i-1}, omega_i(0) = alpha_{i-1}(0)
 //   z_i = x_hat_i - omega_i (eq. 25)
-//   W_hat_1' = gamma_1 psi z_1 Phi_1 - sigma_1 W_hat_1 (34);  W_hat_i' = gamma_i z_i Phi_i - sigma_i W_hat_i (43, 49, 55)
-//   varpi_hat' = gamma_varpi h z_n alpha_n - sigma_varpi varpi_hat (58);  r_hat' = gamma_r h z_n - sigma_r r_hat (59)
+//   W_hat_1' = gamma_1 psi z_1 Phi_1 - sigma_1 W_hat_1 (34);  W_hat_i' = gamma_i z_i Phi_i - sigma_i W_hat_i (43, 49,
+//   55) varpi_hat' = gamma_varpi h z_n alpha_n - sigma_varpi varpi_hat (58);  r_hat' = gamma_r h z_n - sigma_r r_hat
+//   (59)
 //
 // design: published (n = 4, as printed, typos corrected per docs/deviations.md)
 //   alpha_1 = -c_1 sig(z_1)/psi - W_hat_1^T Phi_1(x_hat_1) - k_psi psi z_1 + y_d' + chi_1 mu'/mu      (33)
@@ -77,25 +79,25 @@ class PpcBacksteppingController final : public Component {
     enum class Design { kPublished, kRelativeDegree2 } design = Design::kRelativeDegree2;
     bool fault_compensation = true;
     enum class Derivative { kDsc, kExact } virtual_control_derivative = Derivative::kDsc;
-    double h_bar = 20.0 / 5.6;                  // known control gain (Table 1)
+    double h_bar = 20.0 / 5.6;                             // known control gain (Table 1)
     std::vector<double> observer_gains = {120.0, 3600.0};  // k_i: must equal the observer's gains
-    std::vector<double> c = {10.0, 20.0};       // c_i
-    std::vector<double> kappa = {0.02};         // kappa_2..kappa_n
+    std::vector<double> c = {10.0, 20.0};                  // c_i
+    std::vector<double> kappa = {0.02};                    // kappa_2..kappa_n
     double p = 0.95;
     double tau = 1.0;
-    double k_psi = 0.05;                        // weight of the psi z_1 term of (33); (4+tau)/2 as printed
-    std::vector<double> gamma = {1.0, 1.0};     // gamma_i
-    std::vector<double> sigma = {1.0, 1.0};     // sigma_i
+    double k_psi = 0.05;                     // weight of the psi z_1 term of (33); (4+tau)/2 as printed
+    std::vector<double> gamma = {1.0, 1.0};  // gamma_i
+    std::vector<double> sigma = {1.0, 1.0};  // sigma_i
     double gamma_varpi = 0.01;
     double sigma_varpi = 0.0;
     double gamma_r = 1.0;
     double sigma_r = 0.1;
     double varpi_hat_0 = 1.0;
     double r_hat_0 = 0.0;
-    double varpi_min = 1.0;                     // projection bound (relative_degree_2 only)
+    double varpi_min = 1.0;  // projection bound (relative_degree_2 only)
     double rho_min = 1.0;
     double rho_max = 1.0;
-    MissedInputs missed_inputs = MissedInputs::kPredict;        // predict | reuse: inputs without a new sample this step
+    MissedInputs missed_inputs = MissedInputs::kPredict;  // predict | reuse: inputs without a new sample this step
 
     template <class V>
     void visit(V& v) {
@@ -159,7 +161,7 @@ class PpcBacksteppingController final : public Component {
   bool first_step_ = true;
   MissedMeasurement missed_measurement_;  // missed_inputs
   MissedReference missed_reference_;
-  Vec omega_{};                                   // omega_i in omega_[i-1], i = 2..n
+  Vec omega_{};                                     // omega_i in omega_[i-1], i = 2..n
   std::array<double, kMaxOrder * kRules> w_hat_{};  // row i-1: W_hat_i
   double varpi_hat_ = 0;
   double r_hat_ = 0;

@@ -212,14 +212,17 @@ std::string cyclone_config(const DdsSettings& s, const ProcessPlan& plan) {
 class CycloneMiddleware final : public Middleware {
  public:
   CycloneMiddleware(const DdsSettings& settings, const ProcessPlan& plan)
-      : settings_(settings), self_(plan.self), peer_count_(plan.peers.size()), realtime_(plan.realtime),
+      : settings_(settings),
+        self_(plan.self),
+        peer_count_(plan.peers.size()),
+        realtime_(plan.realtime),
         batches_(batches(settings, plan)),
         run_id_(plan.run_id) {
     if (settings.security.enabled)
-      throw std::runtime_error(fmt::format(
-          "process '{}': dds.security is not available with Cyclone DDS (dds.implementation cyclonedds); "
-          "use fastdds for a secured run",
-          plan.self));
+      throw std::runtime_error(
+          fmt::format("process '{}': dds.security is not available with Cyclone DDS (dds.implementation cyclonedds); "
+                      "use fastdds for a secured run",
+                      plan.self));
     const std::string config = cyclone_config(settings, plan);
     domain_ = dds_create_domain(static_cast<dds_domainid_t>(settings.domain_id), config.c_str());
     if (domain_ < 0)
@@ -241,7 +244,7 @@ class CycloneMiddleware final : public Middleware {
   std::unique_ptr<MiddlewareWriter> create_writer(const std::string& topic_name, const TopicType& type,
                                                   TopicKind kind) override {
     const dds_topic_descriptor_t& d = descriptor_of(type);
-    const Batching batching = !batches_                    ? Batching::kOff
+    const Batching batching = !batches_                      ? Batching::kOff
                               : kind == TopicKind::kProgress ? Batching::kFlushedEachWrite
                                                              : Batching::kKeptUntilFlush;
     return std::make_unique<CycloneWriter>(endpoint(topic_name, d, kind, true), type, d, batching);
@@ -258,8 +261,8 @@ class CycloneMiddleware final : public Middleware {
   dds_entity_t endpoint(const std::string& topic_name, const dds_topic_descriptor_t& d, TopicKind kind, bool writer) {
     const dds_entity_t t = writer ? topic(topic_name, d) : filtered_topic(topic_name, d);
     dds_qos_t* q = qos(kind, writer);
-    const dds_entity_t e = writer ? dds_create_writer(participant_, t, q, nullptr)
-                                  : dds_create_reader(participant_, t, q, nullptr);
+    const dds_entity_t e =
+        writer ? dds_create_writer(participant_, t, q, nullptr) : dds_create_reader(participant_, t, q, nullptr);
     dds_delete_qos(q);
     if (e < 0)
       throw std::runtime_error(fmt::format("Cyclone DDS: cannot create the {} of topic sbw_{}: {}",
@@ -288,8 +291,10 @@ class CycloneMiddleware final : public Middleware {
       dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
       // Real time: the newest samples only, so that no reader holds a write
       // back (middleware.h, kRealtimeDataHistory).
-      if (realtime_) dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kRealtimeDataHistory);
-      else dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+      if (realtime_)
+        dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kRealtimeDataHistory);
+      else
+        dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
       dds_qset_resource_limits(q, kDataHistory, 1, kDataHistory);
     }
     return q;
@@ -316,8 +321,8 @@ class CycloneMiddleware final : public Middleware {
     filter.f.sample_arg = &CycloneMiddleware::of_this_run;
     filter.arg = this;
     if (const dds_return_t rc = dds_set_topic_filter_extended(t, &filter); rc != DDS_RETCODE_OK)
-      throw std::runtime_error(fmt::format("Cyclone DDS: cannot set the run-id filter of topic sbw_{}: {}", name,
-                                           dds_error(rc)));
+      throw std::runtime_error(
+          fmt::format("Cyclone DDS: cannot set the run-id filter of topic sbw_{}: {}", name, dds_error(rc)));
     return reader_topics_[name] = t;
   }
 

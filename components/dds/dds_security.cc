@@ -28,7 +28,8 @@ std::string first_line(const std::string& text) {
 
 }  // namespace
 
-void apply_security(const DdsSecurity& s, const std::string& process, eprosima::fastdds::dds::DomainParticipantQos& qos) {
+void apply_security(const DdsSecurity& s, const std::string& process,
+                    eprosima::fastdds::dds::DomainParticipantQos& qos) {
   const SecurityFiles f = security_files(s.resolved_directory, process, s.protection);
   require_readable(process, "the CA certificate", f.ca_certificate, s);
   require_readable(process, "the identity certificate", f.certificate, s);
@@ -60,8 +61,8 @@ std::string diagnose_security_failure(const DdsSecurity& s, const std::string& p
   if (key_cert.exit_code != 0 || key_priv.exit_code != 0 || key_cert.output != key_priv.output)
     return fmt::format("the private key {} does not belong to the certificate {}", f.private_key, f.certificate);
   for (const std::string& doc : {f.governance, f.permissions}) {
-    const CommandResult signed_by_ca = run_command(
-        {"openssl", "smime", "-verify", "-in", doc, "-CAfile", f.ca_certificate, "-out", "/dev/null"});
+    const CommandResult signed_by_ca =
+        run_command({"openssl", "smime", "-verify", "-in", doc, "-CAfile", f.ca_certificate, "-out", "/dev/null"});
     if (signed_by_ca.exit_code != 0)
       return fmt::format("{} is not signed by the CA {} (or is damaged): {}", doc, f.ca_certificate,
                          first_line(signed_by_ca.output));
@@ -75,8 +76,8 @@ std::string diagnose_security_failure(const DdsSecurity& s, const std::string& p
 std::string permissions_hint(const DdsSecurity& s, const std::string& process, const std::string& dds_topic,
                              bool publish) {
   return fmt::format("DDS security: the permissions of process '{}' ({}) do not allow it to {} '{}'", process,
-                     security_files(s.resolved_directory, process, s.protection).permissions, publish ? "publish" : "subscribe to",
-                     dds_topic);
+                     security_files(s.resolved_directory, process, s.protection).permissions,
+                     publish ? "publish" : "subscribe to", dds_topic);
 }
 
 }  // namespace sbw

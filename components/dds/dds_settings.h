@@ -18,7 +18,8 @@ namespace sbw {
 struct DdsSecurity {
   bool enabled = false;
   std::string directory = "security";  // relative to the deployment file's directory
-  std::string protection = "encrypt";  // encrypt (AES-GCM) | sign (GMAC: authenticated, readable) | none (access control only)
+  std::string protection =
+      "encrypt";  // encrypt (AES-GCM) | sign (GMAC: authenticated, readable) | none (access control only)
 
   // Derived at load, not part of the file: `directory` made absolute.
   std::string resolved_directory;
@@ -34,8 +35,8 @@ struct DdsSecurity {
 // How a distributed (transport: dds) run talks: the `dds:` section of a
 // deployment. Plain data: only the DDS transport and the launcher read it.
 struct DdsSettings {
-  int64_t domain_id = 0;          // keep <= ~100 (higher ids reach the ephemeral port range)
-  bool shared_memory = true;      // SHM between processes of one host (UDP is always on)
+  int64_t domain_id = 0;      // keep <= ~100 (higher ids reach the ephemeral port range)
+  bool shared_memory = true;  // SHM between processes of one host (UDP is always on)
   // Fast DDS data-sharing delivery between the processes of one host; off
   // by default (slower than the shared-memory transport here: docs/benchmarks/distributed-experiments.md).
   bool data_sharing = false;
@@ -55,13 +56,13 @@ struct DdsSettings {
   // network; the others log what those read, and the launcher runs them on
   // the logs when the run is over (launch/output_log.h).
   std::string observers = "live";
-  double match_timeout = 15.0;    // s: bounded wait for every peer before step 0
-  double input_timeout = 5.0;     // s: a sample missing this long ends the run, naming its producer
+  double match_timeout = 15.0;  // s: bounded wait for every peer before step 0
+  double input_timeout = 5.0;   // s: a sample missing this long ends the run, naming its producer
   // s: DDS participant lease (a crashed peer is noticed after this); 0: the
   // input timeout. Shorter than the input timeout, a stalled (not dead) peer
   // would be declared lost before its late sample could arrive.
   double lease_duration = 0.0;
-  int64_t lookahead = 16;         // steps a process may run ahead of the slowest peer
+  int64_t lookahead = 16;  // steps a process may run ahead of the slowest peer
   DdsSecurity security;
   // Participants outside the run (a Cyclone DDS tool, a recorder, Foxglove's
   // bridge; docs/interop.md): "IPv4:PORT" of their metatraffic unicast

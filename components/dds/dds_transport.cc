@@ -179,7 +179,8 @@ struct DdsTransport::Impl {
       while (reader->take(&p)) {
         if (!valid_header(p.header(), steps_topic(peer))) continue;
         if (p.header().producer().to_string() != peer) {
-          reject(fmt::format("topic '{}': step report from '{}'", steps_topic(peer), p.header().producer().to_string()));
+          reject(
+              fmt::format("topic '{}': step report from '{}'", steps_topic(peer), p.header().producer().to_string()));
           continue;
         }
         PeerState& st = peer_states[peer];
@@ -292,19 +293,22 @@ class DdsChannel final : public Channel {
         return nullptr;
       }
       if (impl_.stop_requested()) {
-        failure_ = RunOutcome::failure(FailureKind::kInterrupted, step, impl_.plan.self, "interrupted (stop requested)");
+        failure_ =
+            RunOutcome::failure(FailureKind::kInterrupted, step, impl_.plan.self, "interrupted (stop requested)");
         return nullptr;
       }
       const WriterMatch matched = reader_->matched_writers();
       if (matched.current == 0 && matched.total > 0) {
-        failure_ = RunOutcome::failure(FailureKind::kPeerLost, step, impl_.plan.self,
-                                       fmt::format("'{}' is gone (its DDS participant was lost)", producer_), producer_);
+        failure_ =
+            RunOutcome::failure(FailureKind::kPeerLost, step, impl_.plan.self,
+                                fmt::format("'{}' is gone (its DDS participant was lost)", producer_), producer_);
         return nullptr;
       }
       const auto now = Clock::now();
       if (now >= deadline) {
-        failure_ = RunOutcome::failure(FailureKind::kInputTimeout, step, impl_.plan.self,
-                                       fmt::format("nothing arrived for {} s", impl_.settings.input_timeout), producer_);
+        failure_ =
+            RunOutcome::failure(FailureKind::kInputTimeout, step, impl_.plan.self,
+                                fmt::format("nothing arrived for {} s", impl_.settings.input_timeout), producer_);
         return nullptr;
       }
       impl_.wait_until(*reader_, deadline);
@@ -424,9 +428,9 @@ DdsTransport::DdsTransport(const DdsSettings& settings, const ProcessPlan& plan)
     Impl::Endpoint e;
     e.topic = r.topic;
     e.expected_readers = r.remote_readers;
-    e.outside_readers = r.local_producer ? static_cast<int>(std::count(s.wait_for_readers.begin(),
-                                                                       s.wait_for_readers.end(), r.topic))
-                                         : 0;
+    e.outside_readers =
+        r.local_producer ? static_cast<int>(std::count(s.wait_for_readers.begin(), s.wait_for_readers.end(), r.topic))
+                         : 0;
     e.producer = r.producer;
     // A writer for every topic read in another process, or by a tool outside the run.
     const bool publish = r.local_producer && (!r.remote_readers.empty() || e.outside_readers > 0);
@@ -474,15 +478,15 @@ RunOutcome DdsTransport::connect() {
         const int matched = e.writer->matched_readers();
         const int expected = static_cast<int>(e.expected_readers.size()) + e.outside_readers;
         if (matched < expected)
-          missing.push_back(fmt::format("topic '{}': {} of {} readers ({}{})", e.topic, matched, expected,
-                                        fmt::join(e.expected_readers, ", "),
-                                        e.outside_readers > 0
-                                            ? fmt::format("{}{} outside the run: dds.wait_for_readers",
-                                                          e.expected_readers.empty() ? "" : ", ", e.outside_readers)
-                                            : ""));
+          missing.push_back(fmt::format(
+              "topic '{}': {} of {} readers ({}{})", e.topic, matched, expected, fmt::join(e.expected_readers, ", "),
+              e.outside_readers > 0 ? fmt::format("{}{} outside the run: dds.wait_for_readers",
+                                                  e.expected_readers.empty() ? "" : ", ", e.outside_readers)
+                                    : ""));
       }
       if (e.reader != nullptr) {
-        if (e.reader->matched_writers().current < 1) missing.push_back(fmt::format("topic '{}': no writer ({})", e.topic, e.producer));
+        if (e.reader->matched_writers().current < 1)
+          missing.push_back(fmt::format("topic '{}': no writer ({})", e.topic, e.producer));
       }
     }
     for (const auto& [peer, reader] : m.steps_readers)
@@ -513,7 +517,8 @@ RunOutcome DdsTransport::connect() {
       return o;
     }
     if (m.stop_requested())
-      return RunOutcome::failure(FailureKind::kInterrupted, -1, m.plan.self, "before step 0: interrupted (stop requested)");
+      return RunOutcome::failure(FailureKind::kInterrupted, -1, m.plan.self,
+                                 "before step 0: interrupted (stop requested)");
     std::vector<std::string> not_ready;
     for (const auto& [name, st] : m.peer_states)
       if (st.step < -1 && st.state == kRunning) not_ready.push_back(name);
@@ -605,7 +610,7 @@ void DdsTransport::finish(const RunOutcome& outcome) {
   Impl& m = *impl_;
   const uint8_t state = outcome.code == RunOutcome::Code::kCompleted  ? kCompleted
                         : outcome.code == RunOutcome::Code::kDiverged ? kDiverged
-                                                                       : kFailed;
+                                                                      : kFailed;
   m.flush_writes();  // the data first: a peer that reads our end may stop waiting for it
   m.publish_progress(outcome.steps_completed - 1, state, outcome.message);
   // Drain: every reader must have what we wrote (the recorder needs the last
@@ -762,4 +767,3 @@ void clean_up_after_run(const DdsSettings& s, const std::vector<std::string>& pr
 }
 
 }  // namespace sbw
-

@@ -21,7 +21,7 @@ class ErasedTopicDataType final : public eprosima::fastdds::dds::TopicDataType {
   explicit ErasedTopicDataType(const TopicType& type) : type_(type) {
     setName(type.idl_name().c_str());
     m_typeSize = static_cast<uint32_t>(max_encoded_cdr_size(type));
-    m_isGetKeyDefined = false;                            // no keys: one instance per topic
+    m_isGetKeyDefined = false;  // no keys: one instance per topic
   }
 
   bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {

@@ -78,7 +78,8 @@ class RunIdFilterFactory final : public dds::IContentFilterFactory {
   explicit RunIdFilterFactory(std::atomic<int64_t>& discarded) : discarded_(discarded) {}
   ReturnCode_t create_content_filter(const char*, const char*, const dds::TopicDataType*, const char* expression,
                                      const ParameterSeq&, dds::IContentFilter*& filter) override {
-    if (expression == nullptr) return filter != nullptr ? ReturnCode_t::RETCODE_OK : ReturnCode_t::RETCODE_BAD_PARAMETER;
+    if (expression == nullptr)
+      return filter != nullptr ? ReturnCode_t::RETCODE_OK : ReturnCode_t::RETCODE_BAD_PARAMETER;
     char* end = nullptr;
     const uint64_t run_id = std::strtoull(expression, &end, 10);
     if (end == expression || *end != '\0') return ReturnCode_t::RETCODE_BAD_PARAMETER;
@@ -148,7 +149,7 @@ class FastDdsReader final : public MiddlewareReader {
   }
 
  private:
-  dds::DataReader* reader_;  // owned by the participant
+  dds::DataReader* reader_;   // owned by the participant
   SampleListener& listener_;  // owned by the middleware
   dds::WaitSet waitset_;
 };
@@ -335,9 +336,9 @@ class FastDdsMiddleware final : public Middleware {
   }
 
   std::string refused(const std::string& topic_name, bool publish) const {
-    return settings_.security.enabled ? permissions_hint(settings_.security, self_, "sbw_" + topic_name, publish)
-                                      : fmt::format("DDS: cannot create the {} of topic sbw_{}",
-                                                    publish ? "writer" : "reader", topic_name);
+    return settings_.security.enabled
+               ? permissions_hint(settings_.security, self_, "sbw_" + topic_name, publish)
+               : fmt::format("DDS: cannot create the {} of topic sbw_{}", publish ? "writer" : "reader", topic_name);
   }
 
   const DdsSettings settings_;

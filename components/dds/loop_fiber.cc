@@ -101,7 +101,10 @@ RunOutcome LoopFiber::run(const std::function<RunOutcome()>& loop) {
     woken = true;
   }
   // The loop may have ended on another thread that is still letting go of it.
-  { std::lock_guard<std::mutex> ended(run_mutex_); arm_driver(kUnarmed); }
+  {
+    std::lock_guard<std::mutex> ended(run_mutex_);
+    arm_driver(kUnarmed);
+  }
   wait_.store(Wait::kIdle);
   if (error_) std::rethrow_exception(error_);
   return result;
@@ -109,11 +112,14 @@ RunOutcome LoopFiber::run(const std::function<RunOutcome()>& loop) {
 
 bool LoopFiber::due(Wait w, bool driver) const {
   switch (w) {
-    case Wait::kStart: return driver;
+    case Wait::kStart:
+      return driver;
     case Wait::kSamples:
       return arrivals_.load() != seen_arrivals_.load() || steady_ns(SteadyClock::now()) >= until_ns_.load();
-    case Wait::kTime: return driver && steady_ns(SteadyClock::now()) >= until_ns_.load();
-    default: return false;  // idle, running or ended
+    case Wait::kTime:
+      return driver && steady_ns(SteadyClock::now()) >= until_ns_.load();
+    default:
+      return false;  // idle, running or ended
   }
 }
 

@@ -79,9 +79,7 @@ class LoopFiber {
   // Inside the loop: returns at `t`, on the driver thread.
   void sleep_until(SteadyClock::time_point t);
   // From outside the loop: it is suspended in wait_for_samples() (no thread runs it).
-  bool suspended_for_samples() const {
-    return wait_.load() == Wait::kSamples && runner_.load() == std::thread::id{};
-  }
+  bool suspended_for_samples() const { return wait_.load() == Wait::kSamples && runner_.load() == std::thread::id{}; }
 
   // How often the loop was resumed by the driver and by middleware threads;
   // how often a middleware thread that ran it moved the driver's timer
@@ -97,7 +95,7 @@ class LoopFiber {
     int64_t setup_threads = 0;       // distinct middleware threads set up (delivered a sample or ran the loop)
   };
   Resumes resumes() const {
-    return {by_driver_.load(),          by_middleware_.load(),      driver_rearmed_.load(),
+    return {by_driver_.load(),           by_middleware_.load(),      driver_rearmed_.load(),
             driver_idle_wakeups_.load(), middleware_threads_.load(), setup_threads_.load()};
   }
 
@@ -113,12 +111,12 @@ class LoopFiber {
   void set_up_this_thread();  // thread_setup_, once per thread
   void suspend(Wait w, SteadyClock::time_point until);
 
-  struct Context;                    // the fiber and the context that resumed it (Boost.Context)
+  struct Context;  // the fiber and the context that resumed it (Boost.Context)
   std::unique_ptr<Context> context_;
-  const uint64_t id_;                // unique per fiber of the process (first_run_on_this_thread)
-  std::mutex run_mutex_;             // held by the thread running the loop
+  const uint64_t id_;     // unique per fiber of the process (first_run_on_this_thread)
+  std::mutex run_mutex_;  // held by the thread running the loop
   std::atomic<std::thread::id> runner_{};
-  std::thread::id driver_{};         // the thread in run()
+  std::thread::id driver_{};  // the thread in run()
   std::atomic<Wait> wait_{Wait::kIdle};
   std::atomic<int64_t> until_ns_{0};        // when the loop wants to run again at the latest
   std::atomic<uint64_t> arrivals_{0};       // samples_arrived() calls

@@ -100,7 +100,7 @@ TEST(LoopFiber, SleepUntilIgnoresSamplesAndReturnsOnTheDriverAtItsTime) {
 TEST(LoopFiber, AnArrivalBeforeTheWaitIsNotLost) {
   LoopFiber fiber;
   fiber.run([&] {
-    fiber.samples_arrived();                        // delivered in place, while the loop runs
+    fiber.samples_arrived();                           // delivered in place, while the loop runs
     fiber.wait_for_samples(SteadyClock::now() + 10s);  // returns at once: there is something to look at
     return RunOutcome{};
   });
@@ -270,8 +270,7 @@ TEST(LoopFiber, EachMiddlewareThreadRunsTheThreadSetupOnceBeforeItFirstRunsTheLo
   EXPECT_EQ(fiber.resumes().middleware_threads, static_cast<int64_t>(ran_elsewhere.size()));
   EXPECT_EQ(set_up.size(), ran_elsewhere.size()) << "once per thread, never on the driver";
   EXPECT_EQ(std::set<std::thread::id>(set_up.begin(), set_up.end()), ran_elsewhere);
-  for (const std::thread::id& id : ran_elsewhere)
-    EXPECT_TRUE(id == arriving_ids[0] || id == arriving_ids[1]);
+  for (const std::thread::id& id : ran_elsewhere) EXPECT_TRUE(id == arriving_ids[0] || id == arriving_ids[1]);
 }
 
 TEST(LoopFiber, WhatTheLoopThrowsIsRethrownByRun) {

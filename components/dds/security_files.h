@@ -13,7 +13,7 @@ struct SecurityFiles {
   std::string governance;      // signed (S/MIME) governance document of the protection level
   std::string certificate;     // this process's identity
   std::string private_key;
-  std::string permissions;     // signed permissions of this process
+  std::string permissions;  // signed permissions of this process
 };
 
 // `protection`: encrypt | sign | none (dds.security.protection); init signs one
@@ -21,7 +21,7 @@ struct SecurityFiles {
 inline SecurityFiles security_files(const std::string& directory, const std::string& process,
                                     const std::string& protection = "encrypt") {
   const std::string d = directory + "/";
-  return {d + "ca.cert.pem",       d + "ca.key.pem",          d + "governance-" + protection + ".p7s",
+  return {d + "ca.cert.pem",         d + "ca.key.pem",         d + "governance-" + protection + ".p7s",
           d + process + ".cert.pem", d + process + ".key.pem", d + process + ".permissions.p7s"};
 }
 

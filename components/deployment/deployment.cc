@@ -77,8 +77,7 @@ struct RealtimeSection {
     if (!writing || offset_us != 0) v("offset_us", offset_us, int_between(0, 1000000));
     if (!writing || delayed_wait_us != 0) v("delayed_wait_us", delayed_wait_us, int_between(0, 1000000));
     if (!writing || wake != RealtimePolicy::Wake::kInput) v("wake", wake);
-    if (!writing || cpu_dma_latency_us != -1)
-      v("cpu_dma_latency_us", cpu_dma_latency_us, int_between(-1, 2000000000));
+    if (!writing || cpu_dma_latency_us != -1) v("cpu_dma_latency_us", cpu_dma_latency_us, int_between(-1, 2000000000));
     if (!writing || pause_after_us != 0) v("pause_after_us", pause_after_us, int_between(0, 60000000));
   }
   static Check<std::vector<int64_t>> cpu_list() {
@@ -132,7 +131,8 @@ ComponentSpec parse_component(const std::string& name, const YAML::Node& node, c
   for (auto it = node.begin(); it != node.end(); ++it) {
     std::string key = it->first.as<std::string>();
     if (!known.count(key))
-      throw_config_error(at.child(key, it->second, it->first), "unknown key (known keys here: every, host, params, process, realtime, remap, type)");
+      throw_config_error(at.child(key, it->second, it->first),
+                         "unknown key (known keys here: every, host, params, process, realtime, remap, type)");
   }
   if (YAML::Node host = node["host"]; host.IsDefined()) {
     if (!host.IsScalar()) throw_config_error(at.child("host", host), "must be a host name");
@@ -150,9 +150,8 @@ ComponentSpec parse_component(const std::string& name, const YAML::Node& node, c
   spec.type = type.Scalar();
   const ComponentType* ct = registry.find(spec.type);
   if (ct == nullptr)
-    throw_config_error(at.child("type", type),
-                       fmt::format("unknown component type '{}' (known types: {})", spec.type,
-                                   fmt::join(registry.names(), ", ")));
+    throw_config_error(at.child("type", type), fmt::format("unknown component type '{}' (known types: {})", spec.type,
+                                                           fmt::join(registry.names(), ", ")));
   if (YAML::Node every = node["every"]; every.IsDefined()) {
     ParamReader r(node, at);
     r("every", spec.every, at_least(1));
@@ -256,7 +255,8 @@ FaultSpec parse_fault(const std::string& name, const YAML::Node& node, const Con
       throw_config_error(f.consumers_at, "only sensor and communication faults act on consumers");
     if (!consumers.IsSequence()) throw_config_error(f.consumers_at, "must be a list of component names");
     for (std::size_t i = 0; i < consumers.size(); ++i) {
-      if (!consumers[i].IsScalar()) throw_config_error(f.consumers_at.item(i, consumers[i]), "must be a component name");
+      if (!consumers[i].IsScalar())
+        throw_config_error(f.consumers_at.item(i, consumers[i]), "must be a component name");
       f.consumers.push_back(consumers[i].Scalar());
     }
   }
@@ -303,8 +303,8 @@ std::string emit_resolved(const TopLevel& top, const std::vector<HostSpec>& host
   const_cast<TopLevel&>(top).visit(w);
   out << YAML::Key << "hosts" << YAML::Value << YAML::BeginMap;
   for (const HostSpec& h : hosts)
-    out << YAML::Key << h.name << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "address"
-        << YAML::Value << h.address << YAML::EndMap;
+    out << YAML::Key << h.name << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "address" << YAML::Value
+        << h.address << YAML::EndMap;
   out << YAML::EndMap;
   out << YAML::Key << "components" << YAML::Value << YAML::BeginMap;
   for (const ComponentSpec& c : components) {
@@ -471,8 +471,8 @@ void parse_components(Deployment& d, const YAML::Node& doc, const ConfigLocation
     const ConfigLocation spec_at = cat.child(name, it->second, it->first);
     // An override of a component the file does not have (a typo): not a new component without a type.
     if (!spec_at.origin.empty() && !(it->second.IsMap() && it->second["type"]))
-      throw_config_error(spec_at, fmt::format("unknown component '{}' (components: {})", name,
-                                              fmt::join(in_file, ", ")));
+      throw_config_error(spec_at,
+                         fmt::format("unknown component '{}' (components: {})", name, fmt::join(in_file, ", ")));
     ComponentSpec spec = parse_component(name, it->second, spec_at, registry);
     if (spec.host.empty()) spec.host = d.hosts.front().name;
     check_component(d, spec, it->second, spec_at);
@@ -573,8 +573,7 @@ Deployment parse_deployment(const std::string& yaml_text, const std::string& fil
   return d;
 }
 
-Deployment load_deployment(const std::string& path, const ComponentRegistry& registry,
-                           const Overrides& overrides) {
+Deployment load_deployment(const std::string& path, const ComponentRegistry& registry, const Overrides& overrides) {
   return parse_deployment(read_config_file(path, "deployment file"), path, registry, overrides);
 }
 

@@ -43,8 +43,8 @@ struct Deployment {
   std::string name;
   std::string description;
   int64_t seed = 1;
-  double period = 0.001;    // base period [s]
-  double duration = 30.0;   // simulated time [s]
+  double period = 0.001;   // base period [s]
+  double duration = 30.0;  // simulated time [s]
   std::string mode = "lockstep";
   std::string transport = "local";
   DdsSettings dds;
@@ -62,7 +62,7 @@ struct Deployment {
   // not the name, description, transport, dds settings, hosts or placement.
   // Campaigns key their runs by its hash; the same scenario has the same one
   // in one process and over DDS.
-  std::string scenario_text;    // canonical "path=value" lines
+  std::string scenario_text;   // canonical "path=value" lines
   uint64_t scenario_hash = 0;  // FNV-1a 64 of scenario_text
   uint64_t run_id = 0;         // from hash and seed: the same run has the same id
 
@@ -78,8 +78,7 @@ struct Deployment {
 
 // `overrides` are applied to the file's YAML tree before it is parsed
 // (deployment/overrides.h): errors in them name the override.
-Deployment load_deployment(const std::string& path, const ComponentRegistry& registry,
-                           const Overrides& overrides = {});
+Deployment load_deployment(const std::string& path, const ComponentRegistry& registry, const Overrides& overrides = {});
 Deployment parse_deployment(const std::string& yaml_text, const std::string& file_label,
                             const ComponentRegistry& registry, const Overrides& overrides = {});
 

@@ -69,8 +69,8 @@ std::string joined(const std::vector<PathStep>& steps, std::size_t n) {
 Override Override::parse(const std::string& assignment) {
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ConfigError(fmt::format("--set {}: must be PATH=VALUE (for example components.plant.params.substeps=20)",
-                                  assignment));
+    throw ConfigError(
+        fmt::format("--set {}: must be PATH=VALUE (for example components.plant.params.substeps=20)", assignment));
   Override o{assignment.substr(0, eq), assignment.substr(eq + 1)};
   split_path(o);  // checks the path
   return o;

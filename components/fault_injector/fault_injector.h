@@ -41,15 +41,15 @@ class FaultInjectorComponent final : public Component {
     const FaultInstance* fault;
     std::unique_ptr<ActuatorEffect> effect;
     double stuck_value = 0;  // u of the step before the current window (actuator.stuck)
-    double level = 0;  // this step's
+    double level = 0;        // this step's
     int64_t onset = 0;
   };
   std::shared_ptr<const FaultSet> faults_;  // owns the instances `applied_` points to
   std::vector<Applied> applied_;
   double previous_u_ = 0;
   // Fail-safe (real time, stale input): u_m = 0, so u = u_k.
-  InputPort<msg::ActuatorCommand>& command_ = declare_input<msg::ActuatorCommand>(
-      "command", Delay::kSameStep, msg::ActuatorCommand{}, WhenStale::kFailSafe);
+  InputPort<msg::ActuatorCommand>& command_ =
+      declare_input<msg::ActuatorCommand>("command", Delay::kSameStep, msg::ActuatorCommand{}, WhenStale::kFailSafe);
   OutputPort<msg::Actuation>& out_ = declare_output<msg::Actuation>("actuation");
 };
 

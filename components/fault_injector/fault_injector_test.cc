@@ -83,14 +83,16 @@ TEST(FaultSchedule, TimesMustBeWholePeriodsAndInsideTheRun) {
     FaultSchedule(once, kMs, 1000, 1, at);
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "f.yaml:3: faults.x.schedule.once.start: must be a whole number of periods (0.001 s), got 0.0015 s");
+    EXPECT_STREQ(e.what(),
+                 "f.yaml:3: faults.x.schedule.once.start: must be a whole number of periods (0.001 s), got 0.0015 s");
   }
   once.once = {2.0, 1.0};
   try {
     FaultSchedule(once, kMs, 1000, 1, at);
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "f.yaml:3: faults.x.schedule.once.start: starts at 2 s, at or after the end of the run (1 s)");
+    EXPECT_STREQ(e.what(),
+                 "f.yaml:3: faults.x.schedule.once.start: starts at 2 s, at or after the end of the run (1 s)");
   }
 }
 
@@ -98,8 +100,7 @@ TEST(FaultSchedule, TimesMustBeWholePeriodsAndInsideTheRun) {
 struct Injector {
   explicit Injector(const std::string& faults_yaml, int64_t steps = 10) {
     const std::string yaml = "period: 0.001\nduration: " + std::to_string(steps * 0.001) +
-                             "\ncomponents:\n  fi: {type: fault_injector}\n" +
-                             "faults:\n" + faults_yaml;
+                             "\ncomponents:\n  fi: {type: fault_injector}\n" + "faults:\n" + faults_yaml;
     d = testing::parse_text(yaml);
     // The fault injector alone, with the deployment's faults.
     DeploymentGraph graph(d, builtin_components(), BuildOptions{"", {}, "", /*check_wiring=*/false});
@@ -118,8 +119,9 @@ struct Injector {
 };
 
 TEST(FaultInjector, EffectivenessIsEtaTimesCommandPlusBiasInsideTheWindowOnly) {
-  Injector f("  e: {kind: actuator.effectiveness, target: actuation, schedule: {once: {start: 0.002, duration: 0.002}},"
-             " params: {eta: 0.8, u_k: 5}}\n");
+  Injector f(
+      "  e: {kind: actuator.effectiveness, target: actuation, schedule: {once: {start: 0.002, duration: 0.002}},"
+      " params: {eta: 0.8, u_k: 5}}\n");
   for (int64_t k = 0; k < 6; ++k) {
     const auto& a = f.step(k, 10.0);
     const bool faulty = k == 2 || k == 3;
@@ -137,35 +139,41 @@ TEST(FaultInjector, StuckHoldsTheTorqueOfTheStepBeforeTheWindow) {
 }
 
 TEST(FaultInjector, TotalLossSaturationDriftAndOscillatingBias) {
-  Injector loss("  l: {kind: actuator.total_loss, target: actuation, schedule: {once: {start: 0.001, duration: 0.001}}}\n");
+  Injector loss(
+      "  l: {kind: actuator.total_loss, target: actuation, schedule: {once: {start: 0.001, duration: 0.001}}}\n");
   EXPECT_EQ(loss.step(0, 9.0).u(), 9.0);
   EXPECT_EQ(loss.step(1, 9.0).u(), 0.0);
   EXPECT_EQ(loss.step(2, 9.0).u(), 9.0);
-  Injector sat("  s: {kind: actuator.saturation, target: actuation, schedule: {once: {start: 0.0}}, params: {limit: 4}}\n");
+  Injector sat(
+      "  s: {kind: actuator.saturation, target: actuation, schedule: {once: {start: 0.0}}, params: {limit: 4}}\n");
   EXPECT_EQ(sat.step(0, 9.0).u(), 4.0);
   EXPECT_EQ(sat.step(1, -9.0).u(), -4.0);
   EXPECT_EQ(sat.step(2, 3.0).u(), 3.0);
-  Injector drift("  d: {kind: actuator.drift, target: actuation, schedule: {once: {start: 0.002}}, params: {rate: 1000}}\n");
+  Injector drift(
+      "  d: {kind: actuator.drift, target: actuation, schedule: {once: {start: 0.002}}, params: {rate: 1000}}\n");
   EXPECT_EQ(drift.step(1, 0.0).u(), 0.0);
   EXPECT_EQ(drift.step(2, 0.0).u(), 0.0) << "tau = 0 at the onset";
   EXPECT_DOUBLE_EQ(drift.step(3, 0.0).u(), 1.0) << "1000 N m/s x 1 ms";
   EXPECT_DOUBLE_EQ(drift.step(5, 0.0).u_k(), 3.0);
-  Injector osc("  o: {kind: actuator.oscillating_bias, target: actuation, schedule: {once: {start: 0.0}}, "
-               "params: {amplitude: 2, frequency: 500}}\n");
+  Injector osc(
+      "  o: {kind: actuator.oscillating_bias, target: actuation, schedule: {once: {start: 0.0}}, "
+      "params: {amplitude: 2, frequency: 500}}\n");
   for (int64_t k = 0; k < 5; ++k) EXPECT_DOUBLE_EQ(osc.step(k, 1.0).u(), 1.0 + 2.0 * std::sin(500.0 * 0.001 * k)) << k;
 }
 
 TEST(FaultInjector, AFaultWithoutAFaultInjectorForItsTopicIsAnError) {
   try {
-    DeploymentGraph(testing::parse_text(
-                        "components:\n  r: {type: reference}\n"
-                        "faults:\n  f:\n    kind: actuator.stuck\n    target: reference\n    schedule: {once: {start: 0}}\n",
-                        "t.yaml"),
-                    builtin_components());
+    DeploymentGraph(
+        testing::parse_text(
+            "components:\n  r: {type: reference}\n"
+            "faults:\n  f:\n    kind: actuator.stuck\n    target: reference\n    schedule: {once: {start: 0}}\n",
+            "t.yaml"),
+        builtin_components());
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "t.yaml:6: faults.f.target: no fault_injector produces topic 'reference': an actuator fault "
-                           "acts in the fault injector that publishes its target");
+    EXPECT_STREQ(e.what(),
+                 "t.yaml:6: faults.f.target: no fault_injector produces topic 'reference': an actuator fault "
+                 "acts in the fault injector that publishes its target");
   }
 }
 

@@ -281,9 +281,9 @@ class CommunicationStale final : public SampleManipulator {
 class CommunicationCorrupt final : public SampleManipulator {
  public:
   struct Params {
-    std::string field;          // a field of the topic (x_hat_1, u_m, ...)
+    std::string field;  // a field of the topic (x_hat_1, u_m, ...)
     enum class Mode { kNan, kBitflip } mode = Mode::kNan;
-    int64_t bit = 62;           // bitflip: which bit of the IEEE 754 double (0 = least significant)
+    int64_t bit = 62;  // bitflip: which bit of the IEEE 754 double (0 = least significant)
     template <class V>
     void visit(V& v) {
       v("field", field);

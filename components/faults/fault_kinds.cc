@@ -11,7 +11,8 @@ namespace sbw {
 void register_fault_kinds(ComponentRegistry& r) {
   using namespace faults;
   constexpr auto actuator = FaultCategory::kActuator;
-  r.add_fault_kind<ActuatorEffectiveness>("actuator.effectiveness", actuator, "u = eta u_m + u_k (the paper's fault, eq. 6-7)");
+  r.add_fault_kind<ActuatorEffectiveness>("actuator.effectiveness", actuator,
+                                          "u = eta u_m + u_k (the paper's fault, eq. 6-7)");
   r.add_fault_kind<ActuatorTotalLoss>("actuator.total_loss", actuator, "no torque at all");
   r.add_fault_kind<ActuatorStuck>("actuator.stuck", actuator, "the torque stays at its value before the window");
   r.add_fault_kind<ActuatorSaturation>("actuator.saturation", actuator, "|u| <= limit");
@@ -28,7 +29,8 @@ void register_fault_kinds(ComponentRegistry& r) {
   constexpr auto comm = FaultCategory::kCommunication;
   r.add_fault_kind<CommunicationDrop>("communication.drop", comm, "samples lost (probability): the consumer holds");
   r.add_fault_kind<CommunicationDelay>("communication.delay", comm, "the sample of n steps before");
-  r.add_fault_kind<CommunicationDuplicate>("communication.duplicate", comm, "every sample twice (the copy is discarded)");
+  r.add_fault_kind<CommunicationDuplicate>("communication.duplicate", comm,
+                                           "every sample twice (the copy is discarded)");
   r.add_fault_kind<CommunicationStale>("communication.stale", comm, "one old sample repeated for the window");
   r.add_fault_kind<CommunicationCorrupt>("communication.corrupt", comm, "one field NaN or a bit flipped");
   r.add_fault_kind<CommunicationReorder>("communication.reorder", comm, "every other sample after the next");

@@ -51,8 +51,8 @@ std::optional<HostCpuShares> host_cpu_between(const std::optional<HostCpuTicks>&
   double busy = static_cast<double>(sampled_busy), total = busy + static_cast<double>(idle + steal);
   if (before->read_at_seconds > 0 && after->read_at_seconds > before->read_at_seconds && after->cpus > 0) {
     // The tick misses a loop in step with it; idle and steal are exact (header).
-    const double elapsed = (after->read_at_seconds - before->read_at_seconds) *
-                           static_cast<double>(sysconf(_SC_CLK_TCK)) * after->cpus;
+    const double elapsed =
+        (after->read_at_seconds - before->read_at_seconds) * static_cast<double>(sysconf(_SC_CLK_TCK)) * after->cpus;
     total = std::max(elapsed, static_cast<double>(idle + steal));
     busy = total - static_cast<double>(idle + steal);
   }

@@ -23,10 +23,10 @@ namespace sbw {
 
 // Cumulative ticks since boot, summed over the CPUs.
 struct HostCpuTicks {
-  int64_t busy = 0;   // user + nice + system + irq + softirq (guest time is inside user)
-  int64_t idle = 0;   // idle + iowait
+  int64_t busy = 0;  // user + nice + system + irq + softirq (guest time is inside user)
+  int64_t idle = 0;  // idle + iowait
   int64_t steal = 0;
-  int cpus = 0;       // the "cpuN" lines
+  int cpus = 0;                // the "cpuN" lines
   double read_at_seconds = 0;  // CLOCK_BOOTTIME of the reading (0: unknown, e.g. parsed text)
 };
 

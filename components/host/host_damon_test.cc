@@ -10,9 +10,9 @@ namespace {
 
 // A made-up DAMON sysfs interface: kdamonds/{nr_kdamonds, 0/state, 1/state, ...}.
 std::string fake_admin(const std::vector<std::string>& states) {
-  const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) /
-                                    ("damon_" + std::to_string(states.size()) + "_" +
-                                     testing::UnitTest::GetInstance()->current_test_info()->name());
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::TempDir()) /
+      ("damon_" + std::to_string(states.size()) + "_" + testing::UnitTest::GetInstance()->current_test_info()->name());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "nr_kdamonds") << states.size() << "\n";

@@ -17,8 +17,9 @@ HostMeasurement::HostMeasurement(HostMeasurementOptions options) : options_(std:
   if (options_.wakeup_probe) {
     probe_.emplace(true, allowed_cpus());
     if (!probe_->fifo())
-      spdlog::warn("[launch] --wakeup-probe runs at SCHED_OTHER (SCHED_FIFO needs root): the loop's own load "
-                   "is in its figures");
+      spdlog::warn(
+          "[launch] --wakeup-probe runs at SCHED_OTHER (SCHED_FIFO needs root): the loop's own load "
+          "is in its figures");
   }
 }
 
@@ -92,9 +93,8 @@ void HostMeasurement::add_to_summary(nlohmann::ordered_json& summary) const {
     if (f.wakeup_span) {
       nlohmann::ordered_json per_cpu = nlohmann::ordered_json::array();
       for (const WakeupSpan::Cpu& c : f.wakeup_span->per_cpu)
-        per_cpu.push_back({{"cpu", c.cpu},
-                           {"later_than_500us", c.late},
-                           {"max_late_us", 1e-3 * static_cast<double>(c.max_late_ns)}});
+        per_cpu.push_back(
+            {{"cpu", c.cpu}, {"later_than_500us", c.late}, {"max_late_us", 1e-3 * static_cast<double>(c.max_late_ns)}});
       w["per_cpu"] = per_cpu;
       w["periods"] = f.wakeup_span->periods;
       w["periods_with_a_late_wakeup"] = f.wakeup_span->periods_with_a_late_wakeup;
@@ -114,26 +114,28 @@ std::string host_figures_text(const HostFigures& f, int64_t deadline_misses) {
   std::string text;
   if (f.damon_running && deadline_misses > 0) {
     if (f.cpu)
-      text += fmt::format("  this host's {} CPUs during the run: busy {:.1f} %, idle {:.1f} %, stolen by the "
-                          "hypervisor {:.1f} %\n",
-                          f.cpu->cpus, f.cpu->busy_percent, f.cpu->idle_percent, f.cpu->steal_percent);
+      text += fmt::format(
+          "  this host's {} CPUs during the run: busy {:.1f} %, idle {:.1f} %, stolen by the "
+          "hypervisor {:.1f} %\n",
+          f.cpu->cpus, f.cpu->busy_percent, f.cpu->idle_percent, f.cpu->steal_percent);
     if (f.kernel_threads) text += fmt::format("  {}\n", kernel_threads_line(*f.kernel_threads, f.seconds));
     text += "  (what the host did while the loop missed deadlines: docs/distributed.md, \"Deadline misses\")\n";
   }
   if (f.wakeups) {
     const WakeupCounts& w = *f.wakeups;
-    text += fmt::format("  the machine's own wake-ups (--wakeup-probe, 1 kHz, {}): {} of {} later than 500 us "
-                        "({:.3f} %), latest {:.0f} us\n",
-                        wakeup_probe_policy(f.wakeups_fifo), w.late, w.wakeups,
-                        100.0 * static_cast<double>(w.late) / static_cast<double>(std::max<int64_t>(1, w.wakeups)),
-                        1e-3 * static_cast<double>(w.max_late_ns));
+    text += fmt::format(
+        "  the machine's own wake-ups (--wakeup-probe, 1 kHz, {}): {} of {} later than 500 us "
+        "({:.3f} %), latest {:.0f} us\n",
+        wakeup_probe_policy(f.wakeups_fifo), w.late, w.wakeups,
+        100.0 * static_cast<double>(w.late) / static_cast<double>(std::max<int64_t>(1, w.wakeups)),
+        1e-3 * static_cast<double>(w.max_late_ns));
     if (f.wakeup_span && f.wakeup_span->per_cpu.size() > 1)
-      text += fmt::format("  periods in which one of its {} CPUs' threads woke late (a loop on every CPU is held by "
-                          "any): {} of {} ({:.3f} %)\n",
-                          f.wakeup_span->per_cpu.size(), f.wakeup_span->periods_with_a_late_wakeup,
-                          f.wakeup_span->periods,
-                          100.0 * static_cast<double>(f.wakeup_span->periods_with_a_late_wakeup) /
-                              static_cast<double>(std::max<int64_t>(1, f.wakeup_span->periods)));
+      text += fmt::format(
+          "  periods in which one of its {} CPUs' threads woke late (a loop on every CPU is held by "
+          "any): {} of {} ({:.3f} %)\n",
+          f.wakeup_span->per_cpu.size(), f.wakeup_span->periods_with_a_late_wakeup, f.wakeup_span->periods,
+          100.0 * static_cast<double>(f.wakeup_span->periods_with_a_late_wakeup) /
+              static_cast<double>(std::max<int64_t>(1, f.wakeup_span->periods)));
   }
   return text;
 }

@@ -31,20 +31,20 @@
 namespace sbw {
 
 struct HostMeasurementOptions {
-  bool realtime = false;      // DAMON, the timeline (and the probe, if asked)
-  bool wakeup_probe = false;  // real time only
-  std::string timeline_path;  // host_cpu.csv
+  bool realtime = false;          // DAMON, the timeline (and the probe, if asked)
+  bool wakeup_probe = false;      // real time only
+  std::string timeline_path;      // host_cpu.csv
   std::string late_wakeups_path;  // wakeup_probe.csv: the probe's late wake-ups
 };
 
 // The figures over the measured span (finish() fills them).
 struct HostFigures {
-  double seconds = 0;                          // the span, first to last reading
-  std::optional<HostCpuShares> cpu;            // nullopt without /proc/stat
-  std::optional<KernelThreadsCpu> kernel_threads;  // nullopt without /proc
-  std::optional<WakeupCounts> wakeups;         // with the probe: every CPU's, over the span
-  std::optional<WakeupSpan> wakeup_span;       // ... per CPU, and the periods late on some CPU
-  bool wakeups_fifo = false;                   // ... measured at SCHED_FIFO 99
+  double seconds = 0;                                     // the span, first to last reading
+  std::optional<HostCpuShares> cpu;                       // nullopt without /proc/stat
+  std::optional<KernelThreadsCpu> kernel_threads;         // nullopt without /proc
+  std::optional<WakeupCounts> wakeups;                    // with the probe: every CPU's, over the span
+  std::optional<WakeupSpan> wakeup_span;                  // ... per CPU, and the periods late on some CPU
+  bool wakeups_fifo = false;                              // ... measured at SCHED_FIFO 99
   std::optional<std::vector<std::string>> damon_running;  // real time: the kdamonds that were on
 };
 

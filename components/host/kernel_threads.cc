@@ -65,8 +65,9 @@ KernelThreadsCpu kernel_threads_between(const std::map<int, KernelThreadTime>& b
     cpu.seconds += 1e-9 * static_cast<double>(ns);
     cpu.by_name.emplace_back(name, 1e-9 * static_cast<double>(ns));
   }
-  std::sort(cpu.by_name.begin(), cpu.by_name.end(),
-            [](const auto& a, const auto& b) { return a.second != b.second ? a.second > b.second : a.first < b.first; });
+  std::sort(cpu.by_name.begin(), cpu.by_name.end(), [](const auto& a, const auto& b) {
+    return a.second != b.second ? a.second > b.second : a.first < b.first;
+  });
   return cpu;
 }
 

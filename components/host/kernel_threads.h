@@ -39,7 +39,7 @@ std::map<int, KernelThreadTime> read_kernel_threads(const std::string& proc = "/
 // second (threads of one name summed; a thread that started in between
 // counts from its start).
 struct KernelThreadsCpu {
-  double seconds = 0;                                    // all of them
+  double seconds = 0;                                   // all of them
   std::vector<std::pair<std::string, double>> by_name;  // seconds, most first
 };
 KernelThreadsCpu kernel_threads_between(const std::map<int, KernelThreadTime>& before,

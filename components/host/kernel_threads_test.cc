@@ -38,10 +38,10 @@ TEST(KernelThreadsBetween, SumsByNameMostFirstAndCountsAReusedPidFromItsStart) {
   const std::map<int, KernelThreadTime> before = {
       {10, {"kdamond.0", 100, 1'000'000}}, {11, {"kworker/0:1-events", 50, 5'000'000}}, {12, {"old", 60, 9'000'000}}};
   const std::map<int, KernelThreadTime> after = {
-      {10, {"kdamond.0", 100, 4'000'000}},            // 3 ms
+      {10, {"kdamond.0", 100, 4'000'000}},                // 3 ms
       {11, {"kworker/0:1-mm_percpu_wq", 50, 5'500'000}},  // renamed, same thread: 0.5 ms
-      {12, {"new", 900, 2'000'000}},                  // pid reused: all 2 ms
-      {13, {"ksoftirqd/0", 70, 0}}};                  // started, never ran
+      {12, {"new", 900, 2'000'000}},                      // pid reused: all 2 ms
+      {13, {"ksoftirqd/0", 70, 0}}};                      // started, never ran
   const KernelThreadsCpu cpu = kernel_threads_between(before, after);
   EXPECT_NEAR(cpu.seconds, 5.5e-3, 1e-12);
   ASSERT_EQ(cpu.by_name.size(), 3u);
@@ -49,8 +49,9 @@ TEST(KernelThreadsBetween, SumsByNameMostFirstAndCountsAReusedPidFromItsStart) {
   EXPECT_NEAR(cpu.by_name[0].second, 3e-3, 1e-12);
   EXPECT_EQ(cpu.by_name[1].first, "new");
   EXPECT_EQ(cpu.by_name[2].first, "kworker/0:1-mm_percpu_wq");
-  EXPECT_EQ(kernel_threads_line(cpu, 10.0),
-            "kernel threads ran 5.5 ms of CPU in 10.0 s (kdamond.0 3.0 ms, new 2.0 ms, kworker/0:1-mm_percpu_wq 0.5 ms)");
+  EXPECT_EQ(
+      kernel_threads_line(cpu, 10.0),
+      "kernel threads ran 5.5 ms of CPU in 10.0 s (kdamond.0 3.0 ms, new 2.0 ms, kworker/0:1-mm_percpu_wq 0.5 ms)");
 }
 
 TEST(KernelThreads, ReadsThisMachinesKernelThreads) {

@@ -46,7 +46,8 @@ std::vector<std::string> apply_scheduling(const ThreadScheduling& s, const std::
     cpu_set_t set;
     CPU_ZERO(&set);
     for (int cpu : s.cpus) CPU_SET(cpu, &set);
-    check(pthread_setaffinity_np(pthread_self(), sizeof set, &set), fmt::format("CPU affinity {}", fmt::join(s.cpus, ",")));
+    check(pthread_setaffinity_np(pthread_self(), sizeof set, &set),
+          fmt::format("CPU affinity {}", fmt::join(s.cpus, ",")));
   }
   if (s.priority > 0) {
     sched_param p{};

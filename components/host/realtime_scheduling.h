@@ -28,8 +28,8 @@
 namespace sbw {
 
 struct ThreadScheduling {
-  int priority = 0;          // SCHED_FIFO 1-99; 0: leave the policy alone
-  std::vector<int> cpus;     // empty: leave the affinity alone
+  int priority = 0;       // SCHED_FIFO 1-99; 0: leave the policy alone
+  std::vector<int> cpus;  // empty: leave the affinity alone
   bool lock_memory = false;
   bool required = false;
   int cpu_dma_latency_us = -1;  // -1: no request; else the smallest of the process's components

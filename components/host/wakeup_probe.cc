@@ -104,7 +104,9 @@ int64_t WakeupProbe::now_ns() { return monotonic_ns(); }
 
 WakeupSpan WakeupProbe::between(int64_t from_ns, int64_t to_ns) const {
   WakeupSpan span;
-  auto period_of = [this](int64_t t_ns) { return (t_ns - first_ns_ + kPeriodNs - 1) / kPeriodNs; };  // first due at or after
+  auto period_of = [this](int64_t t_ns) {
+    return (t_ns - first_ns_ + kPeriodNs - 1) / kPeriodNs;
+  };  // first due at or after
   const int64_t first = std::max<int64_t>(0, period_of(from_ns)), last = std::max<int64_t>(0, period_of(to_ns));
   span.periods = last - first;
   std::set<int64_t> late_periods;
@@ -129,7 +131,8 @@ WakeupSpan WakeupProbe::between(int64_t from_ns, int64_t to_ns) const {
 void write_late_wakeups(const std::string& path, const std::vector<LateWakeup>& late) {
   std::ostringstream out;
   out << "cpu,scheduled_ns,late_us\n";
-  for (const LateWakeup& w : late) out << fmt::format("{},{},{:.1f}\n", w.cpu, w.scheduled_ns, 1e-3 * static_cast<double>(w.late_ns));
+  for (const LateWakeup& w : late)
+    out << fmt::format("{},{},{:.1f}\n", w.cpu, w.scheduled_ns, 1e-3 * static_cast<double>(w.late_ns));
   write_file_atomically(path, out.str());
 }
 

@@ -94,9 +94,9 @@ class WakeupProbe {
   const int64_t first_ns_;       // every thread's first wake-up is due then: their periods line up
   std::atomic<int> started_{0};  // threads that have set their policy
   std::atomic<bool> all_fifo_{true};
-  std::atomic<int64_t> stop_ns_{0};  // when stop() was asked (CLOCK_MONOTONIC), 0 before
+  std::atomic<int64_t> stop_ns_{0};                             // when stop() was asked (CLOCK_MONOTONIC), 0 before
   std::atomic<int64_t> wakeups_{0}, late_{0}, max_late_ns_{0};  // since the start, all threads
-  WakeupCounts taken_;  // total() at the last take()
+  WakeupCounts taken_;                                          // total() at the last take()
   std::atomic<int64_t> max_since_take_ns_{0};
   std::vector<std::unique_ptr<Thread>> threads_;
 };

@@ -76,8 +76,8 @@ std::unique_ptr<Transport> make_transport(const Deployment& d, const TransportTy
   if (assignment.after_run) return std::make_unique<RecordedTransport>(*logged, /*realtime=*/d.mode == "realtime");
   std::unique_ptr<Transport> transport = type.create(d, assignment.plan);
   if (assignment.logged.empty()) return transport;
-  auto logging = std::make_unique<LoggingTransport>(std::move(transport), output_log_path(out_dir, assignment.plan.self),
-                                                    assignment.logged, d.period_ns);
+  auto logging = std::make_unique<LoggingTransport>(
+      std::move(transport), output_log_path(out_dir, assignment.plan.self), assignment.logged, d.period_ns);
   log = logging.get();
   return logging;
 }
@@ -165,11 +165,13 @@ void connect_and_run(const Deployment& d, DeploymentGraph& graph, const Transpor
   std::unique_ptr<StreamedTopics> logged;
   if (assignment.after_run) logged = open_logs(d, options.out_dir, self, steps, run.outcome);
   LoggingTransport* log = nullptr;
-  std::unique_ptr<Transport> transport = make_transport(d, transport_type, assignment, options.out_dir, logged.get(), log);
+  std::unique_ptr<Transport> transport =
+      make_transport(d, transport_type, assignment, options.out_dir, logged.get(), log);
   RunGraph run_graph(graph, *transport, assignment.remote);
   Executor& executor = run_graph.executor();
   ProgressObserver progress([&self](int64_t k, int64_t total) {
-    spdlog::info("[{}] step {}/{} ({:.0f} %)", self, k, total, 100.0 * static_cast<double>(k) / static_cast<double>(total));
+    spdlog::info("[{}] step {}/{} ({:.0f} %)", self, k, total,
+                 100.0 * static_cast<double>(k) / static_cast<double>(total));
   });
   if (options.progress) executor.add_observer(&progress);
   PacingObserver pacing(d.period_ns, options.pace_rate);
@@ -241,7 +243,8 @@ Json result_of(const ProcessAssignment& assignment, ProcessRun& run, Clock::time
     j["batched_writes"] = {{"samples", stats.batched_samples}, {"sends", stats.batch_sends}};
   j["seconds_to_step0"] = run.step0_seconds;
   j["run_seconds"] = run.run_seconds;  // from step 0 to the last step, before the drain
-  j["run_cpu_seconds"] = {{"user", run.run_cpu.user_seconds}, {"system", run.run_cpu.system_seconds}};  // every thread's
+  j["run_cpu_seconds"] = {{"user", run.run_cpu.user_seconds},
+                          {"system", run.run_cpu.system_seconds}};  // every thread's
   j["wall_seconds"] = std::chrono::duration<double>(Clock::now() - started).count();
   j["results"] = results_json(run.results);
   // In real time a failed peer does not stop the run; say so in the result.

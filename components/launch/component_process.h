@@ -17,7 +17,7 @@
 namespace sbw {
 
 struct ComponentProcessOptions {
-  std::string name;         // a component (runs the process that holds it) or, with is_process, a process
+  std::string name;  // a component (runs the process that holds it) or, with is_process, a process
   bool is_process = false;
   std::string out_dir;
   bool progress = false;                    // log progress every 10 %
@@ -36,7 +36,7 @@ struct ComponentProcessOptions {
 };
 
 // Runs one process of `d`; returns its exit code (run/exit_codes.h).
-int run_component_process(const Deployment& d, const ComponentRegistry& components,
-                          const TransportRegistry& transports, const ComponentProcessOptions& options);
+int run_component_process(const Deployment& d, const ComponentRegistry& components, const TransportRegistry& transports,
+                          const ComponentProcessOptions& options);
 
 }  // namespace sbw

@@ -33,7 +33,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-
 // A recorder whose process died (killed, crashed) leaves its MCAP recording
 // cut back to its last complete chunk, without the summary that indexed
 // readers (Foxglove) need: give it back now, or say how to later. A complete
@@ -46,9 +45,10 @@ void recover_cut_recordings(const std::string& out_dir) {
     try {
       const McapRecovery r = recover_mcap(path, path);
       if (!r.was_complete)
-        spdlog::warn("[launch] {} was cut short (its recorder stopped before closing it); recovered with its "
-                     "summary: {} messages",
-                     path, r.messages);
+        spdlog::warn(
+            "[launch] {} was cut short (its recorder stopped before closing it); recovered with its "
+            "summary: {} messages",
+            path, r.messages);
     } catch (const std::exception& e) {
       spdlog::warn("[launch] {} was cut short and could not be recovered now ({}); `sbw recover {}` later", path,
                    e.what(), path);
@@ -60,26 +60,28 @@ void recover_cut_recordings(const std::string& out_dir) {
 // starts a process: ConfigError, exit 2.
 void check_launchable(const Deployment& d, const TransportType& transport, const LaunchOptions& options) {
   if (!transport.connects_processes)
-    throw ConfigError(fmt::format("{}: transport: '{}' cannot connect processes; a multi-process launch needs one "
-                                  "that can (dds)",
-                                  d.file, d.transport));
+    throw ConfigError(
+        fmt::format("{}: transport: '{}' cannot connect processes; a multi-process launch needs one "
+                    "that can (dds)",
+                    d.file, d.transport));
   if (!options.host.empty() && d.find_host(options.host) == nullptr)
     throw ConfigError(fmt::format("{}: no host '{}' in hosts", d.file, options.host));
   if (!d.dds.security.enabled) return;
   // A secured run's files, before any process looks for them (each would fail on its own).
   const std::string& dir = d.dds.security.resolved_directory;
-  const std::string remedy = fmt::format("create them with: sbw security init {} --set dds.security.directory={}",
-                                         d.file, dir);
+  const std::string remedy =
+      fmt::format("create them with: sbw security init {} --set dds.security.directory={}", d.file, dir);
   if (!std::filesystem::is_directory(dir))
     throw ConfigError(fmt::format("{}: dds.security.directory: {} does not exist; {}", d.file, dir, remedy));
   for (const std::string& process : d.processes()) {
     if (!options.host.empty() && d.members(process).front()->host != options.host) continue;
     const SecurityFiles f = security_files(dir, process, d.dds.security.protection);
-    for (const auto& [what, path] : {std::pair<const char*, const std::string*>{"the CA certificate", &f.ca_certificate},
-                                     {"the governance document", &f.governance},
-                                     {"the identity certificate", &f.certificate},
-                                     {"the private key", &f.private_key},
-                                     {"the permissions document", &f.permissions}})
+    for (const auto& [what, path] :
+         {std::pair<const char*, const std::string*>{"the CA certificate", &f.ca_certificate},
+          {"the governance document", &f.governance},
+          {"the identity certificate", &f.certificate},
+          {"the private key", &f.private_key},
+          {"the permissions document", &f.permissions}})
       if (!std::filesystem::exists(*path))
         throw ConfigError(fmt::format("process '{}': {} {} is missing; {}", process, what, *path, remedy));
   }
@@ -91,13 +93,15 @@ void check_after_run_placement(const Deployment& d, const std::set<std::string>&
   std::set<std::string> hosts;
   for (const ComponentSpec& c : d.components) hosts.insert(c.host);
   if (hosts.size() > 1)
-    throw ConfigError(fmt::format("{}: dds.observers: after_run needs every process on one host (the after-run "
-                                  "processes read the others' logs from one output directory); this run uses {}",
-                                  d.file, fmt::join(hosts, ", ")));
+    throw ConfigError(
+        fmt::format("{}: dds.observers: after_run needs every process on one host (the after-run "
+                    "processes read the others' logs from one output directory); this run uses {}",
+                    d.file, fmt::join(hosts, ", ")));
 }
 
 // The process of the first recorder, which serves --live ("" without --live).
-std::string live_view_process(const Deployment& d, const LaunchOptions& options, const std::set<std::string>& after_run) {
+std::string live_view_process(const Deployment& d, const LaunchOptions& options,
+                              const std::set<std::string>& after_run) {
   if (options.live.empty()) return "";
   std::string process;
   for (const ComponentSpec& c : d.components)
@@ -105,9 +109,10 @@ std::string live_view_process(const Deployment& d, const LaunchOptions& options,
   if (process.empty())
     throw ConfigError(fmt::format("--live: '{}' has no recorder component to serve the live view", d.name));
   if (after_run.count(process))
-    throw ConfigError(fmt::format("--live: the recorder's process '{}' runs after the run (dds.observers: "
-                                  "after_run); for a live view set dds.observers=live",
-                                  process));
+    throw ConfigError(
+        fmt::format("--live: the recorder's process '{}' runs after the run (dds.observers: "
+                    "after_run); for a live view set dds.observers=live",
+                    process));
   return process;
 }
 
@@ -169,7 +174,8 @@ LaunchPlan plan_children(const Deployment& d, const LaunchOptions& options, cons
     if (after || process != reporter || status_in_place) child.argv.push_back("--quiet");
     child.argv.insert(child.argv.end(), trajectory_args.begin(), trajectory_args.end());
     if (process == live_process)
-      child.argv.insert(child.argv.end(), {"--live", options.live, "--live-rate", fmt::format("{}", options.live_rate)});
+      child.argv.insert(child.argv.end(),
+                        {"--live", options.live, "--live-rate", fmt::format("{}", options.live_rate)});
     (after ? plan.after : plan.live).push_back(child);
     (after ? plan.after_results : plan.live_results).push_back(process_file(options.out_dir, process, ".json"));
   }
@@ -250,7 +256,8 @@ LaunchReport report_of(const Deployment& d, const LaunchOptions& options, const 
   report.run = merged.report;
   name_interruption(report.run.outcome, options.stop_signal);
   report.run.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  report.run.real_time_factor = report.run.wall_seconds > 0 ? report.run.simulated_seconds / report.run.wall_seconds : 0;
+  report.run.real_time_factor =
+      report.run.wall_seconds > 0 ? report.run.simulated_seconds / report.run.wall_seconds : 0;
   report.launch_to_step0_seconds = merged.launch_to_step0_seconds;
   report.host = host.figures();
   Json extra;
@@ -280,8 +287,8 @@ LaunchReport launch_deployment(const Deployment& d, const ComponentRegistry& com
   check_participant_ports_free(d, participant_ids(d, graph.topics()), options.host);
 
   if (options.announce)
-    spdlog::info("launching '{}' ({} components, DDS domain {}) into {}", d.name, d.components.size(),
-                 d.dds.domain_id, options.out_dir);
+    spdlog::info("launching '{}' ({} components, DDS domain {}) into {}", d.name, d.components.size(), d.dds.domain_id,
+                 options.out_dir);
   OutputDirectory out(options.out_dir, "sbw launch " + d.file);
   const std::string resolved = prepare_output_directory(d, options.out_dir);
   const LaunchPlan plan = plan_children(d, options, after_run, reporter_process(d, graph.order(), after_run),

@@ -142,8 +142,8 @@ std::string LiveStatusPrinter::line() const {
       worst_component = s.worst_component;
     }
   }
-  return fmt::format("[live] step {}/{}: deadline misses {}{}, worst input age {:.0f} us{}", slowest + 1, steps,
-                     misses, missing_by.empty() ? "" : fmt::format(" ({})", fmt::join(missing_by, ", ")), worst,
+  return fmt::format("[live] step {}/{}: deadline misses {}{}, worst input age {:.0f} us{}", slowest + 1, steps, misses,
+                     missing_by.empty() ? "" : fmt::format(" ({})", fmt::join(missing_by, ", ")), worst,
                      worst_component.empty() ? "" : " (" + worst_component + ")");
 }
 
@@ -178,8 +178,10 @@ void LiveStatusPrinter::finish() {
   // The final figures (each process's last status is its result's), also
   // where the ticker never got a CPU during the run.
   const std::string text = line();
-  if (terminal_ && (printed_in_place_ || !text.empty())) std::fprintf(stderr, "\r%s\033[K\n", text.c_str());
-  else if (!text.empty()) std::fprintf(stderr, "%s\n", text.c_str());
+  if (terminal_ && (printed_in_place_ || !text.empty()))
+    std::fprintf(stderr, "\r%s\033[K\n", text.c_str());
+  else if (!text.empty())
+    std::fprintf(stderr, "%s\n", text.c_str());
   printed_in_place_ = false;
   std::fflush(stderr);
 }

@@ -27,8 +27,8 @@
 namespace sbw {
 
 struct ProcessStatus {
-  int64_t step = -1;        // last step completed
-  int64_t steps = 0;        // of the run
+  int64_t step = -1;  // last step completed
+  int64_t steps = 0;  // of the run
   int64_t deadline_misses = 0;
   double worst_input_age_us = 0;
   std::string worst_component;  // whose input was that old

@@ -10,8 +10,9 @@ constexpr int64_t kUnbounded = std::numeric_limits<int64_t>::max();
 
 // Fewest delayed edges on a path from any component of `from` to each
 // component (0-1 breadth-first search over producer -> reader edges).
-std::map<std::string, int64_t> delays_from(const std::vector<std::string>& from,
-                                           const std::map<std::string, std::vector<std::pair<std::string, int64_t>>>& edges) {
+std::map<std::string, int64_t> delays_from(
+    const std::vector<std::string>& from,
+    const std::map<std::string, std::vector<std::pair<std::string, int64_t>>>& edges) {
   std::map<std::string, int64_t> dist;
   std::deque<std::string> queue;
   for (const std::string& c : from) {

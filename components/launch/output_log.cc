@@ -78,8 +78,8 @@ std::shared_ptr<Channel> LoggingTransport::open_channel(const std::string& topic
       const RecordedChannel c = recorded_channels({{topic, &type}}, {}, nullptr).front();
       auto schema = schema_ids_.find(c.schema_name);
       if (schema == schema_ids_.end())
-        schema = schema_ids_.emplace(c.schema_name, writer_->add_schema(c.schema_name, c.schema_encoding, c.schema))
-                     .first;
+        schema =
+            schema_ids_.emplace(c.schema_name, writer_->add_schema(c.schema_name, c.schema_encoding, c.schema)).first;
       channel_ids_[i] = writer_->add_channel(schema->second, topic, c.message_encoding);
     }
     return std::make_shared<LoggedChannel>(std::move(inner), *this, i);

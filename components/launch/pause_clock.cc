@@ -14,14 +14,14 @@ namespace sbw {
 
 static_assert(std::atomic<int64_t>::is_always_lock_free, "a shared mapping needs a lock-free atomic");
 
-
 void PauseClock::create(const std::string& path) {
   const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   const int64_t zero = 0;
   const bool ok = fd >= 0 && write(fd, &zero, sizeof zero) == static_cast<ssize_t>(sizeof zero);
   const int error = errno;
   if (fd >= 0) close(fd);
-  if (!ok) throw std::runtime_error(fmt::format("cannot write the run's pause clock {}: {}", path, std::strerror(error)));
+  if (!ok)
+    throw std::runtime_error(fmt::format("cannot write the run's pause clock {}: {}", path, std::strerror(error)));
 }
 
 PauseClock::PauseClock(const std::string& path) {

@@ -18,8 +18,8 @@ std::string process_of(const Deployment& d, const std::string& component_or_proc
     if (const ComponentSpec* c = d.find(component_or_process)) return c->process;
     std::vector<std::string> names;
     for (const ComponentSpec& c : d.components) names.push_back(c.name);
-    throw ConfigError(fmt::format("{}: no component '{}' (components: {})", d.file, component_or_process,
-                                  fmt::join(names, ", ")));
+    throw ConfigError(
+        fmt::format("{}: no component '{}' (components: {})", d.file, component_or_process, fmt::join(names, ", ")));
   }
   if (d.process_index(component_or_process) < 0)
     throw ConfigError(fmt::format("{}: no process '{}' (processes: {})", d.file, component_or_process,
@@ -92,7 +92,8 @@ ProcessAssignment plan_process(const Deployment& d, const DeploymentTopics& topi
   plan.run_id = d.run_id;
   plan.deployment_hash = d.hash;
   for (const std::string& p : d.processes())
-    if (p != process && !after_run.count(p)) plan.peers.push_back({p, d.find_host(d.members(p).front()->host)->address, ids.at(p)});
+    if (p != process && !after_run.count(p))
+      plan.peers.push_back({p, d.find_host(d.members(p).front()->host)->address, ids.at(p)});
   for (const ComponentSpec* c : d.members(process)) a.components.push_back(c->name);
   if (!a.after_run) {
     const LookaheadGates gates = lookahead_gates(d, topics, after_run).at(process);

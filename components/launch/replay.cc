@@ -63,9 +63,10 @@ int64_t steps_recorded(const Deployment& d, const ProcessAssignment& plan, const
   for (const auto& [topic, producer] : plan.remote) {
     auto it = recorded.find(topic);
     if (it == recorded.end() || it->second.empty())
-      throw ConfigError(fmt::format("input topic '{}' of '{}' is not in {} (it holds: {}); record it (the recorder's "
-                                    "topics) to replay this component",
-                                    topic, component, mcap, fmt::join(recorded_topics, ", ")));
+      throw ConfigError(
+          fmt::format("input topic '{}' of '{}' is not in {} (it holds: {}); record it (the recorder's "
+                      "topics) to replay this component",
+                      topic, component, mcap, fmt::join(recorded_topics, ", ")));
     steps = std::min<int64_t>(steps, it->second.rbegin()->first + 1);
   }
   return steps;
@@ -76,8 +77,8 @@ int64_t steps_recorded(const Deployment& d, const ProcessAssignment& plan, const
 // id, publication time, deployment hash) taken from the recording. Counted
 // in `r`; what differs is described for `report` steps at most.
 void compare_step(const TopicType& type, const void* replayed, const std::string& recorded, int64_t k, double t,
-                  const std::vector<double>& mine, const std::vector<double>& theirs, bool report,
-                  ReplayTopicResult& r, std::string& text) {
+                  const std::vector<double>& mine, const std::vector<double>& theirs, bool report, ReplayTopicResult& r,
+                  std::string& text) {
   Sample recorded_sample = make_sample(type);
   decode_sample(type, recorded, recorded_sample.get());
   Sample again = make_sample(type);
@@ -119,9 +120,9 @@ std::string replay_summary(const ReplayOptions& o, const std::string& mcap, cons
     if (r.identical == r.compared)
       head += fmt::format("  {}: {} of {} steps bit-identical to the recording\n", r.topic, r.identical, r.compared);
     else
-      head += fmt::format("  {}: {} of {} steps differ, the first at step {}; largest |difference| {:.3g} in {}\n",
-                          r.topic, r.compared - r.identical, r.compared, r.first_difference, r.max_abs_difference,
-                          r.max_field);
+      head +=
+          fmt::format("  {}: {} of {} steps differ, the first at step {}; largest |difference| {:.3g} in {}\n", r.topic,
+                      r.compared - r.identical, r.compared, r.first_difference, r.max_abs_difference, r.max_field);
   }
   return head;
 }

@@ -32,8 +32,8 @@ struct ReplayOptions {
 
 struct ReplayTopicResult {
   std::string topic;
-  int64_t compared = 0;         // steps with a recorded and a replayed sample
-  int64_t identical = 0;        // of them, bit-identical
+  int64_t compared = 0;   // steps with a recorded and a replayed sample
+  int64_t identical = 0;  // of them, bit-identical
   int64_t first_difference = -1;
   double max_abs_difference = 0;  // over every payload field and step
   std::string max_field;          // where it is largest

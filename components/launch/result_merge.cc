@@ -62,7 +62,7 @@ RunOutcome blamed_peer(const RunOutcome& first, const Deployment& d, const std::
   std::vector<int> visited;
   for (std::size_t hops = 0; hops < outcomes.size() && is_consequence(at->kind) && !at->peer.empty(); ++hops) {
     const int i = process_of(d, exits, at->peer);
-    if (i < 0 || outcomes[i].completed()) break;  // not ours, or it ran to the end
+    if (i < 0 || outcomes[i].completed()) break;                               // not ours, or it ran to the end
     if (std::find(visited.begin(), visited.end(), i) != visited.end()) break;  // round the loop
     visited.push_back(i);
     const RunOutcome& peer = outcomes[i];
@@ -79,9 +79,10 @@ RunOutcome blamed_peer(const RunOutcome& first, const Deployment& d, const std::
   RunOutcome named = *best_at;
   named.component = best_at->peer;
   named.peer.clear();
-  named.message = "'" + best_at->peer + "' sent nothing for step " + std::to_string(best_at->step) +
-                  " (it stalled or was unreachable, and reported a failure only after its peers: " +
-                  best_peer->message + "); first seen by '" + best_at->component + "': " + best_at->message;
+  named.message =
+      "'" + best_at->peer + "' sent nothing for step " + std::to_string(best_at->step) +
+      " (it stalled or was unreachable, and reported a failure only after its peers: " + best_peer->message +
+      "); first seen by '" + best_at->component + "': " + best_at->message;
   return named;
 }
 
@@ -138,8 +139,8 @@ MergedRun merge_process_results(const Deployment& d, const std::vector<ChildExit
       // before step 0 counts as step 0); among reports of a peer, the one
       // noticed first.
       const bool earlier = root == nullptr ? true
-                           : rank >= 2   ? noticed_before(outcomes[i], *root)
-                                     : std::max<int64_t>(0, outcomes[i].step) < std::max<int64_t>(0, root->step);
+                           : rank >= 2     ? noticed_before(outcomes[i], *root)
+                                           : std::max<int64_t>(0, outcomes[i].step) < std::max<int64_t>(0, root->step);
       if (rank < root_rank || (rank == root_rank && earlier)) {
         root = &outcomes[i];
         root_rank = rank;

@@ -17,7 +17,7 @@ namespace sbw {
 
 struct MergedRun {
   RunReport report;
-  Json processes = Json::array();  // the per-process results, each with its exit
+  Json processes = Json::array();       // the per-process results, each with its exit
   double launch_to_step0_seconds = -1;  // slowest process
 };
 

@@ -25,8 +25,8 @@ void openssl(const std::vector<std::string>& args) {
   argv.insert(argv.end(), args.begin(), args.end());
   const CommandResult r = run_command(argv);
   if (r.exit_code != 0)
-    throw std::runtime_error(fmt::format("security init: `openssl {}` failed (exit {}): {}", fmt::join(args, " "),
-                                         r.exit_code, r.output));
+    throw std::runtime_error(
+        fmt::format("security init: `openssl {}` failed (exit {}): {}", fmt::join(args, " "), r.exit_code, r.output));
 }
 
 void write_file(const std::string& path, const std::string& text) { write_file_atomically(path, text); }

@@ -43,7 +43,8 @@ pid_t spawn(const std::vector<std::string>& argv) {
 bool ChildExit::ok() const { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
 
 std::string ChildExit::describe() const {
-  if (WIFSIGNALED(status)) return fmt::format("killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
+  if (WIFSIGNALED(status))
+    return fmt::format("killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
   return fmt::format("exit code {}", WEXITSTATUS(status));
 }
 

@@ -19,13 +19,13 @@ struct ChildSpec {
 
 struct ChildExit {
   std::string name;
-  int status = 0;  // as from waitpid
-  bool ok() const;  // exited with 0
+  int status = 0;                // as from waitpid
+  bool ok() const;               // exited with 0
   std::string describe() const;  // "exit code 3", "killed by signal 9 (Killed)"
 };
 
 struct SupervisionPolicy {
-  double grace_seconds = 10;  // after the first failure, before SIGTERM; SIGKILL 3 s later
+  double grace_seconds = 10;                // after the first failure, before SIGTERM; SIGKILL 3 s later
   const std::atomic<bool>* stop = nullptr;  // forwarded to the children as SIGTERM
   std::function<void()> on_tick;            // called about every 20 ms while children run
 };

@@ -25,12 +25,12 @@ class FaultWindows {
 
  private:
   struct Tracker {
-    bool open = false;              // inside a window now
+    bool open = false;  // inside a window now
     FaultWindowMetrics current;
     double sum_sq = 0;
     int64_t steps = 0;
-    int64_t onset = -1;             // of the last window
-    int64_t last_outside = -1;      // last step with |e| > band since that onset
+    int64_t onset = -1;         // of the last window
+    int64_t last_outside = -1;  // last step with |e| > band since that onset
     std::vector<FaultWindowMetrics> done;
   };
   static void close_window(Tracker& tr, double t_end);

@@ -24,7 +24,10 @@ class MetricsAccumulator {
     ++observer_steps_;
   }
   // |delta_f - delta_f of the golden run| of one step.
-  void add_golden_deviation(double d) { golden_max_ = std::max(golden_max_, d); has_golden_ = true; }
+  void add_golden_deviation(double d) {
+    golden_max_ = std::max(golden_max_, d);
+    has_golden_ = true;
+  }
   // Real time: sensor sample published -> applied torque published, one step [us].
   void add_latency(float us) { latency_us_.push_back(us); }
   // The figures so far (RMS and percentiles computed here).

@@ -24,7 +24,8 @@ RunMetricsComponent::RunMetricsComponent(std::string name, const Params& params,
   const std::string golden = file("golden");
   if (!golden.empty()) {
     std::ifstream in(golden, std::ios::binary);
-    if (!in) throw std::runtime_error(fmt::format("cannot read the golden trajectory '{}': {}", golden, std::strerror(errno)));
+    if (!in)
+      throw std::runtime_error(fmt::format("cannot read the golden trajectory '{}': {}", golden, std::strerror(errno)));
     double v;
     while (in.read(reinterpret_cast<char*>(&v), sizeof v)) golden_.push_back(v);
   }

@@ -11,8 +11,8 @@ void FuzzyObserverComponent::Params::validate(const ConfigLocation& where) const
   for (double k : gains)
     if (!(k > 0)) throw_config_error(where, fmt::format("gains must all be > 0, got {}", k));
   if (!initial_estimate.empty() && initial_estimate.size() != static_cast<std::size_t>(states))
-    throw_config_error(where, fmt::format("initial_estimate must have {} entries, got {}", states,
-                                          initial_estimate.size()));
+    throw_config_error(where,
+                       fmt::format("initial_estimate must have {} entries, got {}", states, initial_estimate.size()));
 }
 
 FuzzyObserverComponent::FuzzyObserverComponent(std::string name, const Params& params, const BuildContext&)

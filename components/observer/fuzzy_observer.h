@@ -8,9 +8,9 @@
 // |-------------|-----|-------------|-----------------|--------|
 // | measurement | in  | measurement | Measurement     | same step: y(k) |
 // | actuation   | in  | actuation   | Actuation       | delayed: applied u(k-1); initial 0 (torque_input: applied) |
-// | command     | in  | command     | ActuatorCommand | delayed: commanded u_m(k-1); initial 0 (torque_input: commanded) |
-// | weights     | in  | weights     | FuzzyWeights    | delayed: W_hat(k-1); initial 0; optional (0 without a producer) |
-// | estimate    | out | estimate    | StateEstimate   | every step: x_hat(k) |
+// | command     | in  | command     | ActuatorCommand | delayed: commanded u_m(k-1); initial 0 (torque_input:
+// commanded) | | weights     | in  | weights     | FuzzyWeights    | delayed: W_hat(k-1); initial 0; optional (0
+// without a producer) | | estimate    | out | estimate    | StateEstimate   | every step: x_hat(k) |
 //
 // Equations (eq. 20), e_1 = y - x_hat_1:
 //   x_hat_i' = x_hat_{i+1} + W_hat_i^T Phi(x_hat) + k_i e_1,   i = 1..n-1
@@ -55,7 +55,7 @@ class FuzzyObserverComponent final : public Component {
     double h_bar = 20.0 / 5.6;                    // known control gain mu/J_eq (Table 1)
     int64_t substeps = 1;
     enum class TorqueInput { kApplied, kCommanded } torque_input = TorqueInput::kApplied;  // u (eq. 20) | u_m
-    MissedInputs missed_inputs = MissedInputs::kPredict;          // predict | reuse: a step without a new measurement
+    MissedInputs missed_inputs = MissedInputs::kPredict;  // predict | reuse: a step without a new measurement
 
     template <class V>
     void visit(V& v) {

@@ -56,7 +56,8 @@ PlantComponent::PlantComponent(std::string name, const Params& params, const Bui
       }
       environment_.push_back(std::move(e));
     }
-  const double half_substep = static_cast<double>(ctx.period_ns * ctx.every) * 1e-9 / static_cast<double>(params.substeps) / 2.0;
+  const double half_substep =
+      static_cast<double>(ctx.period_ns * ctx.every) * 1e-9 / static_cast<double>(params.substeps) / 2.0;
   rot_sin_ = std::sin(params.disturbance_frequency * half_substep);
   rot_cos_ = std::cos(params.disturbance_frequency * half_substep);
   reset();
@@ -130,8 +131,8 @@ StepStatus PlantComponent::step(const StepContext& ctx) {
     }
     for (int j = 0; j < 4; ++j)
       if (!(std::fabs(x_[j]) <= params_.divergence_limit))
-        return StepStatus::diverged(fmt::format("plant state {} = {:.6g} exceeds the divergence limit {:g}", kStateNames[j],
-                                                x_[j], params_.divergence_limit));
+        return StepStatus::diverged(fmt::format("plant state {} = {:.6g} exceeds the divergence limit {:g}",
+                                                kStateNames[j], x_[j], params_.divergence_limit));
   }
   const plant::VehicleParams& p = vehicle_;
   msg::PlantState& s = out_.sample();

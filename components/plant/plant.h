@@ -34,10 +34,10 @@ class PlantComponent final : public Component {
     plant::VehicleParams vehicle;
     std::vector<double> initial_state = {0.1, 0.0, 0.0, 0.0};
     int64_t substeps = 10;
-    double disturbance_amplitude = 5.0;   // [rad/s^2]
-    double disturbance_frequency = 0.5;   // [rad/s]
-    double torque_limit = 0.0;            // |u| <= limit [N m]; 0 = no saturation
-    double divergence_limit = 100.0;      // any |x_i| above this: diverged
+    double disturbance_amplitude = 5.0;  // [rad/s^2]
+    double disturbance_frequency = 0.5;  // [rad/s]
+    double torque_limit = 0.0;           // |u| <= limit [N m]; 0 = no saturation
+    double divergence_limit = 100.0;     // any |x_i| above this: diverged
 
     template <class V>
     void visit(V& v) {

@@ -42,7 +42,7 @@ State derivative(const Coefficients& k, const State& x, double cos_delta, double
   const double d = x[kDelta], beta = x[kBeta], r = x[kYawRate], dd = x[kDeltaDot];
   const double lf_cf = k.l_f * cf;
   const double tau_a = k.k_align * (d - beta - k.l_f_over_vx * r);  // eq. (3)
-  const double tau_f = dd > 0 ? k.f_s : (dd < 0 ? -k.f_s : 0.0);     // Coulomb friction
+  const double tau_f = dd > 0 ? k.f_s : (dd < 0 ? -k.f_s : 0.0);    // Coulomb friction
   State dx;
   dx[kDelta] = dd;
   dx[kBeta] = (cf * d - (cf + k.c_r) * beta) * k.inv_m_vx - ((lf_cf - k.l_r_c_r) * k.inv_m_vx2 + 1.0) * r;

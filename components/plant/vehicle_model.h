@@ -21,20 +21,20 @@
 namespace sbw::plant {
 
 struct VehicleParams {
-  double m = 2000;          // vehicle mass [kg]
-  double v_x_kmh = 30;      // longitudinal speed [km/h]
-  double b_sm = 0.018;      // motor viscous friction [N m s/rad]
-  double i_z = 1560;        // yaw moment of inertia [kg m^2]
-  double l_f = 1.0151;      // CG to front axle [m]
-  double l_r = 1.8951;      // CG to rear axle [m]
-  double t_m = 0.016;       // mechanical trail [m]
-  double t_p = 0.028;       // pneumatic trail [m]
-  double c_f = 30000;       // front cornering stiffness [N/rad]
-  double c_r = 30000;       // rear cornering stiffness [N/rad]
-  double j_fw = 3.8;        // front wheel inertia [kg m^2]
-  double j_sm = 0.0045;     // motor inertia [kg m^2]
-  double ratio = 20;        // mu: motor shaft angle / front wheel angle
-  double f_s = 5;           // Coulomb friction torque [N m]
+  double m = 2000;       // vehicle mass [kg]
+  double v_x_kmh = 30;   // longitudinal speed [km/h]
+  double b_sm = 0.018;   // motor viscous friction [N m s/rad]
+  double i_z = 1560;     // yaw moment of inertia [kg m^2]
+  double l_f = 1.0151;   // CG to front axle [m]
+  double l_r = 1.8951;   // CG to rear axle [m]
+  double t_m = 0.016;    // mechanical trail [m]
+  double t_p = 0.028;    // pneumatic trail [m]
+  double c_f = 30000;    // front cornering stiffness [N/rad]
+  double c_r = 30000;    // rear cornering stiffness [N/rad]
+  double j_fw = 3.8;     // front wheel inertia [kg m^2]
+  double j_sm = 0.0045;  // motor inertia [kg m^2]
+  double ratio = 20;     // mu: motor shaft angle / front wheel angle
+  double f_s = 5;        // Coulomb friction torque [N m]
 
   template <class V>
   void visit(V& v) {
@@ -70,8 +70,8 @@ struct Coefficients {
 using State = std::array<double, 4>;  // delta_f, beta, yaw_rate, delta_f_dot
 enum StateIndex { kDelta = 0, kBeta = 1, kYawRate = 2, kDeltaDot = 3 };
 
-double self_aligning_torque(const VehicleParams& p, const State& x);   // tau_a, eq. (3)
-double friction_torque(const VehicleParams& p, double delta_dot);      // tau_f,fw
+double self_aligning_torque(const VehicleParams& p, const State& x);  // tau_a, eq. (3)
+double friction_torque(const VehicleParams& p, double delta_dot);     // tau_f,fw
 
 // dx/dt for motor torque tau_sm [N m] and disturbance d [rad/s^2] (eq. 4).
 State derivative(const Coefficients& c, const State& x, double tau_sm, double disturbance);

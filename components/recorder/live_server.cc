@@ -17,8 +17,8 @@ namespace {
 using WsServer = websocketpp::server<websocketpp::config::asio>;
 using Handle = websocketpp::connection_hdl;
 constexpr const char* kSubprotocol = "foxglove.websocket.v1";
-constexpr int kMaxInFlight = 256;                     // messages handed to the server thread, not yet sent
-constexpr std::size_t kMaxBufferedBytes = 4 << 20;   // per client, waiting in its socket buffer
+constexpr int kMaxInFlight = 256;                   // messages handed to the server thread, not yet sent
+constexpr std::size_t kMaxBufferedBytes = 4 << 20;  // per client, waiting in its socket buffer
 }  // namespace
 
 struct LiveServer::Impl {
@@ -64,12 +64,17 @@ LiveServer::LiveServer(const std::string& address, uint16_t port, std::string na
   });
   s.set_open_handler([this, &m, &s](Handle h) {
     m.clients[h];
-    nlohmann::json info = {{"op", "serverInfo"}, {"name", m.name}, {"capabilities", nlohmann::json::array()},
+    nlohmann::json info = {{"op", "serverInfo"},
+                           {"name", m.name},
+                           {"capabilities", nlohmann::json::array()},
                            {"metadata", nlohmann::json::object()}};
     nlohmann::json advertise = {{"op", "advertise"}, {"channels", nlohmann::json::array()}};
     for (const LiveChannel& c : m.channels)
-      advertise["channels"].push_back({{"id", c.id}, {"topic", c.topic}, {"encoding", c.encoding},
-                                       {"schemaName", c.schema_name}, {"schema", c.schema},
+      advertise["channels"].push_back({{"id", c.id},
+                                       {"topic", c.topic},
+                                       {"encoding", c.encoding},
+                                       {"schemaName", c.schema_name},
+                                       {"schema", c.schema},
                                        {"schemaEncoding", c.schema_encoding}});
     websocketpp::lib::error_code ec;
     s.send(h, info.dump(), websocketpp::frame::opcode::text, ec);
@@ -106,8 +111,9 @@ LiveServer::LiveServer(const std::string& address, uint16_t port, std::string na
   });
   websocketpp::lib::error_code ec;
   s.listen(asio::ip::tcp::endpoint(asio::ip::make_address(address, ec), port), ec);
-  if (ec) throw std::runtime_error("live view: cannot listen on " + address + ":" + std::to_string(port) + ": " +
-                                   ec.message());
+  if (ec)
+    throw std::runtime_error("live view: cannot listen on " + address + ":" + std::to_string(port) + ": " +
+                             ec.message());
   s.start_accept(ec);
   if (ec) throw std::runtime_error("live view: " + ec.message());
   port_ = s.get_local_endpoint(ec).port();

@@ -24,7 +24,8 @@ void RecorderComponent::Params::validate(const ConfigLocation& where) const {
 RecorderComponent::RecorderComponent(std::string name, const Params& params, const BuildContext& ctx)
     : Component(std::move(name)), params_(params), period_ns_(ctx.period_ns) {
   if (!ctx.out_dir.empty())
-    path_ = ctx.out_dir + "/" + (params.file.empty() ? "recording." + std::string(name_of(params.format)) : params.file);
+    path_ =
+        ctx.out_dir + "/" + (params.file.empty() ? "recording." + std::string(name_of(params.format)) : params.file);
   std::vector<PublishedTopic> chosen;
   if (params.topics.empty()) {
     chosen = ctx.topics;
@@ -39,8 +40,8 @@ RecorderComponent::RecorderComponent(std::string name, const Params& params, con
         for (const PublishedTopic& p : ctx.topics) names.push_back(p.topic);
         ConfigLocation at = ctx.where;
         at.path += fmt::format(".topics[{}]", i);
-        throw_config_error(at, fmt::format("no component publishes topic '{}' (published: {})", topic,
-                                           fmt::join(names, ", ")));
+        throw_config_error(
+            at, fmt::format("no component publishes topic '{}' (published: {})", topic, fmt::join(names, ", ")));
       }
       for (const PublishedTopic& p : chosen)
         if (p.topic == topic) {
@@ -70,8 +71,10 @@ RecorderComponent::RecorderComponent(std::string name, const Params& params, con
       std::set<std::size_t> fields;
       for (const FaultInstance* f : on) {
         d.chain->add(f->name(), faults_->manipulator(*f, in->type()));
-        if (f->category() == FaultCategory::kCommunication) whole = true;
-        else fields.insert(static_cast<std::size_t>(in->type().field_index(f->field)));
+        if (f->category() == FaultCategory::kCommunication)
+          whole = true;
+        else
+          fields.insert(static_cast<std::size_t>(in->type().field_index(f->field)));
       }
       for (std::size_t i = 0; i < in->type().fields().size(); ++i)
         if (whole || fields.count(i)) {
@@ -123,9 +126,9 @@ void RecorderComponent::open_mcap() {
   mcap_channels_.clear();
   for (const RecordedChannel& c : channels()) {
     auto it = schemas.find(c.schema_name);
-    const uint16_t schema = it != schemas.end()
-                                ? it->second
-                                : schemas[c.schema_name] = mcap_->add_schema(c.schema_name, c.schema_encoding, c.schema);
+    const uint16_t schema = it != schemas.end() ? it->second
+                                                : schemas[c.schema_name] =
+                                                      mcap_->add_schema(c.schema_name, c.schema_encoding, c.schema);
     mcap_channels_.push_back(mcap_->add_channel(schema, c.topic, c.message_encoding));
   }
 }
@@ -138,8 +141,8 @@ void RecorderComponent::open_live(const std::string& endpoint) {
   const std::vector<RecordedChannel> list = channels();
   for (std::size_t i = 0; i < list.size(); ++i) {
     const RecordedChannel& c = list[i];
-    live.push_back({static_cast<uint32_t>(i + 1), c.topic, c.message_encoding, c.schema_name, c.schema,
-                    c.schema_encoding});
+    live.push_back(
+        {static_cast<uint32_t>(i + 1), c.topic, c.message_encoding, c.schema_name, c.schema, c.schema_encoding});
   }
   live_ = std::make_unique<LiveServer>(address, port, "sbw " + name(), std::move(live));
   spdlog::info("[{}] live view (Foxglove WebSocket) on ws://{}:{}", name(), address, live_->port());

@@ -114,7 +114,7 @@ class RecorderComponent final : public Component {
   bool live_due();
   std::unique_ptr<McapWriter> mcap_;
   std::vector<uint16_t> mcap_channels_;  // by recorded_channels() index
-  std::string live_endpoint_;  // "[ADDRESS:]PORT" of the live view, "" for none
+  std::string live_endpoint_;            // "[ADDRESS:]PORT" of the live view, "" for none
   std::unique_ptr<LiveServer> live_;
   std::chrono::steady_clock::duration live_interval_ = std::chrono::milliseconds(20);
   std::chrono::steady_clock::time_point last_live_{};

@@ -54,7 +54,7 @@ class CsvWriter {
 
   std::string path_;
   int fd_ = -1;
-  int64_t good_bytes_ = 0;    // end of the last complete row on disk
+  int64_t good_bytes_ = 0;  // end of the last complete row on disk
   int64_t rows_written_ = 0;
   std::atomic<bool> failed_{false};
   std::size_t columns_;

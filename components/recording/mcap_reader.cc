@@ -87,8 +87,7 @@ std::string decompress(const std::string& compression, const char* data, std::si
 
 }  // namespace
 
-McapStream::McapStream(const std::string& path, std::map<uint16_t, McapChannelInfo>& channels,
-                       bool tolerate_cut_tail)
+McapStream::McapStream(const std::string& path, std::map<uint16_t, McapChannelInfo>& channels, bool tolerate_cut_tail)
     : path_(path), channels_(channels), in_(path, std::ios::binary), tolerate_cut_tail_(tolerate_cut_tail) {
   if (!in_) throw std::runtime_error("cannot open '" + path + "'");
   char magic[sizeof kMagic];
@@ -146,7 +145,7 @@ bool McapStream::next(McapMessageView& m) {
       ended_ = true;
       return false;
     }
-    if (op == 0x06) {  // Chunk
+    if (op == 0x06) {     // Chunk
       r.get<uint64_t>();  // start time
       r.get<uint64_t>();  // end time
       const uint64_t uncompressed = r.get<uint64_t>();

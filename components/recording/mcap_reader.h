@@ -65,16 +65,16 @@ class McapStream {
   };
   std::map<uint16_t, Schema> schemas_;
   std::ifstream in_;
-  uint64_t offset_ = 0;       // of the next top-level record
+  uint64_t offset_ = 0;  // of the next top-level record
   uint64_t file_size_ = 0;
   std::string body_;          // the current top-level record
   std::string chunk_;         // the current chunk, decompressed
   std::size_t chunk_at_ = 0;  // its next record
   std::string chunk_what_;
   uint64_t messages_ = 0;
-  bool ended_ = false;        // Data End seen
+  bool ended_ = false;  // Data End seen
   bool tolerate_cut_tail_ = false;
-  bool cut_tail_ = false;     // a partial record at the end, not read
+  bool cut_tail_ = false;  // a partial record at the end, not read
 };
 
 // A complete MCAP file ends with the magic it starts with (after its

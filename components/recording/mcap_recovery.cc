@@ -55,8 +55,9 @@ McapRecovery recover_mcap(const std::string& cut, const std::string& out) {
     uint64_t step_time = 0;
     for (; any; any = stream.next(m)) {
       if (channels.find(m.channel) == channels.end() || m.channel > report.channels)
-        throw std::runtime_error(cut + ": a message on channel " + std::to_string(m.channel) +
-                                 " that no channel record before the first message declares (not a file of sbw's writer)");
+        throw std::runtime_error(
+            cut + ": a message on channel " + std::to_string(m.channel) +
+            " that no channel record before the first message declares (not a file of sbw's writer)");
       // A chunk may end only where the log time changes: between steps.
       if (report.messages > 0 && m.log_time != step_time) writer->boundary();
       step_time = m.log_time;

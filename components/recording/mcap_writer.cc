@@ -17,8 +17,17 @@ namespace {
 
 constexpr char kMagic[] = {'\x89', 'M', 'C', 'A', 'P', '0', '\r', '\n'};
 enum Op : uint8_t {
-  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
-  kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
+  kHeader = 0x01,
+  kFooter = 0x02,
+  kSchema = 0x03,
+  kChannel = 0x04,
+  kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
+  kStatistics = 0x0B,
+  kSummaryOffset = 0x0E,
+  kDataEnd = 0x0F,
 };
 // A chunk ends at the first step boundary past chunk_bytes: room for one more step.
 constexpr std::size_t kChunkSlack = 64 * 1024;
@@ -46,9 +55,12 @@ uint32_t crc32_of(const char* bytes, std::size_t size, uint32_t crc = 0) {
 uint32_t crc32_of(const std::string& bytes, uint32_t crc = 0) { return crc32_of(bytes.data(), bytes.size(), crc); }
 const char* compression_name(McapWriter::Compression c) {
   switch (c) {
-    case McapWriter::Compression::kZstd: return "zstd";
-    case McapWriter::Compression::kLz4: return "lz4";
-    case McapWriter::Compression::kNone: break;
+    case McapWriter::Compression::kZstd:
+      return "zstd";
+    case McapWriter::Compression::kLz4:
+      return "lz4";
+    case McapWriter::Compression::kNone:
+      break;
   }
   return "";
 }
@@ -286,8 +298,8 @@ void McapWriter::write_chunk(PendingChunk& chunk) {
   put_string(head, compression);
   put_u64(head, payload_size);
   const uint64_t chunk_length = head.size() + payload_size;
-  ChunkIndexEntry entry{chunk.start_time, chunk.end_time, file_bytes_, chunk_length, {}, 0, payload_size,
-                        chunk.records.size()};
+  ChunkIndexEntry entry{chunk.start_time, chunk.end_time,      file_bytes_, chunk_length, {}, 0,
+                        payload_size,     chunk.records.size()};
   if (indexed_) index_messages(chunk.records);
   std::string out;  // the message indexes
   for (uint16_t channel = 0; indexed_ && channel < message_index_.size(); ++channel) {
@@ -439,9 +451,7 @@ std::string McapWriter::close() {
   return error_;
 }
 
-bool McapWriter::failed() {
-  return failed_.load();
-}
+bool McapWriter::failed() { return failed_.load(); }
 
 std::string McapWriter::error() {
   std::lock_guard<std::mutex> lock(mutex_);

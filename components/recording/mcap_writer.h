@@ -47,8 +47,7 @@ class McapWriter {
   // indexed: message indexes after each chunk and chunk indexes in the
   // summary, so indexed readers (Foxglove's, @mcap/core's McapIndexedReader)
   // seek by time; 16 bytes per message. Without them readers stream the file.
-  McapWriter(const std::string& path, Compression compression, bool indexed = true,
-             std::size_t chunk_bytes = 1 << 20);
+  McapWriter(const std::string& path, Compression compression, bool indexed = true, std::size_t chunk_bytes = 1 << 20);
   ~McapWriter();
   McapWriter(const McapWriter&) = delete;
   McapWriter& operator=(const McapWriter&) = delete;
@@ -110,7 +109,7 @@ class McapWriter {
   uint16_t schema_count_ = 0, channel_count_ = 0;
   bool declared_ = false;
 
-  PendingChunk chunk_;  // being filled by the loop thread
+  PendingChunk chunk_;                      // being filled by the loop thread
   std::vector<uint64_t> channel_messages_;  // [channel id]
   uint64_t message_count_ = 0, first_time_ = 0, last_time_ = 0;
 
@@ -119,7 +118,8 @@ class McapWriter {
   std::deque<PendingChunk> queue_;
   std::vector<PendingChunk> spare_chunks_;  // written out, emptied, their memory kept for reuse
   std::string compressed_;                  // worker thread only
-  std::vector<std::vector<std::pair<uint64_t, uint64_t>>> message_index_;  // worker thread only: [channel id] -> (log_time, offset)
+  std::vector<std::vector<std::pair<uint64_t, uint64_t>>>
+      message_index_;  // worker thread only: [channel id] -> (log_time, offset)
   bool closing_ = false;
   std::atomic<bool> failed_{false};  // set under mutex_ (with error_), read without it: the loop asks every step
   std::string error_;
@@ -127,7 +127,7 @@ class McapWriter {
   int64_t last_time_written_ = -1;
   std::vector<ChunkIndexEntry> chunk_index_;  // worker thread only
   uint32_t chunk_count_ = 0;                  // worker thread only
-  std::unique_ptr<RowBoundaryGuard> guard_;  // told each complete chunk's end
+  std::unique_ptr<RowBoundaryGuard> guard_;   // told each complete chunk's end
   std::thread thread_;
   bool closed_ = false;
 };

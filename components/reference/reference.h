@@ -26,12 +26,12 @@ class ReferenceComponent final : public Component {
   enum class Shape { kSine, kCosine, kConstant };
   struct Params {
     Shape shape = Shape::kSine;
-    double amplitude = 0.4;   // [rad]
-    double frequency = 0.4;   // angular frequency w [rad/s]
-    double offset = 0.0;      // [rad]
-    double mu_0 = 0.3;        // funnel width at t = 0 [rad]
-    double mu_inf = 0.01;     // final funnel width [rad]
-    double mu_rate = 0.5;     // decay rate l [1/s]
+    double amplitude = 0.4;  // [rad]
+    double frequency = 0.4;  // angular frequency w [rad/s]
+    double offset = 0.0;     // [rad]
+    double mu_0 = 0.3;       // funnel width at t = 0 [rad]
+    double mu_inf = 0.01;    // final funnel width [rad]
+    double mu_rate = 0.5;    // decay rate l [1/s]
 
     template <class V>
     void visit(V& v) {
@@ -59,8 +59,8 @@ class ReferenceComponent final : public Component {
 template <>
 struct EnumNames<ReferenceComponent::Shape> {
   using S = ReferenceComponent::Shape;
-  static constexpr std::pair<S, const char*> values[] = {{S::kSine, "sine"}, {S::kCosine, "cosine"},
-                                                         {S::kConstant, "constant"}};
+  static constexpr std::pair<S, const char*> values[] = {
+      {S::kSine, "sine"}, {S::kCosine, "cosine"}, {S::kConstant, "constant"}};
 };
 
 }  // namespace sbw

@@ -31,8 +31,8 @@ std::unique_ptr<Component> build_one(const Deployment& d, const ComponentSpec& s
       for (OutputPortBase* o : c->outputs()) ports.push_back(o->name());
       ConfigLocation at = spec.where;
       at.path += ".remap." + port;
-      throw_config_error(at, fmt::format("component type '{}' has no port '{}' (ports: {})", spec.type, port,
-                                         fmt::join(ports, ", ")));
+      throw_config_error(
+          at, fmt::format("component type '{}' has no port '{}' (ports: {})", spec.type, port, fmt::join(ports, ", ")));
     }
   }
   return c;
@@ -85,8 +85,8 @@ DeploymentGraph::DeploymentGraph(const Deployment& d, const ComponentRegistry& r
   for (const std::unique_ptr<Component>& c : built)
     for (const OutputPortBase* o : c->outputs()) topics.push_back(PublishedTopic{o->topic(), &o->type(), c->name()});
   faults_->check_targets(topics);
-  for (std::size_t i = 0; i < built.size(); ++i) built_.push_back(ScheduledComponent{std::move(built[i]),
-                                                                                     d_.components[i].every});
+  for (std::size_t i = 0; i < built.size(); ++i)
+    built_.push_back(ScheduledComponent{std::move(built[i]), d_.components[i].every});
   if (options_.check_wiring) {
     try {
       order_ = execution_order(built_);
@@ -100,8 +100,8 @@ DeploymentGraph::DeploymentGraph(const Deployment& d, const ComponentRegistry& r
   std::set<std::string> delivered;
   for (const ScheduledComponent& sc : built_)
     for (const InputPortBase* in : sc.component->inputs())
-      for (const FaultInstance* f : faults_->deliveries(in->topic(), sc.component->name(),
-                                                        is_observer(sc.component->name())))
+      for (const FaultInstance* f :
+           faults_->deliveries(in->topic(), sc.component->name(), is_observer(sc.component->name())))
         delivered.insert(f->name());
   faults_->check_applied(delivered);
   for (const ScheduledComponent& sc : built_) {
@@ -149,7 +149,8 @@ RunGraph::RunGraph(DeploymentGraph& graph, Transport& transport, const std::map<
   }
   std::set<std::string> mine;
   for (const ScheduledComponent& sc : built) mine.insert(sc.component->name());
-  executor_ = std::make_unique<Executor>(std::move(built), transport, RunIdentity{d.run_id, d.hash, d.period_ns}, remote);
+  executor_ =
+      std::make_unique<Executor>(std::move(built), transport, RunIdentity{d.run_id, d.hash, d.period_ns}, remote);
   for (const Delivery& x : deliveries)
     executor_->attach_delivery_fault(x.component, x.port, x.fault->name(), faults_->manipulator(*x.fault, *x.type));
   for (const FaultInstance& f : faults_->faults())

@@ -32,10 +32,10 @@ struct DeploymentTopics {
     int64_t every = 1;
     const TopicType* type = nullptr;
   };
-  std::map<std::string, Producer> producer;                 // topic -> producer
-  std::map<std::string, std::set<std::string>> readers;     // topic -> reading components
+  std::map<std::string, Producer> producer;                      // topic -> producer
+  std::map<std::string, std::set<std::string>> readers;          // topic -> reading components
   std::map<std::pair<std::string, std::string>, int64_t> delay;  // (topic, reader) -> 0 same step, 1 delayed
-  std::map<std::string, int64_t> every;                     // component -> runs every N steps
+  std::map<std::string, int64_t> every;                          // component -> runs every N steps
 };
 
 // What the components that run here get: where they write, the caller's

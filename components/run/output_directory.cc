@@ -23,12 +23,12 @@ OutputDirectory::OutputDirectory(const std::string& dir, const std::string& what
   fs::create_directories(dir, ec);
   if (ec) throw FileWriteError(fmt::format("cannot create the output directory {}: {}", dir, ec.message()));
   for (const std::string& stale : {std::string(kSummaryFile), ReservedFile::reserve_of(kSummaryFile),
-                                  std::string("recording.csv"), std::string("recording.mcap")})
+                                   std::string("recording.csv"), std::string("recording.mcap")})
     fs::remove(fs::path(dir) / stale, ec);
   const auto now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  write_file_atomically((fs::path(dir) / kRunningMarker).string(),
-                        fmt::format("{} (pid {}) started at {:%Y-%m-%d %H:%M:%S} UTC\n", what, getpid(),
-                                    fmt::gmtime(now)));
+  write_file_atomically(
+      (fs::path(dir) / kRunningMarker).string(),
+      fmt::format("{} (pid {}) started at {:%Y-%m-%d %H:%M:%S} UTC\n", what, getpid(), fmt::gmtime(now)));
   summary_ = std::make_unique<ReservedFile>((fs::path(dir) / kSummaryFile).string(), kSummaryReserveBytes);
 }
 

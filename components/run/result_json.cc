@@ -65,9 +65,15 @@ void write_metrics(Json& j, const RunMetrics& m) {
   if (!m.windows.empty()) {
     Json w = Json::array();
     for (const FaultWindowMetrics& x : m.windows)
-      w.push_back({{"fault", x.fault}, {"index", x.index}, {"start", x.start}, {"end", x.end},
-                   {"rms_error", x.rms_error}, {"max_abs_error", x.max_abs_error}, {"iae", x.iae},
-                   {"max_funnel_ratio", x.max_funnel_ratio}, {"violations", x.violations},
+      w.push_back({{"fault", x.fault},
+                   {"index", x.index},
+                   {"start", x.start},
+                   {"end", x.end},
+                   {"rms_error", x.rms_error},
+                   {"max_abs_error", x.max_abs_error},
+                   {"iae", x.iae},
+                   {"max_funnel_ratio", x.max_funnel_ratio},
+                   {"violations", x.violations},
                    {"recovery_time", x.recovery_time}});
     j["fault_windows"] = {{"recovery_band", m.recovery_band}, {"windows", w}};
   }
@@ -174,7 +180,9 @@ Json results_json(const RunResults& r) {
 Json faults_json(const std::map<std::string, FaultReport>& faults) {
   Json j = Json::object();
   for (const auto& [name, f] : faults)
-    j[name] = {{"kind", f.kind}, {"target", f.target}, {"active_steps", f.active_steps},
+    j[name] = {{"kind", f.kind},
+               {"target", f.target},
+               {"active_steps", f.active_steps},
                {"delivery_events", f.delivery_events}};
   return j;
 }

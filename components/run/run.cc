@@ -40,10 +40,12 @@ std::chrono::steady_clock::time_point realtime_start_soon() {
 void name_interruption(RunOutcome& outcome, const std::atomic<int>* stop_signal) {
   if (outcome.kind != FailureKind::kInterrupted || stop_signal == nullptr || stop_signal->load() == 0) return;
   const int sig = stop_signal->load();
-  const std::string name = sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP"
-                                                                                                  : fmt::format("signal {}", sig);
-  outcome.message = fmt::format("{}interrupted by {}", outcome.step >= 0 ? fmt::format("step {}: ", outcome.step) : "",
-                                name);
+  const std::string name = sig == SIGINT    ? "SIGINT"
+                           : sig == SIGTERM ? "SIGTERM"
+                           : sig == SIGHUP  ? "SIGHUP"
+                                            : fmt::format("signal {}", sig);
+  outcome.message =
+      fmt::format("{}interrupted by {}", outcome.step >= 0 ? fmt::format("step {}: ", outcome.step) : "", name);
   outcome.component.clear();
 }
 
@@ -150,9 +152,10 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
     s += r.outcome.component.empty() ? fmt::format("  stopped: {}\n", r.outcome.message)
                                      : fmt::format("  stopped by '{}': {}\n", r.outcome.component, r.outcome.message);
   if (r.foreign_samples_discarded > 0)
-    s += fmt::format("  discarded {} samples of another run where they arrived (another launch on this DDS domain, or "
-                     "forged: docs/security.md)\n",
-                     r.foreign_samples_discarded);
+    s += fmt::format(
+        "  discarded {} samples of another run where they arrived (another launch on this DDS domain, or "
+        "forged: docs/security.md)\n",
+        r.foreign_samples_discarded);
   if (r.results.recording && r.results.recording->rows != r.outcome.steps_completed)
     s += fmt::format("  recording: {} rows for {} steps{}\n", r.results.recording->rows, r.outcome.steps_completed,
                      r.realtime ? " (a real-time recorder writes a row once each of its inputs has delivered)" : "");
@@ -169,22 +172,24 @@ std::string summary_text(const Deployment& d, const RunReport& r) {
              : fmt::format("after settling: none (the run ends before t = {:g} s)\n", m.settle_time);
     s += fmt::format("  peak |u_m| = {:.4g} N m\n", m.peak_abs_u_m);
     if (m.latency_us.count > 0)
-      s += fmt::format("  end-to-end latency sensor -> torque: p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us ({} steps)\n",
-                       m.latency_us.p50, m.latency_us.p99, m.latency_us.max, m.latency_us.count);
+      s +=
+          fmt::format("  end-to-end latency sensor -> torque: p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us ({} steps)\n",
+                      m.latency_us.p50, m.latency_us.p99, m.latency_us.max, m.latency_us.count);
   }
   for (const auto& [name, t] : r.timing)
-    s += fmt::format("  {:15} misses {:5} overruns {:4} stale {:5}  compute p50/p99/max {:.0f}/{:.0f}/{:.0f} us  "
-                     "input age p50/p99/max {:.0f}/{:.0f}/{:.0f} us{}{}\n",
-                     name, t.deadline_misses, t.overruns, t.stale_steps, t.compute_us.p50, t.compute_us.p99,
-                     t.compute_us.max, t.input_age_us.p50, t.input_age_us.p99, t.input_age_us.max,
-                     // What realtime.delayed_wait_us turned from misses into on-time steps.
-                     t.delayed_inputs_waited > 0
-                         ? fmt::format("  (delayed input used though published after the release: {})", t.delayed_inputs_waited)
-                         : "",
-                     // realtime.pause_after_us: real time the run gave up rather than run steps late.
-                     t.pauses > 0 ? fmt::format("  (paused the run {} times, {:.1f} ms in all)", t.pauses,
-                                                static_cast<double>(t.paused_ns) * 1e-6)
-                                  : "");
+    s += fmt::format(
+        "  {:15} misses {:5} overruns {:4} stale {:5}  compute p50/p99/max {:.0f}/{:.0f}/{:.0f} us  "
+        "input age p50/p99/max {:.0f}/{:.0f}/{:.0f} us{}{}\n",
+        name, t.deadline_misses, t.overruns, t.stale_steps, t.compute_us.p50, t.compute_us.p99, t.compute_us.max,
+        t.input_age_us.p50, t.input_age_us.p99, t.input_age_us.max,
+        // What realtime.delayed_wait_us turned from misses into on-time steps.
+        t.delayed_inputs_waited > 0
+            ? fmt::format("  (delayed input used though published after the release: {})", t.delayed_inputs_waited)
+            : "",
+        // realtime.pause_after_us: real time the run gave up rather than run steps late.
+        t.pauses > 0 ? fmt::format("  (paused the run {} times, {:.1f} ms in all)", t.pauses,
+                                   static_cast<double>(t.paused_ns) * 1e-6)
+                     : "");
   return s;
 }
 

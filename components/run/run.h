@@ -24,9 +24,9 @@ struct RunOptions {
   std::string out_dir;  // "" = write no files (benchmarks)
   // progress(steps_done, steps_total), called about every 10 % of the run.
   std::function<void(int64_t, int64_t)> progress;
-  const std::atomic<bool>* stop = nullptr;  // polled between steps (SIGINT/SIGTERM)
+  const std::atomic<bool>* stop = nullptr;        // polled between steps (SIGINT/SIGTERM)
   const std::atomic<int>* stop_signal = nullptr;  // the signal that set *stop, named in the summary
-  std::map<std::string, std::string> files;  // BuildContext::files (campaigns: golden trajectories)
+  std::map<std::string, std::string> files;       // BuildContext::files (campaigns: golden trajectories)
   // Lockstep: at most this many times real time (run/pacing_observer.h); 0: as fast as it goes.
   double pace_rate = 0;
 };
@@ -37,14 +37,14 @@ void name_interruption(RunOutcome& outcome, const std::atomic<int>* stop_signal)
 
 struct RunReport {
   RunOutcome outcome;
-  RunResults results;            // metrics (if a run_metrics component ran), recording
+  RunResults results;  // metrics (if a run_metrics component ran), recording
   double wall_seconds = 0;
-  double real_time_factor = 0;   // simulated seconds per wall second
+  double real_time_factor = 0;  // simulated seconds per wall second
   std::vector<std::string> order;
   double simulated_seconds = 0;
   bool realtime = false;
   std::map<std::string, TimingSummary> timing;  // real-time mode, by component
-  int64_t foreign_samples_discarded = 0;         // over DDS: samples of another run (dds/middleware.h)
+  int64_t foreign_samples_discarded = 0;        // over DDS: samples of another run (dds/middleware.h)
 
   Verdict verdict() const { return verdict_of(outcome, results); }
   // The run's metrics; throws std::logic_error if it had no run_metrics component.

@@ -10,8 +10,8 @@ namespace sbw {
 
 inline constexpr const char* kResolvedDeploymentFile = "deployment.resolved.yaml";
 inline constexpr const char* kSummaryFile = "summary.json";
-inline constexpr const char* kRunningMarker = "RUNNING";  // while the run goes, or after it was killed
-inline constexpr const char* kTimingFile = "timing.csv";  // real time: the timing distributions
+inline constexpr const char* kRunningMarker = "RUNNING";   // while the run goes, or after it was killed
+inline constexpr const char* kTimingFile = "timing.csv";   // real time: the timing distributions
 inline constexpr const char* kMissLogFile = "misses.csv";  // real time: when the run missed
 
 // sbw launch

@@ -40,7 +40,8 @@ CommandResult run_command(const std::vector<std::string>& argv, const std::strin
     return r;
   }
   // Small inputs only (documents of a few kB): written before reading.
-  struct sigaction ignore {}, old {};
+  struct sigaction ignore {
+  }, old{};
   ignore.sa_handler = SIG_IGN;
   sigaction(SIGPIPE, &ignore, &old);
   for (std::size_t done = 0; done < input.size();) {

@@ -54,8 +54,7 @@ InputPortBase& Component::declare_input(const std::string& name, const TopicType
 }
 
 void Component::check_declarable(const std::string& port) const {
-  if (sealed_)
-    throw std::logic_error(fmt::format("component '{}' declares port '{}' after it was wired", name_, port));
+  if (sealed_) throw std::logic_error(fmt::format("component '{}' declares port '{}' after it was wired", name_, port));
   for (const auto& p : inputs_)
     if (p->name() == port) throw std::logic_error(fmt::format("component '{}' declares port '{}' twice", name_, port));
   for (const auto& p : outputs_)

@@ -172,9 +172,15 @@ class OutputPort final : public OutputPortBase {
  public:
   T& sample() { return sample_; }
   const T& sample() const { return sample_; }
-  void restore_previous() override { keep_header([this] { sample_ = previous_; }); }
-  void set_fail_safe() override { keep_header([this] { sample_ = T{}; }); }
-  void reset() override { keep_header([this] { sample_ = previous_ = T{}; }); }
+  void restore_previous() override {
+    keep_header([this] { sample_ = previous_; });
+  }
+  void set_fail_safe() override {
+    keep_header([this] { sample_ = T{}; });
+  }
+  void reset() override {
+    keep_header([this] { sample_ = previous_ = T{}; });
+  }
   // Typed: this runs for every output of every step.
   bool stamp(int64_t step, int64_t publish_time_ns) override {
     msg::SampleHeader& h = sample_.header();
@@ -215,10 +221,10 @@ struct StepStatus {
 };
 
 struct StepContext {
-  int64_t step = 0;       // k
-  double time = 0;        // t_k = k * period, seconds
-  double period = 0;      // this component's period (base period * every), seconds
-  double base_period = 0; // the deployment's period T: a sample of step j is (k - j) T old at step k
+  int64_t step = 0;        // k
+  double time = 0;         // t_k = k * period, seconds
+  double period = 0;       // this component's period (base period * every), seconds
+  double base_period = 0;  // the deployment's period T: a sample of step j is (k - j) T old at step k
 };
 
 class Component {

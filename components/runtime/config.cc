@@ -166,9 +166,12 @@ void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, int6
 void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, bool& v) {
   std::string text;
   if (!scalar_text(n, text)) throw_config_error(at, "must be true or false");
-  if (text == "true") v = true;
-  else if (text == "false") v = false;
-  else throw_config_error(at, "must be true or false, got '" + text + "'");
+  if (text == "true")
+    v = true;
+  else if (text == "false")
+    v = false;
+  else
+    throw_config_error(at, "must be true or false, got '" + text + "'");
 }
 
 void ParamReader::read_value(const YAML::Node& n, const ConfigLocation& at, std::string& v) {

@@ -38,9 +38,9 @@ struct OverrideOrigins {
 // Where a YAML node came from: for messages.
 struct ConfigLocation {
   std::string file;
-  std::string path;    // dotted key path, e.g. components.controller.params.c1
-  int line = 0;        // 1-based, 0 if unknown
-  std::string origin;  // "--set path=value" when the node came from an override, else ""
+  std::string path;                                  // dotted key path, e.g. components.controller.params.c1
+  int line = 0;                                      // 1-based, 0 if unknown
+  std::string origin;                                // "--set path=value" when the node came from an override, else ""
   std::shared_ptr<const OverrideOrigins> overrides;  // to find the origin of child nodes
 
   // "file:line: path", or "--set path=value: path" for an overridden node.
@@ -61,9 +61,9 @@ using Check = std::function<std::string(const T&)>;
 
 Check<double> positive();
 Check<double> non_negative();
-Check<double> between(double lo, double hi);           // lo <= x <= hi
-Check<double> open_between(double lo, double hi);      // lo < x < hi
-Check<double> above_up_to(double lo, double hi);       // lo < x <= hi
+Check<double> between(double lo, double hi);       // lo <= x <= hi
+Check<double> open_between(double lo, double hi);  // lo < x < hi
+Check<double> above_up_to(double lo, double hi);   // lo < x <= hi
 Check<int64_t> at_least(int64_t lo);
 Check<int64_t> int_between(int64_t lo, int64_t hi);  // lo <= x <= hi
 Check<std::string> one_of(std::vector<std::string> choices);
@@ -74,7 +74,8 @@ Check<std::vector<double>> all_positive();
 // in one table, beside the enum -
 //   enum class Shape { kSine, kConstant };
 //   template <> struct EnumNames<Shape> {
-//     static constexpr std::pair<Shape, const char*> values[] = {{Shape::kSine, "sine"}, {Shape::kConstant, "constant"}};
+//     static constexpr std::pair<Shape, const char*> values[] = {{Shape::kSine, "sine"}, {Shape::kConstant,
+//     "constant"}};
 //   };
 // - and then `v("shape", shape)` in a visit(): reading accepts the names and
 // lists them in its error, writing gives the name (the resolved YAML and the

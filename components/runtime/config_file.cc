@@ -19,8 +19,7 @@ constexpr long kMaxConfigNodes = 200000;
 void check_node(const YAML::Node& node, const ConfigLocation& where, int depth, long& visited) {
   if (++visited > kMaxConfigNodes)
     throw_config_error(where, fmt::format("more than {} YAML nodes (aliases expanding?)", kMaxConfigNodes));
-  if (depth > kMaxConfigDepth)
-    throw_config_error(where, fmt::format("nested deeper than {} levels", kMaxConfigDepth));
+  if (depth > kMaxConfigDepth) throw_config_error(where, fmt::format("nested deeper than {} levels", kMaxConfigDepth));
   if (node.IsMap()) {
     std::map<std::string, int> seen;  // key -> its line
     for (auto it = node.begin(); it != node.end(); ++it) {
@@ -29,7 +28,8 @@ void check_node(const YAML::Node& node, const ConfigLocation& where, int depth, 
       const ConfigLocation child = where.child(key, it->second, it->first);
       if (!it->first.IsScalar()) throw_config_error(child, "keys must be plain scalars");
       auto [first, inserted] = seen.emplace(key, line);
-      if (!inserted) throw_config_error(child, fmt::format("duplicate key '{}' (first at line {})", key, first->second));
+      if (!inserted)
+        throw_config_error(child, fmt::format("duplicate key '{}' (first at line {})", key, first->second));
       check_node(it->second, child, depth + 1, visited);
     }
   } else if (node.IsSequence()) {

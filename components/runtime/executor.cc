@@ -12,7 +12,9 @@ namespace sbw {
 
 Executor::Executor(std::vector<ScheduledComponent> components, Transport& transport, RunIdentity identity,
                    const std::map<std::string, RemoteProducer>& remote)
-    : nodes_(wire_graph(std::move(components), transport, identity, remote)), identity_(identity), transport_(transport) {}
+    : nodes_(wire_graph(std::move(components), transport, identity, remote)),
+      identity_(identity),
+      transport_(transport) {}
 
 std::vector<std::string> Executor::order() const {
   std::vector<std::string> names;
@@ -33,7 +35,8 @@ RunOutcome Executor::run_steps(int64_t steps, const std::vector<GraphNode*>& ord
   RunOutcome outcome;
   for (int64_t k = 0; k < steps; ++k) {
     if (stop != nullptr && stop->load()) {
-      outcome = RunOutcome::failure(FailureKind::kInterrupted, k, "", fmt::format("step {}: interrupted (stop requested)", k));
+      outcome = RunOutcome::failure(FailureKind::kInterrupted, k, "",
+                                    fmt::format("step {}: interrupted (stop requested)", k));
       break;
     }
     if (!transport_.before_step(k, outcome)) {
@@ -79,7 +82,10 @@ RunOutcome Executor::run(int64_t steps, const std::atomic<bool>* stop) {
   LockstepMode mode;
   std::vector<GraphNode*> order;
   for (GraphNode& node : nodes_) order.push_back(&node);
-  return transport_.drive([&] { return run_steps(steps, order, mode, [](int64_t) {}, stop); });
+  return transport_.drive([&] {
+    return run_steps(
+        steps, order, mode, [](int64_t) {}, stop);
+  });
 }
 
 namespace {
@@ -161,7 +167,6 @@ RunOutcome Executor::run_realtime(int64_t steps, const RealtimeOptions& options,
   return outcome;
 }
 
-
 bool Executor::waits_for_a_remote_input(const GraphNode& node, const RealtimeOptions& options) const {
   if (node.scheduled.every != 1 || !wakes_by_input(node, options)) return false;
   // Same step, every step (a slower producer's sample of an earlier step would
@@ -192,7 +197,8 @@ std::vector<GraphNode*> Executor::realtime_order(const RealtimeOptions& options)
     for (std::size_t i = 0; i < j; ++i)
       if (reads_from(*order[j], *order[i]) || !wakes_by_input(*order[i], options) || read_elsewhere(*order[i], options))
         return order;
-    std::rotate(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(j), order.begin() + static_cast<std::ptrdiff_t>(j) + 1);
+    std::rotate(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(j),
+                order.begin() + static_cast<std::ptrdiff_t>(j) + 1);
     break;
   }
   return order;

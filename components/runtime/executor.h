@@ -48,8 +48,8 @@ class Executor {
   // first component waits for a same-step sample of another process skips
   // the sleep until the release (RealtimePolicy::wake); such a component
   // goes first when the ones ahead of it allow (realtime_order).
-  RunOutcome run_realtime(int64_t steps, const RealtimeOptions& options,
-                          std::map<std::string, ComponentTiming>& timing, const std::atomic<bool>* stop = nullptr);
+  RunOutcome run_realtime(int64_t steps, const RealtimeOptions& options, std::map<std::string, ComponentTiming>& timing,
+                          const std::atomic<bool>* stop = nullptr);
 
   // Back to the state before step 0: every component, port and channel. The
   // same graph then runs again and gives the same bits as a fresh one.

@@ -150,7 +150,6 @@ TEST(Executor, NonFiniteOutputStopsTheRunBeforeItIsPublished) {
   EXPECT_EQ(static_cast<Adder*>(ex.find("sink"))->seen_.size(), 2u) << "the sink never saw the NaN";
 }
 
-
 // A transport where one topic comes from a fake remote channel and every
 // other topic is local.
 class OneRemoteTopicTransport final : public Transport {
@@ -310,7 +309,8 @@ TEST(ExecutorRealtime, AComponentThatWaitsForAnotherProcessStepsFirstWhenThoseAh
     std::vector<std::unique_ptr<Component>> cs;
     cs.push_back(std::make_unique<LoggingSum>("reference", std::vector<std::string>{}, "y_d", &log));
     cs.push_back(std::make_unique<LoggingSum>(
-        "observer", observer_reads_reference ? std::vector<std::string>{"state", "y_d"} : std::vector<std::string>{"state"},
+        "observer",
+        observer_reads_reference ? std::vector<std::string>{"state", "y_d"} : std::vector<std::string>{"state"},
         "estimate", &log));
     cs.push_back(std::make_unique<LoggingSum>("controller", std::vector<std::string>{"y_d", "estimate"}, "u", &log));
     OneRemoteTopicTransport t("state", std::make_shared<FirstStepsMissingChannel>(0));
@@ -391,7 +391,8 @@ TEST(ExecutorRealtime, AComponentThatWaitsForALateDelayedInputGetsItInsteadOfThe
     RealtimeOptions options;
     options.start = SteadyClock::now() + milliseconds(5);
     options.policies["plant"].delayed_wait_us = wait_us;
-    OneRemoteTopicTransport t("torque", std::make_shared<LateByChannel>(options.start, milliseconds(20), milliseconds(15)));
+    OneRemoteTopicTransport t("torque",
+                              std::make_shared<LateByChannel>(options.start, milliseconds(20), milliseconds(15)));
     Executor ex(chain(std::move(cs)), t, {0, 0, 20'000'000}, {{"torque", RemoteProducer{"fault_injector", 1}}});
     std::map<std::string, ComponentTiming> timing;
     EXPECT_TRUE(ex.run_realtime(10, options, timing).completed());

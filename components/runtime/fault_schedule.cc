@@ -20,8 +20,8 @@ int64_t to_steps(double seconds, int64_t period_ns, const ConfigLocation& where,
   if (std::fabs(steps - static_cast<double>(whole)) > 1e-6) {
     ConfigLocation at = where;
     at.path += std::string(".") + key;
-    throw_config_error(at, fmt::format("must be a whole number of periods ({} s), got {} s",
-                                       seconds_of_ns(period_ns), seconds));
+    throw_config_error(
+        at, fmt::format("must be a whole number of periods ({} s), got {} s", seconds_of_ns(period_ns), seconds));
   }
   return whole;
 }
@@ -79,10 +79,18 @@ ScheduleSpec ScheduleSpec::parse(const YAML::Node& node, const ConfigLocation& w
 
 void ScheduleSpec::write(ParamWriter& w) const {
   switch (form) {
-    case Form::kOnce: w("once", once); break;
-    case Form::kPeriodic: w("periodic", periodic); break;
-    case Form::kRandom: w("random", random); break;
-    case Form::kRamp: w("ramp", ramp); break;
+    case Form::kOnce:
+      w("once", once);
+      break;
+    case Form::kPeriodic:
+      w("periodic", periodic);
+      break;
+    case Form::kRandom:
+      w("random", random);
+      break;
+    case Form::kRamp:
+      w("ramp", ramp);
+      break;
   }
 }
 
@@ -111,17 +119,18 @@ FaultSchedule::FaultSchedule(const ScheduleSpec& spec, int64_t period_ns, int64_
       const double on = spec.periodic.duty * static_cast<double>(period_);
       on_ = std::llround(on);
       if (std::fabs(on - static_cast<double>(on_)) > 1e-6 || on_ < 1)
-        throw_config_error(where, fmt::format("periodic: duty x period must be a whole number of periods (at least one), "
-                                              "got {} x {} s",
-                                              spec.periodic.duty, spec.periodic.period));
+        throw_config_error(where,
+                           fmt::format("periodic: duty x period must be a whole number of periods (at least one), "
+                                       "got {} x {} s",
+                                       spec.periodic.duty, spec.periodic.period));
       periodic_ = true;  // (a short run may see none of its windows: not an error)
       break;
     }
     case Form::kRandom: {
       const int64_t begin = to_steps(spec.random.start, period_ns, where, "random.start");
       if (begin >= steps) after_the_end(where, "random.start", begin, steps, period_ns);
-      const int64_t end = spec.random.end < 0 ? steps
-                                              : std::min(steps, to_steps(spec.random.end, period_ns, where, "random.end"));
+      const int64_t end =
+          spec.random.end < 0 ? steps : std::min(steps, to_steps(spec.random.end, period_ns, where, "random.end"));
       Rng rng(seed);
       // Poisson onsets: exponential gaps of mean 1/rate; exponential durations.
       double t = static_cast<double>(begin) * period_s;
@@ -157,8 +166,8 @@ FaultSchedule::FaultSchedule(const ScheduleSpec& spec, int64_t period_ns, int64_
 const FaultSchedule::Window* FaultSchedule::window_at(int64_t k) const {
   if (windows_.size() == 1) return (k >= windows_[0].begin && k < windows_[0].end) ? &windows_[0] : nullptr;
   // Windows are few and sorted: the first that ends after k.
-  auto it = std::upper_bound(windows_.begin(), windows_.end(), k,
-                             [](int64_t step, const Window& w) { return step < w.end; });
+  auto it =
+      std::upper_bound(windows_.begin(), windows_.end(), k, [](int64_t step, const Window& w) { return step < w.end; });
   if (it == windows_.end() || k < it->begin) return nullptr;
   return &*it;
 }

@@ -109,7 +109,7 @@ class FaultSchedule {
   int64_t period_ = 0, on_ = 0, phase_ = 0;  // periodic, in steps
   std::vector<Window> windows_;              // once, random, ramp: sorted, disjoint
   bool ramp_ = false;
-  int64_t ramp_steps_ = 0;                   // ramp: steps from 0 to full level
+  int64_t ramp_steps_ = 0;  // ramp: steps from 0 to full level
   // The last level() asked for (a process steps its components on one thread).
   mutable int64_t cached_step_ = -1;
   mutable double cached_level_ = 0;

@@ -10,11 +10,16 @@ namespace sbw {
 
 const char* fault_category_name(FaultCategory c) {
   switch (c) {
-    case FaultCategory::kActuator: return "actuator";
-    case FaultCategory::kSensor: return "sensor";
-    case FaultCategory::kCommunication: return "communication";
-    case FaultCategory::kTiming: return "timing";
-    case FaultCategory::kEnvironment: break;
+    case FaultCategory::kActuator:
+      return "actuator";
+    case FaultCategory::kSensor:
+      return "sensor";
+    case FaultCategory::kCommunication:
+      return "communication";
+    case FaultCategory::kTiming:
+      return "timing";
+    case FaultCategory::kEnvironment:
+      break;
   }
   return "environment";
 }
@@ -28,17 +33,23 @@ FaultSet::FaultSet(const std::vector<FaultSpec>& faults, const FaultRun& run, co
     const ConfigLocation& target_at = spec.target_at;
     const FaultKindType* kind = registry.find_fault_kind(spec.kind);  // checked when parsed
     const uint64_t seed = static_cast<uint64_t>(run.seed);
-    FaultInstance f{&spec, kind,
+    FaultInstance f{&spec,
+                    kind,
                     FaultSchedule(spec.schedule, run.period_ns, run.steps, mix64(seed ^ fnv1a64("fault:" + spec.name)),
                                   spec.schedule_at),
-                    mix64(seed ^ fnv1a64("fault-effect:" + spec.name)), "", ""};
+                    mix64(seed ^ fnv1a64("fault-effect:" + spec.name)),
+                    "",
+                    ""};
     switch (kind->category) {
       case FaultCategory::kActuator:
-      case FaultCategory::kCommunication: f.topic = spec.target; break;
+      case FaultCategory::kCommunication:
+        f.topic = spec.target;
+        break;
       case FaultCategory::kSensor: {
         const std::size_t dot = spec.target.find('.');
         if (dot == std::string::npos)
-          throw_config_error(target_at, fmt::format("a sensor fault targets a field: TOPIC.FIELD, got '{}'", spec.target));
+          throw_config_error(target_at,
+                             fmt::format("a sensor fault targets a field: TOPIC.FIELD, got '{}'", spec.target));
         f.topic = spec.target.substr(0, dot);
         f.field = spec.target.substr(dot + 1);
         break;
@@ -49,8 +60,7 @@ FaultSet::FaultSet(const std::vector<FaultSpec>& faults, const FaultRun& run, co
           throw_config_error(target_at, fmt::format("no component '{}' (components: {})", spec.target,
                                                     fmt::join(run.components, ", ")));
         if (kind->category == FaultCategory::kTiming && !run.realtime)
-          throw_config_error(spec.kind_at,
-                             "timing faults act in mode: realtime only (lockstep never reads a clock)");
+          throw_config_error(spec.kind_at, "timing faults act in mode: realtime only (lockstep never reads a clock)");
         break;
       }
     }
@@ -141,7 +151,8 @@ void FaultSet::check_applied(const std::set<std::string>& delivered) const {
                                            "injector that publishes its target",
                                            f.topic));
       case FaultCategory::kEnvironment:
-        throw_config_error(at, fmt::format("component '{}' does not take environment faults (a plant does)", f.spec->target));
+        throw_config_error(
+            at, fmt::format("component '{}' does not take environment faults (a plant does)", f.spec->target));
       default:
         throw_config_error(at, fmt::format("no component it acts on reads topic '{}'", f.topic));
     }

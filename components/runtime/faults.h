@@ -97,9 +97,9 @@ struct DeliveryContext {
   const TopicType* type = nullptr;
   int field = -1;  // sensor: the target field's index in type->fields()
   const FaultSchedule* schedule = nullptr;
-  uint64_t seed = 0;     // the fault's own stream: identical for every consumer
-  double period = 0;     // base period [s]
-  ConfigLocation where;  // the entry's params, for errors found when it is attached
+  uint64_t seed = 0;                   // the fault's own stream: identical for every consumer
+  double period = 0;                   // base period [s]
+  ConfigLocation where;                // the entry's params, for errors found when it is attached
   std::shared_ptr<DeliveryMemo> memo;  // shared by this fault's manipulators in this process
 };
 
@@ -107,8 +107,8 @@ struct DeliveryContext {
 class TimingEffect {
  public:
   virtual ~TimingEffect() = default;
-  virtual bool skip(int64_t step) const { return false; }        // the component does not run this step
-  virtual int64_t extra_ns(int64_t step) const { return 0; }     // busy time added inside its step
+  virtual bool skip(int64_t step) const { return false; }     // the component does not run this step
+  virtual int64_t extra_ns(int64_t step) const { return 0; }  // busy time added inside its step
 };
 
 // --- environment ------------------------------------------------------------------------

@@ -52,7 +52,8 @@ struct WiredGraph {
   std::vector<std::size_t> order;               // indices into the components
 };
 
-WiredGraph wire(const std::vector<ScheduledComponent>& components, const std::map<std::string, RemoteProducer>& remote) {
+WiredGraph wire(const std::vector<ScheduledComponent>& components,
+                const std::map<std::string, RemoteProducer>& remote) {
   const std::size_t n = components.size();
   std::map<std::string, Producer> producers;
   for (std::size_t i = 0; i < n; ++i) {
@@ -62,7 +63,8 @@ WiredGraph wire(const std::vector<ScheduledComponent>& components, const std::ma
       auto [it, fresh] = producers.emplace(out->topic(), Producer{i, out});
       if (!fresh) {
         const Component& other = *components[it->second.node].component;
-        throw WiringError(c.name(), fmt::format("topic '{}' is published twice: by output '{}' of '{}' and output '{}' of '{}'",
+        throw WiringError(c.name(),
+                          fmt::format("topic '{}' is published twice: by output '{}' of '{}' and output '{}' of '{}'",
                                       out->topic(), it->second.port->name(), other.name(), out->name(), c.name()));
       }
     }
@@ -85,15 +87,18 @@ WiredGraph wire(const std::vector<ScheduledComponent>& components, const std::ma
           continue;
         }
         if (in->optional()) continue;  // keeps its initial value
-        throw WiringError(c.name(), fmt::format("input '{}' of component '{}' reads topic '{}', which no component publishes",
+        throw WiringError(c.name(),
+                          fmt::format("input '{}' of component '{}' reads topic '{}', which no component publishes",
                                       in->name(), c.name(), in->topic()));
       }
       const Producer& p = it->second;
       const Component& pc = *components[p.node].component;
       if (!p.port->type().same_as(in->type()))
-        throw WiringError(c.name(), fmt::format(
-            "type mismatch on topic '{}': output '{}' of '{}' publishes {}, input '{}' of '{}' expects {}", in->topic(),
-            p.port->name(), pc.name(), p.port->type().name(), in->name(), c.name(), in->type().name()));
+        throw WiringError(
+            c.name(),
+            fmt::format("type mismatch on topic '{}': output '{}' of '{}' publishes {}, input '{}' of '{}' expects {}",
+                        in->topic(), p.port->name(), pc.name(), p.port->type().name(), in->name(), c.name(),
+                        in->type().name()));
       inputs[i].push_back(WiredInput{in, components[p.node].every, pc.name()});
       if (in->delay() == Delay::kSameStep) {
         consumers[p.node].push_back(i);
@@ -119,7 +124,8 @@ WiredGraph wire(const std::vector<ScheduledComponent>& components, const std::ma
       std::vector<std::size_t> cycle = find_cycle(consumers, remaining);
       std::vector<std::string> names;
       for (std::size_t v : cycle) names.push_back(components[v].component->name());
-      throw ConfigError(fmt::format("same-step cycle: {} (make one of these inputs delayed)", fmt::join(names, " -> ")));
+      throw ConfigError(
+          fmt::format("same-step cycle: {} (make one of these inputs delayed)", fmt::join(names, " -> ")));
     }
   }
 
@@ -144,8 +150,7 @@ std::vector<GraphNode> wire_graph(std::vector<ScheduledComponent> components, Tr
   for (std::size_t i : order) {
     Component& c = *components[i].component;
     for (OutputPortBase* out : c.outputs())
-      out->bind(transport.open_channel(out->topic(), out->type()), identity.run_id, c.name(),
-                identity.deployment_hash);
+      out->bind(transport.open_channel(out->topic(), out->type()), identity.run_id, c.name(), identity.deployment_hash);
     for (WiredInput& in : inputs[i]) in.port->bind(transport.open_channel(in.port->topic(), in.port->type()));
     c.seal();
     if (c.idle() && !c.outputs().empty())

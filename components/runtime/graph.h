@@ -53,7 +53,7 @@ struct WiredInput {
 struct GraphNode {
   ScheduledComponent scheduled;
   std::vector<WiredInput> inputs;
-  bool idle = false;  // Component::idle(): never stepped
+  bool idle = false;                                         // Component::idle(): never stepped
   std::vector<std::shared_ptr<TimingEffect>> timing_faults;  // real time only
   Component& component() const { return *scheduled.component; }
 };

@@ -30,7 +30,7 @@ enum class MissedInputs { kPredict, kReuse };
 template <>
 struct EnumNames<MissedInputs> {
   static constexpr std::pair<MissedInputs, const char*> values[] = {{MissedInputs::kPredict, "predict"},
-                                                                   {MissedInputs::kReuse, "reuse"}};
+                                                                    {MissedInputs::kReuse, "reuse"}};
 };
 
 // Whether an input brought a new sample: true at the first call and whenever

@@ -30,9 +30,9 @@ struct TopicRoute {
 };
 
 struct ProcessPlan {
-  std::string self;     // this process's name
-  int index = 0;        // its DDS participant id (launch/process_planner.h participant_ids)
-  std::string address;  // this host's address
+  std::string self;                // this process's name
+  int index = 0;                   // its DDS participant id (launch/process_planner.h participant_ids)
+  std::string address;             // this host's address
   std::vector<ProcessPeer> peers;  // every other process of the run
   // Lockstep: the peers this process must not run `lookahead` steps ahead of
   // (those its inputs do not hold back already), and whether any peer waits

@@ -77,13 +77,13 @@ struct EnumNames<RealtimePolicy::Overrun> {
 };
 template <>
 struct EnumNames<RealtimePolicy::Wake> {
-  static constexpr std::pair<RealtimePolicy::Wake, const char*> values[] = {{RealtimePolicy::Wake::kInput, "input"},
-                                                                           {RealtimePolicy::Wake::kRelease, "release"}};
+  static constexpr std::pair<RealtimePolicy::Wake, const char*> values[] = {
+      {RealtimePolicy::Wake::kInput, "input"}, {RealtimePolicy::Wake::kRelease, "release"}};
 };
 
 struct RealtimeOptions {
-  std::chrono::steady_clock::time_point start;      // release time of step 0
-  std::map<std::string, RealtimePolicy> policies;   // by component name (absent: defaults)
+  std::chrono::steady_clock::time_point start;     // release time of step 0
+  std::map<std::string, RealtimePolicy> policies;  // by component name (absent: defaults)
   // This process's topics that a live process elsewhere reads (sbw launch):
   // their producers step at their place in the order (Executor::realtime_order).
   std::set<std::string> topics_read_elsewhere;
@@ -108,7 +108,7 @@ struct ComponentTiming {
   // still used: it came within realtime.delayed_wait_us (or before a late
   // start of the step). Without the wait each would have been a deadline miss.
   int64_t delayed_inputs_waited = 0;
-  std::string first_stale;          // which input went stale first, from whom, at which step
+  std::string first_stale;  // which input went stale first, from whom, at which step
   // Which steps: the deadline misses and the overruns above, in step order,
   // for the miss log (run/miss_log.h) that matches them to the machine's
   // late wake-ups. A step index is a time: step k was released at start + k T.

@@ -42,11 +42,11 @@ struct PublishedTopic {
 
 // What a component may know about the run it is built for.
 struct BuildContext {
-  uint64_t seed = 0;        // this component's own seed, derived from the deployment seed and its name
-  int64_t period_ns = 0;    // base period
+  uint64_t seed = 0;      // this component's own seed, derived from the deployment seed and its name
+  int64_t period_ns = 0;  // base period
   int64_t every = 1;
-  int64_t steps = 0;        // steps in the run
-  std::string out_dir;      // where file-writing components write ("" = no files)
+  int64_t steps = 0;    // steps in the run
+  std::string out_dir;  // where file-writing components write ("" = no files)
   // Files the caller hands to this run, by role (not part of the deployment,
   // nor of its identity): "golden" (a golden trajectory to compare with),
   // "save_trajectory" (where to write this run's). run_metrics reads them.
@@ -55,7 +55,7 @@ struct BuildContext {
   // component type that reads every topic (ComponentType::reads_every_topic,
   // the recorder), which is built after them; empty for the others.
   std::vector<PublishedTopic> topics;
-  ConfigLocation where;     // the component's params, for errors found at build time
+  ConfigLocation where;  // the component's params, for errors found at build time
   // The deployment's faults: a fault injector applies the actuator faults on
   // its output, the plant the environment faults on it (runtime/fault_set.h).
   std::shared_ptr<const FaultSet> faults;

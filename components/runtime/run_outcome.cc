@@ -53,17 +53,19 @@ RunOutcome RunOutcome::failure(FailureKind kind, int64_t step, std::string compo
   o.kind = kind;
   o.peer = std::move(peer);
   o.message = std::move(message);
-  o.detected_unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                           std::chrono::system_clock::now().time_since_epoch())
-                           .count();
+  o.detected_unix_ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   return o;
 }
 
 const char* outcome_code_name(RunOutcome::Code code) {
   switch (code) {
-    case RunOutcome::Code::kCompleted: return "completed";
-    case RunOutcome::Code::kDiverged: return "diverged";
-    case RunOutcome::Code::kFailed: break;
+    case RunOutcome::Code::kCompleted:
+      return "completed";
+    case RunOutcome::Code::kDiverged:
+      return "diverged";
+    case RunOutcome::Code::kFailed:
+      break;
   }
   return "failed";
 }

@@ -24,10 +24,10 @@ enum class FailureKind {
   kStartup,        // before step 0: peers missing, no start time
   kProcessDied,    // launcher: a process ended without writing its result
   // Consequences of another process's failure:
-  kPeerFailed,     // a peer reported that it stopped
-  kPeerLost,       // a peer's participant disappeared
-  kPeerStalled,    // a peer made no progress for the input timeout
-  kInputTimeout,   // an input's sample did not arrive within the input timeout
+  kPeerFailed,    // a peer reported that it stopped
+  kPeerLost,      // a peer's participant disappeared
+  kPeerStalled,   // a peer made no progress for the input timeout
+  kInputTimeout,  // an input's sample did not arrive within the input timeout
 };
 
 const char* failure_kind_name(FailureKind kind);
@@ -41,8 +41,8 @@ struct RunOutcome {
   std::string component;        // who stopped the run ("" if completed)
   int64_t step = -1;            // the step it stopped at (-1: completed, or before step 0)
   FailureKind kind = FailureKind::kNone;
-  std::string peer;             // consequences: the peer blamed
-  std::string message;          // for people
+  std::string peer;     // consequences: the peer blamed
+  std::string message;  // for people
   // When the failure was detected (CLOCK_REALTIME, ns; 0: unknown): orders the
   // reports of different processes, whose step counters say nothing about
   // which of them noticed first (a stalled process notices last).

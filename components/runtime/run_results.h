@@ -23,11 +23,11 @@ struct Percentiles {
 // long the error took to come back after its onset.
 struct FaultWindowMetrics {
   std::string fault;
-  int64_t index = 0;         // 0, 1, ... within the run
-  double start = 0, end = 0;  // [s], the window [start, end)
+  int64_t index = 0;                                 // 0, 1, ... within the run
+  double start = 0, end = 0;                         // [s], the window [start, end)
   double rms_error = 0, max_abs_error = 0, iae = 0;  // of e = delta_f - y_d in the window
   double max_funnel_ratio = 0;
-  int64_t violations = 0;     // steps outside the funnel in the window
+  int64_t violations = 0;  // steps outside the funnel in the window
   // From the onset until |e| is back within the recovery band for good (until
   // the fault's next onset or the end of the run) [s]; 0: never left it;
   // -1: not back by then.
@@ -46,7 +46,7 @@ struct RunMetrics {
   double rms_error = 0, max_abs_error = 0;
   double rms_error_after = 0, max_abs_error_after = 0;  // for t >= settle_time
   double settle_time = 0;
-  double iae = 0;              // integral of |e| dt [rad s]
+  double iae = 0;  // integral of |e| dt [rad s]
   double peak_abs_u_m = 0;
   double control_energy = 0;  // integral of u_m^2 dt [N^2 m^2 s]
   double chattering = 0;      // total variation of u_m, sum |u_m(k) - u_m(k-1)| [N m]
@@ -54,9 +54,9 @@ struct RunMetrics {
   double last_time = 0;
   // Real-time mode: sensor sample published -> applied torque published, per step [us].
   Percentiles latency_us;
-  double observer_error_rms = -1;  // RMS of x_hat_1 - delta_f; -1: no estimate
-  double golden_deviation = -1;    // max |delta_f - delta_f of the golden run|; -1: no golden run given
-  double recovery_band = 0;        // [rad], for FaultWindowMetrics::recovery_time
+  double observer_error_rms = -1;           // RMS of x_hat_1 - delta_f; -1: no estimate
+  double golden_deviation = -1;             // max |delta_f - delta_f of the golden run|; -1: no golden run given
+  double recovery_band = 0;                 // [rad], for FaultWindowMetrics::recovery_time
   std::vector<FaultWindowMetrics> windows;  // every window of every fault, by fault then time
 
   bool held() const { return funnel_violations == 0; }

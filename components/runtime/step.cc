@@ -7,9 +7,9 @@ namespace sbw {
 namespace {
 
 RunOutcome step_failure(const Component& c, const StepContext& ctx, const StepStatus& status) {
-  return RunOutcome::failure(status.code == StepStatus::Code::kDiverged ? FailureKind::kDiverged
-                                                                        : FailureKind::kStepFailed,
-                             ctx.step, c.name(), fmt::format("step {} (t = {} s): {}", ctx.step, round_to_ns(ctx.time), status.message));
+  return RunOutcome::failure(
+      status.code == StepStatus::Code::kDiverged ? FailureKind::kDiverged : FailureKind::kStepFailed, ctx.step,
+      c.name(), fmt::format("step {} (t = {} s): {}", ctx.step, round_to_ns(ctx.time), status.message));
 }
 
 // Stamps, checks and publishes the outputs of a step; true if all went out.
@@ -24,9 +24,9 @@ bool publish_outputs(Component& c, const StepContext& ctx, int64_t publish_time_
   }
   for (OutputPortBase* out : c.outputs()) {
     if (out->publish()) continue;
-    failure = RunOutcome::failure(FailureKind::kPublishFailed, ctx.step, c.name(),
-                                  fmt::format("step {}: output '{}' on topic '{}': {}", ctx.step, out->name(),
-                                              out->topic(), out->why_not()));
+    failure = RunOutcome::failure(
+        FailureKind::kPublishFailed, ctx.step, c.name(),
+        fmt::format("step {}: output '{}' on topic '{}': {}", ctx.step, out->name(), out->topic(), out->why_not()));
     return false;
   }
   return true;
@@ -38,8 +38,9 @@ StepStatus call_step(Component& c, const StepContext& ctx, RunOutcome& failure, 
     return c.step(ctx);
   } catch (const std::exception& e) {
     threw = true;
-    failure = RunOutcome::failure(FailureKind::kException, ctx.step, c.name(),
-                                  fmt::format("step {} (t = {} s): threw: {}", ctx.step, round_to_ns(ctx.time), e.what()));
+    failure =
+        RunOutcome::failure(FailureKind::kException, ctx.step, c.name(),
+                            fmt::format("step {} (t = {} s): threw: {}", ctx.step, round_to_ns(ctx.time), e.what()));
     return StepStatus::ok();
   }
 }
@@ -133,8 +134,7 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
     // keeps its declared initial value until its first sample, as at k = 0:
     // blocking on it would deadlock a loop whose first step was missed
     // (observer waits for the controller's command, the controller for the estimate).
-    if (got < 0 && want >= 0 && !in.port->has_received() && in.port->delay() == Delay::kSameStep)
-      never_received = true;
+    if (got < 0 && want >= 0 && !in.port->has_received() && in.port->delay() == Delay::kSameStep) never_received = true;
     const int64_t age = got < 0 ? want + 1 : want - got;
     if (in.port->has_fail_safe() && want >= 0 && age > policy_.stale_limit) {
       in.port->use_initial();  // fail-safe input
@@ -171,8 +171,8 @@ StepMode::Fetch RealtimeMode::fetch_inputs(GraphNode& node, int64_t k, RunOutcom
 void RealtimeMode::begin_compute(GraphNode& node) {
   begin_ = SteadyClock::now();
   if (oldest_publish_ > 0)
-    timing_[node.component().name()].input_age_us.push_back(
-        static_cast<float>(steady_ns(begin_) - oldest_publish_) * 1e-3f);
+    timing_[node.component().name()].input_age_us.push_back(static_cast<float>(steady_ns(begin_) - oldest_publish_) *
+                                                            1e-3f);
 }
 
 bool RealtimeMode::end_compute(GraphNode& node, const StepContext& ctx, bool step_ok, RunOutcome& failure) {
@@ -193,9 +193,10 @@ bool RealtimeMode::end_compute(GraphNode& node, const StepContext& ctx, bool ste
   ++t.overruns;
   t.overrun_steps.push_back(ctx.step);
   if (policy_.overrun == RealtimePolicy::Overrun::kAbort) {
-    failure = RunOutcome::failure(FailureKind::kOverrun, ctx.step, c.name(),
-                                  fmt::format("step {}: overran its deadline by {:.1f} us (overrun policy: abort)",
-                                              ctx.step, std::chrono::duration<double, std::micro>(end - deadline_).count()));
+    failure =
+        RunOutcome::failure(FailureKind::kOverrun, ctx.step, c.name(),
+                            fmt::format("step {}: overran its deadline by {:.1f} us (overrun policy: abort)", ctx.step,
+                                        std::chrono::duration<double, std::micro>(end - deadline_).count()));
     return false;
   }
   for (OutputPortBase* out : c.outputs()) {
@@ -212,9 +213,12 @@ bool step_once(GraphNode& node, int64_t k, int64_t period_ns, StepMode& mode, Ru
   if (node.idle || (every != 1 && k % every != 0)) return true;
   Component& c = node.component();
   switch (mode.fetch_inputs(node, k, failure)) {
-    case StepMode::Fetch::kFailed: return false;
-    case StepMode::Fetch::kSkip: return true;
-    case StepMode::Fetch::kReady: break;
+    case StepMode::Fetch::kFailed:
+      return false;
+    case StepMode::Fetch::kSkip:
+      return true;
+    case StepMode::Fetch::kReady:
+      break;
   }
   const StepContext ctx{k, static_cast<double>(k * period_ns) * 1e-9,
                         static_cast<double>(period_ns) * 1e-9 * static_cast<double>(every),

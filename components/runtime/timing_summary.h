@@ -17,9 +17,9 @@ Percentiles percentiles(std::vector<float>& values);
 struct TimingSummary {
   int64_t steps = 0, deadline_misses = 0, overruns = 0, stale_steps = 0;
   int64_t skipped_steps = 0, injected_steps = 0;  // timing faults
-  int64_t stale_skipped_steps = 0;                 // skipped: a WhenStale::kSkipStep input was late
-  int64_t delayed_inputs_waited = 0;               // a delayed input came after the release, within the wait
-  int64_t pauses = 0, paused_ns = 0;               // realtime.pause_after_us: the run's pauses it made
+  int64_t stale_skipped_steps = 0;                // skipped: a WhenStale::kSkipStep input was late
+  int64_t delayed_inputs_waited = 0;              // a delayed input came after the release, within the wait
+  int64_t pauses = 0, paused_ns = 0;              // realtime.pause_after_us: the run's pauses it made
   Percentiles compute_us, input_age_us;
   std::string first_stale_input;
 };

@@ -216,7 +216,7 @@ const TopicType& topic_type() {
 #define SBW_DETAIL_COUNT(...) \
   SBW_DETAIL_COUNT_(__VA_ARGS__, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1)
 #define SBW_DETAIL_COUNT_(_1, _2, _3, _4, _5, _6, _7, _8, _9, _10, _11, _12, _13, _14, _15, _16, _17, _18, _19, _20, \
-                          _21, _22, _23, _24, N, ...)                                                                 \
+                          _21, _22, _23, _24, N, ...)                                                                \
   N
 #define SBW_DETAIL_F(x) ::sbw::visit_field(f, #x, s.x());
 #define SBW_DETAIL_M(x) ::sbw::visit_field_mut(f, #x, s.x());
@@ -270,17 +270,17 @@ const TopicType& topic_type() {
 #define SBW_DETAIL_M23(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M22(__VA_ARGS__)
 #define SBW_DETAIL_M24(x, ...) SBW_DETAIL_M(x) SBW_DETAIL_M23(__VA_ARGS__)
 
-#define SBW_TOPIC(module, Type, ...)                                                             \
-  template <>                                                                                    \
-  struct sbw::TopicFields<module::Type> {                                                        \
-    static constexpr const char* name = #Type;                                                   \
-    static constexpr const char* idl_name = #module "::" #Type;                                  \
-    template <class F>                                                                           \
-    static void visit(const module::Type& s, F&& f) {                                            \
-      SBW_DETAIL_CAT(SBW_DETAIL_E, SBW_DETAIL_COUNT(__VA_ARGS__))(__VA_ARGS__)                   \
-    }                                                                                            \
-    template <class F>                                                                           \
-    static void visit_mut(module::Type& s, F&& f) {                                              \
-      SBW_DETAIL_CAT(SBW_DETAIL_M, SBW_DETAIL_COUNT(__VA_ARGS__))(__VA_ARGS__)                   \
-    }                                                                                            \
+#define SBW_TOPIC(module, Type, ...)                                           \
+  template <>                                                                  \
+  struct sbw::TopicFields<module::Type> {                                      \
+    static constexpr const char* name = #Type;                                 \
+    static constexpr const char* idl_name = #module "::" #Type;                \
+    template <class F>                                                         \
+    static void visit(const module::Type& s, F&& f) {                          \
+      SBW_DETAIL_CAT(SBW_DETAIL_E, SBW_DETAIL_COUNT(__VA_ARGS__))(__VA_ARGS__) \
+    }                                                                          \
+    template <class F>                                                         \
+    static void visit_mut(module::Type& s, F&& f) {                            \
+      SBW_DETAIL_CAT(SBW_DETAIL_M, SBW_DETAIL_COUNT(__VA_ARGS__))(__VA_ARGS__) \
+    }                                                                          \
   };

@@ -57,8 +57,8 @@ struct TransportStats {
   // Samples of another run discarded where they arrived (dds/middleware.h):
   // another launch's on the same domain, or forged without this launch's nonce.
   int64_t foreign_samples_discarded = 0;
-  std::string peer_failure;      // real time: the first failure a peer reported (the run went on)
-  std::string middleware;        // what carried the samples ("fastdds", "cyclonedds"; "" in one process)
+  std::string peer_failure;  // real time: the first failure a peer reported (the run went on)
+  std::string middleware;    // what carried the samples ("fastdds", "cyclonedds"; "" in one process)
   // dds.step_on_receive: how often the step loop was resumed by the thread
   // that received a sample, and by the loop thread (-1: not a fiber).
   int64_t loop_resumes_on_receive = -1;

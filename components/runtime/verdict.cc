@@ -4,9 +4,12 @@ namespace sbw {
 
 Verdict verdict_of(const RunOutcome& outcome, const RunResults& results) {
   switch (outcome.code) {
-    case RunOutcome::Code::kDiverged: return Verdict::kDiverged;
-    case RunOutcome::Code::kFailed: return Verdict::kFailed;
-    case RunOutcome::Code::kCompleted: break;
+    case RunOutcome::Code::kDiverged:
+      return Verdict::kDiverged;
+    case RunOutcome::Code::kFailed:
+      return Verdict::kFailed;
+    case RunOutcome::Code::kCompleted:
+      break;
   }
   if (!results.metrics) return Verdict::kCompleted;
   return results.metrics->held() ? Verdict::kHeld : Verdict::kViolated;
@@ -14,11 +17,16 @@ Verdict verdict_of(const RunOutcome& outcome, const RunResults& results) {
 
 const char* verdict_name(Verdict v) {
   switch (v) {
-    case Verdict::kHeld: return "held";
-    case Verdict::kViolated: return "violated";
-    case Verdict::kDiverged: return "diverged";
-    case Verdict::kFailed: return "failed";
-    case Verdict::kCompleted: break;
+    case Verdict::kHeld:
+      return "held";
+    case Verdict::kViolated:
+      return "violated";
+    case Verdict::kDiverged:
+      return "diverged";
+    case Verdict::kFailed:
+      return "failed";
+    case Verdict::kCompleted:
+      break;
   }
   return "completed";
 }

@@ -34,8 +34,8 @@ namespace sbw {
 class SensorComponent final : public Component {
  public:
   struct Params {
-    double noise_std = 0.0;     // [rad]
-    double quantization = 0.0;  // resolution [rad], 0 = none
+    double noise_std = 0.0;                                                  // [rad]
+    double quantization = 0.0;                                               // resolution [rad], 0 = none
     enum class LateState { kSkip, kMeasure } late_state = LateState::kSkip;  // real time
 
     template <class V>

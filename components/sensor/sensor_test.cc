@@ -23,9 +23,7 @@ double measure(const SensorComponent::Params& p, uint64_t seed, double angle, in
   return y;
 }
 
-TEST(Sensor, PassesTheAngleThroughExactlyByDefault) {
-  EXPECT_EQ(measure({}, 1, 0.123456789), 0.123456789);
-}
+TEST(Sensor, PassesTheAngleThroughExactlyByDefault) { EXPECT_EQ(measure({}, 1, 0.123456789), 0.123456789); }
 
 TEST(Sensor, QuantizesToTheResolution) {
   SensorComponent::Params p;

@@ -44,16 +44,21 @@ BENCHMARK(BM_PaperScenario)->ArgName("files")->Arg(0)->Arg(1)->Unit(benchmark::k
 void BM_FaultCost(benchmark::State& state) {
   sbw::Overrides o;
   if (state.range(0) != 0)
-    o = {{"faults.bias", "{kind: sensor.bias, target: measurement.y, schedule: {periodic: {period: 2, duty: 0.5, phase: 0}}, "
-                         "params: {bias: 0.001}}"},
-         {"faults.noise", "{kind: sensor.noise, target: measurement.y, schedule: {periodic: {period: 3, duty: 0.5, phase: 1}}, "
-                          "params: {std: 0.0002}}"},
-         {"faults.late", "{kind: communication.delay, target: estimate, schedule: {periodic: {period: 4, duty: 0.5, phase: 0}}, "
-                         "params: {steps: 1}}"},
-         {"faults.drift", "{kind: actuator.drift, target: actuation, schedule: {periodic: {period: 6, duty: 0.5, phase: 2}}, "
-                          "params: {rate: 0.5}}"},
-         {"faults.road", "{kind: environment.cornering_stiffness, target: plant, "
-                         "schedule: {periodic: {period: 10, duty: 0.5, phase: 3}}, params: {factor: 0.7}}"}};
+    o = {{"faults.bias",
+          "{kind: sensor.bias, target: measurement.y, schedule: {periodic: {period: 2, duty: 0.5, phase: 0}}, "
+          "params: {bias: 0.001}}"},
+         {"faults.noise",
+          "{kind: sensor.noise, target: measurement.y, schedule: {periodic: {period: 3, duty: 0.5, phase: 1}}, "
+          "params: {std: 0.0002}}"},
+         {"faults.late",
+          "{kind: communication.delay, target: estimate, schedule: {periodic: {period: 4, duty: 0.5, phase: 0}}, "
+          "params: {steps: 1}}"},
+         {"faults.drift",
+          "{kind: actuator.drift, target: actuation, schedule: {periodic: {period: 6, duty: 0.5, phase: 2}}, "
+          "params: {rate: 0.5}}"},
+         {"faults.road",
+          "{kind: environment.cornering_stiffness, target: plant, "
+          "schedule: {periodic: {period: 10, duty: 0.5, phase: 3}}, params: {factor: 0.7}}"}};
   const sbw::Deployment d = sbw::testing::load_repo_deployment("paper.yaml", o);
   for (auto _ : state) {
     sbw::RunReport r = sbw::run_deployment(d, sbw::builtin_components(), sbw::RunOptions{"", {}, nullptr});
@@ -66,18 +71,15 @@ BENCHMARK(BM_FaultCost)->ArgName("faults")->Arg(0)->Arg(1)->Unit(benchmark::kMil
 // Table 2: execution time of the whole one-process loop, DSC against exact derivatives.
 void BM_Table2(benchmark::State& state) {
   const bool exact = state.range(0) == 0;  // dsc:0 = without DSC
-  const sbw::Deployment d = sbw::testing::load_repo_deployment(exact ? "paper-no-dsc.yaml" : "paper.yaml",
-                                                               {sbw::set_duration(static_cast<double>(state.range(1)))});
+  const sbw::Deployment d = sbw::testing::load_repo_deployment(
+      exact ? "paper-no-dsc.yaml" : "paper.yaml", {sbw::set_duration(static_cast<double>(state.range(1)))});
   for (auto _ : state) {
     sbw::RunReport r = sbw::run_deployment(d, sbw::builtin_components(), sbw::RunOptions{"", {}});
     if (!r.outcome.completed()) state.SkipWithError("the run did not complete");
     benchmark::DoNotOptimize(r.metrics().max_funnel_ratio);
   }
 }
-BENCHMARK(BM_Table2)
-    ->ArgNames({"dsc", "horizon"})
-    ->ArgsProduct({{1, 0}, {30, 50, 100}})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Table2)->ArgNames({"dsc", "horizon"})->ArgsProduct({{1, 0}, {30, 50, 100}})->Unit(benchmark::kMillisecond);
 
 // One step of each component of a deployment, inputs as wired in a real run:
 // the executor is driven step by step and each component is timed by

@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < n; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     if (write(there[1], &byte, 1) != 1 || read(back[0], &byte, 1) != 1) return 3;
-    us[static_cast<std::size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    us[static_cast<std::size_t>(i)] =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   }
   close(there[1]);
   waitpid(child, nullptr, 0);

@@ -9,7 +9,9 @@
 
 namespace sbw::testing {
 
-std::string repo_deployment_path(const std::string& file) { return std::string(SBW_SOURCE_DIR) + "/deployment/" + file; }
+std::string repo_deployment_path(const std::string& file) {
+  return std::string(SBW_SOURCE_DIR) + "/deployment/" + file;
+}
 
 Deployment load_repo_deployment(const std::string& file, const Overrides& o) {
   return load_deployment(repo_deployment_path(file), builtin_components(), o);

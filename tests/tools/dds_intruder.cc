@@ -50,8 +50,9 @@ using eprosima::fastrtps::rtps::Locator_t;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    fmt::print(stderr, "usage: dds_intruder DEPLOYMENT --domain N --seconds S [--as PROCESS] "
-                       "[--publish-actuation U] [--try-publish TOPIC]\n");
+    fmt::print(stderr,
+               "usage: dds_intruder DEPLOYMENT --domain N --seconds S [--as PROCESS] "
+               "[--publish-actuation U] [--try-publish TOPIC]\n");
     return 2;
   }
   std::string deployment = argv[1], as, try_publish, security_dir, duration;
@@ -68,15 +69,24 @@ int main(int argc, char** argv) {
     }
     if (i + 1 >= argc) return fmt::print(stderr, "{} needs a value\n", k), 2;
     const std::string v = argv[i + 1];
-    if (k == "--domain") domain = std::stoll(v);
-    else if (k == "--seconds") seconds = std::stod(v);
-    else if (k == "--as") as = v;
-    else if (k == "--publish-actuation") inject = true, inject_u = std::stod(v);
-    else if (k == "--try-publish") try_publish = v;
-    else if (k == "--security-dir") security_dir = v;
-    else if (k == "--duration") duration = v;
-    else if (k == "--per-ms") per_ms = std::stoll(v);
-    else return fmt::print(stderr, "unknown option {}\n", k), 2;
+    if (k == "--domain")
+      domain = std::stoll(v);
+    else if (k == "--seconds")
+      seconds = std::stod(v);
+    else if (k == "--as")
+      as = v;
+    else if (k == "--publish-actuation")
+      inject = true, inject_u = std::stod(v);
+    else if (k == "--try-publish")
+      try_publish = v;
+    else if (k == "--security-dir")
+      security_dir = v;
+    else if (k == "--duration")
+      duration = v;
+    else if (k == "--per-ms")
+      per_ms = std::stoll(v);
+    else
+      return fmt::print(stderr, "unknown option {}\n", k), 2;
   }
   sbw::Overrides overrides = {sbw::set_domain_id(domain)};
   if (!security_dir.empty()) overrides.push_back(sbw::Override("dds.security.directory", security_dir));
