@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The test command (also what CI runs): install packages, build, run every
-# test with CTest on 2 cores, list the tests that were skipped and why, then
-# fuzz the deployment loader and the MCAP reader briefly. Benchmarks are built
-# but not run (docs/benchmarks/).
+# The test command (also what CI runs): install packages, build, lint (the
+# format, and clang-tidy on an idle CPU beside the tests: scripts/lint.sh),
+# run every test with CTest on 2 cores, list the tests that were skipped and
+# why, then fuzz the deployment loader and the MCAP reader briefly.
+# Benchmarks are built but not run (docs/benchmarks/).
 #
 # Usage: scripts/test.sh [--repeat N | --stress]
 #   --repeat N  run the CTest suite N times, each with a fresh temporary
@@ -28,7 +29,7 @@ while (($#)); do
       shift 2
       ;;
     --stress) stress=true; shift ;;
-    -h | --help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "test.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -47,6 +48,16 @@ if $stress; then
   stressor=$!
 fi
 
+lint_failed=false
+tidy=""
+if ((repeat == 1)) && ! $stress; then
+  bash scripts/lint.sh --format || lint_failed=true
+  # clang-tidy takes minutes of CPU; at SCHED_IDLE it runs on what the tests
+  # leave idle (they sleep much of their time), and any test thread preempts it.
+  chrt --idle 0 bash scripts/lint.sh --tidy > "$results/tidy.log" 2>&1 &
+  tidy=$!
+fi
+
 failed_runs=0
 for ((i = 1; i <= repeat; i++)); do
   ((repeat == 1)) || echo "test.sh: run $i of $repeat"
@@ -61,6 +72,10 @@ for ((i = 1; i <= repeat; i++)); do
 done
 stop_stress
 /usr/bin/python3 scripts/ctest_outcomes.py "$results"/run*.xml
+if [[ -n $tidy ]]; then
+  wait "$tidy" || lint_failed=true
+  cat "$results/tidy.log"
+fi
 rm -rf "$results"
 if ((failed_runs > 0)); then
   echo "test.sh: $failed_runs of $repeat runs of the suite failed"
@@ -70,4 +85,8 @@ if ((repeat == 1)) && ! $stress; then
   # A short fuzzing run of the deployment loader and the MCAP reader (libFuzzer,
   # ASan+UBSan; own build directory): 15 s here, scripts/fuzz.sh 60 for the bounded run.
   bash scripts/fuzz.sh 15
+fi
+if $lint_failed; then
+  echo "test.sh: the tests passed, the lint did not (scripts/lint.sh, above)"
+  exit 1
 fi

@@ -101,7 +101,7 @@ FaultSchedule::FaultSchedule(const ScheduleSpec& spec, int64_t period_ns, int64_
   const double period_s = static_cast<double>(period_ns) * 1e-9;
   switch (spec.form) {
     case Form::kOnce: {
-      const ConfigLocation at = where;
+      const ConfigLocation& at = where;
       const int64_t begin = to_steps(spec.once.start, period_ns, at, "once.start");
       if (begin >= steps) after_the_end(at, "once.start", begin, steps, period_ns);
       int64_t end = steps;
