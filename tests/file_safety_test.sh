@@ -197,13 +197,17 @@ rc=$?
 tail -4 "$work/9.log"
 [ $rc = 4 ] || fail "launch exit $rc, expected 4"
 # The summary's space was set aside at the start: it is complete, says failed and names the full file.
+# Which file that is depends on the timing: a process's outputs spool, or the
+# recorder's first write after the run, when a spool that hit the disk's end
+# at a later step left no space for it (the earliest step is the cause).
 [ -s "$mnt/after/summary.json" ] || fail "no summary after a full disk"
 check_all_json "$mnt/after"
 python3 - "$mnt/after/summary.json" <<'PY' || fail "the summary does not name the file that filled the disk"
 import json, sys
 s = json.load(open(sys.argv[1]))
 assert s["outcome"] == "failed", s["outcome"]
-assert "No space left on device" in s["message"] and ".outputs.mcap" in s["message"], s["message"]
+m = s["message"]
+assert "No space left on device" in m and (".outputs.mcap" in m or "/after/recording.csv" in m), m
 PY
 grep -q "stopped by '[a-z_]*':.*No space left on device" "$work/9.log" || fail "the launch's summary does not name the cause"
 [ ! -s "$mnt/after/recording.csv" ] || check_csv "$mnt/after/recording.csv"

@@ -95,6 +95,10 @@ RunOutcome LoopFiber::run(const std::function<RunOutcome()>& loop) {
       }
       if (armed_ns_ != until_ns_.load()) arm_driver(until_ns_.load());
     }
+    // A thread whose samples arrived while this one held run_mutex_ (above)
+    // found it taken and left the loop to its holder: look again before
+    // sleeping, or the loop waits for its timeout with samples to take.
+    if (due(wait_.load(), true)) continue;
     uint64_t expirations = 0;
     while (read(timer_fd_, &expirations, sizeof expirations) < 0 && errno == EINTR) {
     }
@@ -128,12 +132,14 @@ void LoopFiber::try_resume(bool driver) {
   // delivers in place): the loop looks again before it waits.
   if (in_loop()) return;
   for (;;) {
-    std::unique_lock<std::mutex> run(run_mutex_, std::try_to_lock);
-    if (!run.owns_lock() || !due(wait_.load(), driver)) return;
-    const Wait w = resume_locked(driver);
-    run.unlock();
-    // Samples that came while we ran found the loop busy: look for them now.
-    if (w != Wait::kSamples || arrivals_.load() == seen_arrivals_.load()) return;
+    {
+      std::unique_lock<std::mutex> run(run_mutex_, std::try_to_lock);
+      if (!run.owns_lock()) return;  // its holder looks again once it lets go
+      if (due(wait_.load(), driver)) resume_locked(driver);
+    }
+    // Samples that came while this thread held run_mutex_ - running the
+    // loop, or only finding it not due - found it taken: look for them now.
+    if (!due(wait_.load(), driver)) return;
   }
 }
 

@@ -14,8 +14,9 @@
 // that thread. The driver - the thread that called run() - resumes it for
 // timeouts and release times, so timer wake-ups stay on the loop thread
 // (its real-time priority and CPUs). A middleware callback never blocks:
-// if another thread runs the loop, it only counts the arrival and that
-// thread looks again before it lets go.
+// if another thread holds run_mutex_ (running the loop, or only looking
+// whether it is due), it only counts the arrival, and every holder looks
+// again after it lets go.
 //
 // The driver sleeps on a timerfd, which whoever ran the loop last sets to
 // the loop's next time (a deadline, a release). A condition variable

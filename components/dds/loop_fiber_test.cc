@@ -107,41 +107,46 @@ TEST(LoopFiber, AnArrivalBeforeTheWaitIsNotLost) {
   EXPECT_EQ(fiber.resumes().by_driver, 1) << "the start only: the wait did not time out";
 }
 
-// Two threads deliver 20,000 samples; the loop consumes what it sees and
-// waits with a 10 s timeout. One lost wake-up would end a wait at its
-// timeout, resumed by the driver: the driver resumes it only for the start.
+// Two threads deliver 4,000 samples, each one once the loop has seen every
+// earlier one and waits for more (the moment a wake-up can be lost, and no
+// later arrival to make up for it); the loop consumes what it sees and waits
+// with a 10 s timeout. One lost wake-up would end a wait at its timeout.
+// (The driver may resume the loop more than once: an arrival while it still
+// holds the loop after a wait is looked at by the driver itself.)
 TEST(LoopFiber, NoArrivalIsLostUnderConcurrentDelivery) {
   LoopFiber fiber;
-  constexpr int kPerThread = 10000;
-  std::atomic<int> produced{0};
-  int consumed = 0, waits = 0;
+  constexpr int kPerThread = 2000;
+  std::atomic<int> produced{0}, consumed{0};
+  int waits = 0, timed_out = 0;
   std::atomic<bool> go{false};
   std::vector<std::thread> producers;
   for (int t = 0; t < 2; ++t)
     producers.emplace_back([&] {
       while (!go.load()) std::this_thread::yield();
       for (int i = 0; i < kPerThread; ++i) {
+        while (!fiber.suspended_for_samples() || consumed.load() != produced.load()) std::this_thread::yield();
         produced.fetch_add(1);
         fiber.samples_arrived();
-        if (i % 64 == 0) std::this_thread::yield();
       }
     });
   fiber.run([&] {
     go.store(true);
-    while (consumed < 2 * kPerThread) {
+    while (consumed.load() < 2 * kPerThread) {
       const int now = produced.load();
-      if (now > consumed) {
-        consumed = now;
+      if (now > consumed.load()) {
+        consumed.store(now);
         continue;
       }
       ++waits;
-      fiber.wait_for_samples(SteadyClock::now() + 10s);
+      const auto until = SteadyClock::now() + 10s;
+      fiber.wait_for_samples(until);
+      timed_out += SteadyClock::now() >= until;
     }
     return RunOutcome{};
   });
   for (std::thread& p : producers) p.join();
-  EXPECT_EQ(consumed, 2 * kPerThread);
-  EXPECT_EQ(fiber.resumes().by_driver, 1) << "a wake-up was lost (" << waits << " waits)";
+  EXPECT_EQ(consumed.load(), 2 * kPerThread);
+  EXPECT_EQ(timed_out, 0) << "a wake-up was lost: " << timed_out << " of " << waits << " waits ended at their timeout";
 }
 
 // A real-time step: the loop waits for its input until the next release,
