@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "launch/component_process.h"
 #include "launch/process_planner.h"
 #include "run/result_json.h"
 #include "launch/result_merge.h"
@@ -54,6 +55,61 @@ std::string one_process_recording(const std::string& file, double duration, Over
   std::string text = testing::read_file(dir + "/recording.csv");
   std::filesystem::remove_all(dir);
   return text;
+}
+
+// The built-in component types, each counting the components it builds.
+ComponentRegistry counting_registry(std::map<std::string, int>& built) {
+  const ComponentRegistry& builtin = builtin_components();
+  ComponentRegistry r;
+  for (const std::string& name : builtin.names()) {
+    ComponentType t = *builtin.find(name);
+    t.create = [create = t.create, &built](const std::string& n, const ParamsBase& p, const BuildContext& c) {
+      ++built[n];
+      return create(n, p, c);
+    };
+    r.add(std::move(t));
+  }
+  for (const std::string& kind : builtin.fault_kind_names()) r.add_fault_kind(*builtin.find_fault_kind(kind));
+  return r;
+}
+
+void expect_each_built_once(const Deployment& d, const std::map<std::string, int>& built, const std::string& what) {
+  EXPECT_EQ(built.size(), d.components.size()) << what;
+  for (const ComponentSpec& c : d.components) {
+    auto it = built.find(c.name);
+    EXPECT_EQ(it == built.end() ? 0 : it->second, 1) << what << ": component '" << c.name << "'";
+  }
+}
+
+// The wiring is checked and the loop planned and run from one build of the
+// components: a one-process run, the launcher's checks and one process of a
+// launch each build every component of the deployment exactly once.
+TEST(Distributed, EachComponentIsBuiltOnceInARunACheckAndAComponentProcess) {
+  std::map<std::string, int> built;
+  const ComponentRegistry registry = counting_registry(built);
+
+  const Deployment one = testing::load_repo_deployment("paper.yaml", {set_duration(0.2)});
+  const std::string dir = testing::make_temp_dir("built_once");
+  ASSERT_TRUE(run_deployment(one, registry, RunOptions{dir + "/run", {}}).outcome.completed());
+  expect_each_built_once(one, built, "sbw run");
+
+  const Deployment d =
+      testing::load_repo_deployment("paper-distributed.yaml", {{"dds.domain_id", "71"}, {"dds.match_timeout", "1"}});
+  built.clear();
+  check_wiring(d, registry);
+  expect_each_built_once(d, built, "the wiring check");
+  built.clear();
+  map_topics(d, registry);
+  expect_each_built_once(d, built, "the launcher's topic map");
+
+  // No peer comes: the process builds, plans, waits 1 s and fails (exit 4).
+  built.clear();
+  ComponentProcessOptions options;
+  options.name = "controller";
+  options.out_dir = dir + "/process";
+  EXPECT_EQ(run_component_process(d, registry, builtin_transports(), options), 4);
+  expect_each_built_once(d, built, "sbw component controller");
+  std::filesystem::remove_all(dir);
 }
 
 // The merged report counts the steps the processes ran, not the recording's
