@@ -4,8 +4,9 @@
 Runs `bench_paper_scenario` of each build alternately, `--rounds` times, so
 that both see the same machine load, and reports per benchmark the median and
 the minimum wall time of each build and their ratios (after / before). With
---instructions it also counts the instructions of one run of each under
-`valgrind --tool=callgrind`, which is repeatable whatever the machine load.
+--instructions it also counts the instructions of one whole `sbw run
+deployment/paper.yaml` of each under `valgrind --tool=callgrind`, which is
+repeatable whatever the machine load.
 
 Each build reads the deployment files of its own source tree, so the before
 build must be a checkout of its own, for example:
@@ -89,10 +90,14 @@ def setup_instructions(build, deployment, process, domain):
         return int(re.search(r"Collected : (\d+)", r.stderr).group(1))
 
 
-def instructions(binary, flt):
+def run_instructions(build):
+    """Instructions of one whole `sbw run deployment/paper.yaml` (30 s simulated, files written): a fixed
+    amount of work, unlike a Google Benchmark run, whose iteration count follows the time it took."""
+    tree = os.path.dirname(os.path.abspath(build))
     with tempfile.TemporaryDirectory() as d:
-        r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=" + os.path.join(d, "cg"), binary,
-                            "--benchmark_filter=" + flt, "--benchmark_min_time=0.0001"],
+        r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=" + os.path.join(d, "cg"),
+                            os.path.join(build, "sbw"), "run", os.path.join(tree, "deployment/paper.yaml"),
+                            "--out", os.path.join(d, "out"), "--quiet"],
                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, check=True)
         return int(re.search(r"Collected : (\d+)", r.stderr).group(1))
 
@@ -146,11 +151,9 @@ def main():
                   "after/before |" % (args.setup_instructions, args.launch), "|---|---|---|---|",
                   "| callgrind | %d | %d | %.4f |" % (ib, ia, ia / ib)]
     if args.instructions:
-        lines += ["", "| benchmark | instructions before | after | after/before |", "|---|---|---|---|"]
-        for name in times["before"]:
-            flt = "^" + re.escape(name.split("/min_time")[0]) + "(/|$)"
-            ib, ia = instructions(binaries["before"], flt), instructions(binaries["after"], flt)
-            lines.append("| %s | %d | %d | %.4f |" % (name, ib, ia, ia / ib))
+        ib, ia = run_instructions(args.before), run_instructions(args.after)
+        lines += ["", "| one `sbw run deployment/paper.yaml` | instructions before | after | after/before |",
+                  "|---|---|---|---|", "| callgrind | %d | %d | %.4f |" % (ib, ia, ia / ib)]
     print()
     print("\n".join(lines))
     if args.log:
