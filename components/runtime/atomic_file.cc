@@ -19,14 +19,11 @@ namespace {
   throw FileWriteError(fmt::format("cannot write {}: {} ({})", path, std::strerror(e), what));
 }
 
-}  // namespace
-
-void write_file_atomically(const std::string& path, const std::string& content) {
-  const std::string tmp = fmt::format("{}.tmp.{}", path, getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) fail_writing(path, tmp, "create");
+// All of `content` from the start of `fd` (a short write is retried; one
+// that writes nothing is a full disk); on failure closes `fd` and throws.
+void write_all(int fd, const std::string& content, const std::string& path, const std::string& tmp) {
   for (std::size_t done = 0; done < content.size();) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    const ssize_t n = ::pwrite(fd, content.data() + done, content.size() - done, static_cast<off_t>(done));
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       if (n == 0) errno = ENOSPC;
@@ -37,6 +34,15 @@ void write_file_atomically(const std::string& path, const std::string& content) 
     }
     done += static_cast<std::size_t>(n);
   }
+}
+
+}  // namespace
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  const std::string tmp = fmt::format("{}.tmp.{}", path, getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail_writing(path, tmp, "create");
+  write_all(fd, content, path, tmp);
   if (::close(fd) != 0) fail_writing(path, tmp, "close");
   commit_file(tmp, path);
 }
@@ -87,18 +93,7 @@ void ReservedFile::write(const std::string& content) {
   const int fd = fd_;
   fd_ = -1;
   // Into the blocks set aside: no allocation, so no ENOSPC; then cut to size.
-  for (std::size_t done = 0; done < content.size();) {
-    const ssize_t n = ::pwrite(fd, content.data() + done, content.size() - done, static_cast<off_t>(done));
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      if (n == 0) errno = ENOSPC;
-      const int e = errno;
-      ::close(fd);
-      errno = e;
-      fail_writing(path_, reserve_, "write");
-    }
-    done += static_cast<std::size_t>(n);
-  }
+  write_all(fd, content, path_, reserve_);
   if (::ftruncate(fd, static_cast<off_t>(content.size())) != 0) {
     const int e = errno;
     ::close(fd);
