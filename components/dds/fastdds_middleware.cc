@@ -247,6 +247,12 @@ class FastDdsMiddleware final : public Middleware {
     q.reliability().max_blocking_time = seconds(settings_.input_timeout);
     q.publish_mode().kind = dds::SYNCHRONOUS_PUBLISH_MODE;
     q.reliable_writer_qos().times.heartbeatPeriod = seconds(0.1);
+    // The readers' run-id filters are evaluated by the readers only. On the
+    // writer (Fast DDS's default) they gain nothing - every sample of ours
+    // passes them - and Fast DDS 2.x serializes a filter there without the
+    // lock a reader leaving takes: a process wrote into a dead peer's filter
+    // and died of SIGSEGV (ContentFilterInfo::cdr_serialize in write()).
+    q.writer_resource_limits().reader_filters_allocation.maximum = 0;
     data_sharing(q, kind);
     if (kind == TopicKind::kProgress) {
       q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
