@@ -128,8 +128,8 @@ std::string host_did_not_keep_real_time(const std::string& out, int64_t from, in
   for (const auto& [c, n] : by_component)
     if (n > 0) detail += (detail.empty() ? "" : ", ") + c + " " + std::to_string(n);
   return fmt::format(
-      "the host did not keep the loop in real time: {} of {} component steps ({:.2f} %) missed or overran outside "
-      "steps [{}, {}) ({}; at most {:.1f} % for this test)",
+      "the host did not keep the loop in real time: {} deadline misses and overruns in {} component steps ({:.2f} "
+      "per 100; a step can have both) outside steps [{}, {}) ({}; at most {:.1f} per 100 for this test)",
       outside, steps_outside, 100.0 * share, from, to, detail.empty() ? "no miss log" : detail, 100.0 * max_share);
 }
 
