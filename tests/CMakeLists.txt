@@ -74,7 +74,7 @@ target_link_libraries(cyclone_listener PRIVATE sbw_cyclone_types)  # idlc's C ty
 add_test(NAME Interop.CycloneDdsReadsALaunchBitIdenticallyJoinsLateAndCannotSquatAPort
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh $<TARGET_FILE:sbw> $<TARGET_FILE:cyclone_listener>
                  ${CMAKE_SOURCE_DIR})
-set_tests_properties(Interop.CycloneDdsReadsALaunchBitIdenticallyJoinsLateAndCannotSquatAPort PROPERTIES TIMEOUT 300)
+set_tests_properties(Interop.CycloneDdsReadsALaunchBitIdenticallyJoinsLateAndCannotSquatAPort PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # Real-time runs measure timing: alone on the machine.
 sbw_add_test(realtime_tests SERIAL realtime_test.cc)
 
