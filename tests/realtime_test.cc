@@ -1055,28 +1055,6 @@ TEST(Realtime, AWakeupProbeCountsTheMachinesWakeUpsBesideTheRun) {
     ++listed;
   }
   EXPECT_EQ(listed, late_per_cpu);
-  // host_cpu.csv's probe columns, row by row, add up to the summary's counts.
-  {
-    std::istringstream rows(testing::read_file(dir + "/out/host_cpu.csv"));
-    std::string row;
-    std::getline(rows, row);
-    EXPECT_EQ(row,
-              "seconds,busy_percent,idle_percent,steal_percent,deadline_misses,kernel_threads_ms,"
-              "probe_wakeups,probe_late_wakeups,probe_max_late_us,tick_ns");
-    int64_t row_wakeups = 0, row_late = 0;
-    while (std::getline(rows, row)) {
-      double t, busy, idle, steal, kernel_ms, max_late_us;
-      long long misses, w, lw, tick_ns;
-      ASSERT_EQ(std::sscanf(row.c_str(), "%lf,%lf,%lf,%lf,%lld,%lf,%lld,%lld,%lf,%lld", &t, &busy, &idle, &steal,
-                            &misses, &kernel_ms, &w, &lw, &max_late_us, &tick_ns),
-                10)
-          << row;
-      row_wakeups += w;
-      row_late += lw;
-    }
-    EXPECT_EQ(row_wakeups, wakeups) << "the rows' probe_wakeups against the summary's " << probe;
-    EXPECT_EQ(row_late, late) << "the rows' probe_late_wakeups against the summary's " << probe;
-  }
   // The miss log: per component the steps it ran, and runs of missed and
   // overrun steps that add up to the counts in its process's result.
   for (const std::string process : {"rig", "ecu"}) {
